@@ -1,0 +1,44 @@
+# rot_convert: one entry point for a fresh machine.
+#   make run    create the venv, build with colcon, start converter + demo_source + monitor
+#   make test   create the venv, build with colcon, run every test and linter
+#   make bench  run the benchmarks (figures go to BENCHMARKS.md by hand)
+SHELL := /bin/bash
+PYTHON ?= python3
+VENV ?= .venv
+VPY := $(VENV)/bin/python
+STAMP := $(VENV)/.installed
+# Every DDS participant we start stays on loopback; each run picks its own domain.
+export ROS_AUTOMATIC_DISCOVERY_RANGE := LOCALHOST
+RUN_DOMAIN ?= $(shell echo $$(( $$$$ % 90 + 5 )))
+PYTEST_ARGS ?=
+
+.PHONY: venv build run test lint bench clean
+
+venv: $(STAMP)
+
+$(STAMP): requirements.txt requirements-dev.txt
+	$(PYTHON) -m venv $(VENV)
+	$(VPY) -m pip install --quiet --upgrade pip
+	$(VPY) -m pip install --quiet -r requirements-dev.txt
+	touch $(VENV)/COLCON_IGNORE $@
+
+build: $(STAMP)
+	mkdir -p log
+	source $(VENV)/bin/activate && colcon --log-base log build --base-paths . \
+	  --build-base build --install-base install --event-handlers console_cohesion- \
+	  > log/colcon-build.txt 2>&1 || { cat log/colcon-build.txt; exit 1; }
+
+run: build
+	ROS_DOMAIN_ID=$(RUN_DOMAIN) $(VPY) -m rot_convert.run_demo
+
+test: build
+	$(VPY) -m pytest $(PYTEST_ARGS)
+
+lint: $(STAMP)
+	$(VPY) -m pytest test/test_lint.py
+
+bench: build
+	$(VPY) bench/bench_core.py
+
+clean:
+	rm -rf build install log $(VENV)

@@ -1,0 +1,30 @@
+from glob import glob
+
+from setuptools import find_packages, setup
+
+package_name = 'rot_convert'
+
+setup(
+    name=package_name,
+    version='0.1.0',
+    packages=find_packages(exclude=['test', 'test.*']),
+    data_files=[
+        ('share/ament_index/resource_index/packages', ['resource/' + package_name]),
+        ('share/' + package_name, ['package.xml']),
+        ('share/' + package_name + '/config', glob('config/*.yaml')),
+    ],
+    install_requires=['setuptools', 'numpy'],
+    zip_safe=True,
+    maintainer='rot_convert maintainers',
+    maintainer_email='maintainers@rot-convert.dev',
+    description='Orientation conversions with singularity diagnostics for ROS 2.',
+    license='Apache-2.0',
+    tests_require=['pytest'],
+    entry_points={
+        'console_scripts': [
+            'converter = rot_convert.converter:main',
+            'demo_source = rot_convert.demo_source:main',
+            'rot-convert = rot_convert.cli:main',
+        ],
+    },
+)
