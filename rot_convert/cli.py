@@ -1,0 +1,337 @@
+"""
+The ``rot-convert`` command: convert one orientation by hand, or a stream on stdin.
+
+Usage::
+
+    rot-convert [options] quaternion X Y Z W
+    rot-convert [options] euler A B C
+    rot-convert [options] axis_angle RX RY RZ
+    rot-convert [options] matrix R11 R12 R13 R21 R22 R23 R31 R32 R33
+    rot-convert [options] --stdin [KIND]
+
+Quaternions are written x, y, z, w here, as in ROS messages; the core works with w, x, y, z
+and the reorder happens only in this module. Exit status: 0 on success, 2 for bad
+arguments or an orientation that cannot be converted (one line on stderr), and with
+``--stdin`` 1 if any line was bad.
+"""
+
+import json
+import math
+import sys
+from typing import List, Optional, Sequence, TextIO
+
+from rot_convert import __version__
+from rot_convert.core.convert import Conversion
+from rot_convert.core.convert import CONVERTERS
+from rot_convert.core.errors import RotationError
+from rot_convert.core.euler import parse_sequence
+from rot_convert.core.quaternion import Quaternion
+from rot_convert.core.report import SingularityReport
+
+USAGE = """\
+usage: rot-convert [--json] [--sequence SEQ] [--degrees] [--quaternion-sign keep|positive_w]
+                   KIND NUMBER... | --stdin [KIND]
+
+Convert an orientation into quaternion, Euler angles, axis-angle and rotation matrix, with a
+singularity report.
+
+kinds:
+  quaternion X Y Z W         x, y, z, w order, as in ROS messages
+  euler A B C                first, second, third angle of --sequence, in --degrees or rad
+  axis_angle RX RY RZ        rotation vector: axis times angle in radians
+  matrix R11 R12 ... R33     nine values, row-major
+
+options:
+  --json                     print one JSON object instead of a table
+  --sequence SEQ             Euler sequence of the input and output (default xyz = roll,
+                             pitch, yaw about fixed axes; lower case extrinsic, upper case
+                             intrinsic, alias rpy)
+  --degrees                  Euler angles in degrees (input and output)
+  --quaternion-sign POLICY   keep (default) or positive_w
+  --stdin                    read one orientation a line: numbers separated by spaces or
+                             commas, optionally after a KIND word; 4 numbers are a
+                             quaternion and 9 a matrix when no KIND is given; blank lines and
+                             lines starting with # are skipped; prints one JSON line each
+  -h, --help                 show this help and exit
+  --version                  show the version and exit
+"""
+
+#: How many numbers each kind takes.
+ARITY = {'quaternion': 4, 'euler': 3, 'axis_angle': 3, 'matrix': 9}
+SIGNS = ('keep', 'positive_w')
+
+
+class UsageError(Exception):
+    """Raise for command-line arguments that do not fit the usage."""
+
+
+class Options:
+    """The parsed command line."""
+
+    def __init__(self) -> None:
+        self.json = False
+        self.sequence = 'xyz'
+        self.degrees = False
+        self.sign = 'keep'
+        self.stdin = False
+        self.kind: Optional[str] = None
+        self.numbers: List[str] = []
+
+
+def parse_arguments(argv: Sequence[str]) -> Optional[Options]:
+    """
+    Parse ``argv`` (without the program name); return None after --help or --version.
+
+    Hand-written rather than argparse so that numbers such as -1e-3 or -inf are never
+    mistaken for options, and every error is exactly one line.
+    """
+    opts = Options()
+    positional: List[str] = []
+    args = list(argv)
+    i = 0
+    while i < len(args):
+        arg = args[i]
+        i += 1
+        if arg in ('-h', '--help'):
+            sys.stdout.write(USAGE)
+            return None
+        if arg == '--version':
+            print(f'rot-convert {__version__}')
+            return None
+        if not arg.startswith('--'):
+            positional.append(arg)
+            continue
+        name, has_value, value = arg.partition('=')
+        if name in ('--json', '--degrees', '--stdin'):
+            if has_value:
+                raise UsageError(f'option {name} takes no value, got {arg!r}')
+            setattr(opts, name[2:], True)
+            continue
+        if name not in ('--sequence', '--quaternion-sign'):
+            raise UsageError(f'unknown option {arg!r} (see rot-convert --help)')
+        if not has_value:
+            if i >= len(args):
+                raise UsageError(f'option {name} needs a value')
+            value = args[i]
+            i += 1
+        if name == '--sequence':
+            try:
+                opts.sequence = parse_sequence(value).name
+            except RotationError as error:
+                raise UsageError(str(error)) from None
+        elif value not in SIGNS:
+            raise UsageError(
+                f'--quaternion-sign must be one of {", ".join(SIGNS)}, got {value!r}')
+        else:
+            opts.sign = value
+    if positional:
+        opts.kind = positional[0]
+        opts.numbers = positional[1:]
+        if opts.kind not in ARITY:
+            raise UsageError(
+                f'unknown kind {opts.kind!r}: expected one of {", ".join(ARITY)}')
+    if opts.stdin:
+        if opts.numbers:
+            raise UsageError('--stdin takes no numbers on the command line')
+    elif opts.kind is None:
+        raise UsageError('expected a KIND and its numbers, or --stdin (see rot-convert --help)')
+    return opts
+
+
+def parse_numbers(kind: str, tokens: Sequence[str]) -> List[float]:
+    """Turn ``tokens`` into the floats of ``kind``; raise UsageError naming a bad token."""
+    if len(tokens) != ARITY[kind]:
+        raise UsageError(
+            f'{kind} takes {ARITY[kind]} numbers, got {len(tokens)}: {" ".join(tokens)!r}')
+    values = []
+    for token in tokens:
+        try:
+            values.append(float(token))
+        except ValueError:
+            raise UsageError(f'not a number: {token!r}') from None
+    return values
+
+
+def core_input(kind: str, values: Sequence[float], degrees: bool) -> object:
+    """Reorder or reshape the command-line numbers into what the core expects."""
+    if kind == 'quaternion':
+        x, y, z, w = values
+        return Quaternion(w, x, y, z)
+    if kind == 'matrix':
+        return (tuple(values[0:3]), tuple(values[3:6]), tuple(values[6:9]))
+    if kind == 'euler' and degrees:
+        return [math.radians(v) for v in values]
+    return values
+
+
+def as_json(
+    quaternion: Sequence[float],
+    euler: Sequence[float],
+    sequence: str,
+    axis: Sequence[float],
+    angle: float,
+    rotation_vector: Sequence[float],
+    matrix: Sequence[Sequence[float]],
+    report: SingularityReport,
+    degrees: bool,
+) -> dict:
+    """Lay out one conversion as the documented JSON object (quaternion x, y, z, w)."""
+    w, x, y, z = (float(c) for c in quaternion)
+    angles = [math.degrees(a) if degrees else float(a) for a in euler]
+    return {
+        'quaternion': [x, y, z, w],
+        'euler': {'sequence': sequence, 'unit': 'deg' if degrees else 'rad', 'angles': angles},
+        'axis_angle': {
+            'axis': [float(a) for a in axis],
+            'angle': float(angle),
+            'rotation_vector': [float(r) for r in rotation_vector],
+        },
+        'matrix': [[float(v) for v in row] for row in matrix],
+        'report': report.as_dict(),
+    }
+
+
+def conversion_json(conversion: Conversion, degrees: bool) -> dict:
+    """Lay out a scalar :class:`Conversion` as JSON."""
+    c = conversion
+    return as_json(
+        c.quaternion, c.euler, c.sequence, c.axis, c.angle, c.rotation_vector, c.matrix,
+        c.report, degrees)
+
+
+def format_table(data: dict) -> str:
+    """Render the JSON layout of one conversion as a short table for a person."""
+    def fmt(values: Sequence[float]) -> str:
+        return '  '.join(f'{v: .12g}' for v in values)
+
+    euler = data['euler']
+    aa = data['axis_angle']
+    report = data['report']
+    names = {'xyz': '(roll, pitch, yaw)'}.get(euler['sequence'], '(first, second, third)')
+    lines = [
+        f'quaternion (x, y, z, w)   {fmt(data["quaternion"])}',
+        f'euler {euler["sequence"]} {names} [{euler["unit"]}]  {fmt(euler["angles"])}',
+        f'axis                      {fmt(aa["axis"])}',
+        f'angle [rad]               {aa["angle"]:.12g}',
+        f'rotation vector [rad]     {fmt(aa["rotation_vector"])}',
+    ]
+    for k, row in enumerate(data['matrix']):
+        lines.append(f'{"matrix (rows)" if k == 0 else "":26}{fmt(row)}')
+    lines.append(f'report                    {report["level"]}')
+    lines.extend(f'  - {message}' for message in report['messages'])
+    lines.append(
+        f'  gimbal margin {report["gimbal_margin"]:.6g} rad'
+        f'{" (at lock)" if report["at_gimbal_lock"] else ""}, '
+        f'angle margins {report["axis_angle_margin_zero"]:.6g} rad to 0, '
+        f'{report["axis_angle_margin_pi"]:.6g} rad to pi')
+    lines.append(
+        f'  norm error {report["norm_error"]:.3g}, '
+        f'orthonormality error {report["orthonormality_error"]:.3g}, '
+        f'det {report["determinant"]:.12g}')
+    return '\n'.join(lines) + '\n'
+
+
+def convert_one(opts: Options, out: TextIO) -> int:
+    """Convert the orientation given on the command line and print it."""
+    values = parse_numbers(opts.kind, opts.numbers)
+    conversion = CONVERTERS[opts.kind](
+        core_input(opts.kind, values, opts.degrees), sequence=opts.sequence, sign=opts.sign)
+    data = conversion_json(conversion, opts.degrees)
+    out.write(json.dumps(data) + '\n' if opts.json else format_table(data))
+    return 0
+
+
+def parse_line(line: str, default_kind: Optional[str]) -> tuple:
+    """Return (kind, floats) of one --stdin line; raise UsageError for a bad one."""
+    tokens = line.replace(',', ' ').split()
+    kind = default_kind
+    if tokens and tokens[0] in ARITY:
+        kind = tokens.pop(0)
+    elif tokens and tokens[0][:1].isalpha() and tokens[0].lower() not in ('nan', 'inf'):
+        raise UsageError(f'unknown kind {tokens[0]!r}: expected one of {", ".join(ARITY)}')
+    if kind is None:
+        kind = {4: 'quaternion', 9: 'matrix'}.get(len(tokens))
+        if kind is None:
+            raise UsageError(
+                f'{len(tokens)} numbers and no kind: name one of {", ".join(ARITY)} '
+                'first (3 numbers could be euler or axis_angle)')
+    return kind, parse_numbers(kind, tokens)
+
+
+def convert_stream(opts: Options, lines: TextIO, out: TextIO) -> int:
+    """Convert every orientation of ``lines`` through the batch path, one JSON line each."""
+    import numpy as np
+
+    from rot_convert.core import batch
+
+    batch_converters: dict = {
+        'quaternion': batch.convert_quaternions,
+        'euler': batch.convert_eulers,
+        'axis_angle': batch.convert_rotation_vectors,
+        'matrix': batch.convert_matrices,
+    }
+    results: List[Optional[dict]] = []
+    groups: dict = {}
+    for number, line in enumerate(lines, start=1):
+        text = line.strip()
+        if not text or text.startswith('#'):
+            continue
+        try:
+            kind, values = parse_line(text, opts.kind)
+        except UsageError as error:
+            results.append({'line': number, 'error': str(error)})
+            continue
+        groups.setdefault(kind, []).append((len(results), number, values))
+        results.append(None)
+    for kind, rows in groups.items():
+        array = np.array([values for _, _, values in rows], dtype=float)
+        if kind == 'quaternion':
+            array = array[:, [3, 0, 1, 2]]
+        elif kind == 'matrix':
+            array = array.reshape(-1, 3, 3)
+        elif kind == 'euler' and opts.degrees:
+            array = np.radians(array)
+        result = batch_converters[kind](
+            array, sequence=opts.sequence, sign=opts.sign, on_error='mask')
+        matrices = batch.matrix_from_quaternion(np.where(
+            result.valid[:, None], result.quaternion, 1.0))
+        for i, (slot, number, _) in enumerate(rows):
+            if not result.valid[i]:
+                results[slot] = {'line': number, 'error': result.errors[i]}
+                continue
+            results[slot] = as_json(
+                result.quaternion[i], result.euler[i], opts.sequence, result.axis[i],
+                result.angle[i], result.rotation_vector[i], matrices[i], result.report(i),
+                opts.degrees)
+    bad = 0
+    for data in results:
+        bad += 'error' in data
+        out.write(json.dumps(data) + '\n')
+    return 1 if bad else 0
+
+
+def run(
+    argv: Sequence[str],
+    stdin: TextIO,
+    stdout: TextIO,
+    stderr: TextIO,
+) -> int:
+    """Run the command with explicit streams; return the exit status."""
+    try:
+        opts = parse_arguments(argv)
+        if opts is None:
+            return 0
+        if opts.stdin:
+            return convert_stream(opts, stdin, stdout)
+        return convert_one(opts, stdout)
+    except (UsageError, RotationError) as error:
+        stderr.write('rot-convert: error: ' + ' '.join(str(error).split()) + '\n')
+        return 2
+    except BrokenPipeError:
+        return 0
+
+
+def main(argv: Optional[Sequence[str]] = None) -> int:
+    """Run ``rot-convert`` on ``sys.argv`` and exit with its status."""
+    status = run(sys.argv[1:] if argv is None else argv, sys.stdin, sys.stdout, sys.stderr)
+    sys.exit(status)
