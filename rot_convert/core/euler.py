@@ -1,0 +1,534 @@
+"""
+Euler and fixed angles in all 24 sequences, to and from quaternions and rotation matrices.
+
+Conventions (the contract in ``notes/contract.md``; lecture = "Lecture 2: Rigid Body Rotation",
+section 2.4). They are exactly those of ``scipy.spatial.transform.Rotation.from_euler`` and
+``as_euler``, except at and near gimbal lock (see below).
+
+Sequences
+    A sequence is three axis letters, no letter twice in a row: 12 Tait-Bryan sequences (three
+    different axes, e.g. ``'xyz'``) and 12 proper Euler sequences (first axis = third axis,
+    e.g. ``'zyz'``). All lower case = **extrinsic** (fixed axes, the lecture's "fixed angles");
+    all upper case = **intrinsic** (moving axes, the lecture's "Euler angles"). That makes 24
+    names (:data:`SEQUENCES`) plus the alias ``'rpy'`` = ``'xyz'`` (:data:`SEQUENCE_ALIASES`).
+    Mixed case, repeated neighbours, other letters, other lengths and non-strings raise
+    :class:`~rot_convert.core.errors.RotationError` with reason ``'sequence'``.
+
+Angles and matrices
+    Angles ``(t1, t2, t3)`` are radians, in the order the axes are written. Rotations are
+    active (``v' = R v``) about right-handed axes; ``R_x(t)`` is the lecture's ``R_1``.
+
+    * extrinsic ``'abc'``: ``R = R_c(t3) R_b(t2) R_a(t1)``: rotate about the fixed ``a`` first,
+      so the matrices multiply in the order of rotation, right to left (lecture Remark 2.5);
+    * intrinsic ``'ABC'``: ``R = R_A(t1) R_B(t2) R_C(t3)``: rotate about ``A``, then about the
+      moved ``B``, then about the twice moved ``C`` (matrices in reverse order of rotation).
+
+    So ``'abc'`` with ``(t1, t2, t3)`` is the same rotation as ``'CBA'`` with ``(t3, t2, t1)``
+    (lecture Remark 2.4). The default ``'xyz'`` with ``(roll, pitch, yaw)`` is REP 103
+    roll-pitch-yaw, ``R = R_z(yaw) R_y(pitch) R_x(roll)``: lecture eq. 2.9, which equals the
+    Z-Y-X Euler angles ``'ZYX'`` with ``(yaw, pitch, roll)`` of eq. 2.10. Quaternions are
+    Hamilton, scalar first, ``q = q_c(t3) (x) q_b(t2) (x) q_a(t1)`` for ``'abc'`` with
+    ``q_a(t) = (cos(t/2), sin(t/2) e_a)``.
+
+Output ranges (any finite input angles are accepted)
+    First and third angle in ``(-pi, pi]`` (``-pi`` is returned as ``+pi``; scipy may return
+    either); middle angle in ``[-pi/2, pi/2]`` (Tait-Bryan) or ``[0, pi]`` (proper Euler).
+    Within these ranges the angles of a rotation are unique except at gimbal lock.
+
+Gimbal lock
+    ``gimbal_margin`` = ``pi/2 - |t2|`` (Tait-Bryan) or ``min(t2, pi - t2)`` (proper). At
+    margin 0 the first and third axes coincide and only one combination of ``t1`` and ``t3``
+    is defined. The **lock rule** is applied only when ``gimbal_margin <=``
+    :data:`~rot_convert.core.report.GIMBAL_LOCK_EPS` (4 ulp of 1, about 8.9e-16 rad), where
+    the split is undetermined in floating point: then the **third angle is 0** and the first
+    carries the combined angle, i.e. ``R = R_b(t2) R_a(t1)`` (extrinsic) or
+    ``R = R_A(t1) R_B(t2)`` (intrinsic). In terms of angles that built the rotation, the first
+    output angle is (wrapped to ``(-pi, pi]``), with ``p = +1`` for a cyclic axis order
+    ``xyz, yzx, zxy`` and ``p = -1`` otherwise (for Tait-Bryan sequences, as written):
+
+    ==========================  ==================  ==================
+    sequence                    t2 at lock          first angle
+    ==========================  ==================  ==================
+    proper, both kinds          0                   ``t1 + t3``
+    proper, both kinds          pi                  ``t1 - t3``
+    Tait-Bryan extrinsic        +pi/2               ``t1 - p t3``
+    Tait-Bryan extrinsic        -pi/2               ``t1 + p t3``
+    Tait-Bryan intrinsic        +pi/2               ``t1 + p t3``
+    Tait-Bryan intrinsic        -pi/2               ``t1 - p t3``
+    ==========================  ==================  ==================
+
+    (for ``'xyz'``: roll ``= roll - yaw`` at pitch ``+pi/2``; for ``'ZYX'``: yaw ``= yaw - roll``.)
+    The quaternion and the matrix paths apply the same rule with the same signs, so at lock
+    they return the same angles. Everywhere else, however close to lock, the angles are the
+    exact split (to rounding) and rebuild the input rotation to about 1e-15 rad: scipy instead
+    zeroes the third angle whenever the middle angle is within 1e-7 rad of its singular value,
+    which changes the rotation by up to about 1e-7 rad; we do not.
+
+Algorithms
+    * quaternion to Euler (:func:`euler_from_quaternion`): the direct method of Bernardes and
+      Viollet, "Quaternion to Euler angles conversion: A direct, general and computationally
+      efficient method", PLoS ONE 17(11) e0276302 (2022), with the author's corrected
+      equations: permute the quaternion to ``(a, b, c, d)`` (for Tait-Bryan sequences through
+      the 45 degree change of basis that makes them proper), middle angle
+      ``2 atan2(hypot(c, d), hypot(a, b))``, half sum ``atan2(b, a)`` and half difference
+      ``atan2(d, c)`` of the first and third angle. No acos, no normalisation needed (every
+      step is scale invariant), five libm calls.
+    * matrix to Euler (:func:`euler_from_matrix`): the matrix is relabelled by a signed axis
+      permutation to the canonical ``'xyz'`` or ``'xyx'`` case (Shoemake-style), the middle
+      angle is an atan2 of a hypot (never asin/acos of a value that may be out of range), the
+      first and third angles are atan2 of their row and column. Near lock those entries are of
+      the size of the margin, so each angle alone is only known to ``eps / margin``; the
+      combined angle, however, is an atan2 of two O(1) entries of the 2x2 block (e.g. for
+      ``'xyz'`` at pitch ``+pi/2``, ``r23 - r12 = (1 + sin pitch) sin(yaw - roll)``), which
+      is always well conditioned. The result keeps the split of the small entries and takes
+      the combination from the well-conditioned entries, so the rebuilt rotation is accurate
+      at every margin, as in the quaternion path.
+    * Euler to quaternion (:func:`quaternion_from_euler`): the product of the three elementary
+      half-angle quaternions, written out.
+
+Inputs are not validated by the conversion functions (they run once per ROS message), except
+that Euler angles must be three finite real numbers: callers check quaternions with
+:func:`~rot_convert.core.quaternion.check_quaternion`, matrices with
+:func:`~rot_convert.core.matrix.check_matrix` and Euler angles with :func:`check_euler`. The
+quaternion need not be exactly unit: the result depends only on its direction.
+"""
+
+from math import atan2, cos, hypot, pi, remainder, sin
+from typing import NamedTuple
+
+from rot_convert.core.errors import RotationError
+from rot_convert.core.quaternion import _reals, Quaternion
+from rot_convert.core.report import GIMBAL_LOCK_EPS
+
+__all__ = [
+    'SEQUENCES', 'SEQUENCE_ALIASES', 'EulerSequence', 'parse_sequence',
+    'quaternion_from_euler', 'matrix_from_euler', 'euler_from_quaternion', 'euler_from_matrix',
+    'euler_from_quaternion_with_margin', 'euler_from_matrix_with_margin', 'check_euler',
+    'unwrap_euler',
+]
+
+_AXES = 'xyz'
+
+#: The 24 canonical sequence names: 12 extrinsic (lower case), then 12 intrinsic (upper case).
+SEQUENCES = tuple(
+    [a + b + c for a in _AXES for b in _AXES for c in _AXES if a != b and b != c and a != c]
+    + [a + b + a for a in _AXES for b in _AXES if a != b]
+)
+SEQUENCES = SEQUENCES + tuple(name.upper() for name in SEQUENCES)
+
+#: Alternative names accepted wherever a sequence is.
+SEQUENCE_ALIASES = {'rpy': 'xyz'}
+
+_PI = pi
+_TAU = 2.0 * pi
+_HALF_PI = 0.5 * pi
+_EPS = GIMBAL_LOCK_EPS
+
+_VALID_FORMS = (
+    'expected an Euler sequence: 3 axes from x, y, z, no axis twice in a row, all lower case '
+    '(extrinsic, fixed axes) or all upper case (intrinsic, moving axes); one of '
+    + ', '.join(SEQUENCES) + ", or the alias 'rpy' (= 'xyz')")
+
+_ANGLES_FORM = 'Euler angles: 3 finite numbers (t1, t2, t3) in radians'
+
+
+class EulerSequence(NamedTuple):
+    """
+    A parsed Euler sequence.
+
+    ``axes`` are the axis indices (0, 1, 2 = x, y, z) in the order written; ``parity`` is +1
+    if the written order is cyclic (``xyz``, ``yzx``, ``zxy``; for proper sequences ``iji``
+    with the remaining axis ``k`` appended, i.e. ``iji`` -> ``ijk``) and -1 otherwise.
+    ``fixed_axes`` and ``fixed_parity`` describe the equivalent extrinsic sequence (the axes
+    reversed for an intrinsic one, with its angles reversed too), which the algorithms use.
+    """
+
+    name: str
+    extrinsic: bool
+    axes: tuple
+    proper: bool
+    parity: int
+    fixed_axes: tuple
+    fixed_parity: int
+
+    @property
+    def intrinsic(self) -> bool:
+        """Return True for an upper case sequence: rotations about moving axes."""
+        return not self.extrinsic
+
+    @property
+    def tait_bryan(self) -> bool:
+        """Return True for a sequence of three different axes."""
+        return not self.proper
+
+
+def _parity(i: int, j: int, k: int) -> int:
+    """Return +1 for a cyclic order of the three different indices, -1 otherwise."""
+    return 1 if (j - i) % 3 == 1 and (k - j) % 3 == 1 else -1
+
+
+def _make_sequence(name: str) -> EulerSequence:
+    """Build the :class:`EulerSequence` of a canonical name."""
+    extrinsic = name.islower()
+    axes = tuple(_AXES.index(letter) for letter in name.lower())
+    proper = axes[0] == axes[2]
+    fixed = axes if extrinsic else axes[::-1]
+    i, j, k = fixed
+    if proper:
+        k = 3 - i - j
+    # Reversal flips the parity of a Tait-Bryan order and keeps that of a proper one.
+    fixed_parity = _parity(i, j, k)
+    parity = fixed_parity if (extrinsic or proper) else -fixed_parity
+    return EulerSequence(name, extrinsic, axes, proper, parity, fixed, fixed_parity)
+
+
+_SEQUENCE_OBJECTS = {name: _make_sequence(name) for name in SEQUENCES}
+_SEQUENCE_OBJECTS.update(
+    {alias: _SEQUENCE_OBJECTS[name] for alias, name in SEQUENCE_ALIASES.items()})
+
+# Per sequence: (sequence, i, j, k, p, proper, extrinsic), with (i, j, k) the fixed axes
+# (k = the remaining axis for proper sequences) and p their parity. The algorithms work in the
+# canonical frame (e_i, e_j, p e_k), which is right-handed, so that the sequence becomes
+# 'xyz' (angle of the third rotation multiplied by p) or 'xyx' (angles unchanged).
+_PLANS = {}
+for _alias, _seq in _SEQUENCE_OBJECTS.items():
+    _i, _j = _seq.fixed_axes[0], _seq.fixed_axes[1]
+    _k = 3 - _i - _j
+    _PLANS[_alias] = (_seq, _i, _j, _k, _seq.fixed_parity, _seq.proper, _seq.extrinsic)
+del _alias, _seq, _i, _j, _k
+
+
+def _plan(sequence) -> tuple:
+    """Return the precomputed plan of a sequence, or raise RotationError 'sequence'."""
+    try:
+        return _PLANS[sequence]
+    except (KeyError, TypeError):
+        pass
+    raise RotationError(f'{_VALID_FORMS}; got {sequence!r}', 'sequence')
+
+
+def parse_sequence(sequence) -> EulerSequence:
+    """
+    Return the :class:`EulerSequence` of a sequence name (a dict lookup).
+
+    :param sequence: one of :data:`SEQUENCES` or an alias of :data:`SEQUENCE_ALIASES`.
+    :raises RotationError: reason ``'sequence'`` for anything else; the message lists the
+        valid forms.
+    """
+    try:
+        return _SEQUENCE_OBJECTS[sequence]
+    except (KeyError, TypeError):
+        pass
+    raise RotationError(f'{_VALID_FORMS}; got {sequence!r}', 'sequence')
+
+
+def check_euler(angles) -> tuple:
+    """
+    Validate Euler angles and return them as a tuple of 3 floats.
+
+    :raises RotationError: reason ``'shape'`` unless a sequence of 3 real numbers,
+        ``'non_finite'`` for NaN or infinite angles.
+    """
+    return _reals(angles, 3, _ANGLES_FORM)
+
+
+def _angles(angles) -> tuple:
+    """Unpack 3 finite angles fast; fall back to :func:`check_euler` for its error."""
+    try:
+        t1, t2, t3 = angles
+        # x - x is 0.0 for a finite x and NaN for NaN or +-inf, without overflow.
+        if (t1 - t1) + (t2 - t2) + (t3 - t3) == 0.0:
+            return t1, t2, t3
+    except (TypeError, ValueError):
+        pass
+    return check_euler(angles)
+
+
+def _wrap(angle: float) -> float:
+    """Map an angle in [-2 pi, 2 pi] to (-pi, pi] exactly (Sterbenz: no rounding)."""
+    if angle > _PI:
+        return angle - _TAU
+    if angle <= -_PI:
+        return angle + _TAU
+    return angle
+
+
+def quaternion_from_euler(angles, sequence: str = 'xyz') -> Quaternion:
+    """
+    Return the unit quaternion of Euler angles in a sequence.
+
+    :param angles: ``(t1, t2, t3)`` in radians, any finite size, in the order of ``sequence``.
+    :param sequence: one of :data:`SEQUENCES` or ``'rpy'``.
+    :raises RotationError: ``'sequence'``, or ``'shape'`` / ``'non_finite'`` for the angles.
+    """
+    seq, i, j, k, p, proper, extrinsic = _plan(sequence)
+    t1, t2, t3 = _angles(angles)
+    if extrinsic:
+        a, b, c = t1, t2, t3
+    else:
+        a, b, c = t3, t2, t1
+    ha = 0.5 * a
+    hb = 0.5 * b
+    hc = 0.5 * c
+    ca = cos(ha)
+    sa = sin(ha)
+    cb = cos(hb)
+    sb = sin(hb)
+    cc = cos(hc)
+    sc = sin(hc)
+    v = [0.0, 0.0, 0.0]
+    if proper:
+        # q_x(c) (x) q_y(b) (x) q_x(a) in the canonical frame.
+        w = cb * (cc * ca - sc * sa)
+        v[i] = cb * (cc * sa + sc * ca)
+        v[j] = sb * (cc * ca + sc * sa)
+        v[k] = p * sb * (sc * ca - cc * sa)
+    else:
+        # q_z(p c) (x) q_y(b) (x) q_x(a) in the canonical frame.
+        sc = p * sc
+        ccb = cc * cb
+        scb = sc * cb
+        csb = cc * sb
+        ssb = sc * sb
+        w = ccb * ca + ssb * sa
+        v[i] = ccb * sa - ssb * ca
+        v[j] = csb * ca + scb * sa
+        v[k] = p * (scb * ca - csb * sa)
+    return Quaternion(w, v[0], v[1], v[2])
+
+
+def matrix_from_euler(angles, sequence: str = 'xyz') -> tuple:
+    """
+    Return the rotation matrix (3 row tuples) of Euler angles in a sequence.
+
+    For ``'xyz'`` and ``(roll, pitch, yaw)`` this is lecture eq. 2.9.
+
+    :param angles: ``(t1, t2, t3)`` in radians, any finite size, in the order of ``sequence``.
+    :param sequence: one of :data:`SEQUENCES` or ``'rpy'``.
+    :raises RotationError: ``'sequence'``, or ``'shape'`` / ``'non_finite'`` for the angles.
+    """
+    seq, i, j, k, p, proper, extrinsic = _plan(sequence)
+    t1, t2, t3 = _angles(angles)
+    if extrinsic:
+        a, b, c = t1, t2, t3
+    else:
+        a, b, c = t3, t2, t1
+    ca = cos(a)
+    sa = sin(a)
+    cb = cos(b)
+    sb = sin(b)
+    cc = cos(c)
+    sc = sin(c)
+    if proper:
+        # R_x(c) R_y(b) R_x(a)
+        m = ((cb, sb * sa, sb * ca),
+             (sc * sb, cc * ca - sc * cb * sa, -cc * sa - sc * cb * ca),
+             (-cc * sb, sc * ca + cc * cb * sa, cc * cb * ca - sc * sa))
+    else:
+        # R_z(p c) R_y(b) R_x(a): lecture eq. 2.9 with alpha = p c, beta = b, gamma = a
+        sc = p * sc
+        m = ((cc * cb, cc * sb * sa - sc * ca, cc * sb * ca + sc * sa),
+             (sc * cb, sc * sb * sa + cc * ca, sc * sb * ca - cc * sa),
+             (-sb, cb * sa, cb * ca))
+    # Back from the canonical frame (e_i, e_j, p e_k): R[ax m][ax n] = s_m s_n M[m][n].
+    ax = (i, j, k)
+    sign = (1.0, 1.0, float(p))
+    r = [[0.0, 0.0, 0.0], [0.0, 0.0, 0.0], [0.0, 0.0, 0.0]]
+    for row in range(3):
+        r_row = r[ax[row]]
+        m_row = m[row]
+        for col in range(3):
+            r_row[ax[col]] = sign[row] * sign[col] * m_row[col]
+    return (tuple(r[0]), tuple(r[1]), tuple(r[2]))
+
+
+def _from_quaternion(q, plan: tuple) -> tuple:
+    """Return (t1, t2, t3, gimbal_margin, at_gimbal_lock): Bernardes & Viollet 2022."""
+    seq, i, j, k, p, proper, extrinsic = plan
+    w, x, y, z = q
+    v = (x, y, z)
+    if proper:
+        a = w
+        b = v[i]
+        c = v[j]
+        d = p * v[k]
+    else:
+        vi = v[i]
+        vj = v[j]
+        vk = p * v[k]
+        a = w - vj
+        b = vi + vk
+        c = vj + w
+        d = vk - vi
+    half_sum = atan2(b, a)
+    half_diff = atan2(d, c)
+    middle = 2.0 * atan2(hypot(c, d), hypot(a, b))
+    low = middle < _HALF_PI
+    if proper:
+        margin = middle if low else _PI - middle
+    else:
+        middle -= _HALF_PI
+        margin = _HALF_PI - abs(middle)
+    if margin > _EPS:
+        first = _wrap(half_sum - half_diff)
+        third = half_sum + half_diff
+        locked = False
+    elif extrinsic:
+        # Third angle 0; the first carries a + c (low) or a - c (high).
+        first = _wrap(2.0 * half_sum if low else -2.0 * half_diff)
+        third = 0.0
+        locked = True
+    else:
+        # Fixed-order first angle 0 (it is the output's third); the other carries a + c or c - a.
+        first = 0.0
+        third = 2.0 * half_sum if low else 2.0 * half_diff
+        locked = True
+    if not proper:
+        third = p * third
+    third = _wrap(third)
+    if extrinsic:
+        return first, middle, third, margin, locked
+    return third, middle, first, margin, locked
+
+
+def _from_matrix(R, plan: tuple) -> tuple:
+    """Return (t1, t2, t3, gimbal_margin, at_gimbal_lock) from a rotation matrix."""
+    seq, i, j, k, p, proper, extrinsic = plan
+    ri = R[i]
+    rj = R[j]
+    rk = R[k]
+    # The matrix in the canonical frame (e_i, e_j, p e_k): M[m][n] = s_m s_n R[ax m][ax n].
+    m11 = ri[i]
+    m12 = ri[j]
+    m13 = p * ri[k]
+    m21 = rj[i]
+    m22 = rj[j]
+    m23 = p * rj[k]
+    m31 = p * rk[i]
+    m32 = p * rk[j]
+    m33 = rk[k]
+    if proper:
+        # M = R_x(c) R_y(b) R_x(a): row 1 = (cb, sb sa, sb ca), column 1 = (cb, sc sb, -cc sb).
+        middle = atan2(hypot(m12, m13), m11)
+        a0 = atan2(m12, m13)
+        c0 = atan2(m21, -m31)
+        low = middle <= _HALF_PI
+        if low:
+            margin = middle
+            # m32 - m23 = (1 + cb) sin(a + c), m22 + m33 = (1 + cb) cos(a + c)
+            combined = atan2(m32 - m23, m22 + m33)
+        else:
+            margin = _PI - middle
+            # m32 + m23 = (1 - cb) sin(c - a), m22 - m33 = (1 - cb) cos(c - a)
+            combined = atan2(m32 + m23, m22 - m33)
+    else:
+        # M = R_z(c) R_y(b) R_x(a) (lecture eq. 2.9, c = p t_k): m31 = -sb,
+        # row 3 = (-sb, cb sa, cb ca), column 1 = (cc cb, sc cb, -sb).
+        middle = atan2(-m31, hypot(m11, m21))
+        a0 = atan2(m32, m33)
+        c0 = atan2(m21, m11)
+        low = middle < 0.0
+        margin = _HALF_PI - abs(middle)
+        if low:
+            # -(m23 + m12) = (1 - sb) sin(a + c), m22 - m13 = (1 - sb) cos(a + c)
+            combined = atan2(-(m23 + m12), m22 - m13)
+        else:
+            # m23 - m12 = (1 + sb) sin(c - a), m22 + m13 = (1 + sb) cos(c - a)
+            combined = atan2(m23 - m12, m22 + m13)
+    if margin > _EPS:
+        # a0 and c0 come from entries of size ~ sin(margin): keep their well-determined
+        # split, take the combination from the O(1) entries. Far from lock delta ~ eps.
+        if low:
+            delta = 0.5 * remainder(combined - (a0 + c0), _TAU)
+            first = a0 + delta
+        else:
+            delta = 0.5 * remainder(combined - (c0 - a0), _TAU)
+            first = a0 - delta
+        third = c0 + delta
+        locked = False
+    elif extrinsic:
+        first = combined if low else -combined
+        third = 0.0
+        locked = True
+    else:
+        first = 0.0
+        third = combined
+        locked = True
+    if not proper:
+        third = p * third
+    first = _wrap(first)
+    third = _wrap(third)
+    if extrinsic:
+        return first, middle, third, margin, locked
+    return third, middle, first, margin, locked
+
+
+def euler_from_quaternion(q, sequence: str = 'xyz') -> tuple:
+    """
+    Return the Euler angles ``(t1, t2, t3)`` of a quaternion (Bernardes & Viollet 2022).
+
+    :param q: quaternion ``(w, x, y, z)``, assumed unit (only its direction matters).
+    :param sequence: one of :data:`SEQUENCES` or ``'rpy'``.
+    :raises RotationError: reason ``'sequence'`` for an unknown sequence.
+    """
+    try:
+        plan = _PLANS[sequence]
+    except (KeyError, TypeError):
+        plan = _plan(sequence)
+    t1, t2, t3, _, _ = _from_quaternion(q, plan)
+    return (t1, t2, t3)
+
+
+def euler_from_quaternion_with_margin(q, sequence: str = 'xyz') -> tuple:
+    """
+    Return ``(angles, gimbal_margin, at_gimbal_lock)`` of a quaternion.
+
+    :param q: quaternion ``(w, x, y, z)``, assumed unit (only its direction matters).
+    :param sequence: one of :data:`SEQUENCES` or ``'rpy'``.
+    :raises RotationError: reason ``'sequence'`` for an unknown sequence.
+    """
+    t1, t2, t3, margin, locked = _from_quaternion(q, _plan(sequence))
+    return (t1, t2, t3), margin, locked
+
+
+def euler_from_matrix(R, sequence: str = 'xyz') -> tuple:
+    """
+    Return the Euler angles ``(t1, t2, t3)`` of a rotation matrix (atan2 based).
+
+    :param R: 3x3 nested sequence, assumed a rotation (validate with ``check_matrix``).
+    :param sequence: one of :data:`SEQUENCES` or ``'rpy'``.
+    :raises RotationError: reason ``'sequence'`` for an unknown sequence.
+    """
+    t1, t2, t3, _, _ = _from_matrix(R, _plan(sequence))
+    return (t1, t2, t3)
+
+
+def euler_from_matrix_with_margin(R, sequence: str = 'xyz') -> tuple:
+    """
+    Return ``(angles, gimbal_margin, at_gimbal_lock)`` of a rotation matrix.
+
+    :param R: 3x3 nested sequence, assumed a rotation (validate with ``check_matrix``).
+    :param sequence: one of :data:`SEQUENCES` or ``'rpy'``.
+    :raises RotationError: reason ``'sequence'`` for an unknown sequence.
+    """
+    t1, t2, t3, margin, locked = _from_matrix(R, _plan(sequence))
+    return (t1, t2, t3), margin, locked
+
+
+def unwrap_euler(angles, previous) -> tuple:
+    """
+    Return each angle plus the multiple of 2 pi that brings it closest to ``previous``.
+
+    The rotation is unchanged (each angle may change by whole turns on its own). Use it to
+    publish continuous angles (e.g. yaw past +-pi) instead of the wrapped ranges. At exactly
+    half a turn from ``previous`` the number of turns is rounded half to even.
+
+    :raises RotationError: ``'shape'`` / ``'non_finite'`` for either argument.
+    """
+    angles = check_euler(angles)
+    previous = check_euler(previous)
+    out = []
+    for angle, prev in zip(angles, previous):
+        turns = round((prev - angle) / _TAU)
+        out.append(angle + turns * _TAU if turns else angle)
+    return tuple(out)
