@@ -24,6 +24,7 @@ setup(
         'console_scripts': [
             'converter = rot_convert.converter:main',
             'demo_source = rot_convert.demo_source:main',
+            'monitor = rot_convert.monitor:main',
             'rot-convert = rot_convert.cli:main',
         ],
     },

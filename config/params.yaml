@@ -1,0 +1,27 @@
+# Parameters of the rot_convert `converter` node, with their defaults.
+# Installed to share/rot_convert/config/params.yaml; use with
+#   ros2 run rot_convert converter --ros-args --params-file <this file>
+# `/**:` applies to any node name; key by node name (e.g. `rot_convert:`) to target one.
+/**:
+  ros__parameters:
+    # message type of the relative topic `input` (read-only): quaternion, imu, pose,
+    # pose_with_covariance, odometry, transform, euler, axis_angle, matrix
+    input_type: quaternion
+    # any of the 24 sequences: lower case extrinsic, upper case intrinsic; rpy = xyz
+    euler_sequence: xyz
+    angle_unit: rad                 # rad or deg, for ~/euler and euler input
+    quaternion_sign: keep           # keep, positive_w, continuous
+    unwrap_euler: false             # keep angles continuous instead of wrapping at +-pi
+    outputs: [quaternion, euler, axis_angle]   # also: matrix
+    gimbal_warn_margin_deg: 1.0
+    axis_angle_warn_margin_deg: 1.0
+    norm_tolerance: 1.0e-6          # normalise and WARN above
+    max_norm_error: 0.1             # reject above
+    orthonormality_tolerance: 1.0e-6
+    max_orthonormality_error: 0.1
+    frame_id: ""                    # frame_id of the outputs for matrix input (no header)
+    input_qos: sensor_data          # best effort: receives from reliable and best effort
+    output_qos: reliable            # serves reliable and best-effort subscribers
+    input_qos_depth: 10
+    output_qos_depth: 10
+    diagnostics_period: 1.0         # seconds between /diagnostics messages

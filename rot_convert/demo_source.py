@@ -1,0 +1,189 @@
+"""
+The ``demo_source`` node: a synthetic tumbling body, published as any ``input_type``.
+
+Each cycle of ``cycle_period`` seconds has two halves:
+
+* a tumble in Euler angles of ``euler_sequence`` whose middle angle reaches its singular
+  values exactly (+-pi/2 for Tait-Bryan sequences, 0 and pi for proper Euler ones), so the
+  converter goes through gimbal lock of that sequence twice;
+* a rotation of angle theta = pi sin(pi u) about a slowly turning axis, which starts at
+  rest (theta = 0) and reaches theta = pi exactly half way.
+
+Every ``bad_input_every`` messages (0: never) one deliberately bad message is sent (NaN
+values, or a matrix of the wrong length) to show how the converter rejects input.
+The topic is the relative ``input``, so it connects to the converter's ``input``.
+"""
+
+import math
+from typing import Any, List, Optional
+
+from geometry_msgs.msg import PoseStamped
+from geometry_msgs.msg import PoseWithCovarianceStamped
+from geometry_msgs.msg import QuaternionStamped
+from geometry_msgs.msg import TransformStamped
+from nav_msgs.msg import Odometry
+from rcl_interfaces.msg import FloatingPointRange
+from rcl_interfaces.msg import IntegerRange
+from rcl_interfaces.msg import ParameterDescriptor
+import rclpy
+from rclpy.executors import ExternalShutdownException
+from rclpy.node import Node
+from rot_convert import adapters
+from rot_convert.converter import QOS_NAMES
+from rot_convert.converter import qos_profile
+from rot_convert.core.axis_angle import rotation_vector_from_quaternion
+from rot_convert.core.euler import euler_from_quaternion
+from rot_convert.core.euler import parse_sequence
+from rot_convert.core.euler import quaternion_from_euler
+from rot_convert.core.quaternion import matrix_from_quaternion
+from rot_convert.core.quaternion import Quaternion
+from sensor_msgs.msg import Imu
+from std_msgs.msg import Float64MultiArray
+from std_msgs.msg import Header
+
+
+def tumbling_quaternion(k: int, samples: int, sequence: str) -> Quaternion:
+    """
+    Return the orientation of sample ``k`` of a cycle of ``samples`` (a multiple of 8).
+
+    The first half sweeps the Euler angles of ``sequence`` through gimbal lock, the second
+    half rotates through theta = pi.
+    """
+    half = samples // 2
+    k %= samples
+    u = (k % half) / half
+    if k < half:
+        proper = parse_sequence(sequence).proper
+        if proper:
+            middle = math.pi / 2.0 * (1.0 - math.cos(2.0 * math.pi * u))  # 0 .. pi .. 0
+        else:
+            middle = math.pi / 2.0 * math.sin(2.0 * math.pi * u)    # 0, pi/2, 0, -pi/2
+        first = 0.8 * math.sin(2.0 * math.pi * u)
+        third = 2.0 * math.pi * u - math.pi
+        return quaternion_from_euler((first, middle, third), sequence)
+    theta = math.pi * math.sin(math.pi * u)
+    a = 2.0 * math.pi * u
+    axis = (math.cos(a), math.sin(a), 0.5)
+    n = math.sqrt(axis[0] ** 2 + axis[1] ** 2 + axis[2] ** 2)
+    s = math.sin(theta / 2.0) / n
+    return Quaternion(math.cos(theta / 2.0), axis[0] * s, axis[1] * s, axis[2] * s)
+
+
+def make_message(input_type: str, header: Header, q: Quaternion, sequence: str,
+                 angle_unit: str, bad: bool = False) -> Any:
+    """Return ``q`` as a message of ``input_type``; ``bad`` makes it one to be rejected."""
+    if bad:
+        q = Quaternion(math.nan, 0.0, 0.0, 1.0)
+    orientation = adapters.quaternion_to_msg(q)
+    if input_type == 'quaternion':
+        return QuaternionStamped(header=header, quaternion=orientation)
+    if input_type == 'imu':
+        msg = Imu(header=header, orientation=orientation)
+        return msg
+    if input_type == 'pose':
+        msg = PoseStamped(header=header)
+        msg.pose.orientation = orientation
+        return msg
+    if input_type in ('pose_with_covariance', 'odometry'):
+        msg = PoseWithCovarianceStamped(header=header) if input_type != 'odometry' else (
+            Odometry(header=header, child_frame_id='demo_body'))
+        msg.pose.pose.orientation = orientation
+        return msg
+    if input_type == 'transform':
+        msg = TransformStamped(header=header, child_frame_id='demo_body')
+        msg.transform.rotation = orientation
+        return msg
+    if input_type == 'euler':
+        if bad:
+            return adapters.vector3_stamped(header, (math.nan, 0.0, 0.0))
+        return adapters.vector3_stamped(
+            header, adapters.euler_in_unit(euler_from_quaternion(q, sequence), angle_unit))
+    if input_type == 'axis_angle':
+        if bad:
+            return adapters.vector3_stamped(header, (math.nan, 0.0, 0.0))
+        return adapters.vector3_stamped(header, rotation_vector_from_quaternion(q))
+    if input_type == 'matrix':
+        if bad:
+            return Float64MultiArray(data=[1.0, 0.0, 0.0, 0.0, 1.0, 0.0])
+        return adapters.matrix_multiarray(matrix_from_quaternion(q))
+    raise ValueError(f'unknown input_type {input_type!r}; expected one of '
+                     f'{adapters.INPUT_TYPES}')
+
+
+class DemoSource(Node):
+    """Publish the tumbling body on ``input`` at ``rate`` Hz."""
+
+    def __init__(self, node_name: str = 'demo_source', **kwargs: Any) -> None:
+        super().__init__(node_name, **kwargs)
+        self.declare_parameter('rate', 20.0, ParameterDescriptor(
+            description='messages per second', read_only=True,
+            floating_point_range=[FloatingPointRange(from_value=0.1, to_value=1000.0)]))
+        self.declare_parameter('input_type', 'quaternion', ParameterDescriptor(
+            description='message type to publish', read_only=True,
+            additional_constraints='one of ' + ', '.join(adapters.INPUT_TYPES)))
+        self.declare_parameter('euler_sequence', 'xyz', ParameterDescriptor(
+            description='Euler sequence whose gimbal lock the tumble goes through (and of '
+                        'euler output)', read_only=True))
+        self.declare_parameter('angle_unit', 'rad', ParameterDescriptor(
+            description='unit of euler output', read_only=True,
+            additional_constraints='rad or deg'))
+        self.declare_parameter('cycle_period', 12.0, ParameterDescriptor(
+            description='seconds per tumble cycle', read_only=True,
+            floating_point_range=[FloatingPointRange(from_value=0.1, to_value=3600.0)]))
+        self.declare_parameter('bad_input_every', 0, ParameterDescriptor(
+            description='send one bad message every this many messages (0: never)',
+            integer_range=[IntegerRange(from_value=0, to_value=1000000, step=1)]))
+        self.declare_parameter('frame_id', 'odom', ParameterDescriptor(
+            description='header.frame_id of the published messages', read_only=True))
+        self.declare_parameter('qos', 'sensor_data', ParameterDescriptor(
+            description='publisher QoS', read_only=True,
+            additional_constraints=', '.join(QOS_NAMES)))
+        self._input_type = self.get_parameter('input_type').value
+        if self._input_type not in adapters.INPUTS:
+            raise ValueError(f'input_type: expected one of {adapters.INPUT_TYPES}, '
+                             f'got {self._input_type!r}')
+        self._sequence = parse_sequence(self.get_parameter('euler_sequence').value).name
+        self._angle_unit = self.get_parameter('angle_unit').value
+        self._frame_id = self.get_parameter('frame_id').value
+        rate = self.get_parameter('rate').value
+        samples = round(rate * self.get_parameter('cycle_period').value / 8.0) * 8
+        self._samples = max(samples, 8)
+        self._k = 0
+        self._publisher = self.create_publisher(
+            adapters.INPUTS[self._input_type].msg_type, 'input',
+            qos_profile(self.get_parameter('qos').value, 10))
+        self._timer = self.create_timer(1.0 / rate, self.on_timer)
+        self.get_logger().info(
+            f'publishing a tumbling body as {self._input_type} on '
+            f'{self._publisher.topic_name} at {rate:g} Hz, {self._samples} samples per cycle, '
+            f'through gimbal lock of {self._sequence} and theta = pi')
+
+    def on_timer(self) -> None:
+        """Publish the next sample."""
+        k = self._k
+        self._k += 1
+        every = self.get_parameter('bad_input_every').value
+        header = Header(stamp=self.get_clock().now().to_msg(), frame_id=self._frame_id)
+        q = tumbling_quaternion(k, self._samples, self._sequence)
+        bad = every > 0 and k % every == every - 1
+        self._publisher.publish(
+            make_message(self._input_type, header, q, self._sequence, self._angle_unit, bad))
+
+
+def main(args: Optional[List[str]] = None) -> None:
+    """Run demo_source until SIGINT or SIGTERM."""
+    rclpy.init(args=args)
+    node = None
+    try:
+        node = DemoSource()
+        rclpy.spin(node)
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    finally:
+        if node is not None:
+            node.destroy_node()
+        rclpy.try_shutdown()
+
+
+if __name__ == '__main__':
+    main()

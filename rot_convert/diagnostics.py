@@ -1,0 +1,239 @@
+"""
+A small equivalent of ``diagnostic_updater`` (REP 107), which is not on PyPI.
+
+* :class:`Updater` owns a timer and the ``/diagnostics`` publisher; every period it asks
+  each registered task to fill a :class:`TaskStatus` and publishes them in one
+  DiagnosticArray.
+* :class:`RateMeter` measures an event rate over a window of periods with the node clock;
+  it reports no rate (never a division by zero) while time stands still, as it does under
+  ``use_sim_time`` with a paused clock.
+* :class:`ConversionCounters` holds the counts the ``converter`` node reports; it is
+  updated per message with a few integer increments.
+"""
+
+from collections import deque
+from typing import Callable, Dict, List, Optional
+
+from diagnostic_msgs.msg import DiagnosticArray
+from diagnostic_msgs.msg import DiagnosticStatus
+from diagnostic_msgs.msg import KeyValue
+from rclpy.clock import Clock
+from rclpy.node import Node
+from rclpy.qos import QoSProfile
+from rot_convert.core.errors import REASONS
+from rot_convert.core.report import Level
+from rot_convert.core.report import SingularityReport
+
+_BYTE_OF_LEVEL = {0: DiagnosticStatus.OK, 1: DiagnosticStatus.WARN, 2: DiagnosticStatus.ERROR,
+                  3: DiagnosticStatus.STALE}
+
+
+class TaskStatus:
+    """
+    A status being filled by a task: level, summary message and key/values.
+
+    Levels are kept as ints internally (0 OK, 1 WARN, 2 ERROR, 3 STALE) and written as
+    the DiagnosticStatus bytes.
+    """
+
+    __slots__ = ('name', 'hardware_id', 'level', 'message', 'values')
+
+    def __init__(self, name: str, hardware_id: str = '') -> None:
+        self.name = name
+        self.hardware_id = hardware_id
+        self.level = 0
+        self.message = ''
+        self.values: List[KeyValue] = []
+
+    def summary(self, level: int, message: str) -> None:
+        """Set the level and the summary message."""
+        self.level = int(level)
+        self.message = message
+
+    def add(self, key: str, value: object) -> None:
+        """Append one key/value; the value is written with ``str``."""
+        self.values.append(KeyValue(key=key, value=str(value)))
+
+    def to_msg(self) -> DiagnosticStatus:
+        """Return the DiagnosticStatus message."""
+        return DiagnosticStatus(
+            level=_BYTE_OF_LEVEL[self.level], name=self.name, message=self.message,
+            hardware_id=self.hardware_id, values=self.values)
+
+
+class Updater:
+    """
+    Publish the statuses of registered tasks on ``/diagnostics`` every ``period`` seconds.
+
+    The timer runs on the node clock, so it follows ``use_sim_time`` like the C++ and
+    Python ``diagnostic_updater``.
+    """
+
+    def __init__(self, node: Node, period: float, hardware_id: str = '') -> None:
+        self._node = node
+        self._hardware_id = hardware_id
+        self._tasks: List[tuple] = []
+        self._publisher = node.create_publisher(
+            DiagnosticArray, '/diagnostics', QoSProfile(depth=10))
+        self._period = period
+        self._timer = node.create_timer(period, self.update)
+
+    @property
+    def period(self) -> float:
+        """Return the publishing period in seconds."""
+        return self._period
+
+    def add(self, name: str, task: Callable[[TaskStatus], None]) -> None:
+        """Register a task that fills the status called ``name`` each period."""
+        self._tasks.append((name, task))
+
+    def set_period(self, period: float) -> None:
+        """Change the publishing period; the next update comes one new period from now."""
+        if period == self._period:
+            return
+        self._node.destroy_timer(self._timer)
+        self._period = period
+        self._timer = self._node.create_timer(period, self.update)
+
+    def update(self) -> None:
+        """Run every task and publish their statuses now."""
+        array = DiagnosticArray()
+        array.header.stamp = self._node.get_clock().now().to_msg()
+        for name, task in self._tasks:
+            status = TaskStatus(name, self._hardware_id)
+            task(status)
+            array.status.append(status.to_msg())
+        self._publisher.publish(array)
+
+    def destroy(self) -> None:
+        """Destroy the timer and the publisher."""
+        self._node.destroy_timer(self._timer)
+        self._node.destroy_publisher(self._publisher)
+
+
+class RateMeter:
+    """
+    Rate of a growing count over the last ``window`` samples, on a given clock.
+
+    Call :meth:`sample` once per period with the cumulative count. The rate is None until
+    two samples lie at different times, so a clock that stands still never divides by zero;
+    a clock that jumps back (a restarted simulation) restarts the window.
+    """
+
+    def __init__(self, clock: Clock, window: int = 5) -> None:
+        self._clock = clock
+        self._samples: deque = deque(maxlen=window + 1)
+
+    def sample(self, count: int) -> Optional[float]:
+        """Record ``count`` now and return the events per second over the window, or None."""
+        now = self._clock.now().nanoseconds
+        if self._samples and now < self._samples[-1][0]:
+            self._samples.clear()
+        self._samples.append((now, count))
+        t0, c0 = self._samples[0]
+        dt = (now - t0) * 1e-9
+        if dt <= 0.0:
+            return None
+        return (count - c0) / dt
+
+
+class ConversionCounters:
+    """
+    Counts of the ``converter`` node since start, and the worst level of the period.
+
+    ``rejected`` has one key per :data:`rot_convert.core.errors.REASONS` entry.
+    ``near_gimbal_lock`` includes the messages ``at_gimbal_lock``.
+    """
+
+    __slots__ = ('received', 'converted', 'skipped_no_orientation', 'rejected', 'normalised',
+                 'projected', 'near_gimbal_lock', 'at_gimbal_lock', 'near_zero', 'near_pi',
+                 'qos_incompatible', 'worst', 'period_events')
+
+    def __init__(self) -> None:
+        self.received = 0
+        self.converted = 0
+        self.skipped_no_orientation = 0
+        self.rejected: Dict[str, int] = dict.fromkeys(REASONS, 0)
+        self.normalised = 0
+        self.projected = 0
+        self.near_gimbal_lock = 0
+        self.at_gimbal_lock = 0
+        self.near_zero = 0
+        self.near_pi = 0
+        self.qos_incompatible = 0
+        self.worst = 0
+        self.period_events: Dict[str, int] = {}
+
+    def record(self, report: SingularityReport) -> None:
+        """Count one converted message and its report."""
+        self.converted += 1
+        if not report.messages:
+            return
+        if report.level > self.worst:
+            self.worst = int(report.level)
+        if report.near_gimbal_lock:
+            self.near_gimbal_lock += 1
+            self._event('at gimbal lock' if report.at_gimbal_lock else 'near gimbal lock')
+            if report.at_gimbal_lock:
+                self.at_gimbal_lock += 1
+        if report.near_zero:
+            self.near_zero += 1
+        if report.near_pi:
+            self.near_pi += 1
+            self._event('axis-angle near pi')
+        if report.normalised:
+            self.normalised += 1
+            self._event('quaternion normalised')
+        if report.projected:
+            self.projected += 1
+            self._event('matrix projected')
+
+    def reject(self, reason: str) -> None:
+        """Count one rejected message."""
+        self.rejected[reason] = self.rejected.get(reason, 0) + 1
+        self.worst = int(Level.ERROR)
+        self._event(f'rejected ({reason})')
+
+    def qos_event(self) -> None:
+        """Count one incompatible-QoS event."""
+        self.qos_incompatible += 1
+        if self.worst < Level.WARN:
+            self.worst = int(Level.WARN)
+        self._event('incompatible QoS')
+
+    def _event(self, what: str) -> None:
+        self.period_events[what] = self.period_events.get(what, 0) + 1
+
+    def end_period(self) -> tuple:
+        """Return (worst level, events of the period) and start a new period."""
+        worst, events = self.worst, self.period_events
+        self.worst = 0
+        self.period_events = {}
+        return worst, events
+
+    def fill(self, status: TaskStatus, rate: Optional[float]) -> None:
+        """Write the summary of the period and every count into ``status``."""
+        worst, events = self.end_period()
+        if events:
+            message = ', '.join(f'{what}: {n}' for what, n in events.items())
+        elif self.received == 0:
+            message = 'waiting for input'
+        elif rate == 0.0:
+            message = 'no input in the last periods'
+        else:
+            message = 'converting'
+        status.summary(worst, message)
+        status.add('received', self.received)
+        status.add('converted', self.converted)
+        status.add('rejected', sum(self.rejected.values()))
+        for reason, n in self.rejected.items():
+            status.add(f'rejected {reason}', n)
+        status.add('skipped (imu without orientation)', self.skipped_no_orientation)
+        status.add('normalised', self.normalised)
+        status.add('projected', self.projected)
+        status.add('near gimbal lock', self.near_gimbal_lock)
+        status.add('at gimbal lock', self.at_gimbal_lock)
+        status.add('axis-angle near 0', self.near_zero)
+        status.add('axis-angle near pi', self.near_pi)
+        status.add('incompatible QoS events', self.qos_incompatible)
+        status.add('input rate (Hz)', 'unknown' if rate is None else f'{rate:.3f}')
