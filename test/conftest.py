@@ -1,0 +1,281 @@
+"""
+Shared fixtures and helpers for the tests that talk over DDS.
+
+* ``ros_domain``: a ROS_DOMAIN_ID in 1..101 that no other test on this machine holds (an
+  fcntl lock on ``/tmp/rot_convert_domain_<id>.lock`` for the test's duration), set in the
+  environment together with ``ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST``.
+* ``ros_context``: a private rclpy Context on that domain, without signal handlers, and
+  ``ros_executor`` a SingleThreadedExecutor on it; both torn down after the test.
+* ``ros_processes``: a :class:`ProcessLauncher` for installed executables (own session
+  each, output to files, signals to the process group) that kills whatever is left.
+* :func:`spin_until`, :func:`wait_for`: every wait has a timeout.
+
+The venv's ``ros_wheels_bootstrapper`` .pth hook re-executes each Python process once
+(``os.execve``, same pid) to set LD_LIBRARY_PATH, so the pid that Popen returns is the
+node's own pid and a signal sent to it (or to its process group) reaches the node.
+"""
+
+import errno
+import fcntl
+import os
+from pathlib import Path
+import random
+import signal
+import subprocess
+import sys
+import time
+from typing import Callable, Dict, Iterator, List, Optional, Sequence
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+
+#: The colcon install space the process tests use (``make test`` builds it first).
+INSTALL_BASE = Path(os.environ.get('ROT_CONVERT_INSTALL_BASE', ROOT / 'install'))
+
+DOMAIN_IDS = range(1, 102)
+
+# No DDS traffic leaves the loopback interface, whatever the caller's environment says.
+os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
+os.environ.pop('ROS_STATIC_PEERS', None)
+
+
+def python_site_packages(install_base: Path, package: str = 'rot_convert') -> Path:
+    """Return the site-packages directory of ``package`` in a colcon install space."""
+    version = f'python{sys.version_info.major}.{sys.version_info.minor}'
+    return install_base / package / 'lib' / version / 'site-packages'
+
+
+def executable(name: str, install_base: Path = INSTALL_BASE) -> Path:
+    """Return the path of an installed executable of rot_convert (``ros2 run`` runs it)."""
+    return install_base / 'rot_convert' / 'lib' / 'rot_convert' / name
+
+
+def params_file(install_base: Path = INSTALL_BASE) -> Path:
+    """Return the installed ``config/params.yaml``."""
+    return install_base / 'rot_convert' / 'share' / 'rot_convert' / 'config' / 'params.yaml'
+
+
+def ros_env(domain_id: int, install_base: Path = INSTALL_BASE,
+            extra: Optional[Dict[str, str]] = None) -> Dict[str, str]:
+    """
+    Return the environment for a ROS process on ``domain_id``, loopback only.
+
+    PYTHONPATH gets the install space's site-packages first, as sourcing
+    ``install/setup.bash`` would, so the installed executables import the installed package.
+    """
+    env = dict(os.environ)
+    env['ROS_DOMAIN_ID'] = str(domain_id)
+    env['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
+    env.pop('ROS_STATIC_PEERS', None)
+    env['PYTHONUNBUFFERED'] = '1'
+    env['RCUTILS_LOGGING_BUFFERED_STREAM'] = '0'
+    paths = [str(python_site_packages(install_base))]
+    if env.get('PYTHONPATH'):
+        paths.append(env['PYTHONPATH'])
+    env['PYTHONPATH'] = os.pathsep.join(paths)
+    env.update(extra or {})
+    return env
+
+
+# --- bounded waits -------------------------------------------------------------------------
+
+def wait_for(predicate: Callable[[], bool], timeout: float, interval: float = 0.02) -> bool:
+    """Poll ``predicate`` until it is true or ``timeout`` seconds pass; return its last value."""
+    deadline = time.monotonic() + timeout
+    while True:
+        if predicate():
+            return True
+        if time.monotonic() >= deadline:
+            return False
+        time.sleep(interval)
+
+
+def spin_until(executor: object, predicate: Callable[[], bool], timeout: float) -> bool:
+    """Spin ``executor`` until ``predicate`` is true or ``timeout`` seconds pass."""
+    deadline = time.monotonic() + timeout
+    while not predicate():
+        remaining = deadline - time.monotonic()
+        if remaining <= 0.0:
+            return predicate()
+        executor.spin_once(timeout_sec=min(0.05, remaining))
+    return True
+
+
+def spin_for(executor: object, seconds: float) -> None:
+    """Spin ``executor`` for ``seconds`` (to let messages that should not come, not come)."""
+    spin_until(executor, lambda: False, seconds)
+
+
+# --- domains -------------------------------------------------------------------------------
+
+class DomainLock:
+    """Hold an exclusive fcntl lock on the lock file of one ROS domain id."""
+
+    def __init__(self, ids: Sequence[int] = DOMAIN_IDS) -> None:
+        self.domain_id: Optional[int] = None
+        self._file = None
+        candidates = list(ids)
+        random.shuffle(candidates)
+        for domain_id in candidates:
+            handle = open(f'/tmp/rot_convert_domain_{domain_id}.lock', 'a+')
+            try:
+                fcntl.flock(handle, fcntl.LOCK_EX | fcntl.LOCK_NB)
+            except OSError as error:
+                handle.close()
+                if error.errno in (errno.EAGAIN, errno.EACCES):
+                    continue
+                raise
+            self.domain_id, self._file = domain_id, handle
+            return
+        raise RuntimeError(f'no free ROS domain id in {ids}')
+
+    def release(self) -> None:
+        """Release the lock."""
+        if self._file is not None:
+            fcntl.flock(self._file, fcntl.LOCK_UN)
+            self._file.close()
+            self._file = None
+
+
+@pytest.fixture
+def ros_domain(monkeypatch: pytest.MonkeyPatch) -> Iterator[int]:
+    """Hold a free ROS domain id for this test and set it in the environment."""
+    lock = DomainLock()
+    monkeypatch.setenv('ROS_DOMAIN_ID', str(lock.domain_id))
+    monkeypatch.setenv('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
+    try:
+        yield lock.domain_id
+    finally:
+        lock.release()
+
+
+# --- in-process rclpy ------------------------------------------------------------------------
+
+@pytest.fixture
+def ros_context(ros_domain: int) -> Iterator[object]:
+    """Yield a private, initialised rclpy Context on the test's domain."""
+    import rclpy
+    from rclpy.context import Context
+    from rclpy.signals import SignalHandlerOptions
+
+    context = Context()
+    rclpy.init(context=context, domain_id=ros_domain,
+               signal_handler_options=SignalHandlerOptions.NO)
+    try:
+        yield context
+    finally:
+        rclpy.try_shutdown(context=context)
+
+
+@pytest.fixture
+def ros_executor(ros_context: object) -> Iterator[object]:
+    """Yield a SingleThreadedExecutor on the private context; its nodes are destroyed after."""
+    from rclpy.executors import SingleThreadedExecutor
+
+    executor = SingleThreadedExecutor(context=ros_context)
+    try:
+        yield executor
+    finally:
+        for node in list(executor.get_nodes()):
+            executor.remove_node(node)
+            node.destroy_node()
+        executor.shutdown(timeout_sec=1.0)
+
+
+# --- processes -----------------------------------------------------------------------------
+
+class RosProcess:
+    """An installed executable running in its own session, output captured to a file."""
+
+    def __init__(self, args: List[str], env: Dict[str, str], log_path: Path) -> None:
+        self.args = args
+        self.log_path = log_path
+        self._log = open(log_path, 'wb')
+        self.popen = subprocess.Popen(
+            args, env=env, stdin=subprocess.DEVNULL, stdout=self._log,
+            stderr=subprocess.STDOUT, start_new_session=True)
+        self.pid = self.popen.pid
+
+    def output(self) -> str:
+        """Return what the process printed so far (stdout and stderr)."""
+        self._log.flush()
+        return self.log_path.read_text(errors='replace')
+
+    def wait_for_output(self, text: str, timeout: float) -> bool:
+        """Wait until ``text`` appears in the output or the process ends."""
+        return wait_for(lambda: text in self.output() or self.popen.poll() is not None,
+                        timeout) and text in self.output()
+
+    def send_signal(self, sig: int) -> None:
+        """Send ``sig`` to the process group (the process and anything it started)."""
+        try:
+            os.killpg(self.pid, sig)
+        except ProcessLookupError:
+            pass
+
+    def wait(self, timeout: float) -> Optional[int]:
+        """Wait at most ``timeout`` seconds; return the exit status or None if still running."""
+        try:
+            return self.popen.wait(timeout)
+        except subprocess.TimeoutExpired:
+            return None
+
+    def group_alive(self) -> bool:
+        """Return whether any process of the group is left."""
+        try:
+            os.killpg(self.pid, 0)
+        except ProcessLookupError:
+            return False
+        except PermissionError:
+            return True
+        return True
+
+    def kill(self) -> None:
+        """SIGKILL the whole group and reap the process."""
+        self.send_signal(signal.SIGKILL)
+        self.wait(5.0)
+        self._log.close()
+
+
+class ProcessLauncher:
+    """Start installed executables on one domain; :meth:`cleanup` kills what is left."""
+
+    def __init__(self, domain_id: int, log_dir: Path,
+                 install_base: Path = INSTALL_BASE) -> None:
+        self.domain_id = domain_id
+        self.log_dir = log_dir
+        self.install_base = install_base
+        self.processes: List[RosProcess] = []
+
+    def start(self, name: str, *args: str, extra_env: Optional[Dict[str, str]] = None,
+              install_base: Optional[Path] = None) -> RosProcess:
+        """Start ``lib/rot_convert/<name>`` with ``args`` (e.g. ``--ros-args ...``)."""
+        base = install_base or self.install_base
+        path = executable(name, base)
+        if not path.exists():
+            pytest.fail(f'{path} not found: run `make build` (colcon build) first')
+        log_path = self.log_dir / f'{name}-{len(self.processes)}.log'
+        process = RosProcess([str(path), *args], ros_env(self.domain_id, base, extra_env),
+                             log_path)
+        self.processes.append(process)
+        return process
+
+    def cleanup(self) -> List[str]:
+        """Kill every process still running; return the names of those that were."""
+        left = []
+        for process in self.processes:
+            if process.popen.poll() is None or process.group_alive():
+                left.append(Path(process.args[0]).name)
+            process.kill()
+        return left
+
+
+@pytest.fixture
+def ros_processes(ros_domain: int, tmp_path: Path) -> Iterator[ProcessLauncher]:
+    """Yield a ProcessLauncher on the test's domain; nothing it started survives the test."""
+    launcher = ProcessLauncher(ros_domain, tmp_path)
+    try:
+        yield launcher
+    finally:
+        launcher.cleanup()
