@@ -198,6 +198,23 @@ for _alias, _seq in _SEQUENCE_OBJECTS.items():
 del _alias, _seq, _i, _j, _k
 
 
+def _matrix_map(plan: tuple) -> tuple:
+    """Return, per entry of R (row major), its canonical source entry and sign."""
+    _, i, j, k, p, _, _ = plan
+    ax = (i, j, k)
+    sign = (1.0, 1.0, float(p))
+    source = [0] * 9
+    signs = [1.0] * 9
+    for row in range(3):
+        for col in range(3):
+            source[3 * ax[row] + ax[col]] = 3 * row + col
+            signs[3 * ax[row] + ax[col]] = sign[row] * sign[col]
+    return tuple(source), tuple(signs)
+
+
+_MATRIX_MAPS = {plan[0].name: _matrix_map(plan) for plan in _PLANS.values()}
+
+
 def _plan(sequence) -> tuple:
     """Return the precomputed plan of a sequence, or raise RotationError 'sequence'."""
     try:
@@ -331,15 +348,12 @@ def matrix_from_euler(angles, sequence: str = 'xyz') -> tuple:
              (sc * cb, sc * sb * sa + cc * ca, sc * sb * ca - cc * sa),
              (-sb, cb * sa, cb * ca))
     # Back from the canonical frame (e_i, e_j, p e_k): R[ax m][ax n] = s_m s_n M[m][n].
-    ax = (i, j, k)
-    sign = (1.0, 1.0, float(p))
-    r = [[0.0, 0.0, 0.0], [0.0, 0.0, 0.0], [0.0, 0.0, 0.0]]
-    for row in range(3):
-        r_row = r[ax[row]]
-        m_row = m[row]
-        for col in range(3):
-            r_row[ax[col]] = sign[row] * sign[col] * m_row[col]
-    return (tuple(r[0]), tuple(r[1]), tuple(r[2]))
+    (s0, s1, s2, s3, s4, s5, s6, s7, s8), (g0, g1, g2, g3, g4, g5, g6, g7, g8) = \
+        _MATRIX_MAPS[seq.name]
+    f = m[0] + m[1] + m[2]
+    return ((g0 * f[s0], g1 * f[s1], g2 * f[s2]),
+            (g3 * f[s3], g4 * f[s4], g5 * f[s5]),
+            (g6 * f[s6], g7 * f[s7], g8 * f[s8]))
 
 
 def _from_quaternion(q, plan: tuple) -> tuple:
