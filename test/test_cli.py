@@ -72,7 +72,7 @@ def test_axis_angle_and_matrix_inputs_agree() -> None:
     rv = Rotation.from_rotvec([0.3, -1.1, 0.4])
     a = json.loads(rot_convert('--json', 'axis_angle', '0.3', '-1.1', '0.4').stdout)
     m = rv.as_matrix().ravel()
-    b = json.loads(rot_convert('--json', 'matrix', *(repr(v) for v in m)).stdout)
+    b = json.loads(rot_convert('--json', 'matrix', *(repr(float(v)) for v in m)).stdout)
     assert np.allclose(a['euler']['angles'], b['euler']['angles'], atol=1e-12)
     assert np.allclose(a['axis_angle']['rotation_vector'], [0.3, -1.1, 0.4], atol=1e-12)
     assert same_rotation(b['quaternion'], rv)
@@ -108,7 +108,7 @@ def test_human_table() -> None:
     (('--bogus', 'quaternion', '0', '0', '0', '1'), 'unknown option'),
     (('rotor', '1'), 'unknown kind'),
     (('matrix', '1', '0', '0', '0', '1', '0', '0', '0', '-1'), 'det'),
-    (('matrix', '1', '0', '0', '0', '2', '0', '0', '0', '1'), 'orthonormal'),
+    (('matrix', '1', '0', '0', '0', '2', '0', '0', '0', '1'), '||r^t r - i||_f <= 0.1'),
 ])
 def test_bad_arguments_exit_2_with_one_line(args: tuple, message: str) -> None:
     result = rot_convert(*args)
