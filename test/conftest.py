@@ -8,6 +8,7 @@ Shared fixtures and helpers for the tests that talk over DDS.
   ``ros_executor`` a SingleThreadedExecutor on it; both torn down after the test.
 * ``ros_processes``: a :class:`ProcessLauncher` for installed executables (own session
   each, output to files, signals to the process group) that kills whatever is left.
+* :class:`Harness`: a test node with publishers and collecting subscriptions.
 * :func:`spin_until`, :func:`wait_for`: every wait has a timeout.
 
 The venv's ``ros_wheels_bootstrapper`` .pth hook re-executes each Python process once
@@ -181,6 +182,59 @@ def ros_executor(ros_context: object) -> Iterator[object]:
             executor.remove_node(node)
             node.destroy_node()
         executor.shutdown(timeout_sec=1.0)
+
+
+class Harness:
+    """
+    A test node on an executor: publishers, collecting subscriptions, bounded spinning.
+
+    ``collect`` returns a list that fills as messages arrive; ``wait_matched`` waits until
+    every publisher has a subscriber and every collector a publisher.
+    """
+
+    def __init__(self, executor: object, context: object, name: str = 'harness',
+                 timeout: float = 10.0) -> None:
+        from rclpy.node import Node
+
+        self.executor = executor
+        self.timeout = timeout
+        self.node = Node(name, context=context)
+        executor.add_node(self.node)
+        self.publishers: List[object] = []
+        self.subscriptions: List[object] = []
+
+    def publisher(self, msg_type: type, topic: str, qos: object = None) -> object:
+        """Create a publisher that wait_matched waits for; reliable, depth 50 by default."""
+        publisher = self.node.create_publisher(msg_type, topic, qos or reliable_qos())
+        self.publishers.append(publisher)
+        return publisher
+
+    def collect(self, msg_type: type, topic: str, qos: object = None) -> List[object]:
+        """Subscribe to ``topic`` (reliable, depth 50 by default); return the message list."""
+        received: List[object] = []
+        self.subscriptions.append(self.node.create_subscription(
+            msg_type, topic, received.append, qos or reliable_qos()))
+        return received
+
+    def spin_until(self, predicate: Callable[[], bool], timeout: Optional[float] = None
+                   ) -> bool:
+        """Spin until ``predicate`` is true or the timeout passes; return the predicate."""
+        return spin_until(self.executor, predicate, self.timeout if timeout is None else timeout)
+
+    def wait_matched(self, timeout: Optional[float] = None) -> None:
+        """Wait until every publisher and collector is matched, or fail the test."""
+        assert self.spin_until(lambda: all(
+            p.get_subscription_count() > 0 for p in self.publishers) and all(
+            s.get_publisher_count() > 0 for s in self.subscriptions), timeout), (
+            'discovery timed out')
+
+
+def reliable_qos(depth: int = 50) -> object:
+    """Return a reliable, volatile, keep-last QoS profile."""
+    from rclpy.qos import QoSProfile
+    from rclpy.qos import ReliabilityPolicy
+
+    return QoSProfile(depth=depth, reliability=ReliabilityPolicy.RELIABLE)
 
 
 # --- processes -----------------------------------------------------------------------------

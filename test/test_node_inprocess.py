@@ -10,11 +10,11 @@ changes accepted and rejected; QoS compatibility and incompatibility events.
 """
 
 import math
-from typing import Any, Dict, List, Optional
+from typing import Any, Dict, Optional
 
 from builtin_interfaces.msg import Time
+from conftest import Harness
 from conftest import spin_for
-from conftest import spin_until
 from diagnostic_msgs.msg import DiagnosticArray
 from diagnostic_msgs.msg import DiagnosticStatus
 from geometry_msgs.msg import PoseStamped
@@ -25,7 +25,6 @@ from geometry_msgs.msg import Vector3Stamped
 from nav_msgs.msg import Odometry
 import numpy as np
 import pytest
-from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.parameter_client import AsyncParameterClient
 from rclpy.qos import DurabilityPolicy
@@ -46,37 +45,6 @@ TIMEOUT = 10.0
 RELIABLE = QoSProfile(depth=50, reliability=ReliabilityPolicy.RELIABLE)
 BEST_EFFORT = QoSProfile(depth=50, reliability=ReliabilityPolicy.BEST_EFFORT)
 ALL_OUTPUTS = ['quaternion', 'euler', 'axis_angle', 'matrix']
-
-
-class Harness:
-    """A test node: publishers, collecting subscriptions and bounded spinning."""
-
-    def __init__(self, executor: Any, context: Any) -> None:
-        self.executor = executor
-        self.node = Node('harness', context=context)
-        executor.add_node(self.node)
-        self.publishers: List[Any] = []
-        self.subscriptions: List[Any] = []
-
-    def publisher(self, msg_type: type, topic: str, qos: QoSProfile = RELIABLE) -> Any:
-        publisher = self.node.create_publisher(msg_type, topic, qos)
-        self.publishers.append(publisher)
-        return publisher
-
-    def collect(self, msg_type: type, topic: str, qos: QoSProfile = RELIABLE) -> List[Any]:
-        received: List[Any] = []
-        self.subscriptions.append(
-            self.node.create_subscription(msg_type, topic, received.append, qos))
-        return received
-
-    def spin_until(self, predicate: Any, timeout: float = TIMEOUT) -> bool:
-        return spin_until(self.executor, predicate, timeout)
-
-    def wait_matched(self) -> None:
-        """Wait until every publisher and collector of the harness is matched."""
-        assert self.spin_until(lambda: all(
-            p.get_subscription_count() > 0 for p in self.publishers) and all(
-            s.get_publisher_count() > 0 for s in self.subscriptions)), 'discovery timed out'
 
 
 def make_converter(executor: Any, context: Any, input_type: str, namespace: str = '/',
@@ -315,8 +283,8 @@ def test_matrix_and_imu_special_cases(ros_context: Any, ros_executor: Any) -> No
     imu_pub.publish(no_orientation)
     imu_pub.publish(Imu(header=Header(stamp=stamp(2), frame_id='imu'),
                         orientation=_ros_q((1.0, 0.0, 0.0, 0.0))))
-    assert harness.spin_until(lambda: len(matrix_sing) >= 3 and len(matrix_out) >= 2
-                             and len(imu_out) >= 1)
+    assert harness.spin_until(
+        lambda: len(matrix_sing) >= 3 and len(matrix_out) >= 2 and len(imu_out) >= 1)
     levels = [(a.status[0].level, a.status[0].message) for a in matrix_sing]
     assert levels[0][0] == DiagnosticStatus.ERROR and '(determinant)' in levels[0][1]
     assert levels[1][0] == DiagnosticStatus.ERROR and '(shape)' in levels[1][1]
@@ -430,8 +398,8 @@ def test_runtime_parameters(ros_context: Any, ros_executor: Any) -> None:
     assert euler[4].vector.z == pytest.approx(-2.0, abs=1e-12)
 
 
-def test_qos_default_receives_reliable_and_best_effort(ros_context: Any,
-                                                      ros_executor: Any) -> None:
+def test_qos_default_receives_reliable_and_best_effort(
+        ros_context: Any, ros_executor: Any) -> None:
     harness = Harness(ros_executor, ros_context)
     make_converter(ros_executor, ros_context, 'quaternion', '/a')
     make_converter(ros_executor, ros_context, 'quaternion', '/b', input_qos='reliable',
