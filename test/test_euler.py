@@ -258,8 +258,9 @@ def test_as_euler_matches_scipy_away_from_lock(seq, raw):
 @given(sequence, st.tuples(big_angle, angle, big_angle))
 def test_round_trip_from_angles(seq, angles):
     q = quaternion_from_euler(angles, seq)
-    R = matrix_from_euler(angles, seq)
-    for out in (euler_from_quaternion(q, seq), euler_from_matrix(R, seq)):
+    outs = [euler_from_quaternion(q, seq)] + [
+        euler_from_matrix(R, seq) for R in matrix_inputs(angles, seq, q)]
+    for out in outs:
         check_ranges(out, seq)
         assert distance(quaternion_from_euler(out, seq), q) <= REBUILD_TOL
 
@@ -345,6 +346,17 @@ def test_accuracy_sweep_1e5(request):
 
 # -- gimbal lock ---------------------------------------------------------------------------
 
+def matrix_inputs(angles, seq: str, q) -> list:
+    """
+    Return the matrix of a rotation computed three ways.
+
+    From the angles (small entries then carry only relative rounding), from the quaternion
+    (small entries carry absolute rounding ~eps, as in real data), and by scipy.
+    """
+    return [matrix_from_euler(angles, seq), matrices(np.array([q]))[0],
+            Rotation.from_euler(seq, angles).as_matrix().tolist()]
+
+
 def lock_first_angle(seq: str, t1: float, singular: float, t3: float) -> float:
     """Return the first angle of the lock rule table of the module docstring."""
     parsed = parse_sequence(seq)
@@ -364,19 +376,21 @@ def test_exact_gimbal_lock_same_in_both_paths(seq):
             for t3 in OUTER[::-1]:
                 angles = (t1, singular, t3)
                 q = quaternion_from_euler(angles, seq)
-                R = matrix_from_euler(angles, seq)
                 from_q, margin_q, lock_q = euler_from_quaternion_with_margin(q, seq)
-                from_m, margin_m, lock_m = euler_from_matrix_with_margin(R, seq)
-                assert lock_q and lock_m, (angles, margin_q, margin_m)
-                assert margin_q <= GIMBAL_LOCK_EPS and margin_m <= GIMBAL_LOCK_EPS
-                assert from_q[2] == 0.0 and from_m[2] == 0.0
-                assert wrapped(from_q[0] - from_m[0]) < 1e-14
+                assert lock_q and margin_q <= GIMBAL_LOCK_EPS, (angles, margin_q)
+                assert from_q[2] == 0.0
                 assert wrapped(from_q[0] - lock_first_angle(seq, t1, singular, t3)) < 1e-14
                 assert abs(from_q[1] - singular) < 1e-15
-                assert abs(from_m[1] - singular) < 1e-15
-                for out in (from_q, from_m):
-                    check_ranges(out, seq)
-                    assert distance(quaternion_from_euler(out, seq), q) <= REBUILD_TOL
+                check_ranges(from_q, seq)
+                assert distance(quaternion_from_euler(from_q, seq), q) <= REBUILD_TOL
+                for R in matrix_inputs(angles, seq, q):
+                    from_m, margin_m, lock_m = euler_from_matrix_with_margin(R, seq)
+                    assert lock_m and margin_m <= GIMBAL_LOCK_EPS, (angles, margin_m)
+                    assert from_m[2] == 0.0
+                    assert wrapped(from_q[0] - from_m[0]) < 1e-14
+                    assert abs(from_m[1] - singular) < 1e-15
+                    check_ranges(from_m, seq)
+                    assert distance(quaternion_from_euler(from_m, seq), q) <= REBUILD_TOL
 
 
 def test_lock_rule_examples():
@@ -405,9 +419,10 @@ def test_near_gimbal_lock_rebuilds_exactly(seq):
                 angles = (float(t1), toward(singular, margin), float(t3))
                 ref = Rotation.from_euler(seq, angles).as_quat(scalar_first=True)
                 q = quaternion_from_euler(angles, seq)
-                R = matrix_from_euler(angles, seq)
-                for out, got, locked in (euler_from_quaternion_with_margin(q, seq),
-                                         euler_from_matrix_with_margin(R, seq)):
+                results = [euler_from_quaternion_with_margin(q, seq)] + [
+                    euler_from_matrix_with_margin(R, seq)
+                    for R in matrix_inputs(angles, seq, q)]
+                for out, got, locked in results:
                     assert not locked
                     assert abs(got - margin) < 1e-15 + 1e-12 * margin
                     check_ranges(out, seq)
