@@ -6,7 +6,8 @@ It subscribes to ``<converter>/euler``, ``<converter>/axis_angle``,
 
 * at most ``lines_per_second`` lines of the latest conversion: stamp, Euler angles in
   degrees, axis-angle, and the level of that message's singularity report;
-* each singularity report (at most ``lines_per_second`` a second, the rest counted);
+* each singularity report (at most ``lines_per_second`` a second per level, the rest
+  counted);
 * a summary of every ``<converter node>: conversion`` status on ``/diagnostics``.
 """
 
@@ -102,8 +103,8 @@ class Monitor(Node):
         self._axis_angle: Optional[Vector3Stamped] = None
         self._printed_euler: Optional[Vector3Stamped] = None
         self._levels: Dict[tuple, str] = {}
-        self._last_report = 0.0
-        self._suppressed = 0
+        self._last_report: Dict[str, float] = {}
+        self._suppressed: Dict[str, int] = {}
         self._status_name = f'{prefix.rsplit("/", 1)[-1]}: conversion'
         # Best effort receives from the converter's reliable (or best-effort) publishers.
         qos = qos_profile_sensor_data
@@ -130,21 +131,22 @@ class Monitor(Node):
         self._axis_angle = msg
 
     def on_singularity(self, msg: DiagnosticArray) -> None:
-        """Print a singularity report, at most ``lines_per_second`` a second."""
+        """Print a singularity report, at most ``lines_per_second`` a second per level."""
         key = stamp_key(msg.header)
         for status in msg.status:
-            self._levels[key] = level_name(status.level)
+            level = level_name(status.level)
+            self._levels[key] = level
             if len(self._levels) > _RECENT:
                 self._levels.pop(next(iter(self._levels)))
             now = time.monotonic()
-            if now - self._last_report < self._min_interval:
-                self._suppressed += 1
+            if now - self._last_report.get(level, -math.inf) < self._min_interval:
+                self._suppressed[level] = self._suppressed.get(level, 0) + 1
                 continue
-            self._last_report = now
-            more = f' (+{self._suppressed} more)' if self._suppressed else ''
-            self._suppressed = 0
+            self._last_report[level] = now
+            more = self._suppressed.pop(level, 0)
+            more = f' (+{more} more)' if more else ''
             stamp = msg.header.stamp.sec + msg.header.stamp.nanosec * 1e-9
-            self._print(f'{stamp:14.3f}  ** {level_name(status.level)}: {status.message}{more}')
+            self._print(f'{stamp:14.3f}  ** {level}: {status.message}{more}')
 
     def on_diagnostics(self, msg: DiagnosticArray) -> None:
         """Print the converter's conversion status and learn its convention."""

@@ -79,6 +79,11 @@ def main(argv: Optional[List[str]] = None) -> int:
             print(f'run_demo: {cmd[0]} not found; build first (make build)', file=sys.stderr)
             return 1
     env = dict(os.environ)
+    # What sourcing install/setup.bash would add: the installed package comes first.
+    version = f'python{sys.version_info.major}.{sys.version_info.minor}'
+    site = options.install_base.resolve() / 'rot_convert' / 'lib' / version / 'site-packages'
+    env['PYTHONPATH'] = os.pathsep.join(
+        p for p in (str(site), env.get('PYTHONPATH', '')) if p)
     env.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
     env.setdefault('PYTHONUNBUFFERED', '1')
     print(f'run_demo: ROS_DOMAIN_ID={env.get("ROS_DOMAIN_ID", "0")}, discovery '
