@@ -17,7 +17,6 @@ from rot_convert.core.errors import RotationError
 from rot_convert.core.quaternion import check_quaternion, matrix_from_quaternion, Quaternion
 from scipy.spatial.transform import Rotation
 
-mpmath.mp.dps = 60
 SETTINGS = settings(max_examples=150, derandomize=True, deadline=None)
 
 unit = st.floats(-1.0, 1.0, allow_nan=False, allow_infinity=False)
@@ -33,6 +32,13 @@ AXES = [(1.0, 0.0, 0.0), (0.0, 1.0, 0.0), (0.0, 0.0, 1.0), (0.36, 0.48, -0.8),
 
 
 # -- mpmath references ---------------------------------------------------------------------------
+
+@pytest.fixture(autouse=True)
+def mp_precision():
+    """Run every test of this module with 60 significant digits in mpmath."""
+    with mpmath.workdps(60):
+        yield
+
 
 def mp_quaternion(axis, theta):
     """Return the float quaternion (cos(theta/2), axis sin(theta/2)) rounded from mpmath."""

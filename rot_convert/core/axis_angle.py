@@ -151,12 +151,18 @@ def quaternion_from_rotation_vector(rv) -> Quaternion:
         s = 0.5 - t2 * (1.0 / 48.0 - t2 * (1.0 / 3840.0 - t2 * (1.0 / 645120.0)))
         w = 1.0 - t2 * (1.0 / 8.0 - t2 * (1.0 / 384.0 - t2 * (1.0 / 46080.0)))
         return _new(Quaternion, (w, x * s, y * s, z * s))
-    t = hypot(x, y, z)
-    if t == _INF:
-        raise RotationError(f'expected {_ROTVEC_FORM}, got {_describe(rv)}', 'non_finite')
+    t = sqrt(t2) if t2 < _INF else _overflowed_norm(rv, x, y, z)
     h = 0.5 * t
     s = sin(h)
     return _new(Quaternion, (cos(h), x / t * s, y / t * s, z / t * s))
+
+
+def _overflowed_norm(rv, x: float, y: float, z: float) -> float:
+    """Return the norm of a vector whose squared norm overflowed, or raise 'non_finite'."""
+    t = hypot(x, y, z)
+    if t == _INF:
+        raise RotationError(f'expected {_ROTVEC_FORM}, got {_describe(rv)}', 'non_finite')
+    return t
 
 
 def matrix_from_rotation_vector(rv) -> tuple:
@@ -179,9 +185,7 @@ def matrix_from_rotation_vector(rv) -> tuple:
         b = 0.5 - t2 * (1.0 / 24.0 - t2 * (1.0 / 720.0 - t2 * (1.0 / 40320.0)))
     else:
         # Unit axis form, I + sin(t) hat(u) + 2 sin^2(t/2) hat(u)^2: exact for axis-aligned r.
-        t = hypot(x, y, z)
-        if t == _INF:
-            raise RotationError(f'expected {_ROTVEC_FORM}, got {_describe(rv)}', 'non_finite')
+        t = sqrt(t2) if t2 < _INF else _overflowed_norm(rv, x, y, z)
         x /= t
         y /= t
         z /= t
