@@ -4,6 +4,7 @@ import math
 
 from hypothesis import given, settings
 from hypothesis import strategies as st
+import mpmath
 import numpy as np
 import pytest
 from rot_convert.core.errors import RotationError
@@ -233,6 +234,19 @@ def test_nearest_rotation_is_nearest():
         for _ in range(50):
             other = Rotation.from_rotvec(rng.normal(scale=1e-3, size=3)).as_matrix() @ R
             assert np.linalg.norm(noisy - other) >= best
+
+
+def test_nearest_rotation_against_mpmath():
+    """The Newton polar factor is exact to rounding (numpy's SVD is only good to ~5e-15)."""
+    rng = np.random.default_rng(19)
+    for seed in range(12):
+        noisy = random_rotation(seed) + rng.normal(scale=0.05, size=(3, 3))
+        with mpmath.workdps(40):
+            X = mpmath.matrix(noisy.tolist())
+            for _ in range(12):
+                X = (X + (X ** -1).T) / 2
+            exact = np.array(X.tolist(), dtype=float)
+        np.testing.assert_allclose(nearest_rotation(noisy.tolist()), exact, rtol=0, atol=3e-16)
 
 
 def test_nearest_rotation_keeps_a_rotation():
