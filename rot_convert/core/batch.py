@@ -66,6 +66,15 @@ _CODE = {reason: index + 1 for index, reason in enumerate(REASONS)}
 
 # --------------------------------------------------------------------------- helpers
 
+def _quiet(function):
+    """Run a function with numpy's floating-point warnings off (those rows are handled)."""
+    @functools.wraps(function)
+    def wrapper(*args, **kwargs):
+        with np.errstate(invalid='ignore', divide='ignore', over='ignore'):
+            return function(*args, **kwargs)
+    return wrapper
+
+
 def _as_rows(values, tail: tuple, what: str) -> np.ndarray:
     """Return ``values`` as a float64 array of shape (N,) + tail, or raise 'shape'."""
     try:
@@ -145,6 +154,7 @@ def _scalar_error(check, row, *args) -> RotationError:
 
 # --------------------------------------------------------------------------- quaternions
 
+@_quiet
 def check_quaternions(
     quaternions,
     norm_tolerance: float = 1e-6,
@@ -205,6 +215,7 @@ def _check_quaternions(q: np.ndarray, max_norm_error: float) -> tuple:
     return unit, norm_error, codes
 
 
+@_quiet
 def matrix_from_quaternion(quaternions) -> np.ndarray:
     """Return the (N, 3, 3) rotation matrices of unit quaternions (N, 4) (lecture eq. 2.19)."""
     q = np.asarray(quaternions, dtype=np.float64)
@@ -219,6 +230,7 @@ def matrix_from_quaternion(quaternions) -> np.ndarray:
     ), (q.shape[0], 3, 3))
 
 
+@_quiet
 def quaternion_from_matrix(matrices) -> np.ndarray:
     """
     Return unit quaternions (N, 4), with w >= 0, of rotation matrices (N, 3, 3).
@@ -275,6 +287,7 @@ def quaternion_from_matrix(matrices) -> np.ndarray:
     return out
 
 
+@_quiet
 def apply_sign_policy(quaternions, policy: str, previous=None) -> np.ndarray:
     """
     Return quaternions (N, 4) with their sign chosen by ``policy``.
@@ -363,6 +376,7 @@ def _square3(x: np.ndarray, y: np.ndarray, z: np.ndarray) -> np.ndarray:
     return square
 
 
+@_quiet
 def axis_angle_from_quaternion(quaternions) -> tuple:
     """
     Return (axis (N, 3), angle (N,)) of quaternions (N, 4), angle in [0, pi].
@@ -388,6 +402,7 @@ def axis_angle_from_quaternion(quaternions) -> tuple:
     return axis, angle
 
 
+@_quiet
 def rotation_vector_from_quaternion(quaternions) -> np.ndarray:
     """
     Return the rotation vectors theta * axis (N, 3) of quaternions (N, 4).
@@ -417,63 +432,90 @@ def rotation_vector_from_quaternion(quaternions) -> np.ndarray:
     return out
 
 
+def _rotation_vector_norm(x, y, z, t2) -> tuple:
+    """Return (t, overflow): ||r|| (hypot where t2 overflowed) and the rows where t is inf."""
+    t = np.sqrt(t2)
+    big = t2 == np.inf
+    if not big.any():
+        return t, None
+    t[big] = np.hypot(np.hypot(x[big], y[big]), z[big])
+    overflow = t == np.inf
+    return t, (overflow if overflow.any() else None)
+
+
+def _raise_overflow(rv: np.ndarray, overflow) -> None:
+    """Raise the scalar path's 'non_finite' error for the first row whose norm overflows."""
+    if overflow is not None:
+        index = int(np.argmax(overflow))
+        error = _scalar_error(_axis_angle.quaternion_from_rotation_vector, rv[index])
+        _raise_row(index, str(error), error.reason)
+
+
+def _quaternion_from_rotation_vector(rv: np.ndarray) -> tuple:
+    """Return (quaternions, overflow rows or None) of rotation vectors (N, 3)."""
+    x, y, z = rv[:, 0], rv[:, 1], rv[:, 2]
+    t2 = _square3(x, y, z)
+    t, overflow = _rotation_vector_norm(x, y, z, t2)
+    h = 0.5 * t
+    out = np.empty((rv.shape[0], 4))
+    np.cos(h, out=out[:, 0])
+    s = np.sin(h, out=h)
+    np.divide(x, t, out=out[:, 1])
+    np.divide(y, t, out=out[:, 2])
+    np.divide(z, t, out=out[:, 3])
+    out[:, 1:] *= s[:, None]
+    small = t2 < _SMALL2
+    if small.any():
+        u = t2[small]
+        s = 0.5 - u * (1.0 / 48.0 - u * (1.0 / 3840.0 - u * (1.0 / 645120.0)))
+        out[small, 0] = 1.0 - u * (1.0 / 8.0 - u * (1.0 / 384.0 - u * (1.0 / 46080.0)))
+        out[small, 1:] = rv[small] * s[:, None]
+    return out, overflow
+
+
+@_quiet
 def quaternion_from_rotation_vector(rotation_vectors) -> np.ndarray:
     """
     Return quaternions (N, 4) of rotation vectors (N, 3) of any length (eq. 2.17).
 
     As :func:`rot_convert.core.axis_angle.quaternion_from_rotation_vector`, with its series
     below theta = 1e-3; w < 0 for rotation vectors longer than pi.
+
+    :raises RotationError: ``'non_finite'`` naming the first row whose norm overflows.
     """
     rv = np.asarray(rotation_vectors, dtype=np.float64)
-    x, y, z = rv[:, 0], rv[:, 1], rv[:, 2]
-    t2 = _square3(x, y, z)
-    t = np.sqrt(t2)
-    big = t2 == np.inf
-    if big.any():
-        t[big] = np.hypot(np.hypot(x[big], y[big]), z[big])
-    h = 0.5 * t
-    out = np.empty((rv.shape[0], 4))
-    np.cos(h, out=out[:, 0])
-    s = np.sin(h, out=h)
-    np.divide(s, t, out=s, where=t != 0.0)
-    small = t2 < _SMALL2
-    if small.any():
-        u = t2[small]
-        s[small] = 0.5 - u * (1.0 / 48.0 - u * (1.0 / 3840.0 - u * (1.0 / 645120.0)))
-        out[small, 0] = 1.0 - u * (1.0 / 8.0 - u * (1.0 / 384.0 - u * (1.0 / 46080.0)))
-    np.multiply(x, s, out=out[:, 1])
-    np.multiply(y, s, out=out[:, 2])
-    np.multiply(z, s, out=out[:, 3])
+    out, overflow = _quaternion_from_rotation_vector(rv)
+    _raise_overflow(rv, overflow)
     return out
 
 
+@_quiet
 def matrix_from_rotation_vector(rotation_vectors) -> np.ndarray:
     """
     Return rotation matrices (N, 3, 3) of rotation vectors (N, 3) (Rodrigues, eq. 2.4).
 
-    As :func:`rot_convert.core.axis_angle.matrix_from_rotation_vector`:
-    R = I + A hat(r) + B (r r^T - t^2 I), A = sin(t)/t, B = (1 - cos t)/t^2 = 2 (sin(t/2)/t)^2,
-    both by their series below t = 1e-3.
+    As :func:`rot_convert.core.axis_angle.matrix_from_rotation_vector`: below t = 1e-3
+    R = I + A hat(r) + B (r r^T - t^2 I) with the series of A = sin(t)/t and
+    B = (1 - cos t)/t^2; above, I + sin(t) hat(u) + 2 sin^2(t/2) hat(u)^2 with u = r / t.
+
+    :raises RotationError: ``'non_finite'`` naming the first row whose norm overflows.
     """
     rv = np.asarray(rotation_vectors, dtype=np.float64)
     x, y, z = rv[:, 0], rv[:, 1], rv[:, 2]
-    xx, yy, zz = x * x, y * y, z * z
-    t2 = xx + yy
-    t2 += zz
-    t = np.sqrt(t2)
-    big = t2 == np.inf
-    if big.any():
-        t[big] = np.hypot(np.hypot(x[big], y[big]), z[big])
-    a = np.sin(t)
-    np.divide(a, t, out=a, where=t != 0.0)
-    b = np.sin(0.5 * t)
-    np.divide(b, t, out=b, where=t != 0.0)
-    b *= 2.0 * b
+    t2 = _square3(x, y, z)
+    t, overflow = _rotation_vector_norm(x, y, z, t2)
+    _raise_overflow(rv, overflow)
     small = t2 < _SMALL2
+    x, y, z = x / t, y / t, z / t
+    a = np.sin(t)
+    b = np.sin(0.5 * t)
+    b *= 2.0 * b
     if small.any():
         u = t2[small]
         a[small] = 1.0 - u * (1.0 / 6.0 - u * (1.0 / 120.0 - u * (1.0 / 5040.0)))
         b[small] = 0.5 - u * (1.0 / 24.0 - u * (1.0 / 720.0 - u * (1.0 / 40320.0)))
+        x[small], y[small], z[small] = rv[small, 0], rv[small, 1], rv[small, 2]
+    xx, yy, zz = x * x, y * y, z * z
     bx = b * x
     bxy, bxz, byz = bx * y, bx * z, b * y * z
     ax, ay, az = a * x, a * y, a * z
@@ -496,6 +538,7 @@ def axis_angle_from_matrix(matrices) -> tuple:
 
 # --------------------------------------------------------------------------- matrices
 
+@_quiet
 def check_matrices(
     matrices,
     orthonormality_tolerance: float = 1e-6,
@@ -555,6 +598,7 @@ def _orthonormality_error(r: np.ndarray) -> np.ndarray:
     return np.sqrt(total, out=total)
 
 
+@_quiet
 def determinant(matrices) -> np.ndarray:
     """Return det R of (N, 3, 3) matrices (cofactor expansion along the first row)."""
     r = np.asarray(matrices, dtype=np.float64)
@@ -575,6 +619,7 @@ def determinant(matrices) -> np.ndarray:
     return det
 
 
+@_quiet
 def orthonormality_error(matrices) -> np.ndarray:
     """Return ||R^T R - I||_F of (N, 3, 3) matrices."""
     return _orthonormality_error(np.asarray(matrices, dtype=np.float64))
@@ -605,6 +650,7 @@ def _check_matrices(r: np.ndarray, tolerance: float, max_error: float) -> tuple:
     return rotations, error, det, codes
 
 
+@_quiet
 def nearest_rotation(matrices) -> np.ndarray:
     """
     Return the nearest rotations (N, 3, 3) to matrices with det > 0 (polar factor U V^T).
@@ -640,6 +686,7 @@ def _signed(value: np.ndarray, p: int) -> np.ndarray:
     return value if p > 0 else -value
 
 
+@_quiet
 def quaternion_from_euler(angles, sequence: str = 'xyz') -> np.ndarray:
     """
     Return unit quaternions (N, 4) of Euler angles (N, 3) in radians in ``sequence``.
@@ -694,6 +741,7 @@ def _finish_euler(first, middle, third, margin, locked, p, proper, extrinsic) ->
     return out, margin, locked
 
 
+@_quiet
 def euler_from_quaternion_with_margin(quaternions, sequence: str = 'xyz') -> tuple:
     """
     Return (angles (N, 3), gimbal_margin (N,), at_gimbal_lock (N,)) of quaternions (N, 4).
@@ -757,6 +805,7 @@ def _remainder(x: np.ndarray) -> np.ndarray:
     return x
 
 
+@_quiet
 def euler_from_matrix_with_margin(matrices, sequence: str = 'xyz') -> tuple:
     """
     Return (angles (N, 3), gimbal_margin (N,), at_gimbal_lock (N,)) of matrices (N, 3, 3).
@@ -932,15 +981,6 @@ def _finish(
         det, level, valid, _REASON_CODES[codes], errors, thresholds)
 
 
-def _quiet(function):
-    """Run a conversion with numpy's invalid-value warnings off (NaN rows are expected)."""
-    @functools.wraps(function)
-    def wrapper(*args, **kwargs):
-        with np.errstate(invalid='ignore', divide='ignore', over='ignore'):
-            return function(*args, **kwargs)
-    return wrapper
-
-
 def _check_mode(sequence: str, sign: str, on_error: str) -> str:
     """Check the options of a conversion and return the canonical sequence name."""
     _check_option(on_error, ON_ERROR, 'on_error')
@@ -984,6 +1024,11 @@ def convert_quaternions(
         thresholds.max_norm_error)
     return _finish(unit, name, sign, previous, thresholds, codes, rejected,
                    norm_error=norm_error)
+
+
+def _check_rotation_vector(rv) -> None:
+    """Check one rotation vector as convert_rotation_vector does (its norm may overflow)."""
+    _axis_angle.quaternion_from_rotation_vector(_axis_angle.check_rotation_vector(rv))
 
 
 def _non_finite_codes(values: np.ndarray) -> np.ndarray:
@@ -1033,8 +1078,10 @@ def convert_rotation_vectors(
     name = _check_mode(sequence, sign, on_error)
     rv = _as_rows(values, (3,), 'rotation vectors')
     codes = _non_finite_codes(rv)
-    rejected = _rejecter(rv, codes, on_error, _axis_angle.check_rotation_vector)
-    q = quaternion_from_rotation_vector(rv)
+    q, overflow = _quaternion_from_rotation_vector(rv)
+    if overflow is not None:
+        codes[overflow] = _CODE['non_finite']
+    rejected = _rejecter(rv, codes, on_error, _check_rotation_vector)
     if codes.any():
         q[codes != 0] = np.nan
     return _finish(q, name, sign, previous, thresholds, codes, rejected)
