@@ -146,8 +146,8 @@ def test_stdin_batch_matches_scalar_and_reports_bad_lines() -> None:
     assert result.returncode == 1
     rows = [json.loads(line) for line in result.stdout.splitlines()]
     assert len(rows) == 8
-    assert [('error' in r) for r in rows] == [False, False, False, True, True, False, False,
-                                                True]
+    bad = [('error' in r) for r in rows]
+    assert bad == [False, False, False, True, True, False, False, True]
     assert rows[3]['line'] == 6 and 'zero' in rows[3]['error']
     assert rows[4]['line'] == 7 and 'euler or axis_angle' in rows[4]['error']
     assert rows[7]['line'] == 10

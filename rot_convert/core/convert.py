@@ -14,8 +14,7 @@ with theta in [0, pi]. Quaternion sign by ``sign``: ``keep``, ``positive_w`` or
 ``continuous`` (same hemisphere as ``previous``).
 """
 
-from dataclasses import dataclass
-from typing import Optional, Sequence
+from typing import NamedTuple, Optional, Sequence
 
 from rot_convert.core.axis_angle import axis_angle_from_quaternion
 from rot_convert.core.axis_angle import check_rotation_vector
@@ -37,8 +36,7 @@ from rot_convert.core.report import SingularityReport
 from rot_convert.core.report import Thresholds
 
 
-@dataclass(frozen=True, slots=True)
-class Conversion:
+class Conversion(NamedTuple):
     """Every representation of one rotation, and the report of how it was obtained."""
 
     quaternion: Quaternion
@@ -53,6 +51,9 @@ class Conversion:
     def matrix(self) -> tuple:
         """Return the rotation matrix, rows first, computed from the quaternion."""
         return matrix_from_quaternion(self.quaternion)
+
+
+_new = tuple.__new__  # builds a Conversion without its Python-level __new__
 
 
 def _finish(
@@ -75,9 +76,9 @@ def _finish(
     axis, angle = axis_angle_from_quaternion(q)
     report = make_report(
         name, margin, locked, angle, thresholds, norm_error, orthonormality_error, determinant)
-    return Conversion(
+    return _new(Conversion, (
         q, angles, name, axis, angle, (axis[0] * angle, axis[1] * angle, axis[2] * angle),
-        report)
+        report))
 
 
 def convert_quaternion(

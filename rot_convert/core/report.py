@@ -25,6 +25,7 @@ turn that into an ERROR report of their own.
 from dataclasses import dataclass
 from enum import IntEnum
 import math
+from typing import NamedTuple
 
 #: The margin at or below which the first/third split is undetermined in floating point.
 GIMBAL_LOCK_EPS = 4.0 * 2.0 ** -52
@@ -57,10 +58,14 @@ class Thresholds:
 
 DEFAULT_THRESHOLDS = Thresholds()
 
+# Per-conversion fast paths: build the named tuple without its Python-level __new__.
+_new = tuple.__new__
+_OK = Level.OK
+_WARN = Level.WARN
 
-@dataclass(frozen=True, slots=True)
-class SingularityReport:
-    """How close a conversion came to a singularity, and what was repaired."""
+
+class SingularityReport(NamedTuple):
+    """How close a conversion came to a singularity, and what was repaired (immutable)."""
 
     level: Level
     messages: tuple
@@ -128,9 +133,9 @@ def make_report(
     normalised = norm_error > thresholds.norm_tolerance
     projected = orthonormality_error > thresholds.orthonormality_tolerance
     if not (near_lock or near_zero or near_pi or normalised or projected):
-        return SingularityReport(
-            Level.OK, (), sequence, gimbal_margin, False, False, angle, margin_pi,
-            False, False, norm_error, False, orthonormality_error, determinant, False)
+        return _new(SingularityReport, (
+            _OK, (), sequence, gimbal_margin, False, False, angle, margin_pi,
+            False, False, norm_error, False, orthonormality_error, determinant, False))
     messages = []
     if at_gimbal_lock:
         messages.append(
@@ -154,8 +159,8 @@ def make_report(
         messages.append(
             'matrix projected to the nearest rotation '
             f'(orthonormality error {orthonormality_error:.3g})')
-    level = Level.WARN if (near_lock or near_pi or normalised or projected) else Level.OK
-    return SingularityReport(
+    level = _WARN if (near_lock or near_pi or normalised or projected) else _OK
+    return _new(SingularityReport, (
         level, tuple(messages), sequence, gimbal_margin, at_gimbal_lock, near_lock, angle,
         margin_pi, near_zero, near_pi, norm_error, normalised, orthonormality_error,
-        determinant, projected)
+        determinant, projected))
