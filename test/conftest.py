@@ -221,6 +221,23 @@ class Harness:
         """Spin until ``predicate`` is true or the timeout passes; return the predicate."""
         return spin_until(self.executor, predicate, self.timeout if timeout is None else timeout)
 
+    def repeat_until(self, action: Callable[[], None], predicate: Callable[[], bool],
+                     period: float = 0.1, timeout: Optional[float] = None) -> bool:
+        """
+        Call ``action`` every ``period`` seconds, spinning, until ``predicate`` is true.
+
+        Use it to warm up a link to another process: discovery is asymmetric, so a
+        publisher of the other side may not know our subscriber yet when ours already
+        knows it, and volatile samples sent before that are lost.
+        """
+        deadline = time.monotonic() + (self.timeout if timeout is None else timeout)
+        while True:
+            action()
+            if self.spin_until(predicate, min(period, max(0.0, deadline - time.monotonic()))):
+                return True
+            if time.monotonic() >= deadline:
+                return False
+
     def wait_matched(self, timeout: Optional[float] = None) -> None:
         """Wait until every publisher and collector is matched, or fail the test."""
         assert self.spin_until(lambda: all(

@@ -1,0 +1,169 @@
+"""
+Test the installed ``converter`` executable in its own process, end to end over DDS.
+
+The process is ``install/rot_convert/lib/rot_convert/converter`` (what ``ros2 run`` runs)
+with the installed params file, on a private domain, loopback only. A few input types are
+driven end to end; SIGINT and SIGTERM must end it with status 0 within 2 s, leaving no
+process behind.
+"""
+
+import math
+from pathlib import Path
+import signal
+import time
+from typing import Any
+
+from conftest import Harness
+from conftest import params_file
+from conftest import ProcessLauncher
+from conftest import RosProcess
+from diagnostic_msgs.msg import DiagnosticArray
+from geometry_msgs.msg import QuaternionStamped
+from geometry_msgs.msg import Vector3Stamped
+import numpy as np
+import pytest
+from rot_convert import adapters
+from scipy.spatial.transform import Rotation
+from std_msgs.msg import Float64MultiArray
+from std_msgs.msg import Header
+from test_node_inprocess import conversion_status
+from test_node_inprocess import diag_values
+from test_node_inprocess import key
+from test_node_inprocess import make_input
+from test_node_inprocess import quat_wxyz
+from test_node_inprocess import stamp
+from test_node_inprocess import vec
+
+#: Bound on start-up and discovery of a freshly started process.
+START_TIMEOUT = 20.0
+#: Bound on a clean exit after SIGINT or SIGTERM (the issue's figure).
+STOP_TIMEOUT = 2.0
+
+
+def stop_cleanly(process: RosProcess, sig: int) -> None:
+    """Send ``sig``, expect exit status 0 within STOP_TIMEOUT and no process left."""
+    assert process.popen.poll() is None, process.output()
+    start = time.monotonic()
+    process.send_signal(sig)
+    status = process.wait(STOP_TIMEOUT)
+    elapsed = time.monotonic() - start
+    assert status == 0, f'exit status {status} after {signal.Signals(sig).name}, ' \
+                        f'{elapsed:.2f} s:\n{process.output()}'
+    assert not process.group_alive()
+    assert 'Traceback' not in process.output(), process.output()
+
+
+def warm_up(harness: Harness, publisher: Any, input_type: str, outputs: list) -> None:
+    """Send a rotation by pi until it came back on every output (~/singularity too)."""
+    msg, _ = make_input(input_type, Rotation.from_rotvec([math.pi, 0.0, 0.0]),
+                        Header(stamp=stamp(999)))
+    assert harness.repeat_until(lambda: publisher.publish(msg),
+                                lambda: all(len(out) > 0 for out in outputs)), 'no link'
+    harness.spin_until(lambda: False, 0.2)
+    for out in outputs:
+        out.clear()
+
+
+def start_converter(ros_processes: ProcessLauncher, *args: str) -> RosProcess:
+    return ros_processes.start(
+        'converter', '--ros-args', '--params-file', str(params_file()), *args)
+
+
+@pytest.mark.parametrize('input_type,sig', [
+    ('quaternion', signal.SIGINT),
+    ('imu', signal.SIGTERM),
+    ('euler', signal.SIGINT),
+    ('matrix', signal.SIGTERM),
+], ids=lambda v: v.name if isinstance(v, signal.Signals) else v)
+def test_installed_converter_end_to_end(ros_processes: ProcessLauncher, ros_context: Any,
+                                        ros_executor: Any, input_type: str,
+                                        sig: int) -> None:
+    process = start_converter(ros_processes, '-p', f'input_type:={input_type}')
+    harness = Harness(ros_executor, ros_context, timeout=START_TIMEOUT)
+    publisher = harness.publisher(adapters.INPUTS[input_type].msg_type, '/input')
+    quaternion = harness.collect(QuaternionStamped, '/rot_convert/quaternion')
+    euler = harness.collect(Vector3Stamped, '/rot_convert/euler')
+    axis_angle = harness.collect(Vector3Stamped, '/rot_convert/axis_angle')
+    singularity = harness.collect(DiagnosticArray, '/rot_convert/singularity')
+    harness.wait_matched()
+    assert process.wait_for_output(f'converting {input_type} ', 5.0), process.output()
+    warm_up(harness, publisher, input_type, [quaternion, euler, axis_angle, singularity])
+
+    rotations = Rotation.from_euler('xyz', np.random.default_rng(3).uniform(
+        [-3.0, -1.4, -3.0], [3.0, 1.4, 3.0], size=(3, 3)))
+    expected = []
+    for i, rotation in enumerate(rotations):
+        msg, conversion = make_input(input_type, rotation,
+                                     Header(stamp=stamp(i), frame_id='body'))
+        expected.append(conversion)
+        publisher.publish(msg)
+    bad = (Float64MultiArray(data=[1.0, 2.0]) if input_type == 'matrix' else
+           make_input(input_type, rotations[0], Header(stamp=stamp(9)))[0])
+    if input_type == 'euler':
+        bad.vector.y = math.nan
+    elif input_type != 'matrix':
+        (bad.orientation if input_type == 'imu' else bad.quaternion).w = math.inf
+    publisher.publish(bad)
+    assert harness.spin_until(lambda: len(axis_angle) == 3 and len(singularity) >= 1), (
+        process.output())
+    for i, conversion in enumerate(expected):
+        assert quat_wxyz(quaternion[i]) == tuple(conversion.quaternion)
+        assert vec(euler[i]) == conversion.euler
+        assert vec(axis_angle[i]) == conversion.rotation_vector
+        assert vec(euler[i]) == pytest.approx(tuple(rotations[i].as_euler('xyz')), abs=1e-9)
+        if input_type != 'matrix':
+            assert key(euler[i]) == (stamp(i).sec, stamp(i).nanosec)
+            assert euler[i].header.frame_id == 'body'
+    status = singularity[-1].status[0]
+    assert status.level == b'\x02' and 'input rejected' in status.message
+    stop_cleanly(process, sig)
+
+
+@pytest.mark.parametrize('sig', [signal.SIGINT, signal.SIGTERM], ids=['SIGINT', 'SIGTERM'])
+def test_idle_converter_exits_cleanly(ros_processes: ProcessLauncher, sig: int) -> None:
+    process = start_converter(ros_processes)
+    assert process.wait_for_output('converting quaternion ', START_TIMEOUT), process.output()
+    stop_cleanly(process, sig)
+
+
+def test_params_by_node_name_remap_and_diagnostics(
+        ros_processes: ProcessLauncher, ros_context: Any, ros_executor: Any,
+        tmp_path: Path) -> None:
+    config = tmp_path / 'params.yaml'
+    config.write_text(
+        'rot_convert:\n'
+        '  ros__parameters:\n'
+        '    euler_sequence: ZYX\n'
+        '    angle_unit: deg\n'
+        '    diagnostics_period: 0.25\n')
+    process = start_converter(ros_processes, '--params-file', str(config),
+                              '-r', 'input:=/imu/data')
+    harness = Harness(ros_executor, ros_context, timeout=START_TIMEOUT)
+    publisher = harness.publisher(QuaternionStamped, '/imu/data')
+    euler = harness.collect(Vector3Stamped, '/rot_convert/euler')
+    singularity = harness.collect(DiagnosticArray, '/rot_convert/singularity')
+    diagnostics = harness.collect(DiagnosticArray, '/diagnostics')
+    harness.wait_matched()
+    warm_up(harness, publisher, 'quaternion', [euler, singularity])
+    rotation = Rotation.from_euler('ZYX', [0.5, 0.25, -0.75])
+    msg, _ = make_input('quaternion', rotation, Header(stamp=stamp(0)))
+    publisher.publish(msg)
+    assert harness.spin_until(lambda: len(euler) == 1)
+    assert vec(euler[0]) == pytest.approx(
+        tuple(math.degrees(a) for a in (0.5, 0.25, -0.75)), abs=1e-9)
+    diagnostics.clear()
+    assert harness.spin_until(lambda: any(conversion_status(d) for d in diagnostics))
+    values = diag_values(next(conversion_status(d) for d in diagnostics if conversion_status(d)))
+    assert int(values['converted']) >= 2
+    assert values['input topic'] == '/imu/data'
+    assert values['euler sequence'] == 'ZYX' and values['angle unit'] == 'deg'
+    stop_cleanly(process, signal.SIGINT)
+
+
+def test_invalid_parameter_file_fails_with_reason(ros_processes: ProcessLauncher,
+                                                  tmp_path: Path) -> None:
+    config = tmp_path / 'bad.yaml'
+    config.write_text('/**:\n  ros__parameters:\n    euler_sequence: xyx_bogus\n')
+    process = start_converter(ros_processes, '--params-file', str(config))
+    assert process.wait(START_TIMEOUT) == 2, process.output()
+    assert 'euler_sequence' in process.output()
