@@ -496,6 +496,7 @@ def test_check_euler():
     assert all(type(a) is float for a in check_euler([1, 2, np.int64(3)]))
     for bad, reason in [((0.0, 0.0), 'shape'), ((0.0, 0.0, 0.0, 0.0), 'shape'), (None, 'shape'),
                         ('abc', 'shape'), ((0.0, '1', 0.0), 'shape'), (1.0, 'shape'),
+                        ((0.0, 1j, 0.0), 'shape'),
                         ((0.0, math.nan, 0.0), 'non_finite'),
                         ((math.inf, 0.0, 0.0), 'non_finite')]:
         with pytest.raises(RotationError, match='Euler angles: 3 finite numbers') as info:

@@ -255,7 +255,7 @@ def _angles(angles) -> tuple:
         t1, t2, t3 = angles
         # x - x is 0.0 for a finite x and NaN for NaN or +-inf, without overflow.
         if (t1 - t1) + (t2 - t2) + (t3 - t3) == 0.0:
-            return t1, t2, t3
+            return float(t1), float(t2), float(t3)
     except (TypeError, ValueError):
         pass
     return check_euler(angles)
