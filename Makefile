@@ -1,6 +1,7 @@
 # rot_convert: one entry point for a fresh machine.
 #   make run    create the venv, build with colcon, start converter + demo_source + monitor
 #   make test   create the venv, build with colcon, run every test and linter
+#   make test-long   the long variants (soak, sweeps) that CI does not run
 #   make bench  run the benchmarks (figures go to BENCHMARKS.md by hand)
 SHELL := /bin/bash
 PYTHON ?= python3
@@ -12,7 +13,7 @@ export ROS_AUTOMATIC_DISCOVERY_RANGE := LOCALHOST
 RUN_DOMAIN ?= $(shell echo $$(( $$$$ % 90 + 5 )))
 PYTEST_ARGS ?=
 
-.PHONY: venv build run test lint bench clean
+.PHONY: venv build run test test-long lint bench clean
 
 venv: $(STAMP)
 
@@ -33,6 +34,10 @@ run: build
 
 test: build
 	$(VPY) -m pytest $(PYTEST_ARGS)
+
+# The long variants: 10^5-rotation sweeps, 10-minute soak, extended fuzzing.
+test-long: build
+	$(VPY) -m pytest -m long $(PYTEST_ARGS)
 
 lint: $(STAMP)
 	$(VPY) -m pytest test/test_lint.py

@@ -338,9 +338,7 @@ def test_accuracy_sweep():
 
 
 @pytest.mark.long
-def test_accuracy_sweep_1e5(request):
-    if 'long' not in (request.config.getoption('markexpr') or ''):
-        pytest.skip('10^5 rotations per sequence: run with -m long')
+def test_accuracy_sweep_1e5():
     assert sweep(100_000, seed=8) <= REBUILD_TOL
 
 
