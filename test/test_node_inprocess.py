@@ -435,3 +435,24 @@ def test_qos_default_receives_reliable_and_best_effort(
               if diag_values(s).get('input topic') == '/b/input'
               and s.level == DiagnosticStatus.WARN]
     assert warned and 'incompatible QoS' in warned[0].message
+
+
+def test_rejects_log_at_most_once_a_second_per_reason(
+        ros_context: Any, ros_executor: Any, capfd: pytest.CaptureFixture) -> None:
+    harness = Harness(ros_executor, ros_context)
+    node = make_converter(ros_executor, ros_context, 'quaternion', diagnostics_period=5.0)
+    publisher = harness.publisher(QuaternionStamped, '/input')
+    singularity = harness.collect(DiagnosticArray, '/rot_convert/singularity')
+    harness.wait_matched()
+    for i in range(40):
+        bad = (math.nan, 0.0, 0.0, 1.0) if i % 2 else (0.0, 0.0, 0.0, 0.0)
+        publisher.publish(QuaternionStamped(header=Header(stamp=stamp(i)),
+                                            quaternion=_ros_q(bad)))
+        # The input queue is 10 deep (best effort): let the node keep up.
+        assert harness.spin_until(lambda: len(singularity) > i)
+    node.set_parameters([Parameter('diagnostics_period', value=0.1)])
+    diagnostics = harness.collect(DiagnosticArray, '/diagnostics')
+    assert harness.spin_until(lambda: len(diagnostics) >= 3, timeout=2.0)
+    err = capfd.readouterr().err
+    assert err.count('input rejected (non_finite)') == 1, err
+    assert err.count('input rejected (zero_norm)') == 1, err
