@@ -120,7 +120,10 @@ class Monitor(Node):
                     '/diagnostics (Ctrl-C to stop)')
 
     def _print(self, text: str) -> None:
-        print(text, file=self._out, flush=True)
+        # One write per line, so that lines of other processes on the terminal do not
+        # land in the middle of ours.
+        self._out.write(text + '\n')
+        self._out.flush()
 
     def on_euler(self, msg: Vector3Stamped) -> None:
         """Keep the latest Euler angles."""
