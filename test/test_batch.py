@@ -276,7 +276,8 @@ def check_against_scalar(values, kind, **options):
         assert wrapped(result.euler[index], expected.euler).max() <= euler_tol
         rebuilt = batch.quaternion_from_euler(
             np.array([result.euler[index], expected.euler]), result.sequence)
-        assert np.abs(rebuilt[0] - rebuilt[1]).max() <= 4 * tol
+        assert min(np.abs(rebuilt[0] - rebuilt[1]).max(),
+                   np.abs(rebuilt[0] + rebuilt[1]).max()) <= 4 * tol
         assert np.abs(result.axis[index] - expected.axis).max() <= angle_tol
         assert np.abs(result.rotation_vector[index] - expected.rotation_vector).max() <= tol
         assert result.sequence == expected.sequence

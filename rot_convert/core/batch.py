@@ -230,6 +230,18 @@ def matrix_from_quaternion(quaternions) -> np.ndarray:
     ), (q.shape[0], 3, 3))
 
 
+def _entries(matrices: np.ndarray) -> list:
+    """
+    Return the 9 entries of (N, 3, 3) matrices, row major, as 9 new contiguous (N,) arrays.
+
+    Separate arrays rather than one (9, N) block: arrays of a few MB reuse the allocator's
+    memory from call to call, where a block above its mmap threshold is mapped (and page
+    faulted) afresh each time.
+    """
+    flat = matrices.reshape(matrices.shape[0], 9)
+    return [flat[:, index].copy() for index in range(9)]
+
+
 @_quiet
 def quaternion_from_matrix(matrices) -> np.ndarray:
     """
@@ -241,49 +253,58 @@ def quaternion_from_matrix(matrices) -> np.ndarray:
     normalised with the sign that makes w >= 0.
     """
     r = np.asarray(matrices, dtype=np.float64)
-    n = r.shape[0]
-    flat = r.reshape(n, 9)
-    decision = np.empty((n, 4))
-    np.add(flat[:, 0], flat[:, 4], out=decision[:, 0])
-    decision[:, 0] += flat[:, 8]
-    decision[:, 1:] = flat[:, ::4]
-    choice = np.argmax(decision, axis=1)
-    out = np.empty((n, 4))
-    # Index of r_ab (1 based) in a flattened row: 3 (a - 1) + (b - 1).
-    for case in range(4):
-        rows = np.flatnonzero(choice == case)
-        if rows.size == 0:
-            continue
-        m = flat[rows]
-        if case == 0:
-            block = (1.0 + decision[rows, 0], m[:, 7] - m[:, 5], m[:, 2] - m[:, 6],
-                     m[:, 3] - m[:, 1])
-        elif case == 1:
-            big = 1.0 + m[:, 0]
-            big -= m[:, 4]
-            big -= m[:, 8]
-            block = (m[:, 7] - m[:, 5], big, m[:, 1] + m[:, 3], m[:, 2] + m[:, 6])
-        elif case == 2:
-            big = 1.0 - m[:, 0]
-            big += m[:, 4]
-            big -= m[:, 8]
-            block = (m[:, 2] - m[:, 6], m[:, 1] + m[:, 3], big, m[:, 5] + m[:, 7])
-        else:
-            big = 1.0 - m[:, 0]
-            big -= m[:, 4]
-            big += m[:, 8]
-            block = (m[:, 3] - m[:, 1], m[:, 2] + m[:, 6], m[:, 5] + m[:, 7], big)
-        w, x, y, z = block
-        norm = w * w
-        norm += x * x
-        norm += y * y
-        norm += z * z
-        np.sqrt(norm, out=norm)
-        np.negative(norm, out=norm, where=w < 0.0)
-        out[rows, 0] = w / norm
-        out[rows, 1] = x / norm
-        out[rows, 2] = y / norm
-        out[rows, 3] = z / norm
+    return _quaternion_from_entries(_entries(r))
+
+
+def _quaternion_from_entries(e: list) -> np.ndarray:
+    """Return quaternion_from_matrix of the entries of matrices (overwrites some entries)."""
+    r11, r12, r13, r21, r22, r23, r31, r32, r33 = e
+    tr = r11 + r22
+    tr += r33
+    case_w = (tr >= r11) & (tr >= r22) & (tr >= r33)
+    case_x = (r11 >= r22) & (r11 >= r33)
+    case_y = r22 >= r33
+    # 1 + r11 - r22 - r33 etc., in the scalar path's order of operations.
+    big_x = 1.0 + r11
+    big_x -= r22
+    big_x -= r33
+    big_y = 1.0 - r11
+    big_y += r22
+    big_y -= r33
+    big_z = np.subtract(1.0, r11, out=r11)
+    big_z -= r22
+    big_z += r33
+    tr += 1.0
+    # The candidates: differences and sums of opposite off-diagonal entries. The entries
+    # are private copies (see _entries) when called from this module: reuse them in place.
+    d1 = r32 - r23
+    s3 = np.add(r23, r32, out=r23)
+    d2 = r13 - r31
+    s2 = np.add(r13, r31, out=r13)
+    d3 = r21 - r12
+    s1 = np.add(r12, r21, out=r12)
+
+    def pick(for_w, for_x, for_y, for_z):
+        out = np.where(case_y, for_y, for_z)
+        np.copyto(out, for_x, where=case_x)
+        np.copyto(out, for_w, where=case_w)
+        return out
+
+    w = pick(tr, d1, d2, d3)
+    x = pick(d1, big_x, s1, s2)
+    y = pick(d2, s1, big_y, s3)
+    z = pick(d3, s2, s3, big_z)
+    norm = w * w
+    norm += x * x
+    norm += y * y
+    norm += z * z
+    np.sqrt(norm, out=norm)
+    np.negative(norm, out=norm, where=w < 0.0)
+    out = np.empty((w.shape[0], 4))
+    np.divide(w, norm, out=out[:, 0])
+    np.divide(x, norm, out=out[:, 1])
+    np.divide(y, norm, out=out[:, 2])
+    np.divide(z, norm, out=out[:, 3])
     return out
 
 
@@ -559,7 +580,7 @@ def check_matrices(
     """
     _check_option(on_error, ON_ERROR, 'on_error')
     r = _as_rows(matrices, (3, 3), 'rotation matrices')
-    rotations, error, det, codes = _check_matrices(
+    rotations, error, det, codes, _ = _check_matrices(
         r, orthonormality_tolerance, max_orthonormality_error)
     if on_error == 'raise':
         if codes.any():
@@ -572,11 +593,9 @@ def check_matrices(
     return rotations, error, det, codes == 0, _REASON_CODES[codes]
 
 
-def _orthonormality_error(r: np.ndarray) -> np.ndarray:
-    """Return ||R^T R - I||_F of (N, 3, 3) matrices, summed as the scalar path sums."""
-    a, b, c = r[:, 0, 0], r[:, 0, 1], r[:, 0, 2]
-    d, e, f = r[:, 1, 0], r[:, 1, 1], r[:, 1, 2]
-    g, h, i = r[:, 2, 0], r[:, 2, 1], r[:, 2, 2]
+def _orthonormality_error(e: list) -> np.ndarray:
+    """Return ||R^T R - I||_F from the (9, N) entries, summed as the scalar path sums."""
+    a, b, c, d, e_, f, g, h, i = e
 
     def entry(p, q, s, t, u, v, minus_one):
         out = p * q
@@ -588,24 +607,20 @@ def _orthonormality_error(r: np.ndarray) -> np.ndarray:
         return out
 
     total = entry(a, a, d, d, g, g, True)
-    total += entry(b, b, e, e, h, h, True)
+    total += entry(b, b, e_, e_, h, h, True)
     total += entry(c, c, f, f, i, i, True)
-    off = entry(a, b, d, e, g, h, False)
+    off = entry(a, b, d, e_, g, h, False)
     off += entry(a, c, d, f, g, i, False)
-    off += entry(b, c, e, f, h, i, False)
+    off += entry(b, c, e_, f, h, i, False)
     off *= 2.0
     total += off
     return np.sqrt(total, out=total)
 
 
-@_quiet
-def determinant(matrices) -> np.ndarray:
-    """Return det R of (N, 3, 3) matrices (cofactor expansion along the first row)."""
-    r = np.asarray(matrices, dtype=np.float64)
-    a, b, c = r[:, 0, 0], r[:, 0, 1], r[:, 0, 2]
-    d, e, f = r[:, 1, 0], r[:, 1, 1], r[:, 1, 2]
-    g, h, i = r[:, 2, 0], r[:, 2, 1], r[:, 2, 2]
-    det = e * i
+def _determinant(e: list) -> np.ndarray:
+    """Return det R from the (9, N) entries (cofactor expansion along the first row)."""
+    a, b, c, d, e_, f, g, h, i = e
+    det = e_ * i
     det -= f * h
     det *= a
     minor = f * g
@@ -613,41 +628,58 @@ def determinant(matrices) -> np.ndarray:
     minor *= b
     det += minor
     np.multiply(d, h, out=minor)
-    minor -= e * g
+    minor -= e_ * g
     minor *= c
     det += minor
     return det
 
 
 @_quiet
+def determinant(matrices) -> np.ndarray:
+    """Return det R of (N, 3, 3) matrices (cofactor expansion along the first row)."""
+    return _determinant(_entries(np.asarray(matrices, dtype=np.float64)))
+
+
+@_quiet
 def orthonormality_error(matrices) -> np.ndarray:
     """Return ||R^T R - I||_F of (N, 3, 3) matrices."""
-    return _orthonormality_error(np.asarray(matrices, dtype=np.float64))
+    return _orthonormality_error(_entries(np.asarray(matrices, dtype=np.float64)))
 
 
 def _check_matrices(r: np.ndarray, tolerance: float, max_error: float) -> tuple:
-    """Return (rotations, error, det, codes) for an (N, 3, 3) float array."""
-    error = _orthonormality_error(r)
-    det = determinant(r)
+    """Return (rotations, error, det, codes, _entries of the rotations) of (N, 3, 3) input."""
+    e = _entries(r)
+    error = _orthonormality_error(e)
+    det = _determinant(e)
     ok = (det > 0.0) & (error <= max_error)
     codes = np.zeros(r.shape[0], dtype=np.int8)
-    if not ok.all():
+    all_ok = bool(ok.all())
+    if not all_ok:
         not_ok = ~ok
         codes[not_ok] = _CODE['orthonormality']
         codes[not_ok & ~(det > 0.0)] = _CODE['determinant']
-        codes[~np.isfinite(r).all(axis=(1, 2))] = _CODE['non_finite']
+        finite = np.isfinite(e[0])
+        for entry in e[1:]:
+            finite &= np.isfinite(entry)
+        codes[~finite] = _CODE['non_finite']
         error[not_ok] = np.nan
         det[not_ok] = np.nan
     project = error > tolerance
-    if project.any() or not ok.all():
+    any_project = bool(project.any())
+    if any_project or not all_ok:
         rotations = r.copy()
-        if project.any():
-            rotations[project] = nearest_rotation(r[project])
-        if not ok.all():
+        if any_project:
+            projected = nearest_rotation(r[project]).reshape(-1, 9)
+            rotations[project] = projected.reshape(-1, 3, 3)
+            for index, entry in enumerate(e):
+                entry[project] = projected[:, index]
+        if not all_ok:
             rotations[~ok] = np.nan
+            for entry in e:
+                entry[~ok] = np.nan
     else:
         rotations = r
-    return rotations, error, det, codes
+    return rotations, error, det, codes, e
 
 
 @_quiet
@@ -661,7 +693,7 @@ def nearest_rotation(matrices) -> np.ndarray:
     :raises RotationError: ``'determinant'`` naming the first row with det <= 0.
     """
     r = np.asarray(matrices, dtype=np.float64)
-    det = determinant(r)
+    det = _determinant(_entries(r))
     bad = ~(det > 0.0)
     if bad.any():
         index = int(np.argmax(bad))
@@ -815,11 +847,15 @@ def euler_from_matrix_with_margin(matrices, sequence: str = 'xyz') -> tuple:
     first and third angle from their row and column and their combination from the
     well-conditioned 2x2 block, the same lock rule and ranges as the quaternion path.
     """
+    return _euler_from_entries(_entries(np.asarray(matrices, dtype=np.float64)), sequence)
+
+
+def _euler_from_entries(e: list, sequence: str) -> tuple:
+    """Return euler_from_matrix_with_margin of the (9, N) entries of matrices."""
     i, j, k, p, proper, extrinsic = _plan(sequence)
-    r = np.asarray(matrices, dtype=np.float64)
-    m11, m12, m13 = r[:, i, i], r[:, i, j], _signed(r[:, i, k], p)
-    m21, m22, m23 = r[:, j, i], r[:, j, j], _signed(r[:, j, k], p)
-    m31, m32, m33 = _signed(r[:, k, i], p), _signed(r[:, k, j], p), r[:, k, k]
+    m11, m12, m13 = e[3 * i + i], e[3 * i + j], _signed(e[3 * i + k], p)
+    m21, m22, m23 = e[3 * j + i], e[3 * j + j], _signed(e[3 * j + k], p)
+    m31, m32, m33 = _signed(e[3 * k + i], p), _signed(e[3 * k + j], p), e[3 * k + k]
     if proper:
         middle = np.arctan2(_norm(m12, m13), m11)
         a0 = np.arctan2(m12, m13)
@@ -1106,12 +1142,12 @@ def convert_matrices(
     """
     name = _check_mode(sequence, sign, on_error)
     r = _as_rows(values, (3, 3), 'rotation matrices')
-    rotations, error, det, codes = _check_matrices(
+    _, error, det, codes, entries = _check_matrices(
         r, thresholds.orthonormality_tolerance, thresholds.max_orthonormality_error)
     rejected = _rejecter(
         r, codes, on_error, _matrix.check_matrix, thresholds.orthonormality_tolerance,
         thresholds.max_orthonormality_error)
-    euler = euler_from_matrix_with_margin(rotations, name)
+    euler = _euler_from_entries(entries, name)
     return _finish(
-        quaternion_from_matrix(rotations), name, sign, previous, thresholds, codes, rejected,
+        _quaternion_from_entries(entries), name, sign, previous, thresholds, codes, rejected,
         euler=euler, error=error, det=det)
