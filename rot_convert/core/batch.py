@@ -25,6 +25,16 @@ Errors. ``check_quaternions`` and ``check_matrices`` (and the ``convert_*`` func
 
 A wrong array shape, an unknown sequence or an unknown sign policy concern the whole call and
 always raise.
+
+Agreement with the scalar path. The formulas and their order of operations are the scalar
+modules'; the results agree to about 1e-15 (test/test_batch.py holds them to it), and are
+often bit-identical. The differences: a norm here is the sqrt of the sum of squares (hypot
+only where that under- or overflows) where the scalar path sometimes calls math.hypot (1 ulp
+apart), and a matrix beyond the orthonormality tolerance is projected by SVD here and by
+Newton iteration there (both the polar factor, to ~1e-15). The gimbal-lock decisions are the
+same except, in principle, for a margin within an ulp of GIMBAL_LOCK_EPS.
+:meth:`BatchConversion.report` builds row i's report with the same
+:func:`~rot_convert.core.report.make_report` call as the scalar conversion.
 """
 
 from dataclasses import dataclass
@@ -353,7 +363,12 @@ def apply_sign_policy(quaternions, policy: str, previous=None) -> np.ndarray:
     if previous is None:
         dot[0] = 0.0
     else:
-        pw, px, py, pz = (float(c) for c in previous)
+        try:
+            pw, px, py, pz = (float(c) for c in previous)
+        except (TypeError, ValueError):
+            raise RotationError(
+                'expected a previous quaternion of 4 numbers (w, x, y, z), '
+                f'got {previous!r}', 'shape') from None
         dot[0] = float(w[0]) * pw + float(x[0]) * px + float(y[0]) * py + float(z[0]) * pz
     # Row i is flipped iff row i - 1 was flipped XOR dot_i < 0, except that a dot of exactly
     # 0 keeps row i as it is (the scalar tie rule), which restarts the chain there.
