@@ -76,6 +76,8 @@ def print_machine() -> None:
     for name in ('OPENBLAS_CORETYPE', 'OPENBLAS_L2_SIZE', 'OPENBLAS_NUM_THREADS',
                  'OMP_NUM_THREADS', 'NUMPY_MADVISE_HUGEPAGE'):
         print(f'{name}: {os.environ.get(name, "(unset)")}')
+    load = ', '.join(f'{x:.2f}' for x in os.getloadavg())
+    print(f'load average at start (1, 5, 15 min): {load}')
     try:
         import threadpoolctl
     except ImportError:
@@ -283,7 +285,7 @@ def edge_angles(rng) -> list:
             exact_q)))
         rows.append((f'{label}: quaternion -> angle, batch',
                      worst(batch.axis_angle_from_quaternion(quats)[1], exact_q)))
-        rows.append((f'{label}: quaternion -> |rotation vector|, batch', worst(
+        rows.append((f'{label}: quaternion -> norm of rotation vector, batch', worst(
             np.linalg.norm(batch.rotation_vector_from_quaternion(quats), axis=1), exact_q)))
         rows.append((f'{label}: matrix -> angle, scalar', worst(
             [axis_angle.axis_angle_from_matrix(m)[1] for m in mats.tolist()], exact_m)))
@@ -355,6 +357,8 @@ def main() -> int:
     print(f'- worst angle error at 1e-9 and pi - 1e-9: {max(ours_edges):.2e} rad '
           f'(target <= {TARGET_EDGE:g}): {"met" if met else "MISSED"}')
     print(f'- all targets: {"met" if ok else "NOT all met"}')
+    load = ', '.join(f'{x:.2f}' for x in os.getloadavg())
+    print(f'\nload average at end (1, 5, 15 min): {load}')
     return 0
 
 
