@@ -18,7 +18,7 @@ import math
 import signal
 import sys
 import time
-from typing import Any, Dict, List, Optional
+from typing import Any, Callable, Dict, List, Optional
 
 from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import QuaternionStamped
@@ -34,6 +34,7 @@ from rclpy.event_handler import QoSOfferedIncompatibleQoSInfo
 from rclpy.event_handler import QoSRequestedIncompatibleQoSInfo
 from rclpy.event_handler import SubscriptionEventCallbacks
 from rclpy.executors import ExternalShutdownException
+from rclpy.impl.implementation_singleton import rclpy_implementation
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.qos import HistoryPolicy
@@ -54,6 +55,8 @@ from rot_convert.diagnostics import TaskStatus
 from rot_convert.diagnostics import Updater
 from std_msgs.msg import Float64MultiArray
 from std_msgs.msg import Header
+
+RCLError = rclpy_implementation.RCLError
 
 #: QoS names accepted by ``input_qos`` and ``output_qos``.
 QOS_NAMES = ('sensor_data', 'reliable', 'system_default')
@@ -311,6 +314,8 @@ class ConverterNode(Node):
     def on_parameters_set(self, parameters: List[Parameter]) -> None:
         """Swap in the new settings; the next message is converted with them."""
         settings = settings_from_values(self._runtime_values())
+        if settings.unwrap and not self._settings.unwrap:
+            self._previous_euler = None     # unwrap afresh, not from a stale angle
         self._settings = settings
         self._updater.set_period(settings.diagnostics_period)
 
@@ -428,30 +433,41 @@ def _ignore_signals() -> None:
     signal.signal(signal.SIGTERM, signal.SIG_IGN)
 
 
-def main(args: Optional[List[str]] = None) -> None:
+def spin_node(make_node: Callable[[], Node], args: Optional[List[str]] = None) -> None:
     """
-    Run the converter node until SIGINT or SIGTERM; exit with status 0 either way.
+    Initialise rclpy, spin the node ``make_node`` returns until SIGINT or SIGTERM, clean up.
 
     rclpy 7.1.6 installs handlers for both signals in ``rclpy.init``: they shut the
     context down, so spin raises ExternalShutdownException (SIGINT may also raise
-    KeyboardInterrupt). Once spin has returned, further signals are ignored so that a
-    second Ctrl-C cannot interrupt the cleanup halfway.
+    KeyboardInterrupt). If the signal lands while spin_once builds its wait set, rclpy
+    raises RCLError ("the given context is not valid") instead; with the context shut
+    down that is the same clean shutdown. Once spin has returned, further signals are
+    ignored so that a second Ctrl-C cannot interrupt the cleanup halfway. Exit status 0.
     """
     rclpy.init(args=args)
     node = None
     try:
-        node = ConverterNode()
+        node = make_node()
         rclpy.spin(node)
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
-    except ConfigurationError as error:
-        print(f'rot_convert converter: invalid parameter: {error}', file=sys.stderr)
-        sys.exit(2)
+    except RCLError:
+        if rclpy.ok():
+            raise
     finally:
         _ignore_signals()
         if node is not None:
             node.destroy_node()
         rclpy.try_shutdown()
+
+
+def main(args: Optional[List[str]] = None) -> None:
+    """Run the converter node until SIGINT or SIGTERM; exit with status 0 either way."""
+    try:
+        spin_node(ConverterNode, args)
+    except ConfigurationError as error:
+        print(f'rot_convert converter: invalid parameter: {error}', file=sys.stderr)
+        sys.exit(2)
 
 
 if __name__ == '__main__':

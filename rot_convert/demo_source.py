@@ -25,12 +25,11 @@ from nav_msgs.msg import Odometry
 from rcl_interfaces.msg import FloatingPointRange
 from rcl_interfaces.msg import IntegerRange
 from rcl_interfaces.msg import ParameterDescriptor
-import rclpy
-from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from rot_convert import adapters
 from rot_convert.converter import QOS_NAMES
 from rot_convert.converter import qos_profile
+from rot_convert.converter import spin_node
 from rot_convert.core.axis_angle import rotation_vector_from_quaternion
 from rot_convert.core.euler import euler_from_quaternion
 from rot_convert.core.euler import parse_sequence
@@ -171,18 +170,8 @@ class DemoSource(Node):
 
 
 def main(args: Optional[List[str]] = None) -> None:
-    """Run demo_source until SIGINT or SIGTERM."""
-    rclpy.init(args=args)
-    node = None
-    try:
-        node = DemoSource()
-        rclpy.spin(node)
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    finally:
-        if node is not None:
-            node.destroy_node()
-        rclpy.try_shutdown()
+    """Run the node until SIGINT or SIGTERM; exit with status 0 either way."""
+    spin_node(DemoSource, args)
 
 
 if __name__ == '__main__':

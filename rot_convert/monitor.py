@@ -21,11 +21,10 @@ from diagnostic_msgs.msg import DiagnosticStatus
 from geometry_msgs.msg import Vector3Stamped
 from rcl_interfaces.msg import FloatingPointRange
 from rcl_interfaces.msg import ParameterDescriptor
-import rclpy
-from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from rclpy.qos import qos_profile_sensor_data
 from rclpy.qos import QoSProfile
+from rot_convert.converter import spin_node
 
 _LEVEL_NAMES = {DiagnosticStatus.OK: 'OK', DiagnosticStatus.WARN: 'WARN',
                 DiagnosticStatus.ERROR: 'ERROR', DiagnosticStatus.STALE: 'STALE'}
@@ -174,18 +173,8 @@ class Monitor(Node):
 
 
 def main(args: Optional[List[str]] = None) -> None:
-    """Run the monitor until SIGINT or SIGTERM."""
-    rclpy.init(args=args)
-    node = None
-    try:
-        node = Monitor()
-        rclpy.spin(node)
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    finally:
-        if node is not None:
-            node.destroy_node()
-        rclpy.try_shutdown()
+    """Run the node until SIGINT or SIGTERM; exit with status 0 either way."""
+    spin_node(Monitor, args)
 
 
 if __name__ == '__main__':

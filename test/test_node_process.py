@@ -8,6 +8,7 @@ process behind.
 """
 
 import math
+import os
 from pathlib import Path
 import signal
 import time
@@ -40,11 +41,14 @@ START_TIMEOUT = 20.0
 STOP_TIMEOUT = 2.0
 
 
-def stop_cleanly(process: RosProcess, sig: int) -> None:
+def stop_cleanly(process: RosProcess, sig: int, group: bool = True) -> None:
     """Send ``sig``, expect exit status 0 within STOP_TIMEOUT and no process left."""
     assert process.popen.poll() is None, process.output()
     start = time.monotonic()
-    process.send_signal(sig)
+    if group:
+        process.send_signal(sig)
+    else:
+        os.kill(process.pid, sig)
     status = process.wait(STOP_TIMEOUT)
     elapsed = time.monotonic() - start
     assert status == 0, f'exit status {status} after {signal.Signals(sig).name}, ' \
@@ -123,7 +127,13 @@ def test_installed_converter_end_to_end(ros_processes: ProcessLauncher, ros_cont
 def test_idle_converter_exits_cleanly(ros_processes: ProcessLauncher, sig: int) -> None:
     process = start_converter(ros_processes)
     assert process.wait_for_output('converting quaternion ', START_TIMEOUT), process.output()
-    stop_cleanly(process, sig)
+    # The venv's .pth hook re-executes Python in place (execve, same pid): the pid Popen
+    # gave is the node itself, so the signal goes to the pid alone, not to the group.
+    environ = Path(f'/proc/{process.pid}/environ').read_bytes()
+    if b'_ROS_WHEELS_BOOTSTRAP_COMPLETE' in environ:
+        assert b'_ROS_WHEELS_BOOTSTRAP_COMPLETE=1' in environ.split(b'\0')
+    assert b'converter' in Path(f'/proc/{process.pid}/cmdline').read_bytes()
+    stop_cleanly(process, sig, group=False)
 
 
 def test_params_by_node_name_remap_and_diagnostics(
