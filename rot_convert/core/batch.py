@@ -120,6 +120,8 @@ def _norm(a: np.ndarray, b: np.ndarray, c: Optional[np.ndarray] = None) -> np.nd
     if c is not None:
         square += c * c
     norm = np.sqrt(square)
+    if square.size and square.min() >= _TINY_SQUARE and square.max() < np.inf:
+        return norm
     bad = ~(square >= _TINY_SQUARE) | (square == np.inf)
     if bad.any():
         if c is None:
