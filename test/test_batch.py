@@ -354,7 +354,7 @@ float_or_special = st.one_of(
                                            1e-9, 1e-17, 1e-200, math.nan, math.inf]))
 
 
-@settings(max_examples=60, deadline=None)
+@settings(max_examples=200, deadline=None)
 @given(st.lists(st.tuples(float_or_special, float_or_special, float_or_special,
                           float_or_special), min_size=1, max_size=12),
        st.sampled_from(SEQUENCES), st.sampled_from(['keep', 'positive_w', 'continuous']))
@@ -363,7 +363,7 @@ def test_hypothesis_quaternions(rows, sequence, sign):
                          sign=sign)
 
 
-@settings(max_examples=40, deadline=None)
+@settings(max_examples=100, deadline=None)
 @given(st.lists(st.tuples(st.floats(-1e3, 1e3),
                           st.sampled_from([0.0, math.pi / 2, -math.pi / 2, math.pi]),
                           st.floats(-1e3, 1e3), st.floats(-1e-15, 1e-15)),
@@ -376,7 +376,7 @@ def test_hypothesis_euler_at_and_near_lock(rows, sequence):
     check_against_scalar(batch.matrix_from_quaternion(q), 'matrix', sequence=sequence)
 
 
-@settings(max_examples=40, deadline=None)
+@settings(max_examples=100, deadline=None)
 @given(st.lists(st.tuples(*[st.floats(-1.5, 1.5)] * 9), min_size=1, max_size=8))
 def test_hypothesis_matrices(rows):
     check_against_scalar(np.array(rows).reshape(-1, 3, 3), 'matrix', sign='positive_w')
