@@ -349,7 +349,7 @@ def apply_sign_policy(quaternions, policy: str, previous=None) -> np.ndarray:
         out[flip] *= -1.0
         out[zero_w, 0] = 0.0
         return out
-    finite = ~np.isnan(q[:, 0])
+    finite = ~np.isnan(q).any(axis=1)
     rows = None if finite.all() else np.flatnonzero(finite)
     v = q if rows is None else q[rows]
     n = v.shape[0]
