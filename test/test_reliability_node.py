@@ -139,11 +139,28 @@ class IndexSink:
                 self.bad_values += 1
 
 
+def spin_to(harness: Harness, due: float) -> None:
+    """Spin the harness until the monotonic time ``due`` (for pacing loops)."""
+    while True:
+        remaining = due - time.monotonic()
+        if remaining <= 0.0:
+            return
+        harness.executor.spin_once(timeout_sec=remaining)
+
+
 def wait_status(harness: Harness, diagnostics: list, node: str, predicate,
-                timeout: float = 20.0):
-    """Spin until the newest ``<node>: conversion`` status satisfies ``predicate``."""
+                timeout: float = 20.0, every: bool = False):
+    """
+    Spin until the newest ``<node>: conversion`` status satisfies ``predicate``.
+
+    With ``every``, any status received so far may satisfy it (the first that does is
+    returned).
+    """
     def newest():
         statuses = conversion_statuses(diagnostics, node)
+        if every:
+            matching = [s for s in statuses if predicate(s)]
+            return matching[0] if matching else (statuses[-1] if statuses else None)
         return statuses[-1] if statuses else None
 
     harness.spin_until(lambda: newest() is not None and predicate(newest()), timeout)
@@ -414,3 +431,341 @@ def test_sustained_load_long(ros_processes, ros_executor, ros_context, tmp_path,
         pytest.skip('long variant: run with `pytest -m long` or ROT_CONVERT_LONG=1')
     seconds = float(os.environ.get('ROT_CONVERT_LONG_LOAD_SECONDS', '600'))
     _sustained_load(ros_processes, ros_executor, ros_context, tmp_path, seconds, 'load_long')
+
+
+# -- 3. faults -------------------------------------------------------------------------------
+
+def _rate(status):
+    value = status_values(status).get('input rate (Hz)', 'unknown')
+    return None if value == 'unknown' else float(value)
+
+
+def test_publisher_killed_and_restarted(ros_processes, ros_executor, ros_context,
+                                        tmp_path) -> None:
+    """SIGKILL the publisher: the gap is a rate drop on /diagnostics, the new stream converts."""
+    from diagnostic_msgs.msg import DiagnosticArray
+    from diagnostic_msgs.msg import DiagnosticStatus
+
+    node = ros_processes.start('converter', *converter_args(
+        'pk', '/pk/input', input_qos='reliable', input_qos_depth=1000,
+        diagnostics_period=0.25))
+    harness = Harness(ros_executor, ros_context, timeout=30.0)
+    sink = IndexSink(harness, '/pk/quaternion')
+    diagnostics = harness.collect(DiagnosticArray, '/diagnostics', reliable_qos(1000))
+    assert node.wait_for_output(NODE_UP, 30.0), node.output()
+    first = Publisher(ros_processes.domain_id, tmp_path / 'pk-1.log', '/pk/input', 200.0, 60.0)
+    second = None
+    try:
+        first.wait_publishing()
+        assert harness.spin_until(lambda: len(sink.indices) >= 400, 20.0)
+        flowing = wait_status(harness, diagnostics, 'pk', lambda s: (_rate(s) or 0.0) > 150.0)
+        first.kill(signal.SIGKILL)
+        killed_at = len(conversion_statuses(diagnostics, 'pk'))
+        harness.spin_until(lambda: False, 2.5)      # the gap: 10 diagnostics periods
+        gap = conversion_statuses(diagnostics, 'pk')[killed_at:]
+        second = Publisher(ros_processes.domain_id, tmp_path / 'pk-2.log', '/pk/input', 200.0,
+                           5.0, start=1_000_000)
+        second.wait_publishing()
+        after = wait_status(harness, diagnostics, 'pk', lambda s: (_rate(s) or 0.0) > 100.0)
+        assert second.popen.wait(30) == 0, second.output()
+        sent = second.sent()
+        assert harness.spin_until(lambda: sum(
+            i >= 1_000_000 for i in sink.indices) >= sent, 20.0)
+    finally:
+        first.kill()
+        if second is not None:
+            second.kill()
+    new_stream = [i for i in sink.indices if i >= 1_000_000]
+    assert new_stream == list(range(1_000_000, 1_000_000 + sent)), 'new stream lost messages'
+    assert len(gap) >= 6, len(gap)
+    rates = [_rate(s) for s in gap]
+    assert all(s.level == DiagnosticStatus.OK for s in gap), [
+        (s.level, s.message) for s in gap]
+    assert rates[-1] is not None and rates[-1] < 0.5 * _rate(flowing), rates
+    assert any(s.message == 'no input in the last periods' for s in gap), [
+        s.message for s in gap]
+    assert after.level == DiagnosticStatus.OK
+    assert node.popen.poll() is None and 'Traceback' not in node.output()
+    write_figures('publisher_killed', {
+        'rate_before_hz': _rate(flowing), 'rates_in_gap_hz': rates,
+        'levels_in_gap': sorted({int.from_bytes(s.level, 'little') for s in gap}),
+        'new_stream_sent': sent, 'new_stream_converted': len(new_stream),
+        'rate_after_hz': _rate(after)})
+
+
+def test_node_killed_and_restarted(ros_processes, ros_executor, ros_context, tmp_path) -> None:
+    """SIGKILL the node while a publisher runs: a restarted node converts the same stream."""
+    args = converter_args('nk', '/nk/input', input_qos='reliable', input_qos_depth=1000)
+    node = ros_processes.start('converter', *args)
+    harness = Harness(ros_executor, ros_context, timeout=30.0)
+    sink = IndexSink(harness, '/nk/quaternion')
+    assert node.wait_for_output(NODE_UP, 30.0), node.output()
+    # Keep-last: a reliable keep-all writer would block on the dead reader until its lease
+    # runs out; a real driver uses keep-last, and so does this one.
+    publisher = Publisher(ros_processes.domain_id, tmp_path / 'nk.log', '/nk/input', 200.0,
+                          14.0, keep_all=False)
+    try:
+        publisher.wait_publishing()
+        assert harness.spin_until(lambda: len(sink.indices) >= 300, 20.0)
+        node.kill()
+        killed = len(sink.indices)
+        harness.spin_until(lambda: False, 1.0)
+        restarted = ros_processes.start('converter', *args)
+        assert restarted.wait_for_output(NODE_UP, 30.0), restarted.output()
+        assert harness.spin_until(lambda: len(sink.indices) >= killed + 400, 30.0), (
+            'the restarted node does not convert the stream')
+        assert publisher.popen.poll() is None, 'the publisher died with the node'
+        assert publisher.popen.wait(40) == 0, publisher.output()
+        sent = publisher.sent()
+        harness.spin_until(lambda: sink.indices and sink.indices[-1] == sent - 1, 20.0)
+    finally:
+        publisher.kill()
+    resumed = sink.indices[killed:]
+    assert resumed and resumed[-1] == sent - 1, 'the end of the stream was not converted'
+    # After the restart the stream is converted without a gap.
+    tail = [i for i in resumed if i >= resumed[0]]
+    assert tail == list(range(tail[0], sent)), 'messages lost after the restart'
+    assert restarted.popen.poll() is None and 'Traceback' not in restarted.output()
+    write_figures('node_killed', {
+        'sent': sent, 'converted_before_kill': killed,
+        'first_index_after_restart': resumed[0], 'converted_after_restart': len(tail)})
+
+
+def _param(name: str, value):
+    from rcl_interfaces.msg import Parameter
+    from rcl_interfaces.msg import ParameterType
+    from rcl_interfaces.msg import ParameterValue
+    if isinstance(value, bool):
+        v = ParameterValue(type=ParameterType.PARAMETER_BOOL, bool_value=value)
+    elif isinstance(value, int):
+        v = ParameterValue(type=ParameterType.PARAMETER_INTEGER, integer_value=value)
+    elif isinstance(value, float):
+        v = ParameterValue(type=ParameterType.PARAMETER_DOUBLE, double_value=value)
+    elif isinstance(value, list):
+        v = ParameterValue(type=ParameterType.PARAMETER_STRING_ARRAY, string_array_value=value)
+    else:
+        v = ParameterValue(type=ParameterType.PARAMETER_STRING, string_value=value)
+    return Parameter(name=name, value=v)
+
+
+#: Two consistent settings: an Euler output is right in one of them or the node mixed them.
+SETTINGS = ({'euler_sequence': 'xyz', 'angle_unit': 'rad'},
+            {'euler_sequence': 'ZYX', 'angle_unit': 'deg'})
+#: Changes that must be rejected with a reason (whole, even where one part is valid).
+INVALID = (
+    {'euler_sequence': 'xyzx'}, {'angle_unit': 'grad'}, {'quaternion_sign': 'sometimes'},
+    {'outputs': ['quaternion', 'bogus']}, {'gimbal_warn_margin_deg': 100.0},
+    {'norm_tolerance': 0.5}, {'input_type': 'imu'}, {'diagnostics_period': 0.0},
+    {'euler_sequence': 5}, {'euler_sequence': 'ZYX', 'angle_unit': 'grad'},
+    {'euler_sequence': 'XYZ', 'angle_unit': 'deg', 'max_norm_error': -1.0},
+)
+
+
+def test_parameters_changed_under_load(ros_processes, ros_executor, ros_context,
+                                       tmp_path) -> None:
+    """100 changes a second, valid and invalid, while 500 messages a second flow."""
+    from geometry_msgs.msg import Vector3Stamped
+    from rcl_interfaces.srv import SetParametersAtomically
+
+    node = ros_processes.start('converter', *converter_args(
+        'pc', '/pc/input', input_qos='reliable', input_qos_depth=1000,
+        output_qos_depth=1000))
+    harness = Harness(ros_executor, ros_context, timeout=30.0)
+    eulers: List[tuple] = []
+    harness.node.create_subscription(
+        Vector3Stamped, '/pc/euler', lambda m: eulers.append(
+            (int(m.header.frame_id), m.vector.x, m.vector.y, m.vector.z)), reliable_qos(10000))
+    sink = IndexSink(harness, '/pc/quaternion')
+    client = harness.node.create_client(SetParametersAtomically, '/pc/set_parameters_atomically')
+    assert node.wait_for_output(NODE_UP, 30.0), node.output()
+    assert client.wait_for_service(timeout_sec=20.0)
+    seconds = 8.0
+    publisher = Publisher(ros_processes.domain_id, tmp_path / 'pc.log', '/pc/input', 500.0,
+                          seconds)
+    rng = random.Random(9)
+    results = {'valid_accepted': 0, 'invalid_rejected': 0}
+    try:
+        publisher.wait_publishing()
+        started = time.monotonic()
+        k = 0
+        while time.monotonic() < started + seconds:
+            spin_to(harness, started + k * 0.01)
+            valid = k % 2 == 0
+            change = SETTINGS[(k // 2) % 2] if valid else rng.choice(INVALID)
+            request = SetParametersAtomically.Request(
+                parameters=[_param(n, v) for n, v in change.items()])
+            future = client.call_async(request)
+            assert harness.spin_until(future.done, 5.0), 'parameter service did not answer'
+            result = future.result().result
+            if valid:
+                assert result.successful, (change, result.reason)
+                results['valid_accepted'] += 1
+            else:
+                assert not result.successful, f'{change} was accepted'
+                assert result.reason.strip(), f'{change} rejected without a reason'
+                results['invalid_rejected'] += 1
+            k += 1
+        assert publisher.popen.wait(30) == 0, publisher.output()
+        sent = publisher.sent()
+        harness.spin_until(lambda: len(eulers) >= sent and len(sink.indices) >= sent, 30.0)
+    finally:
+        publisher.kill()
+    changes_per_second = k / seconds
+    assert changes_per_second >= 90.0, changes_per_second
+    assert sorted(i for i, *_ in eulers) == list(range(sent)), 'euler outputs lost'
+    seen = [0, 0]
+    for index, a, b, c in eulers:
+        x, y, z, w = quaternion_of(index)
+        ref = Rotation.from_quat([x, y, z, w])
+        matches = []
+        for n, setting in enumerate(SETTINGS):
+            angles = [a, b, c]
+            if setting['angle_unit'] == 'deg':
+                angles = [math.radians(v) for v in angles]
+            rebuilt = Rotation.from_euler(setting['euler_sequence'], angles)
+            if float((rebuilt * ref.inv()).magnitude()) < 1e-9:
+                matches.append(n)
+        assert matches, f'message {index} was converted with a mixed setting: {(a, b, c)}'
+        for n in matches:
+            seen[n] += 1
+    assert all(seen), f'only one setting was ever applied: {seen}'
+    assert node.popen.poll() is None and 'Traceback' not in node.output()
+    write_figures('parameters', {
+        'messages_sent': sent, 'euler_outputs': len(eulers), 'changes': k,
+        'changes_per_second': round(changes_per_second, 1), **results,
+        'outputs_in_setting': {'xyz rad': seen[0], 'ZYX deg': seen[1]}})
+
+
+@pytest.mark.parametrize('sig', [signal.SIGINT, signal.SIGTERM], ids=['SIGINT', 'SIGTERM'])
+def test_signal_under_load_ends_cleanly(ros_processes, ros_executor, ros_context, tmp_path,
+                                        sig) -> None:
+    """SIGINT and SIGTERM under 1 kHz load: exit status 0 within 2 s."""
+    node = ros_processes.start('converter', *converter_args(
+        'sg', '/sg/input', input_qos='reliable', input_qos_depth=1000))
+    harness = Harness(ros_executor, ros_context, timeout=30.0)
+    sink = IndexSink(harness, '/sg/quaternion')
+    assert node.wait_for_output(NODE_UP, 30.0), node.output()
+    publisher = Publisher(ros_processes.domain_id, tmp_path / 'sg.log', '/sg/input', 1000.0,
+                          30.0, keep_all=False)
+    try:
+        publisher.wait_publishing()
+        assert harness.spin_until(lambda: len(sink.indices) >= 2000, 20.0), len(sink.indices)
+        sent_at = time.monotonic()
+        os.kill(node.pid, sig)
+        status = node.wait(5.0)
+        took = time.monotonic() - sent_at
+    finally:
+        publisher.kill()
+    assert status == 0, (status, node.output()[-2000:])
+    assert took < 2.0, took
+    assert 'Traceback' not in node.output()
+    assert not node.group_alive()
+    write_figures(f'signal_{signal.Signals(sig).name}', {
+        'exit_status': status, 'seconds_to_exit': round(took, 3),
+        'converted_before': len(sink.indices)})
+
+
+# -- 4. QoS and time -------------------------------------------------------------------------
+
+def test_incompatible_qos_is_reported(ros_processes, ros_executor, ros_context) -> None:
+    """A best-effort publisher on a reliable input, a reliable reader of a best-effort output."""
+    from diagnostic_msgs.msg import DiagnosticArray
+    from diagnostic_msgs.msg import DiagnosticStatus
+    from geometry_msgs.msg import QuaternionStamped
+    from rclpy.qos import QoSProfile
+    from rclpy.qos import ReliabilityPolicy
+
+    reliable_in = ros_processes.start('converter', *converter_args(
+        'qi', '/qi/input', input_qos='reliable', diagnostics_period=0.25))
+    best_effort_out = ros_processes.start('converter', *converter_args(
+        'qo', '/qo/input', output_qos='sensor_data', diagnostics_period=0.25))
+    harness = Harness(ros_executor, ros_context, timeout=30.0)
+    diagnostics = harness.collect(DiagnosticArray, '/diagnostics', reliable_qos(1000))
+    for process in (reliable_in, best_effort_out):
+        assert process.wait_for_output(NODE_UP, 30.0), process.output()
+    harness.node.create_publisher(
+        QuaternionStamped, '/qi/input',
+        QoSProfile(depth=10, reliability=ReliabilityPolicy.BEST_EFFORT))
+    harness.node.create_subscription(
+        QuaternionStamped, '/qo/quaternion', lambda _: None,
+        QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE))
+    figures = {}
+    for name in ('qi', 'qo'):
+        status = wait_status(harness, diagnostics, name, lambda s: counts(s).get(
+            'incompatible QoS events', 0) >= 1, every=True)
+        warned = [s for s in conversion_statuses(diagnostics, name)
+                  if s.level == DiagnosticStatus.WARN]
+        assert warned, 'no WARN status after an incompatible-QoS event'
+        status = warned[0]
+        assert 'incompatible QoS' in status.message, status.message
+        figures[name] = {'level': 'WARN', 'message': status.message,
+                         'events': counts(status)['incompatible QoS events']}
+        # The next periods go back to OK: a mismatch is a warning, not a lasting error.
+        later = wait_status(harness, diagnostics, name, lambda s: s.level == DiagnosticStatus.OK)
+        assert counts(later)['incompatible QoS events'] >= 1
+    for process in (reliable_in, best_effort_out):
+        assert 'incompatible QoS' in process.output()
+        assert process.popen.poll() is None
+    write_figures('incompatible_qos', figures)
+
+
+def test_sim_time_rates_follow_the_clock(ros_processes, ros_executor, ros_context) -> None:
+    """use_sim_time: rates per simulated second; a clock that stands still breaks nothing."""
+    from builtin_interfaces.msg import Time
+    from diagnostic_msgs.msg import DiagnosticArray
+    from geometry_msgs.msg import QuaternionStamped
+    from rosgraph_msgs.msg import Clock
+
+    node = ros_processes.start('converter', *converter_args(
+        'simt', '/simt/input', use_sim_time='true', diagnostics_period=1.0))
+    harness = Harness(ros_executor, ros_context, timeout=30.0)
+    clock_pub = harness.publisher(Clock, '/clock')
+    input_pub = harness.publisher(QuaternionStamped, '/simt/input')
+    diagnostics = harness.collect(DiagnosticArray, '/diagnostics', reliable_qos(1000))
+    assert node.wait_for_output(NODE_UP, 30.0), node.output()
+    harness.wait_matched(30.0)
+    msg = QuaternionStamped()
+    msg.quaternion.w = 1.0
+    sim_ns = 1_000_000_000_000
+
+    def run(wall_seconds: float, sim_per_tick_ns: int) -> None:
+        nonlocal sim_ns
+        end = time.monotonic() + wall_seconds
+        start = time.monotonic()
+        tick = 0
+        while time.monotonic() < end:
+            sim_ns += sim_per_tick_ns
+            clock_pub.publish(Clock(clock=Time(sec=sim_ns // 10 ** 9,
+                                               nanosec=sim_ns % 10 ** 9)))
+            input_pub.publish(msg)       # one message per clock tick, 100 ticks a wall second
+            tick += 1
+            spin_to(harness, start + tick * 0.01)
+
+    # Simulated time at twice the wall clock: one message per 20 simulated ms = 50 per
+    # simulated second (100 per wall second).
+    run(6.0, 20_000_000)
+    statuses = conversion_statuses(diagnostics, 'simt')
+    assert len(statuses) >= 6, len(statuses)    # 1 simulated s = 0.5 wall s
+    fast_rates = [_rate(s) for s in statuses[-3:]]
+    assert all(r is not None and 40.0 <= r <= 60.0 for r in fast_rates), fast_rates
+    stamps = [a.header.stamp.sec for a in diagnostics[-3:]]
+    assert all(1000 <= s < 10 ** 6 for s in stamps), stamps    # stamped in simulated time
+    # The clock stands still (paused simulation): messages still flow, nothing divides by 0.
+    before = len(conversion_statuses(diagnostics, 'simt'))
+    run(3.0, 0)
+    still = conversion_statuses(diagnostics, 'simt')[before:]
+    assert len(still) <= 1, 'diagnostics published while simulated time stood still'
+    assert node.popen.poll() is None
+    # It runs again, at the wall clock's speed: 100 per simulated second once the window
+    # (5 periods) no longer holds the messages that came while time stood still.
+    run(7.5, 10_000_000)
+    resumed = conversion_statuses(diagnostics, 'simt')[before + len(still):]
+    assert len(resumed) >= 2, len(resumed)
+    rates = [_rate(s) for s in resumed]
+    assert all(r is None or math.isfinite(r) for r in rates), rates
+    assert rates[-1] is not None and 85.0 <= rates[-1] <= 115.0, rates
+    output = node.output()
+    assert node.popen.poll() is None
+    assert 'Traceback' not in output and 'ZeroDivisionError' not in output, output
+    write_figures('sim_time', {'rates_at_2x_hz': fast_rates, 'statuses_while_still': len(still),
+                               'rates_after_resume_hz': rates})
