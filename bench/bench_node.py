@@ -1,0 +1,725 @@
+#!/usr/bin/env python3
+"""
+Benchmark the converter node against rclpy's own ceiling, all in one run.
+
+A paced source process publishes reliable (depth 100) input at a ladder of rates to the
+system under test (SUT), whose outputs a sink process counts and times. Systems:
+
+- ``direct``: no SUT, the sink subscribes to the source (the harness's own ceiling);
+- ``relay``: a plain rclpy relay, one output per input (the ceiling of the issue);
+- ``equal_relay``: a relay publishing the converter's default outputs without converting;
+- ``converter``: the installed ``converter`` with its default outputs;
+- ``equal_relay_matrix`` and ``converter_all_matrix``: matrix input, all four outputs.
+
+For each: the highest rate with zero loss (a ladder, then bisection between the last lossless
+and the first lossy rate), latency header stamp -> sink receipt (p50, p99, max), CPU seconds
+of the SUT per 1,000 input messages (utime + stime from /proc), peak RSS (VmHWM), and ratios
+against the relays. Start-up: process spawn -> first output at the sink, for the converter and
+the relay, against a bare rclpy node's spawn -> its first publish. ``--imports`` measures import
+times and checks that scipy is never imported by the node or the CLI. ``--pose-array``
+compares PoseArray input (N poses a message) with single QuaternionStamped input.
+
+Usage (from the repository root, after ``colcon build``)::
+
+    python bench/bench_node.py --quick     # < 3 minutes
+    python bench/bench_node.py             # the full run of BENCHMARKS.md (about 12 minutes)
+"""
+
+import argparse
+import json
+import math
+import os
+import queue
+import signal
+import statistics
+import subprocess
+import sys
+import threading
+import time
+from typing import Dict, List, Optional
+
+import common
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+ROOT = os.path.dirname(HERE)
+CONVERTER = os.path.join(ROOT, 'install', 'rot_convert', 'lib', 'rot_convert', 'converter')
+PARAMS = os.path.join(ROOT, 'install', 'rot_convert', 'share', 'rot_convert', 'config',
+                      'params.yaml')
+DEFAULT_OUTPUTS = ('quaternion', 'euler', 'axis_angle')
+ALL_OUTPUTS = ('quaternion', 'euler', 'axis_angle', 'matrix')
+
+
+class Child:
+    """A child process with a JSON-lines command channel and bounded waits."""
+
+    def __init__(self, name: str, argv: List[str], env: dict, log_dir: str,
+                 commands: bool = True) -> None:
+        self.name = name
+        self.log = open(os.path.join(log_dir, name + '.log'), 'a')
+        self.spawn_ns = time.time_ns()
+        self.proc = subprocess.Popen(
+            argv, env=env, cwd=HERE, stdin=subprocess.PIPE if commands else subprocess.DEVNULL,
+            stdout=subprocess.PIPE, stderr=self.log, text=True)
+        self.lines: 'queue.Queue[str]' = queue.Queue()
+        self.reader = threading.Thread(target=self._read, daemon=True)
+        self.reader.start()
+
+    @property
+    def pid(self) -> int:
+        """Return the pid that runs the program (the venv's re-exec keeps the pid)."""
+        return self.proc.pid
+
+    def _read(self) -> None:
+        """Forward stdout lines to the queue."""
+        assert self.proc.stdout is not None
+        for line in self.proc.stdout:
+            self.lines.put(line)
+
+    def line(self, timeout: float) -> dict:
+        """Return the next JSON line of stdout, waiting at most ``timeout`` seconds."""
+        deadline = time.monotonic() + timeout
+        while True:
+            remaining = deadline - time.monotonic()
+            if remaining <= 0:
+                raise TimeoutError('%s said nothing in %.0f s' % (self.name, timeout))
+            try:
+                text = self.lines.get(timeout=remaining)
+            except queue.Empty:
+                continue
+            text = text.strip()
+            if text.startswith('{'):
+                return json.loads(text)
+
+    def ask(self, command: str, timeout: float = 30.0) -> dict:
+        """Send a command and return its JSON answer."""
+        assert self.proc.stdin is not None
+        self.proc.stdin.write(command + '\n')
+        self.proc.stdin.flush()
+        return self.line(timeout)
+
+    def stop(self, timeout: float = 5.0) -> Optional[int]:
+        """End the process: ``quit`` or SIGINT, then SIGKILL after ``timeout``."""
+        if self.proc.poll() is None:
+            try:
+                if self.proc.stdin is not None:
+                    self.proc.stdin.write('quit\n')
+                    self.proc.stdin.flush()
+                    self.proc.stdin.close()
+                else:
+                    self.proc.send_signal(signal.SIGINT)
+            except (BrokenPipeError, OSError):
+                self.proc.send_signal(signal.SIGINT)
+            try:
+                self.proc.wait(timeout)
+            except subprocess.TimeoutExpired:
+                self.proc.send_signal(signal.SIGINT)
+                try:
+                    self.proc.wait(timeout)
+                except subprocess.TimeoutExpired:
+                    self.proc.kill()
+                    self.proc.wait(timeout)
+        self.log.close()
+        return self.proc.returncode
+
+
+class System:
+    """One system under test: how to start it and which topics it outputs."""
+
+    def __init__(self, name: str, input_type: str, topics: List[str],
+                 argv: Optional[List[str]], label: str) -> None:
+        self.name = name
+        self.input_type = input_type
+        self.topics = topics
+        self.argv = argv
+        self.label = label
+
+
+def _converter_argv(input_type: str, outputs: tuple, executor: Optional[str]) -> List[str]:
+    """Return the command line of the installed converter under the benchmark's QoS."""
+    argv = [CONVERTER, '--ros-args']
+    if os.path.exists(PARAMS):
+        argv += ['--params-file', PARAMS]
+    overrides = {
+        'input_type': input_type, 'outputs': '[%s]' % ','.join(outputs),
+        'input_qos': 'reliable', 'output_qos': 'reliable',
+        'input_qos_depth': str(common.QOS_DEPTH), 'output_qos_depth': str(common.QOS_DEPTH),
+    }
+    if executor:
+        overrides['executor'] = executor
+    for key, value in overrides.items():
+        argv += ['-p', '%s:=%s' % (key, value)]
+    return argv + ['-r', 'input:=' + common.INPUT_TOPIC]
+
+
+def make_systems(executor: Optional[str], poses: int) -> Dict[str, System]:
+    """Return every system the benchmark knows, by name."""
+    py = sys.executable
+    relay = [py, os.path.join(HERE, 'relay.py')]
+
+    def stamped(prefix: str, outputs: tuple) -> List[str]:
+        return ['%s/%s:%s' % (prefix, name, 'count' if name == 'matrix' else 'stamped')
+                for name in outputs]
+
+    return {
+        'direct': System('direct', 'quaternion', [common.INPUT_TOPIC + ':stamped'], None,
+                         'no SUT: source -> sink'),
+        'relay': System('relay', 'quaternion', ['/bench_relay/out:stamped'],
+                        relay + ['--mode', 'plain'], 'plain relay (1 output)'),
+        'relay_events': System('relay_events', 'quaternion', ['/bench_relay/out:stamped'],
+                               relay + ['--mode', 'plain', '--executor', 'events'],
+                               'plain relay, EventsExecutor'),
+        'equal_relay': System(
+            'equal_relay', 'quaternion', stamped('/bench_relay', DEFAULT_OUTPUTS),
+            relay + ['--mode', 'equal'], 'equal-output relay (3 outputs)'),
+        'converter': System(
+            'converter', 'quaternion', stamped('/rot_convert', DEFAULT_OUTPUTS),
+            _converter_argv('quaternion', DEFAULT_OUTPUTS, executor),
+            'converter, default outputs'),
+        'equal_relay_matrix': System(
+            'equal_relay_matrix', 'matrix', stamped('/bench_relay', ALL_OUTPUTS),
+            relay + ['--mode', 'equal', '--input-type', 'matrix', '--outputs',
+                     ','.join(ALL_OUTPUTS)], 'equal-output relay, matrix in, 4 outputs'),
+        'converter_all_matrix': System(
+            'converter_all_matrix', 'matrix', stamped('/rot_convert', ALL_OUTPUTS),
+            _converter_argv('matrix', ALL_OUTPUTS, executor),
+            'converter, matrix in, all outputs'),
+        'converter_pose_array': System(
+            'converter_pose_array', 'pose_array', ['/rot_convert/quaternions:stamped'],
+            _converter_argv('pose_array', ('quaternion',), executor),
+            'converter, pose_array in (N=%d)' % poses),
+    }
+
+
+class Bench:
+    """Run systems through the rate ladder and collect the figures."""
+
+    def __init__(self, args: argparse.Namespace) -> None:
+        self.args = args
+        self.domain, self.lock = common.lock_domain(args.domain)
+        self.env = common.child_env(self.domain)
+        # As sourcing install/setup.bash would: the installed executables import the
+        # installed package.
+        site = os.path.join(ROOT, 'install', 'rot_convert', 'lib', 'python%d.%d' % (
+            sys.version_info.major, sys.version_info.minor), 'site-packages')
+        self.env['PYTHONPATH'] = os.pathsep.join(
+            p for p in (site, self.env.get('PYTHONPATH')) if p)
+        stamp = time.strftime('%Y%m%d-%H%M%S')
+        self.log_dir = os.path.join(HERE, 'results', stamp)
+        os.makedirs(self.log_dir, exist_ok=True)
+        self.children: List[Child] = []
+
+    def spawn(self, name: str, argv: List[str], commands: bool = True) -> Child:
+        """Start a child process and remember it for clean-up."""
+        child = Child(name, argv, self.env, self.log_dir, commands)
+        self.children.append(child)
+        return child
+
+    def stop(self, child: Child) -> Optional[int]:
+        """Stop a child and forget it."""
+        code = child.stop()
+        if child in self.children:
+            self.children.remove(child)
+        return code
+
+    def stop_all(self) -> None:
+        """Stop every child still running."""
+        for child in list(self.children):
+            self.stop(child)
+
+    def harness(self, system: System) -> tuple:
+        """Start the source and the sink of a system."""
+        py = sys.executable
+        sink_argv = [py, os.path.join(HERE, 'sink.py'), '--executor', self.args.sink_executor]
+        for topic in system.topics:
+            sink_argv += ['--topic', topic]
+        sink = self.spawn('sink-' + system.name, sink_argv)
+        source = self.spawn('source-' + system.name, [
+            py, os.path.join(HERE, 'source.py'), '--input-type', system.input_type,
+            '--poses', str(self.args.poses)])
+        sink.line(30)
+        source.line(30)
+        return source, sink
+
+    def wait_connected(self, source: Child, sink: Child, sut: Optional[Child],
+                       timeout: float = 30.0) -> None:
+        """Publish at 200 msg/s until every output topic has been received."""
+        deadline = time.monotonic() + timeout
+        while time.monotonic() < deadline:
+            if sut is not None and sut.proc.poll() is not None:
+                raise RuntimeError('%s exited with %s; see %s' % (
+                    sut.name, sut.proc.returncode, self.log_dir))
+            source.ask('burst 200 0.1')
+            source.ask('wait')
+            counts = sink.ask('counts')
+            if all(counts.values()):
+                return
+        raise TimeoutError('no output from %s within %.0f s' % (
+            sut.name if sut else 'source', timeout))
+
+    def drain(self, sink: Child, sent: int) -> dict:
+        """Wait until every topic got ``sent`` messages or the counts stop moving."""
+        deadline = time.monotonic() + 15.0
+        last: dict = {}
+        still = 0
+        while time.monotonic() < deadline:
+            counts = sink.ask('counts')
+            if all(value >= sent for value in counts.values()):
+                break
+            still = still + 1 if counts == last else 0
+            if still >= 5:
+                break
+            last = counts
+            time.sleep(0.2)
+        return sink.ask('report')
+
+    def rung(self, source: Child, sink: Child, sut: Optional[Child], rate: float,
+             seconds: float) -> dict:
+        """Run one rate and return its figures."""
+        sink.ask('reset')
+        cpu0 = common.cpu_seconds(sut.pid) if sut else 0.0
+        source.ask('burst %g %g' % (rate, seconds))
+        sent = source.ask('wait', timeout=seconds * 4 + 30)
+        report = self.drain(sink, sent['sent'])
+        cpu1 = common.cpu_seconds(sut.pid) if sut else 0.0
+        received = min(report['counts'].values())
+        return {
+            'rate': rate, 'sent': sent['sent'], 'achieved_rate': sent['achieved_rate'],
+            'received': received, 'lost': sent['sent'] - received,
+            'counts': report['counts'], 'latency_ms': report['latency_ms'],
+            'cpu_per_1000': (cpu1 - cpu0) * 1000.0 / sent['sent'] if sut else None,
+        }
+
+    def ladder(self, system: System) -> dict:
+        """Run a system through the ladder and the bisection; return its figures."""
+        source, sink = self.harness(system)
+        sut = None
+        try:
+            if system.argv is not None:
+                sut = self.spawn(system.name, system.argv, commands=False)
+            self.wait_connected(source, sink, sut)
+            rungs = []
+            good: Optional[float] = None
+            bad: Optional[float] = None
+            for rate in self.args.rates:
+                result = self.rung(source, sink, sut, rate, self.args.seconds)
+                rungs.append(result)
+                _print_rung(system.name, result)
+                if result['lost']:
+                    bad = rate
+                    break
+                good = rate
+                time.sleep(0.3)
+            for _ in range(self.args.refine if bad is not None and good is not None else 0):
+                rate = round(math.sqrt(good * bad))
+                if rate in (good, bad):
+                    break
+                time.sleep(0.5)
+                result = self.rung(source, sink, sut, rate, self.args.seconds)
+                rungs.append(result)
+                _print_rung(system.name, result)
+                if result['lost']:
+                    bad = rate
+                else:
+                    good = rate
+            figures = {'name': system.name, 'label': system.label, 'rungs': rungs,
+                       'lossless_rate': good, 'first_lossy_rate': bad}
+            if sut is not None:
+                figures['vm_hwm_kib'] = common.status_kib(sut.pid, 'VmHWM')
+                figures['cmdline'] = common.cmdline(sut.pid)
+                figures['scipy_loaded'] = _maps_mention(sut.pid, '/site-packages/scipy/')
+            return figures
+        finally:
+            if sut is not None:
+                code = self.stop(sut)
+                if code not in (0, -signal.SIGINT):
+                    print('  note: %s exited with %s' % (system.name, code))
+            self.stop(source)
+            self.stop(sink)
+
+    def startup_of(self, system: System) -> dict:
+        """Return spawn -> first output at the sink, and the idle VmHWM, of one start."""
+        source, sink = self.harness(system)
+        sut = None
+        try:
+            time.sleep(0.5)
+            source.ask('burst 200 60')
+            sut = self.spawn(system.name + '-startup', system.argv, commands=False)
+            deadline = time.monotonic() + 30
+            while time.monotonic() < deadline:
+                counts = sink.ask('counts')
+                if any(counts.values()):
+                    break
+                time.sleep(0.02)
+            first = [ns for ns in sink.ask('report')['first_ns'].values() if ns]
+            if not first:
+                raise TimeoutError('%s gave no output in 30 s' % system.name)
+            time.sleep(1.0)
+            return {'startup_s': (min(first) - sut.spawn_ns) / 1e9,
+                    'vm_hwm_kib': common.status_kib(sut.pid, 'VmHWM')}
+        finally:
+            if sut is not None:
+                self.stop(sut)
+            self.stop(source)
+            self.stop(sink)
+
+    def bare_startup(self) -> dict:
+        """Return spawn -> first publish, -> first delivery, and the VmHWM of a bare node."""
+        sink = self.spawn('sink-bare', [sys.executable, os.path.join(HERE, 'sink.py'),
+                                        '--topic', '/bench_bare/out:stamped'])
+        bare = None
+        try:
+            sink.line(30)
+            time.sleep(0.5)
+            bare = self.spawn('bare_node', [
+                sys.executable, os.path.join(HERE, 'bare_node.py')], commands=False)
+            first = bare.line(30)['first_publish_ns']
+            deadline = time.monotonic() + 30
+            delivered = 0
+            while not delivered and time.monotonic() < deadline:
+                time.sleep(0.02)
+                delivered = sink.ask('report')['first_ns']['/bench_bare/out']
+            time.sleep(1.0)
+            return {'startup_s': (first - bare.spawn_ns) / 1e9,
+                    'delivered_s': (delivered - bare.spawn_ns) / 1e9 if delivered else None,
+                    'vm_hwm_kib': common.status_kib(bare.pid, 'VmHWM')}
+        finally:
+            if bare is not None:
+                self.stop(bare)
+            self.stop(sink)
+
+
+def _maps_mention(pid: int, word: str) -> bool:
+    """Tell whether a process has a file whose path contains ``word`` mapped."""
+    with open('/proc/%d/maps' % pid) as handle:
+        return any(word in line for line in handle)
+
+
+def _print_rung(name: str, result: dict) -> None:
+    """Print one rung as it finishes."""
+    lat = result['latency_ms']
+    cpu = result['cpu_per_1000']
+    print('  %-22s %6.0f msg/s (sent at %6.0f): lost %5d  p50 %6.2f p99 %6.2f max %6.2f ms'
+          '  cpu %s s/1000' % (
+              name, result['rate'], result['achieved_rate'], result['lost'],
+              lat.get('p50', float('nan')), lat.get('p99', float('nan')),
+              lat.get('max', float('nan')), '%.3f' % cpu if cpu is not None else '-'),
+          flush=True)
+
+
+def _rung_at(figures: dict, rate: float) -> Optional[dict]:
+    """Return the rung of a system at a rate, if it ran."""
+    for rung in figures['rungs']:
+        if rung['rate'] == rate:
+            return rung
+    return None
+
+
+def _fmt(value: Optional[float], spec: str = '%.2f') -> str:
+    """Format a figure or a dash."""
+    return spec % value if value is not None else '-'
+
+
+def _ratio(a: Optional[float], b: Optional[float]) -> Optional[float]:
+    """Return a / b, or None."""
+    if a is None or b is None or b == 0:
+        return None
+    return a / b
+
+
+def print_table(results: Dict[str, dict], latency_rate: float, cpu_rate: float) -> None:
+    """Print the summary table in Markdown, and the ratios."""
+    print()
+    print('| system | lossless msg/s | p50 / p99 / max ms @ %g | CPU s/1000 msg @ %g '
+          '| peak RSS MiB |' % (latency_rate, cpu_rate))
+    print('|---|---:|---:|---:|---:|')
+    for figures in results.values():
+        rung = _rung_at(figures, latency_rate)
+        lat = rung['latency_ms'] if rung else {}
+        cpu_rung = _rung_at(figures, cpu_rate)
+        cpu = cpu_rung['cpu_per_1000'] if cpu_rung else None
+        hwm = figures.get('vm_hwm_kib')
+        print('| %s | %s | %s / %s / %s | %s | %s |' % (
+            figures['label'], _fmt(figures['lossless_rate'], '%.0f'),
+            _fmt(lat.get('p50')), _fmt(lat.get('p99')), _fmt(lat.get('max')),
+            _fmt(cpu, '%.3f'), _fmt(hwm / 1024 if hwm else None, '%.1f')))
+
+
+def print_ratios(results: Dict[str, dict], startup: Dict[str, dict], latency: Dict[str, dict],
+                 latency_rate: float) -> List[tuple]:
+    """Print the target ratios of the issue; return (target, value, limit, met) rows."""
+    rows = []
+
+    def lossless(name: str) -> Optional[float]:
+        return results[name]['lossless_rate'] if name in results else None
+
+    def p99(name: str) -> Optional[float]:
+        if name in latency:
+            return latency[name]['p99']
+        if name not in results:
+            return None
+        rung = _rung_at(results[name], latency_rate)
+        return rung['latency_ms'].get('p99') if rung else None
+
+    def add(target: str, value: Optional[float], limit: float, upper: bool) -> None:
+        met = None if value is None else (value <= limit if upper else value >= limit)
+        rows.append((target, value, limit, met))
+
+    add('converter lossless / relay lossless', _ratio(lossless('converter'), lossless('relay')),
+        0.75, False)
+    add('converter lossless / equal-output relay lossless',
+        _ratio(lossless('converter'), lossless('equal_relay')), 0.95, False)
+    add('converter p99 / relay p99 @ %g msg/s' % latency_rate,
+        _ratio(p99('converter'), p99('relay')), 1.5, True)
+    bare = startup.get('bare')
+    conv = startup.get('converter')
+    if bare and conv:
+        add('converter peak RSS / bare node peak RSS',
+            _ratio(results.get('converter', {}).get('vm_hwm_kib'), bare['vm_hwm_kib']),
+            1.15, True)
+        add('converter idle RSS / bare node peak RSS',
+            _ratio(conv['vm_hwm_kib'], bare['vm_hwm_kib']), 1.15, True)
+        add('converter start-up / bare node first publish',
+            _ratio(conv['startup_s'], bare['startup_s']), 1.3, True)
+        add('converter start-up / bare node first delivered message',
+            _ratio(conv['startup_s'], bare.get('delivered_s')), 1.3, True)
+    relay_start = startup.get('relay')
+    if relay_start and conv:
+        add('converter start-up / relay start-up (both to first output)',
+            _ratio(conv['startup_s'], relay_start['startup_s']), 1.3, True)
+    if 'converter_all_matrix' in results and 'equal_relay_matrix' in results:
+        add('converter (matrix, all) lossless / equal relay (matrix, all)',
+            _ratio(lossless('converter_all_matrix'), lossless('equal_relay_matrix')),
+            0.95, False)
+    print()
+    print('| target | measured | limit | met |')
+    print('|---|---:|---:|---|')
+    for target, value, limit, met in rows:
+        print('| %s | %s | %s %.2f | %s |' % (
+            target, _fmt(value), '<=' if 'RSS' in target or 'p99' in target
+            or 'start-up' in target else '>=', limit,
+            {True: 'yes', False: 'NO', None: 'not measured'}[met]))
+    return rows
+
+
+def run_startup(bench: Bench, systems: Dict[str, System], repeats: int) -> Dict[str, dict]:
+    """Measure start-up times: median over ``repeats`` starts each."""
+    found: Dict[str, List[dict]] = {'bare': [], 'relay': [], 'converter': []}
+    for _ in range(repeats):
+        found['bare'].append(bench.bare_startup())
+        found['relay'].append(bench.startup_of(systems['relay']))
+        if os.path.exists(CONVERTER):
+            found['converter'].append(bench.startup_of(systems['converter']))
+    summary = {}
+    print()
+    print('| start-up (spawn -> first output; bare: -> first publish) | median s | min s '
+          '| max s | idle peak RSS MiB |')
+    print('|---|---:|---:|---:|---:|')
+    for name, runs in found.items():
+        if not runs:
+            continue
+        hwm = statistics.median(run['vm_hwm_kib'] for run in runs)
+        summary[name] = {'vm_hwm_kib': hwm}
+        for key, label in (('startup_s', ''), ('delivered_s', ', first delivered')):
+            times = [run[key] for run in runs if run.get(key) is not None]
+            if not times:
+                continue
+            summary[name][key] = statistics.median(times)
+            print('| %s%s | %.3f | %.3f | %.3f | %.1f |' % (
+                name, label, statistics.median(times), min(times), max(times), hwm / 1024))
+    return summary
+
+
+def run_latency(bench: Bench, systems: Dict[str, System], names: List[str]) -> Dict[str, dict]:
+    """Alternate fresh starts of the systems at the latency rate; return median figures."""
+    args = bench.args
+    runs: Dict[str, List[dict]] = {name: [] for name in names}
+    for _ in range(args.latency_repeats):
+        for name in names:
+            system = systems[name]
+            source, sink = bench.harness(system)
+            sut = bench.spawn(system.name, system.argv, commands=False)
+            try:
+                bench.wait_connected(source, sink, sut)
+                time.sleep(0.5)
+                result = bench.rung(source, sink, sut, args.latency_rate, args.seconds)
+                _print_rung(name + ' (latency)', result)
+                if not result['lost'] and result['latency_ms']:
+                    runs[name].append(result['latency_ms'])
+            finally:
+                bench.stop(sut)
+                bench.stop(source)
+                bench.stop(sink)
+    summary = {}
+    if any(runs.values()):
+        print()
+        print('| latency @ %g msg/s, %d alternating starts | median p50 ms | median p99 ms '
+              '| median max ms |' % (args.latency_rate, args.latency_repeats))
+        print('|---|---:|---:|---:|')
+    for name, found in runs.items():
+        if not found:
+            continue
+        summary[name] = {key: statistics.median(run[key] for run in found)
+                         for key in ('p50', 'p99', 'max')}
+        summary[name]['p99_all'] = [run['p99'] for run in found]
+        print('| %s | %.2f | %.2f | %.2f |' % (
+            name, summary[name]['p50'], summary[name]['p99'], summary[name]['max']))
+    return summary
+
+
+def run_imports(repeats: int) -> dict:
+    """Time imports in fresh processes and check that scipy is never imported."""
+    probe = (
+        'import sys, time\n'
+        't = time.perf_counter()\n'
+        'import {module}\n'
+        'dt = time.perf_counter() - t\n'
+        '{extra}'
+        'import json\n'
+        'print(json.dumps({{"s": dt, "scipy": any(m.split(".")[0] == "scipy" '
+        'for m in sys.modules), "numpy": "numpy" in sys.modules}}))\n')
+    cli_extra = (
+        'import contextlib, io\n'
+        'for argv in (["quaternion", "0", "0", "0", "1"], ["--json", "euler", "1", "2", "3"]):\n'
+        '    with contextlib.redirect_stdout(io.StringIO()):\n'
+        '        try:\n'
+        '            rot_convert.cli.main(argv)\n'
+        '        except SystemExit:\n'
+        '            pass\n')
+    modules = [('rclpy', 'rclpy', ''), ('rot_convert.core', 'rot_convert.core.convert', ''),
+               ('rot_convert.converter', 'rot_convert.converter', ''),
+               ('rot_convert.cli (+ 2 conversions)', 'rot_convert.cli', cli_extra)]
+    results = {}
+    print()
+    print('| import (fresh process) | median ms | scipy imported | numpy imported |')
+    print('|---|---:|---|---|')
+    for label, module, extra in modules:
+        runs = []
+        for _ in range(repeats):
+            out = subprocess.run(
+                [sys.executable, '-c', probe.format(module=module, extra=extra)],
+                cwd=ROOT, capture_output=True, text=True, timeout=120)
+            lines = [line for line in out.stdout.splitlines() if line.startswith('{')]
+            if out.returncode != 0 or not lines:
+                runs = []
+                print('| %s | failed: %s | | |' % (label, out.stderr.strip().splitlines()[-1:]))
+                break
+            runs.append(json.loads(lines[-1]))
+        if runs:
+            median = statistics.median(run['s'] for run in runs) * 1000
+            results[label] = {'ms': median, 'scipy': runs[0]['scipy'], 'numpy': runs[0]['numpy']}
+            print('| %s | %.1f | %s | %s |' % (
+                label, median, 'YES' if runs[0]['scipy'] else 'no',
+                'yes' if runs[0]['numpy'] else 'no'))
+    return results
+
+
+def run_pose_array(bench: Bench, systems: Dict[str, System]) -> None:
+    """Compare orientations/s of PoseArray input with single-message input."""
+    poses = bench.args.poses
+    system = systems['converter_pose_array']
+    old = (bench.args.rates, bench.args.refine)
+    bench.args.rates = [r for r in (5, 10, 20, 40, 80, 160) if r * poses <= 400000]
+    bench.args.refine = 2
+    try:
+        figures = bench.ladder(system)
+    finally:
+        bench.args.rates, bench.args.refine = old
+    rate = figures['lossless_rate'] or 0
+    print()
+    print('pose_array N=%d: lossless %s msg/s = %.0f orientations/s' % (
+        poses, rate, rate * poses))
+    bench.results_pose_array = figures
+
+
+def main(argv: Optional[List[str]] = None) -> int:
+    """Parse the options and run the chosen parts."""
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[1])
+    parser.add_argument('--quick', action='store_true',
+                        help='short rungs, fewer systems and repeats (< 3 minutes)')
+    parser.add_argument('--systems', help='comma-separated subset of the systems')
+    parser.add_argument('--rates', help='comma-separated ladder (msg/s)')
+    parser.add_argument('--seconds', type=float, help='duration of one rung')
+    parser.add_argument('--refine', type=int, help='bisection steps after the first loss')
+    parser.add_argument('--latency-rate', type=float, default=500.0)
+    parser.add_argument('--cpu-rate', type=float, default=1000.0)
+    parser.add_argument('--startup-repeats', type=int)
+    parser.add_argument('--executor', choices=('single', 'events'),
+                        help="converter's executor parameter (default: its own default)")
+    parser.add_argument('--sink-executor', choices=('single', 'events'), default='events',
+                        help='the sink is faster with the EventsExecutor (spin_once loop)')
+    parser.add_argument('--latency-repeats', type=int,
+                        help='alternate relay / converter starts at --latency-rate this often')
+    parser.add_argument('--poses', type=int, default=1000)
+    parser.add_argument('--pose-array', action='store_true', help='also run the batch input')
+    parser.add_argument('--imports', action='store_true', help='only the import-time checks')
+    parser.add_argument('--no-startup', action='store_true')
+    parser.add_argument('--domain', type=int, help='preferred ROS domain id (0..101)')
+    parser.add_argument('--json', help='write every figure to this file')
+    args = parser.parse_args(argv)
+    quick = args.quick
+    args.rates = [float(r) for r in args.rates.split(',')] if args.rates else (
+        [250.0, 500.0, 1000.0, 2000.0, 4000.0])
+    args.seconds = args.seconds or (2.0 if quick else 5.0)
+    args.refine = args.refine if args.refine is not None else (2 if quick else 3)
+    args.startup_repeats = args.startup_repeats or (3 if quick else 5)
+    if args.latency_repeats is None:
+        args.latency_repeats = 0 if quick else 3
+    have_converter = os.path.exists(CONVERTER)
+    if args.systems:
+        names = args.systems.split(',')
+    elif quick:
+        names = ['relay', 'equal_relay', 'converter', 'converter_all_matrix']
+    else:
+        names = ['direct', 'relay', 'equal_relay', 'converter', 'equal_relay_matrix',
+                 'converter_all_matrix']
+    if not have_converter:
+        print('note: %s not built yet; converter systems skipped' % CONVERTER)
+        names = [name for name in names if not name.startswith('converter')]
+
+    print('machine: %s, %d cores, Python %s; load average %s' % (
+        os.uname().machine, os.cpu_count() or 0, sys.version.split()[0],
+        ' '.join('%.2f' % v for v in os.getloadavg())))
+    output: dict = {'args': dict(vars(args))}
+    output['imports'] = run_imports(3 if quick else 7)
+    if args.imports:
+        _write_json(args.json, output)
+        return 0
+
+    bench = Bench(args)
+    print('ROS_DOMAIN_ID %d (locked), discovery LOCALHOST, logs in %s' % (
+        bench.domain, bench.log_dir))
+    systems = make_systems(args.executor, args.poses)
+    started = time.monotonic()
+    try:
+        startup = {} if args.no_startup else run_startup(bench, systems, args.startup_repeats)
+        results = {}
+        for name in names:
+            print('%s:' % systems[name].label, flush=True)
+            results[name] = bench.ladder(systems[name])
+            if results[name].get('scipy_loaded'):
+                print('  WARNING: scipy is mapped into %s' % name)
+        latency = run_latency(bench, systems, [n for n in ('relay', 'converter') if n in names])
+        if args.pose_array and have_converter:
+            run_pose_array(bench, systems)
+            output['pose_array'] = getattr(bench, 'results_pose_array', None)
+    finally:
+        bench.stop_all()
+    print_table(results, args.latency_rate, args.cpu_rate)
+    rows = print_ratios(results, startup, latency, args.latency_rate)
+    print()
+    print('wall time %.0f s; load average %s' % (
+        time.monotonic() - started, ' '.join('%.2f' % v for v in os.getloadavg())))
+    output.update({'startup': startup, 'latency': latency, 'results': results, 'targets': rows})
+    _write_json(args.json or os.path.join(bench.log_dir, 'figures.json'), output)
+    return 0
+
+
+def _write_json(path: Optional[str], data: dict) -> None:
+    """Write the figures as JSON, if asked."""
+    if path:
+        with open(path, 'w') as handle:
+            json.dump(data, handle, indent=1, default=str)
+
+
+if __name__ == '__main__':
+    sys.exit(main())

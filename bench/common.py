@@ -1,0 +1,172 @@
+"""
+Share the pieces of the node benchmark that every process of it needs.
+
+Domain locking, the QoS profile, CDR encoding of the source's messages (so the source spends
+its time publishing, not building messages), CDR decoding of the header stamp in the sink, and
+/proc readings of the system under test. Imported by the scripts in this folder only.
+"""
+
+import fcntl
+import os
+import random
+import struct
+import time
+from typing import IO, Optional, Tuple
+
+#: QoS of every publisher and subscription of the benchmark: reliable, keep last, depth 100.
+QOS_DEPTH = 100
+
+#: CDR (XCDR1, little endian) encapsulation header that rmw_fastrtps writes.
+CDR_LE = b'\x00\x01\x00\x00'
+
+#: Where the benchmark's processes meet.
+INPUT_TOPIC = '/bench/input'
+
+#: Environment variable that carries the lock-held domain to the child processes.
+DOMAIN_LOCK_TEMPLATE = '/tmp/rot_convert_domain_{}.lock'
+
+#: Valid ROS domain ids for Fast DDS default ports are 0..101.
+DOMAIN_RANGE = range(1, 102)
+
+_CLK_TCK = os.sysconf('SC_CLK_TCK')
+
+
+def reliable_qos(depth: int = QOS_DEPTH) -> 'object':
+    """Return the benchmark's QoS profile (imported lazily so helpers stay rclpy-free)."""
+    from rclpy.qos import DurabilityPolicy
+    from rclpy.qos import HistoryPolicy
+    from rclpy.qos import QoSProfile
+    from rclpy.qos import ReliabilityPolicy
+    return QoSProfile(
+        history=HistoryPolicy.KEEP_LAST, depth=depth,
+        reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.VOLATILE)
+
+
+def lock_domain(preferred: Optional[int] = None) -> Tuple[int, IO]:
+    """
+    Pick a ROS domain id and hold an fcntl lock on its lock file.
+
+    The lock file is /tmp/rot_convert_domain_<id>.lock, the convention of the tests, so that a
+    benchmark never shares a domain with a test or another benchmark. Keep the returned file
+    open for as long as the domain is in use.
+    """
+    candidates = list(DOMAIN_RANGE)
+    random.shuffle(candidates)
+    if preferred is not None:
+        candidates.insert(0, preferred)
+    for domain in candidates:
+        handle = open(DOMAIN_LOCK_TEMPLATE.format(domain), 'a+')
+        try:
+            fcntl.flock(handle.fileno(), fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except OSError:
+            handle.close()
+            continue
+        return domain, handle
+    raise RuntimeError('every ROS domain id in 1..101 is locked by another process')
+
+
+def child_env(domain: int) -> dict:
+    """Return the environment of a child process: loopback discovery, the locked domain."""
+    env = dict(os.environ)
+    env['ROS_DOMAIN_ID'] = str(domain)
+    env['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
+    env.pop('ROS_STATIC_PEERS', None)
+    env['PYTHONUNBUFFERED'] = '1'
+    return env
+
+
+# --- CDR --------------------------------------------------------------------------------
+
+def _pad(offset: int, alignment: int) -> int:
+    """Return the padding that aligns a CDR body offset."""
+    return (-offset) % alignment
+
+
+def encode_quaternion_stamped(stamp_ns: int, frame_id: bytes,
+                              xyzw: Tuple[float, float, float, float]) -> bytes:
+    """Return the serialized geometry_msgs/msg/QuaternionStamped of these fields."""
+    sec, nanosec = divmod(stamp_ns, 1_000_000_000)
+    text = frame_id + b'\x00'
+    body = struct.pack('<iII', sec, nanosec, len(text)) + text
+    body += b'\x00' * _pad(len(body), 8)
+    return CDR_LE + body + struct.pack('<4d', *xyzw)
+
+
+def encode_matrix_array(values: Tuple[float, ...]) -> bytes:
+    """Return the serialized std_msgs/msg/Float64MultiArray with no dims and these data."""
+    body = struct.pack('<III', 0, 0, len(values))
+    body += b'\x00' * _pad(len(body), 8)
+    return CDR_LE + body + struct.pack('<%dd' % len(values), *values)
+
+
+def stamp_ns_of(data: bytes) -> int:
+    """Return the header stamp, in ns, of a serialized message that starts with a Header."""
+    sec, nanosec = struct.unpack_from('<iI', data, 4)
+    return sec * 1_000_000_000 + nanosec
+
+
+# --- /proc ------------------------------------------------------------------------------
+
+def cpu_seconds(pid: int) -> float:
+    """Return utime + stime of a process, in seconds."""
+    with open('/proc/%d/stat' % pid) as handle:
+        text = handle.read()
+    fields = text[text.rindex(')') + 2:].split()
+    return (int(fields[11]) + int(fields[12])) / _CLK_TCK
+
+
+def status_kib(pid: int, key: str) -> int:
+    """Return one kB figure (VmHWM, VmRSS) of /proc/<pid>/status."""
+    with open('/proc/%d/status' % pid) as handle:
+        for line in handle:
+            if line.startswith(key + ':'):
+                return int(line.split()[1])
+    raise KeyError(key)
+
+
+def cmdline(pid: int) -> str:
+    """Return the command line of a process, for checking which program a pid runs."""
+    with open('/proc/%d/cmdline' % pid, 'rb') as handle:
+        return handle.read().replace(b'\x00', b' ').decode(errors='replace').strip()
+
+
+def children(pid: int) -> list:
+    """Return the pids of the direct children of a process."""
+    found = []
+    for task in os.listdir('/proc/%d/task' % pid):
+        try:
+            with open('/proc/%d/task/%s/children' % (pid, task)) as handle:
+                found.extend(int(p) for p in handle.read().split())
+        except OSError:
+            continue
+    return found
+
+
+def now_ns() -> int:
+    """Return the wall clock in ns: the clock of header stamps, shared by all processes."""
+    return time.time_ns()
+
+
+def make_executor(kind: str) -> 'object':
+    """Return a SingleThreadedExecutor (``single``) or an EventsExecutor (``events``)."""
+    if kind == 'events':
+        from rclpy.experimental import EventsExecutor
+        return EventsExecutor()
+    from rclpy.executors import SingleThreadedExecutor
+    return SingleThreadedExecutor()
+
+
+def spin(executor: 'object', kind: str) -> None:
+    """
+    Spin an executor until the context shuts down.
+
+    Jazzy's EventsExecutor (rclpy 7.1.6 wheels) never returns from ``spin()`` here: it busy
+    loops with the GIL held, delivers nothing and ignores SIGINT. A ``spin_once`` loop with a
+    timeout works (messages, timers, other threads and signals), so that is what we run.
+    """
+    if kind != 'events':
+        executor.spin()
+        return
+    import rclpy
+    while rclpy.ok():
+        executor.spin_once(timeout_sec=0.1)

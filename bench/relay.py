@@ -1,0 +1,103 @@
+"""
+Relay the benchmark input: the ceilings that the converter is measured against.
+
+``--mode plain``: republish each input message unchanged on ``~/out`` (one output a message).
+``--mode equal``: publish as many messages per input as the converter does with the same
+``--outputs`` (same topic names and message types: QuaternionStamped on ``~/quaternion``,
+Vector3Stamped on ``~/euler`` and ``~/axis_angle``, Float64MultiArray on ``~/matrix``), with
+the input header and numbers copied, not converted. A natural rclpy implementation: a fresh
+message per output, the default SingleThreadedExecutor (``--executor events`` for the
+EventsExecutor), reliable QoS depth 100.
+"""
+
+import argparse
+from typing import Callable, List
+
+import common
+from geometry_msgs.msg import QuaternionStamped
+from geometry_msgs.msg import Vector3Stamped
+import rclpy
+from rclpy.executors import ExternalShutdownException
+from std_msgs.msg import Float64MultiArray
+
+
+def _plain(node: object, input_type: type) -> Callable:
+    """Return the callback of the plain relay."""
+    publisher = node.create_publisher(input_type, '~/out', common.reliable_qos())
+    return publisher.publish
+
+
+def _equal(node: object, matrix_input: bool, outputs: List[str]) -> Callable:
+    """Return the callback of the equal-output relay."""
+    qos = common.reliable_qos()
+    publishers = {
+        'quaternion': (QuaternionStamped, '~/quaternion'),
+        'euler': (Vector3Stamped, '~/euler'),
+        'axis_angle': (Vector3Stamped, '~/axis_angle'),
+        'matrix': (Float64MultiArray, '~/matrix'),
+    }
+    made = {name: node.create_publisher(publishers[name][0], publishers[name][1], qos)
+            for name in outputs}
+    pub_q = made.get('quaternion')
+    pub_e = made.get('euler')
+    pub_a = made.get('axis_angle')
+    pub_m = made.get('matrix')
+    clock = node.get_clock()
+
+    def callback(msg: object) -> None:
+        if matrix_input:
+            header = QuaternionStamped().header
+            header.stamp = clock.now().to_msg()
+            values = msg.data
+            x, y, z, w = values[0], values[1], values[2], values[3]
+        else:
+            header = msg.header
+            q = msg.quaternion
+            x, y, z, w = q.x, q.y, q.z, q.w
+            values = (x, y, z, w, x, y, z, w, w)
+        if pub_q is not None:
+            out = QuaternionStamped(header=header)
+            out.quaternion.x, out.quaternion.y, out.quaternion.z, out.quaternion.w = x, y, z, w
+            pub_q.publish(out)
+        for pub in (pub_e, pub_a):
+            if pub is not None:
+                vec = Vector3Stamped(header=header)
+                vec.vector.x, vec.vector.y, vec.vector.z = x, y, z
+                pub.publish(vec)
+        if pub_m is not None:
+            pub_m.publish(Float64MultiArray(data=list(values)))
+    return callback
+
+
+def main() -> None:
+    """Build the relay and spin it."""
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[1])
+    parser.add_argument('--mode', choices=('plain', 'equal'), default='plain')
+    parser.add_argument('--input-type', choices=('quaternion', 'matrix'), default='quaternion')
+    parser.add_argument('--outputs', default='quaternion,euler,axis_angle')
+    parser.add_argument('--executor', choices=('single', 'events'), default='single')
+    parser.add_argument('--name', default='bench_relay')
+    args, _ = parser.parse_known_args()
+    rclpy.init()
+    node = rclpy.create_node(args.name)
+    matrix_input = args.input_type == 'matrix'
+    input_type = Float64MultiArray if matrix_input else QuaternionStamped
+    if args.mode == 'plain':
+        callback = _plain(node, input_type)
+    else:
+        callback = _equal(node, matrix_input, args.outputs.split(','))
+    node.create_subscription(input_type, common.INPUT_TOPIC, callback, common.reliable_qos())
+    executor = common.make_executor(args.executor)
+    executor.add_node(node)
+    try:
+        common.spin(executor, args.executor)
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    finally:
+        executor.shutdown()
+        node.destroy_node()
+        rclpy.try_shutdown()
+
+
+if __name__ == '__main__':
+    main()
