@@ -43,7 +43,7 @@ lint: $(STAMP)
 	$(VPY) -m pytest test/test_lint.py
 
 bench: build
-	$(VPY) bench/bench_core.py
+	env -u OPENBLAS_CORETYPE -u OPENBLAS_L2_SIZE $(VPY) bench/bench_core.py
 
 clean:
 	rm -rf build install log $(VENV)

@@ -536,10 +536,8 @@ def test_batch_whole_call_errors(name, tail) -> None:
 
 @pytest.mark.parametrize('name, tail', [
     ('convert_quaternions', (4,)),
-    pytest.param('convert_eulers', (3,), marks=pytest.mark.xfail(
-        strict=True, raises=ValueError, reason='notes/bugs.md: empty batch (0, 3)')),
-    pytest.param('convert_rotation_vectors', (3,), marks=pytest.mark.xfail(
-        strict=True, raises=ValueError, reason='notes/bugs.md: empty batch (0, 3)')),
+    ('convert_eulers', (3,)),
+    ('convert_rotation_vectors', (3,)),
     ('convert_matrices', (3, 3))])
 def test_batch_empty_input(name, tail) -> None:
     from rot_convert.core import batch

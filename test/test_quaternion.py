@@ -403,3 +403,18 @@ def test_sign_policy_rejects_bad_previous():
     with pytest.raises(RotationError, match='previous quaternion') as info:
         apply_sign_policy((1.0, 0.0, 0.0, 0.0), 'continuous', (1.0, 0.0))
     assert info.value.reason == 'shape'
+
+
+def test_norm_error_boundary_is_judged_like_the_batch_path() -> None:
+    """Found by the fuzz tests: at |norm - 1| = 0.1 the scalar slow path used hypot."""
+    from rot_convert.core import batch
+
+    q = np.array([[0.0054999770833621744, 0.7778077366072166, 0.7778077366072166, 0.0]])
+    _, _, valid, reasons = batch.check_quaternions(q, on_error='mask')
+    try:
+        check_quaternion(tuple(q[0]))
+        scalar_ok = True
+    except RotationError as error:
+        scalar_ok = False
+        assert error.reason == reasons[0]
+    assert scalar_ok == bool(valid[0])

@@ -54,6 +54,8 @@ from rot_convert.core.quaternion import (
 _INF = float('inf')
 _SMALL2 = 1e-6    # series below a squared angle (or squared tan(theta/2)) of 1e-6
 _TINY2 = 1e-290   # squared norms below this may have lost digits to underflow
+_TINY = 1e-145    # norms below this are rescaled by _SCALE_UP before dividing by them
+_SCALE_UP = 2.0 ** 600
 _IDENTITY_MATRIX = ((1.0, 0.0, 0.0), (0.0, 1.0, 0.0), (0.0, 0.0, 1.0))
 _DEFAULT_AXIS = (1.0, 0.0, 0.0)
 _ROTVEC_FORM = 'a rotation vector of 3 finite numbers (rx, ry, rz) in radians'
@@ -107,6 +109,13 @@ def axis_angle_from_quaternion(q) -> tuple:
         n = hypot(x, y, z)
         if n == 0.0:
             return _DEFAULT_AXIS, 0.0
+        if n < _TINY:
+            # A subnormal norm has lost digits: normalise the vector part scaled up exactly
+            # by a power of two, so that the axis is unit to rounding whatever its size.
+            angle = 2.0 * atan2(n, w)
+            x, y, z = x * _SCALE_UP, y * _SCALE_UP, z * _SCALE_UP
+            n = hypot(x, y, z)
+            return (x / n, y / n, z / n), angle
     return (x / n, y / n, z / n), 2.0 * atan2(n, w)
 
 

@@ -66,6 +66,8 @@ _TWO_PI = 2.0 * math.pi
 _HALF_PI = 0.5 * math.pi
 #: Below this squared norm (or at inf) a plain sqrt of a sum of squares under/overflows.
 _TINY_SQUARE = 1e-290
+_TINY_NORM = 1e-145
+_SCALE_UP = 2.0 ** 600
 _ZERO_NORM2 = _quaternion.ZERO_NORM * _quaternion.ZERO_NORM
 #: Below this squared angle (or squared tan(theta/2)) the rotation vector maps use series.
 _SMALL2 = 1e-6
@@ -433,6 +435,14 @@ def axis_angle_from_quaternion(quaternions) -> tuple:
     np.divide(x, signed, out=axis[:, 0])
     np.divide(y, signed, out=axis[:, 1])
     np.divide(z, signed, out=axis[:, 2])
+    tiny = (n < _TINY_NORM) & (n > 0.0)
+    if tiny.any():
+        # As the scalar path: a subnormal norm has lost digits, so normalise the vector part
+        # scaled up exactly by a power of two.
+        v = q[tiny, 1:] * _SCALE_UP
+        m = np.hypot(np.hypot(v[:, 0], v[:, 1]), v[:, 2])
+        m[w[tiny] < 0.0] *= -1.0
+        axis[tiny] = v / m[:, None]
     zero = n == 0.0
     if zero.any():
         axis[zero] = (1.0, 0.0, 0.0)
@@ -1086,7 +1096,7 @@ def _check_rotation_vector(rv) -> None:
 
 def _non_finite_codes(values: np.ndarray) -> np.ndarray:
     """Return reason codes: 'non_finite' for rows with NaN or inf, else 0."""
-    finite = np.isfinite(values.reshape(values.shape[0], -1)).all(axis=1)
+    finite = np.isfinite(values).all(axis=tuple(range(1, values.ndim)))
     codes = np.zeros(values.shape[0], dtype=np.int8)
     codes[~finite] = _CODE['non_finite']
     return codes

@@ -195,7 +195,11 @@ def check_quaternion(q, norm_tolerance: float = 1e-6,
                 return _new(Quaternion, (w / n, x / n, y / n, z / n)), err
     # Slow path: non-float elements, NaN/Inf, overflow or underflow of n2, or an error.
     w, x, y, z = _reals(q, 4, _QUATERNION_FORM)
-    return _norm_checked(q, w, x, y, z, hypot(w, x, y, z), max_norm_error)
+    # The same norm as the fast path (and the batch path) wherever it is representable, so
+    # that a quaternion right at max_norm_error is judged alike everywhere.
+    n2 = w * w + x * x + y * y + z * z
+    n = sqrt(n2) if _ZERO_NORM2 <= n2 < _INF else hypot(w, x, y, z)
+    return _norm_checked(q, w, x, y, z, n, max_norm_error)
 
 
 # -- algebra -----------------------------------------------------------------------------------
