@@ -420,8 +420,7 @@ BATCH_KINDS = {
 def batch_cases(draw) -> tuple:
     """Draw a kind, 0 to 24 rows of it (good and bad mixed) and the options."""
     kind = draw(st.sampled_from(sorted(BATCH_KINDS)))
-    # min_size=1: empty (0, 3) batches are known to fail, see test_batch_empty_input.
-    rows = draw(st.lists(BATCH_KINDS[kind][2], min_size=1, max_size=24))
+    rows = draw(st.lists(BATCH_KINDS[kind][2], max_size=24))
     sequence = draw(st.sampled_from(SEQUENCES + ('rpy',)))
     sign = draw(st.sampled_from(SIGNS))
     return kind, rows, sequence, sign

@@ -8,10 +8,11 @@ Every test runs installed executables (``install/rot_convert/lib/rot_convert/con
 ``ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST`` (the ``ros_domain`` fixture of ``conftest.py``),
 waits with bounds, seeds its generators, and kills the process groups it started.
 
-Long variants: ``pytest -m long test/test_reliability_node.py`` (or ``ROT_CONVERT_LONG=1``)
-runs the sustained load for 10 minutes and a larger fuzz; ``ROT_CONVERT_LOAD_SECONDS=N``
-sets the load duration of the default run (60 s). Figures of each run are written to
-``log/reliability/*.json``.
+Long variants (marked ``long``, which ``pytest.ini`` deselects by default): ``make
+test-long`` or ``pytest -m long test/test_reliability_node.py`` runs the sustained load for
+10 minutes (``ROT_CONVERT_LONG_LOAD_SECONDS`` changes that) and a fuzz of 5000 messages per
+input type. ``ROT_CONVERT_LOAD_SECONDS=N`` sets the load duration of the default run (60 s).
+Figures of each run are written to ``log/reliability/*.json``.
 """
 
 import json
@@ -47,12 +48,6 @@ ROOT = Path(__file__).resolve().parents[1]
 FIGURES = ROOT / 'log' / 'reliability'
 OUTPUTS = ('quaternion', 'euler', 'axis_angle', 'matrix')
 NODE_UP = 'converting'   # the converter's first log line
-
-
-def long_run(config) -> bool:
-    """Tell whether the long variants were asked for (``-m long`` or ROT_CONVERT_LONG=1)."""
-    expression = (config.getoption('markexpr') or '').replace('not long', '')
-    return 'long' in expression or os.environ.get('ROT_CONVERT_LONG') == '1'
 
 
 def write_figures(name: str, figures: dict) -> None:
@@ -210,15 +205,24 @@ def _check_output(case, name: str, msg) -> None:
         assert distance <= case.tol + 1e-12, (case.input_type, name, distance)
 
 
-def test_fuzz_every_input_type(ros_processes, ros_executor, ros_context, request) -> None:
+def test_fuzz_every_input_type(ros_processes, ros_executor, ros_context) -> None:
     """Thousands of generated messages, good and bad, of all nine input types."""
+    _fuzz(ros_processes, ros_executor, ros_context, 800, 'fuzz')
+
+
+@pytest.mark.long
+def test_fuzz_every_input_type_long(ros_processes, ros_executor, ros_context) -> None:
+    """The same with 5000 messages per input type (``make test-long``)."""
+    _fuzz(ros_processes, ros_executor, ros_context, 5000, 'fuzz_long')
+
+
+def _fuzz(ros_processes, ros_executor, ros_context, per_type: int, name: str) -> None:
     from diagnostic_msgs.msg import DiagnosticArray
     from diagnostic_msgs.msg import DiagnosticStatus
     from geometry_msgs.msg import QuaternionStamped
     from geometry_msgs.msg import Vector3Stamped
     from std_msgs.msg import Float64MultiArray
 
-    per_type = 5000 if long_run(request.config) else 800
     rng = random.Random(5)
     started = time.monotonic()
     processes = {t: ros_processes.start('converter', *converter_args(
@@ -342,7 +346,7 @@ def test_fuzz_every_input_type(ros_processes, ros_executor, ros_context, request
         assert 'Traceback' not in processes[t].output(), processes[t].output()
     figures['fuzz_seconds'] = round(fuzz_seconds, 2)
     figures['test_seconds'] = round(time.monotonic() - started, 2)
-    write_figures('fuzz', figures)
+    write_figures(name, figures)
 
 
 # -- 2. sustained load -------------------------------------------------------------------------
@@ -415,20 +419,15 @@ def _sustained_load(ros_processes, ros_executor, ros_context, tmp_path, seconds:
     assert node.popen.poll() is None and 'Traceback' not in node.output()
 
 
-def test_sustained_load(ros_processes, ros_executor, ros_context, tmp_path, request) -> None:
+def test_sustained_load(ros_processes, ros_executor, ros_context, tmp_path) -> None:
     """Reliable QoS at 1 kHz for 60 s: zero loss, flat RSS, fds and threads."""
-    if long_run(request.config):
-        pytest.skip('the long run replaces this one (test_sustained_load_long)')
     seconds = float(os.environ.get('ROT_CONVERT_LOAD_SECONDS', '60'))
     _sustained_load(ros_processes, ros_executor, ros_context, tmp_path, seconds, 'load')
 
 
 @pytest.mark.long
-def test_sustained_load_long(ros_processes, ros_executor, ros_context, tmp_path,
-                             request) -> None:
-    """Reliable QoS at 1 kHz for 10 minutes (``pytest -m long``)."""
-    if not long_run(request.config):
-        pytest.skip('long variant: run with `pytest -m long` or ROT_CONVERT_LONG=1')
+def test_sustained_load_long(ros_processes, ros_executor, ros_context, tmp_path) -> None:
+    """Reliable QoS at 1 kHz for 10 minutes (``make test-long``)."""
     seconds = float(os.environ.get('ROT_CONVERT_LONG_LOAD_SECONDS', '600'))
     _sustained_load(ros_processes, ros_executor, ros_context, tmp_path, seconds, 'load_long')
 
