@@ -288,8 +288,8 @@ def _fuzz(ros_processes, ros_executor, ros_context, per_type: int, name: str) ->
                 for s in a.status if s.level == DiagnosticStatus.ERROR]
 
     assert harness.spin_until(lambda: all(
-        len(outputs[t][name]) >= offsets[t][name] + len(good[t]) for t in INPUT_TYPES
-        for name in OUTPUTS) and all(len(errors_of(t)) >= len(bad[t]) for t in INPUT_TYPES),
+        len(outputs[t][output]) >= offsets[t][output] + len(good[t]) for t in INPUT_TYPES
+        for output in OUTPUTS) and all(len(errors_of(t)) >= len(bad[t]) for t in INPUT_TYPES),
         120.0), {t: {n: len(outputs[t][n]) - offsets[t][n] for n in outputs[t]}
                  for t in INPUT_TYPES}
     fuzz_seconds = time.monotonic() - fuzz_started
@@ -298,11 +298,11 @@ def _fuzz(ros_processes, ros_executor, ros_context, per_type: int, name: str) ->
                'refused_by_reason': {}, 'per_input_type': {}}
     for t in INPUT_TYPES:
         # Every good message produced each output, in order, equal to its input.
-        for name in OUTPUTS:
-            produced = outputs[t][name][offsets[t][name]:]
-            assert len(produced) == len(good[t]), (t, name, len(produced), len(good[t]))
+        for output in OUTPUTS:
+            produced = outputs[t][output][offsets[t][output]:]
+            assert len(produced) == len(good[t]), (t, output, len(produced), len(good[t]))
             for case, msg in zip(good[t], produced):
-                _check_output(case, name, msg)
+                _check_output(case, output, msg)
         # Every bad message produced one ERROR on ~/singularity with an allowed reason.
         errors = errors_of(t)
         assert len(errors) == len(bad[t]), (t, len(errors), len(bad[t]))
