@@ -586,15 +586,22 @@ def test_parameters_changed_under_load(ros_processes, ros_executor, ros_context,
     try:
         publisher.wait_publishing()
         started = time.monotonic()
-        k = 0
+        calls = []
+        # One change every 10 ms, with up to 4 requests in flight (a client that waited for
+        # each answer would measure its own round trip; one that never waited would overrun
+        # the service's request queue, depth 10 by the ROS default, and lose requests).
         while time.monotonic() < started + seconds:
-            spin_to(harness, started + k * 0.01)
-            valid = k % 2 == 0
-            change = SETTINGS[(k // 2) % 2] if valid else rng.choice(INVALID)
+            spin_to(harness, started + len(calls) * 0.01)
+            assert harness.spin_until(lambda: sum(
+                not f.done() for *_, f in calls) < 4, 5.0), 'parameter service did not answer'
+            valid = len(calls) % 2 == 0
+            change = SETTINGS[(len(calls) // 2) % 2] if valid else rng.choice(INVALID)
             request = SetParametersAtomically.Request(
                 parameters=[_param(n, v) for n, v in change.items()])
-            future = client.call_async(request)
-            assert harness.spin_until(future.done, 5.0), 'parameter service did not answer'
+            calls.append((change, valid, client.call_async(request)))
+        assert harness.spin_until(lambda: all(f.done() for *_, f in calls), 20.0), (
+            'parameter service did not answer')
+        for change, valid, future in calls:
             result = future.result().result
             if valid:
                 assert result.successful, (change, result.reason)
@@ -603,7 +610,7 @@ def test_parameters_changed_under_load(ros_processes, ros_executor, ros_context,
                 assert not result.successful, f'{change} was accepted'
                 assert result.reason.strip(), f'{change} rejected without a reason'
                 results['invalid_rejected'] += 1
-            k += 1
+        k = len(calls)
         assert publisher.popen.wait(30) == 0, publisher.output()
         sent = publisher.sent()
         harness.spin_until(lambda: len(eulers) >= sent and len(sink.indices) >= sent, 30.0)
