@@ -574,3 +574,24 @@ def test_batch_direct_functions_on_valid_edge_rotations(rotations, sequence) -> 
     for name, r in outputs.items():
         assert np.isfinite(r.as_quat()).all(), name
         assert float(np.max((r * ref.inv()).magnitude())) <= 1e-13, name
+
+
+@pytest.mark.parametrize('previous', [
+    ('a', 'b', 'c', 'd'), (1.0, 2.0, 3.0), [[1.0], [0.0], [0.0], [0.0]], 'wxyz', 1.0,
+    (None, 0.0, 0.0, 1.0), (float('nan'),) * 4, (float('inf'), 0.0, 0.0, 0.0),
+    pytest.param((1j, 0.0, 0.0, 0.0), marks=pytest.mark.xfail(
+        strict=True, raises=TypeError, reason='notes/bugs.md B2: complex previous')),
+])
+def test_continuous_sign_with_a_bad_previous(previous) -> None:
+    """A bad ``previous`` quaternion is a 'shape' error, or is ignored; never a crash."""
+    from rot_convert.core import batch
+    for call in (lambda: convert.convert_quaternion(
+            (0.0, 0.0, 0.6, 0.8), sign='continuous', previous=previous),
+            lambda: batch.convert_quaternions(
+                np.array([[0.0, 0.0, 0.6, 0.8]]), sign='continuous', previous=previous)):
+        try:
+            result = call()
+        except RotationError as error:
+            expect_error(error, {'shape'})
+            continue
+        assert all_finite(np.asarray(result.quaternion, dtype=float))
