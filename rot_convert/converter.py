@@ -10,6 +10,16 @@ OK, and ``/diagnostics`` every ``diagnostics_period`` seconds.
 Parameters are validated in an on-set callback and applied in a post-set callback that
 swaps one immutable :class:`Settings` object, so every message is converted with one
 consistent setting and no parameter is looked up per message.
+
+``input_type: pose_array`` (geometry_msgs/PoseArray) converts all N orientations of a message
+in one numpy batch call (:mod:`rot_convert.pose_array`) and publishes ``~/quaternions``,
+``~/euler_array`` and ``~/axis_angle_array``.
+
+The per-message path is kept short (measured with ``bench/bench_node.py``): the output
+messages are allocated once and refilled (rclpy serializes on ``publish``, so a message
+object can be reused at once), and the node spins in the executor chosen by the read-only
+parameter ``executor``: ``events`` (rclpy.experimental.EventsExecutor, the default: about half
+the CPU per message of ``single``) or ``single`` (SingleThreadedExecutor).
 """
 
 import copy
@@ -21,8 +31,10 @@ import time
 from typing import Any, Callable, Dict, List, Optional
 
 from diagnostic_msgs.msg import DiagnosticArray
+from geometry_msgs.msg import PoseArray
 from geometry_msgs.msg import QuaternionStamped
 from geometry_msgs.msg import Vector3Stamped
+import numpy as np
 from rcl_interfaces.msg import FloatingPointRange
 from rcl_interfaces.msg import IntegerRange
 from rcl_interfaces.msg import ParameterDescriptor
@@ -43,6 +55,7 @@ from rclpy.qos import qos_profile_sensor_data
 from rclpy.qos import QoSProfile
 from rclpy.qos import ReliabilityPolicy
 from rot_convert import adapters
+from rot_convert import pose_array as pose_array_io
 from rot_convert.core.errors import RotationError
 from rot_convert.core.euler import parse_sequence
 from rot_convert.core.euler import unwrap_euler
@@ -57,6 +70,15 @@ from std_msgs.msg import Float64MultiArray
 from std_msgs.msg import Header
 
 RCLError = rclpy_implementation.RCLError
+
+#: Input types converted in one batch call per message (not in ``adapters.INPUTS``).
+BATCH_INPUT_TYPES = ('pose_array',)
+
+#: Every accepted value of ``input_type``.
+ALL_INPUT_TYPES = adapters.INPUT_TYPES + BATCH_INPUT_TYPES
+
+#: Executors accepted by the ``executor`` parameter.
+EXECUTORS = ('events', 'single')
 
 #: QoS names accepted by ``input_qos`` and ``output_qos``.
 QOS_NAMES = ('sensor_data', 'reliable', 'system_default')
@@ -180,7 +202,7 @@ _INTEGER = ParameterType.PARAMETER_INTEGER
 PARAMETERS = {
     'input_type': ('quaternion', _descriptor(
         'message type of the input topic', _STRING, read_only=True,
-        constraints='one of ' + ', '.join(adapters.INPUT_TYPES))),
+        constraints='one of ' + ', '.join(ALL_INPUT_TYPES))),
     'euler_sequence': ('xyz', _descriptor(
         'Euler sequence of ~/euler and of euler input: lower case extrinsic, upper case '
         'intrinsic, alias rpy = xyz (REP 103 roll, pitch, yaw)', _STRING,
@@ -232,6 +254,10 @@ PARAMETERS = {
     'diagnostics_period': (1.0, _descriptor(
         'seconds between two /diagnostics messages (REP 107: about 1)', _DOUBLE,
         floating_point_range=_float_range(0.01, 3600.0))),
+    'executor': ('events', _descriptor(
+        'executor the node spins in: events (rclpy.experimental.EventsExecutor, least CPU per '
+        'message) or single (SingleThreadedExecutor)', _STRING, read_only=True,
+        constraints=', '.join(EXECUTORS))),
 }
 
 #: The parameters that the settings object is built from (all but input_type and QoS).
@@ -247,11 +273,17 @@ class ConverterNode(Node):
         for name, (default, descriptor) in PARAMETERS.items():
             self.declare_parameter(name, default, copy.deepcopy(descriptor))
         self._input_type = self.get_parameter('input_type').value
-        if self._input_type not in adapters.INPUTS:
+        if self._input_type not in ALL_INPUT_TYPES:
             raise ConfigurationError(
-                f'input_type: expected one of {adapters.INPUT_TYPES}, '
+                f'input_type: expected one of {ALL_INPUT_TYPES}, '
                 f'got {self._input_type!r}')
-        self._spec = adapters.INPUTS[self._input_type]
+        self.executor_kind = self.get_parameter('executor').value
+        if self.executor_kind not in EXECUTORS:
+            raise ConfigurationError(
+                f'executor: expected one of {EXECUTORS}, got {self.executor_kind!r}')
+        self._batch = self._input_type in BATCH_INPUT_TYPES
+        self._spec = None if self._batch else adapters.INPUTS[self._input_type]
+        msg_type = PoseArray if self._batch else self._spec.msg_type
         self._settings = settings_from_values(self._runtime_values())
         input_qos_name = self.get_parameter('input_qos').value
         input_qos = qos_profile(input_qos_name, self.get_parameter('input_qos_depth').value)
@@ -278,10 +310,22 @@ class ConverterNode(Node):
             Float64MultiArray, '~/matrix', output_qos, event_callbacks=events)
         self._pub_singularity = self.create_publisher(
             DiagnosticArray, '~/singularity', output_qos, event_callbacks=events)
+        # Reused output messages (see the module docstring).
+        self._out_quaternion = QuaternionStamped()
+        self._out_euler = Vector3Stamped()
+        self._out_axis_angle = Vector3Stamped()
+        if self._batch:
+            self._pub_quaternions = self.create_publisher(
+                PoseArray, '~/quaternions', output_qos, event_callbacks=events)
+            self._pub_euler_array = self.create_publisher(
+                Float64MultiArray, '~/euler_array', output_qos, event_callbacks=events)
+            self._pub_axis_angle_array = self.create_publisher(
+                Float64MultiArray, '~/axis_angle_array', output_qos, event_callbacks=events)
+            self._previous_batch = None
         self._subscription = self.create_subscription(
-            self._spec.msg_type, 'input', self.on_input, input_qos,
-            event_callbacks=SubscriptionEventCallbacks(
-                incompatible_qos=self.on_input_incompatible_qos))
+            msg_type, 'input', self.on_pose_array if self._batch else self.on_input,
+            input_qos, event_callbacks=SubscriptionEventCallbacks(
+                incompatible_qos=self.on_input_incompatible_qos), raw=self._batch)
 
         self._rate = RateMeter(self.get_clock())
         self._updater = Updater(self, self._settings.diagnostics_period)
@@ -290,7 +334,7 @@ class ConverterNode(Node):
         self.add_on_set_parameters_callback(self.on_set_parameters)
         self.add_post_set_parameters_callback(self.on_parameters_set)
         self.get_logger().info(
-            f'converting {self._input_type} ({self._spec.msg_type.__name__}) on '
+            f'converting {self._input_type} ({msg_type.__name__}) on '
             f'{self._subscription.topic_name} with {input_qos_name} QoS; '
             f'{self._settings.convention()}')
 
@@ -370,8 +414,11 @@ class ConverterNode(Node):
         self._previous_quaternion = conversion.quaternion
         outputs = settings.outputs
         if 'quaternion' in outputs:
-            self._pub_quaternion.publish(
-                adapters.quaternion_stamped(header, conversion.quaternion))
+            out = self._out_quaternion
+            out.header = header
+            q, o = conversion.quaternion, out.quaternion
+            o.x, o.y, o.z, o.w = q[1], q[2], q[3], q[0]
+            self._pub_quaternion.publish(out)
         if 'euler' in outputs or settings.unwrap:
             angles = conversion.euler
             if settings.unwrap:
@@ -380,17 +427,73 @@ class ConverterNode(Node):
                     angles = unwrap_euler(angles, last[1])
                 self._previous_euler = (settings.sequence, angles)
             if 'euler' in outputs:
-                self._pub_euler.publish(adapters.vector3_stamped(
-                    header, adapters.euler_in_unit(angles, settings.angle_unit)))
+                if settings.angle_unit != 'rad':
+                    angles = adapters.euler_in_unit(angles, settings.angle_unit)
+                out = self._out_euler
+                out.header = header
+                v = out.vector
+                v.x, v.y, v.z = angles
+                self._pub_euler.publish(out)
         if 'axis_angle' in outputs:
-            self._pub_axis_angle.publish(
-                adapters.vector3_stamped(header, conversion.rotation_vector))
+            out = self._out_axis_angle
+            out.header = header
+            v = out.vector
+            v.x, v.y, v.z = conversion.rotation_vector
+            self._pub_axis_angle.publish(out)
         if 'matrix' in outputs:
             self._pub_matrix.publish(adapters.matrix_multiarray(conversion.matrix))
         if report.level != Level.OK:
             self._pub_singularity.publish(adapters.diagnostic_array(
                 header, adapters.singularity_status(
                     self._status_name, header.frame_id, report, self._input_type)))
+
+    def on_pose_array(self, data: bytes) -> None:
+        """Convert the N orientations of one serialized PoseArray in one batch call."""
+        settings = self._settings
+        counters = self._counters
+        try:
+            view = pose_array_io.read_pose_array(data)
+        except ValueError as error:
+            counters.received += 1
+            self._reject_whole(RotationError(f'unreadable PoseArray: {error}', 'shape'))
+            return
+        counters.received += len(view.poses)
+        try:
+            conversion = pose_array_io.convert_poses(
+                view, sequence=settings.sequence, sign=settings.sign,
+                previous=self._previous_batch, thresholds=settings.thresholds)
+        except RotationError as error:   # a bad option; rows are masked, never raised
+            self._reject_whole(error)
+            return
+        self._previous_batch = conversion.quaternion
+        outputs = settings.outputs
+        if 'quaternion' in outputs:
+            self._pub_quaternions.publish(
+                pose_array_io.pose_array_bytes(view, pose_array_io.xyzw_of(conversion)))
+        if 'euler' in outputs:
+            self._pub_euler_array.publish(pose_array_io.multiarray_n_by_3(
+                pose_array_io.euler_in_unit(conversion.euler, settings.angle_unit)))
+        if 'axis_angle' in outputs:
+            self._pub_axis_angle_array.publish(
+                pose_array_io.multiarray_n_by_3(conversion.rotation_vector))
+        found = pose_array_io.statuses(
+            self._status_name, view.frame_id, conversion, self._input_type, counters)
+        if found:
+            header = Header(frame_id=view.frame_id)
+            header.stamp.sec, header.stamp.nanosec = view.stamp
+            self._pub_singularity.publish(DiagnosticArray(header=header, status=found))
+            if not conversion.valid.all():
+                index = int(np.flatnonzero(~conversion.valid)[0])
+                self._log_reject(RotationError(
+                    f'pose {index}: {conversion.errors[index]}', str(conversion.reasons[index])))
+
+    def _reject_whole(self, error: RotationError) -> None:
+        """Count, report and log a PoseArray that could not be converted at all."""
+        self._counters.reject(error.reason)
+        header = Header()
+        self._pub_singularity.publish(adapters.diagnostic_array(header, adapters.rejected_status(
+            self._status_name, '', error, self._input_type)))
+        self._log_reject(error)
 
     def _log_reject(self, error: RotationError) -> None:
         """Log a rejected input, at most once per REJECT_LOG_PERIOD per reason."""
@@ -433,6 +536,29 @@ def _ignore_signals() -> None:
     signal.signal(signal.SIGTERM, signal.SIG_IGN)
 
 
+def spin(node: Node, kind: str = 'single') -> None:
+    """
+    Spin ``node`` in the executor ``kind`` names until the context shuts down.
+
+    ``single`` is rclpy's SingleThreadedExecutor. ``events`` is
+    rclpy.experimental.EventsExecutor; its ``spin()`` never returns in the rclpy 7.1.6
+    wheels (it busy-loops with the GIL held, runs no callback and ignores SIGINT), while
+    ``spin_once`` with a timeout delivers messages and timers, runs other threads and ends
+    on SIGINT and SIGTERM, so that is what runs here. Shutting the context down wakes it.
+    """
+    if kind != 'events':
+        rclpy.spin(node)
+        return
+    from rclpy.experimental import EventsExecutor
+    executor = EventsExecutor(context=node.context)
+    try:
+        executor.add_node(node)
+        while node.context.ok():
+            executor.spin_once(timeout_sec=0.5)
+    finally:
+        executor.shutdown()
+
+
 def spin_node(make_node: Callable[[], Node], args: Optional[List[str]] = None) -> None:
     """
     Initialise rclpy, spin the node ``make_node`` returns until SIGINT or SIGTERM, clean up.
@@ -448,7 +574,7 @@ def spin_node(make_node: Callable[[], Node], args: Optional[List[str]] = None) -
     node = None
     try:
         node = make_node()
-        rclpy.spin(node)
+        spin(node, getattr(node, 'executor_kind', 'single'))
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     except RCLError:
