@@ -175,6 +175,10 @@ def make_systems(executor: Optional[str], poses: int) -> Dict[str, System]:
             'converter', 'quaternion', stamped('/rot_convert', DEFAULT_OUTPUTS),
             _converter_argv('quaternion', DEFAULT_OUTPUTS, executor),
             'converter, default outputs'),
+        'converter_single': System(
+            'converter_single', 'quaternion', stamped('/rot_convert', DEFAULT_OUTPUTS),
+            _converter_argv('quaternion', DEFAULT_OUTPUTS, 'single'),
+            'converter, default outputs, executor single'),
         'equal_relay_matrix': System(
             'equal_relay_matrix', 'matrix', stamped('/bench_relay', ALL_OUTPUTS),
             relay + ['--mode', 'equal', '--input-type', 'matrix', '--outputs',
@@ -184,8 +188,10 @@ def make_systems(executor: Optional[str], poses: int) -> Dict[str, System]:
             _converter_argv('matrix', ALL_OUTPUTS, executor),
             'converter, matrix in, all outputs'),
         'converter_pose_array': System(
-            'converter_pose_array', 'pose_array', ['/rot_convert/quaternions:stamped'],
-            _converter_argv('pose_array', ('quaternion',), executor),
+            'converter_pose_array', 'pose_array', ['/rot_convert/quaternions:stamped',
+                                                   '/rot_convert/euler_array:count',
+                                                   '/rot_convert/axis_angle_array:count'],
+            _converter_argv('pose_array', DEFAULT_OUTPUTS, executor),
             'converter, pose_array in (N=%d)' % poses),
     }
 
@@ -613,22 +619,51 @@ def run_imports(repeats: int) -> dict:
     return results
 
 
-def run_pose_array(bench: Bench, systems: Dict[str, System]) -> None:
-    """Compare orientations/s of PoseArray input with single-message input."""
+def run_pose_array(bench: Bench, systems: Dict[str, System],
+                   results: Dict[str, dict]) -> dict:
+    """Compare orientations/s of PoseArray input with single-message input, in one run."""
     poses = bench.args.poses
     system = systems['converter_pose_array']
     old = (bench.args.rates, bench.args.refine)
-    bench.args.rates = [r for r in (5, 10, 20, 40, 80, 160) if r * poses <= 400000]
-    bench.args.refine = 2
+    bench.args.rates = [r for r in (10.0, 20.0, 40.0, 80.0, 160.0, 320.0, 640.0, 1280.0)
+                        if r * poses <= 2_000_000]
+    bench.args.refine = 3
     try:
+        print('%s:' % system.label, flush=True)
         figures = bench.ladder(system)
     finally:
         bench.args.rates, bench.args.refine = old
-    rate = figures['lossless_rate'] or 0
+    single = results.get('converter')
+    rate = figures['lossless_rate'] or 0.0
+    summary = {
+        'poses': poses, 'lossless_msgs': rate, 'orientations_per_s': rate * poses,
+        'single_lossless_msgs': single['lossless_rate'] if single else None,
+        'figures': figures,
+    }
+    cpu = [r['cpu_per_1000'] for r in figures['rungs'] if not r['lost']]
+    single_cpu = [r['cpu_per_1000'] for r in single['rungs']
+                  if not r['lost']] if single else []
+    summary['cpu_s_per_1000_orientations'] = min(cpu) / poses if cpu else None
+    summary['single_cpu_s_per_1000'] = min(single_cpu) if single_cpu else None
     print()
-    print('pose_array N=%d: lossless %s msg/s = %.0f orientations/s' % (
-        poses, rate, rate * poses))
-    bench.results_pose_array = figures
+    print('| input | lossless msg/s | orientations/s | CPU s per 1000 orientations (best rung) |')
+    print('|---|---:|---:|---:|')
+    print('| pose_array, N = %d | %.0f | %.0f | %s |' % (
+        poses, rate, rate * poses, _fmt(summary['cpu_s_per_1000_orientations'], '%.4f')))
+    if single:
+        print('| quaternion, 1 a message | %s | %s | %s |' % (
+            _fmt(single['lossless_rate'], '%.0f'), _fmt(single['lossless_rate'], '%.0f'),
+            _fmt(summary['single_cpu_s_per_1000'], '%.4f')))
+        ratio = _ratio(rate * poses, single['lossless_rate'])
+        cpu_ratio = _ratio(summary['single_cpu_s_per_1000'],
+                           summary['cpu_s_per_1000_orientations'])
+        summary['ratio'] = ratio
+        summary['cpu_ratio'] = cpu_ratio
+        print()
+        print('pose_array N=%d / single messages: %s x the orientations/s (target >= 20), '
+              '%s x less CPU per orientation' % (poses, _fmt(ratio, '%.1f'),
+                                                 _fmt(cpu_ratio, '%.1f')))
+    return summary
 
 
 def main(argv: Optional[List[str]] = None) -> int:
@@ -665,13 +700,14 @@ def main(argv: Optional[List[str]] = None) -> int:
     if args.latency_repeats is None:
         args.latency_repeats = 0 if quick else 3
     have_converter = os.path.exists(CONVERTER)
+    args.pose_array = args.pose_array or not quick
     if args.systems:
         names = args.systems.split(',')
     elif quick:
         names = ['relay', 'equal_relay', 'converter', 'converter_all_matrix']
     else:
-        names = ['direct', 'relay', 'equal_relay', 'converter', 'equal_relay_matrix',
-                 'converter_all_matrix']
+        names = ['direct', 'relay', 'relay_events', 'equal_relay', 'converter',
+                 'converter_single', 'equal_relay_matrix', 'converter_all_matrix']
     if not have_converter:
         print('note: %s not built yet; converter systems skipped' % CONVERTER)
         names = [name for name in names if not name.startswith('converter')]
@@ -700,8 +736,7 @@ def main(argv: Optional[List[str]] = None) -> int:
                 print('  WARNING: scipy is mapped into %s' % name)
         latency = run_latency(bench, systems, [n for n in ('relay', 'converter') if n in names])
         if args.pose_array and have_converter:
-            run_pose_array(bench, systems)
-            output['pose_array'] = getattr(bench, 'results_pose_array', None)
+            output['pose_array'] = run_pose_array(bench, systems, results)
     finally:
         bench.stop_all()
     print_table(results, args.latency_rate, args.cpu_rate)

@@ -12,12 +12,13 @@ Reads one command a line on stdin and answers on stdout with one JSON line:
 QuaternionStamped input carries the send time (wall clock) in its header stamp and the sequence
 number in ``frame_id``; each message is serialized by hand (see ``common``) so the source spends
 its time in ``publish``. Matrix input (std_msgs/Float64MultiArray) has no header: it carries a
-fixed rotation. PoseArray input carries N poses, the stamp and the sequence number.
+fixed rotation. PoseArray input carries N poses (serialized once) and the send time.
 """
 
 import argparse
 import json
 import math
+import struct
 import sys
 import threading
 import time
@@ -74,8 +75,8 @@ class Source:
         return common.encode_quaternion_stamped(time.time_ns(), b'%d' % seq, _Q)
 
     @staticmethod
-    def _pose_array_template(poses: int) -> object:
-        """Return a PoseArray of ``poses`` distinct, valid orientations."""
+    def _pose_array_template(poses: int) -> bytes:
+        """Return a serialized PoseArray of ``poses`` distinct, valid orientations."""
         from geometry_msgs.msg import Pose
         from geometry_msgs.msg import PoseArray
         msg = PoseArray()
@@ -89,15 +90,14 @@ class Source:
             pose.orientation.w = math.cos(angle / 2)
             items.append(pose)
         msg.poses = items
-        return msg
+        msg.header.frame_id = 'bench'
+        from rclpy.serialization import serialize_message
+        return serialize_message(msg)
 
-    def _pose_array(self, seq: int) -> object:
-        """Return the PoseArray template stamped now, sequence number in frame_id."""
-        msg = self.template
-        stamp = time.time_ns()
-        msg.header.stamp.sec, msg.header.stamp.nanosec = divmod(stamp, 1_000_000_000)
-        msg.header.frame_id = str(seq)
-        return msg
+    def _pose_array(self, seq: int) -> bytes:
+        """Return the serialized PoseArray template stamped now (bytes 4..12 of the CDR)."""
+        return self.template[:4] + struct.pack(
+            '<iI', *divmod(time.time_ns(), 1_000_000_000)) + self.template[12:]
 
     def start(self, rate: float, seconds: float) -> None:
         """Start a burst in the background."""
