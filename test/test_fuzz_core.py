@@ -579,8 +579,7 @@ def test_batch_direct_functions_on_valid_edge_rotations(rotations, sequence) -> 
 @pytest.mark.parametrize('previous', [
     ('a', 'b', 'c', 'd'), (1.0, 2.0, 3.0), [[1.0], [0.0], [0.0], [0.0]], 'wxyz', 1.0,
     (None, 0.0, 0.0, 1.0), (float('nan'),) * 4, (float('inf'), 0.0, 0.0, 0.0),
-    pytest.param((1j, 0.0, 0.0, 0.0), marks=pytest.mark.xfail(
-        strict=True, raises=TypeError, reason='notes/bugs.md B2: complex previous')),
+    (1j, 0.0, 0.0, 0.0),
 ])
 def test_continuous_sign_with_a_bad_previous(previous) -> None:
     """A bad ``previous`` quaternion is a 'shape' error, or is ignored; never a crash."""

@@ -396,11 +396,11 @@ def apply_sign_policy(q, policy: str, previous=None) -> Quaternion:
         if previous is not None:
             try:
                 pw, px, py, pz = previous
-                dot = w * pw + x * px + y * py + z * pz
+                flip = w * pw + x * px + y * py + z * pz < 0.0
             except (TypeError, ValueError):
                 raise _length_error(
                     previous, 'a previous quaternion of 4 numbers (w, x, y, z)', 4) from None
-            if dot < 0.0:
+            if flip:
                 w, x, y, z = -w, -x, -y, -z
     else:
         raise RotationError(
