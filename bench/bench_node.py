@@ -46,16 +46,21 @@ CONVERTER = os.path.join(ROOT, 'install', 'rot_convert', 'lib', 'rot_convert', '
 PARAMS = os.path.join(ROOT, 'install', 'rot_convert', 'share', 'rot_convert', 'config',
                       'params.yaml')
 DEFAULT_OUTPUTS = ('quaternion', 'euler', 'axis_angle')
+#: A start slower than this waited for a periodic discovery announcement (3 s in Fast DDS).
+SLOW_DISCOVERY_S = 2.0
 ALL_OUTPUTS = ('quaternion', 'euler', 'axis_angle', 'matrix')
 
 
 class Child:
     """A child process with a JSON-lines command channel and bounded waits."""
 
+    started = 0
+
     def __init__(self, name: str, argv: List[str], env: dict, log_dir: str,
                  commands: bool = True) -> None:
         self.name = name
-        self.log = open(os.path.join(log_dir, name + '.log'), 'a')
+        Child.started += 1
+        self.log = open(os.path.join(log_dir, '%03d-%s.log' % (Child.started, name)), 'w')
         self.spawn_ns = time.time_ns()
         self.proc = subprocess.Popen(
             argv, env=env, cwd=HERE, stdin=subprocess.PIPE if commands else subprocess.DEVNULL,
@@ -168,6 +173,10 @@ def make_systems(executor: Optional[str], poses: int) -> Dict[str, System]:
         'relay_events': System('relay_events', 'quaternion', ['/bench_relay/out:stamped'],
                                relay + ['--mode', 'plain', '--executor', 'events'],
                                'plain relay, EventsExecutor'),
+        'equal_relay_events': System(
+            'equal_relay_events', 'quaternion', stamped('/bench_relay', DEFAULT_OUTPUTS),
+            relay + ['--mode', 'equal', '--executor', 'events'],
+            'equal-output relay, EventsExecutor'),
         'equal_relay': System(
             'equal_relay', 'quaternion', stamped('/bench_relay', DEFAULT_OUTPUTS),
             relay + ['--mode', 'equal'], 'equal-output relay (3 outputs)'),
@@ -232,10 +241,12 @@ class Bench:
         for child in list(self.children):
             self.stop(child)
 
-    def harness(self, system: System) -> tuple:
-        """Start the source and the sink of a system."""
+    def harness(self, system: System, best_effort: bool = False) -> tuple:
+        """Start the source and the sink (best-effort subscriptions if asked) of a system."""
         py = sys.executable
         sink_argv = [py, os.path.join(HERE, 'sink.py'), '--executor', self.args.sink_executor]
+        if best_effort:
+            sink_argv.append('--best-effort')
         for topic in system.topics:
             sink_argv += ['--topic', topic]
         sink = self.spawn('sink-' + system.name, sink_argv)
@@ -258,9 +269,21 @@ class Bench:
             source.ask('wait')
             counts = sink.ask('counts')
             if all(counts.values()):
+                self.settle(sink)
                 return
         raise TimeoutError('no output from %s within %.0f s' % (
             sut.name if sut else 'source', timeout))
+
+    def settle(self, sink: Child, timeout: float = 8.0) -> None:
+        """Wait until the counts stay put for 0.5 s, so no warm-up message lands in a rung."""
+        deadline = time.monotonic() + timeout
+        last = sink.ask('counts')
+        while time.monotonic() < deadline:
+            time.sleep(0.5)
+            counts = sink.ask('counts')
+            if counts == last:
+                return
+            last = counts
 
     def drain(self, sink: Child, sent: int) -> dict:
         """Wait until every topic got ``sent`` messages or the counts stop moving."""
@@ -288,9 +311,11 @@ class Bench:
         report = self.drain(sink, sent['sent'])
         cpu1 = common.cpu_seconds(sut.pid) if sut else 0.0
         received = min(report['counts'].values())
+        extra = max(report['counts'].values()) - sent['sent']
         return {
             'rate': rate, 'sent': sent['sent'], 'achieved_rate': sent['achieved_rate'],
-            'received': received, 'lost': sent['sent'] - received,
+            'received': received, 'lost': max(0, sent['sent'] - received),
+            'extra': max(0, extra),
             'counts': report['counts'], 'latency_ms': report['latency_ms'],
             'cpu_per_1000': (cpu1 - cpu0) * 1000.0 / sent['sent'] if sut else None,
         }
@@ -344,12 +369,20 @@ class Bench:
 
     def startup_of(self, system: System) -> dict:
         """Return spawn -> first output at the sink, and the idle VmHWM, of one start."""
-        source, sink = self.harness(system)
+        source, sink = self.harness(system, best_effort=True)
         sut = None
         try:
             time.sleep(0.5)
             source.ask('burst 200 60')
-            sut = self.spawn(system.name + '-startup', system.argv, commands=False)
+            # Best-effort links, as the converter's shipped params.yaml has for its input: a
+            # reliable link that misses its first sample (the writer matched the reader before
+            # the reader matched the writer) waits for the writer's next heartbeat, 3 s in
+            # Fast DDS, which would time the middleware, not the node.
+            argv = [a.replace('input_qos:=reliable', 'input_qos:=sensor_data')
+                    for a in system.argv]
+            if 'relay.py' in ' '.join(argv):
+                argv += ['--input-qos', 'best_effort']
+            sut = self.spawn(system.name + '-startup', argv, commands=False)
             deadline = time.monotonic() + 30
             while time.monotonic() < deadline:
                 counts = sink.ask('counts')
@@ -360,8 +393,12 @@ class Bench:
             if not first:
                 raise TimeoutError('%s gave no output in 30 s' % system.name)
             time.sleep(1.0)
-            return {'startup_s': (min(first) - sut.spawn_ns) / 1e9,
-                    'vm_hwm_kib': common.status_kib(sut.pid, 'VmHWM')}
+            found = {'startup_s': (min(first) - sut.spawn_ns) / 1e9,
+                     'vm_hwm_kib': common.status_kib(sut.pid, 'VmHWM')}
+            ready = _log_stamp_ns(sut.log.name, 'converting ')
+            if ready:
+                found['ready_s'] = (ready - sut.spawn_ns) / 1e9
+            return found
         finally:
             if sut is not None:
                 self.stop(sut)
@@ -371,7 +408,7 @@ class Bench:
     def bare_startup(self) -> dict:
         """Return spawn -> first publish, -> first delivery, and the VmHWM of a bare node."""
         sink = self.spawn('sink-bare', [sys.executable, os.path.join(HERE, 'sink.py'),
-                                        '--topic', '/bench_bare/out:stamped'])
+                                        '--topic', '/bench_bare/out:stamped', '--best-effort'])
         bare = None
         try:
             sink.line(30)
@@ -392,6 +429,20 @@ class Bench:
             if bare is not None:
                 self.stop(bare)
             self.stop(sink)
+
+
+def _log_stamp_ns(path: str, text: str) -> Optional[int]:
+    """Return the stamp (ns) of the first rcutils log line of a file that contains ``text``."""
+    try:
+        with open(path) as handle:
+            for line in handle:
+                if text in line and line.startswith('['):
+                    stamp = line.split('] [', 2)[1]
+                    seconds, _, fraction = stamp.partition('.')
+                    return int(seconds) * 1_000_000_000 + int(fraction.ljust(9, '0')[:9])
+    except (OSError, IndexError, ValueError):
+        return None
+    return None
 
 
 def _maps_mention(pid: int, word: str) -> bool:
@@ -452,7 +503,7 @@ def print_table(results: Dict[str, dict], latency_rate: float, cpu_rate: float) 
 
 def print_ratios(results: Dict[str, dict], startup: Dict[str, dict], latency: Dict[str, dict],
                  latency_rate: float) -> List[tuple]:
-    """Print the target ratios of the issue; return (target, value, limit, met) rows."""
+    """Print the target ratios of the issue; return (target, value, limit, met, upper) rows."""
     rows = []
 
     def lossless(name: str) -> Optional[float]:
@@ -468,12 +519,16 @@ def print_ratios(results: Dict[str, dict], startup: Dict[str, dict], latency: Di
 
     def add(target: str, value: Optional[float], limit: float, upper: bool) -> None:
         met = None if value is None else (value <= limit if upper else value >= limit)
-        rows.append((target, value, limit, met))
+        rows.append((target, value, limit, met, upper))
 
     add('converter lossless / relay lossless', _ratio(lossless('converter'), lossless('relay')),
         0.75, False)
     add('converter lossless / equal-output relay lossless',
         _ratio(lossless('converter'), lossless('equal_relay')), 0.95, False)
+    add('converter lossless / equal-output relay (EventsExecutor) lossless',
+        _ratio(lossless('converter'), lossless('equal_relay_events')), 0.95, False)
+    add('converter lossless / plain relay (EventsExecutor) lossless',
+        _ratio(lossless('converter'), lossless('relay_events')), 0.75, False)
     add('converter p99 / relay p99 @ %g msg/s' % latency_rate,
         _ratio(p99('converter'), p99('relay')), 1.5, True)
     bare = startup.get('bare')
@@ -488,6 +543,8 @@ def print_ratios(results: Dict[str, dict], startup: Dict[str, dict], latency: Di
             _ratio(conv['startup_s'], bare['startup_s']), 1.3, True)
         add('converter start-up / bare node first delivered message',
             _ratio(conv['startup_s'], bare.get('delivered_s')), 1.3, True)
+        add('converter constructed / bare node first publish',
+            _ratio(conv.get('ready_s'), bare['startup_s']), 1.3, True)
     relay_start = startup.get('relay')
     if relay_start and conv:
         add('converter start-up / relay start-up (both to first output)',
@@ -499,10 +556,9 @@ def print_ratios(results: Dict[str, dict], startup: Dict[str, dict], latency: Di
     print()
     print('| target | measured | limit | met |')
     print('|---|---:|---:|---|')
-    for target, value, limit, met in rows:
+    for target, value, limit, met, upper in rows:
         print('| %s | %s | %s %.2f | %s |' % (
-            target, _fmt(value), '<=' if 'RSS' in target or 'p99' in target
-            or 'start-up' in target else '>=', limit,
+            target, _fmt(value), '<=' if upper else '>=', limit,
             {True: 'yes', False: 'NO', None: 'not measured'}[met]))
     return rows
 
@@ -517,21 +573,30 @@ def run_startup(bench: Bench, systems: Dict[str, System], repeats: int) -> Dict[
             found['converter'].append(bench.startup_of(systems['converter']))
     summary = {}
     print()
-    print('| start-up (spawn -> first output; bare: -> first publish) | median s | min s '
-          '| max s | idle peak RSS MiB |')
-    print('|---|---:|---:|---:|---:|')
+    print('| start-up (spawn -> first output; bare: -> first publish) | median s '
+          '| median s of starts < %g s | min s | max s | starts >= %g s | idle peak RSS MiB |'
+          % (SLOW_DISCOVERY_S, SLOW_DISCOVERY_S))
+    print('|---|---:|---:|---:|---:|---:|---:|')
     for name, runs in found.items():
         if not runs:
             continue
         hwm = statistics.median(run['vm_hwm_kib'] for run in runs)
         summary[name] = {'vm_hwm_kib': hwm}
-        for key, label in (('startup_s', ''), ('delivered_s', ', first delivered')):
+        for key, label in (('startup_s', ''), ('delivered_s', ', first delivered'),
+                           ('ready_s', ', node constructed (its log line)')):
             times = [run[key] for run in runs if run.get(key) is not None]
             if not times:
                 continue
-            summary[name][key] = statistics.median(times)
-            print('| %s%s | %.3f | %.3f | %.3f | %.1f |' % (
-                name, label, statistics.median(times), min(times), max(times), hwm / 1024))
+            # Discovery sometimes waits for the next SPDP announcement (3 s in Fast DDS):
+            # those starts are counted apart, the others give the 'fast' median.
+            fast = [t for t in times if t < SLOW_DISCOVERY_S]
+            summary[name][key] = statistics.median(fast or times)
+            summary[name][key + '_min'] = min(times)
+            summary[name][key + '_slow'] = len(times) - len(fast)
+            print('| %s%s | %.3f | %s | %.3f | %.3f | %d of %d | %.1f |' % (
+                name, label, statistics.median(times), _fmt(
+                    statistics.median(fast) if fast else None, '%.3f'), min(times),
+                max(times), len(times) - len(fast), len(times), hwm / 1024))
     return summary
 
 
@@ -704,10 +769,11 @@ def main(argv: Optional[List[str]] = None) -> int:
     if args.systems:
         names = args.systems.split(',')
     elif quick:
-        names = ['relay', 'equal_relay', 'converter', 'converter_all_matrix']
+        names = ['relay', 'equal_relay', 'equal_relay_events', 'converter',
+                 'converter_all_matrix']
     else:
-        names = ['direct', 'relay', 'relay_events', 'equal_relay', 'converter',
-                 'converter_single', 'equal_relay_matrix', 'converter_all_matrix']
+        names = ['direct', 'relay', 'relay_events', 'equal_relay', 'equal_relay_events',
+                 'converter', 'converter_single', 'equal_relay_matrix', 'converter_all_matrix']
     if not have_converter:
         print('note: %s not built yet; converter systems skipped' % CONVERTER)
         names = [name for name in names if not name.startswith('converter')]

@@ -77,6 +77,7 @@ def main() -> None:
     parser.add_argument('--outputs', default='quaternion,euler,axis_angle')
     parser.add_argument('--executor', choices=('single', 'events'), default='single')
     parser.add_argument('--name', default='bench_relay')
+    parser.add_argument('--input-qos', choices=('reliable', 'best_effort'), default='reliable')
     args, _ = parser.parse_known_args()
     rclpy.init()
     node = rclpy.create_node(args.name)
@@ -86,7 +87,11 @@ def main() -> None:
         callback = _plain(node, input_type)
     else:
         callback = _equal(node, matrix_input, args.outputs.split(','))
-    node.create_subscription(input_type, common.INPUT_TOPIC, callback, common.reliable_qos())
+    qos = common.reliable_qos()
+    if args.input_qos == 'best_effort':
+        from rclpy.qos import ReliabilityPolicy
+        qos.reliability = ReliabilityPolicy.BEST_EFFORT
+    node.create_subscription(input_type, common.INPUT_TOPIC, callback, qos)
     executor = common.make_executor(args.executor)
     executor.add_node(node)
     try:

@@ -29,20 +29,24 @@ from rclpy.executors import ExternalShutdownException
 class Sink:
     """Hold the counters, one set per topic, replaced whole on reset."""
 
-    def __init__(self, node: object, topics: List[str]) -> None:
+    def __init__(self, node: object, topics: List[str], best_effort: bool = False) -> None:
         self.node = node
         self.names: List[str] = []
         self.counts: Dict[str, List[int]] = {}
         self.first: Dict[str, List[int]] = {}
         self.latency: Dict[str, array] = {}
         self.subscriptions = []
+        qos = common.reliable_qos()
+        if best_effort:
+            from rclpy.qos import ReliabilityPolicy
+            qos.reliability = ReliabilityPolicy.BEST_EFFORT
         for spec in topics:
             name, _, kind = spec.rpartition(':')
             self.names.append(name)
             msg_type = _type_of(name, kind)
             callback = self._stamped(name) if kind != 'count' else self._counted(name)
             self.subscriptions.append(node.create_subscription(
-                msg_type, name, callback, common.reliable_qos(), raw=True))
+                msg_type, name, callback, qos, raw=True))
         self.reset()
 
     def reset(self) -> None:
@@ -149,10 +153,12 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[1])
     parser.add_argument('--topic', action='append', required=True, help='NAME:stamped|count')
     parser.add_argument('--executor', choices=('single', 'events'), default='single')
+    parser.add_argument('--best-effort', action='store_true',
+                        help='best-effort subscriptions (for start-up times; see bench_node)')
     args = parser.parse_args()
     rclpy.init()
     node = rclpy.create_node('bench_sink')
-    sink = Sink(node, args.topic)
+    sink = Sink(node, args.topic, args.best_effort)
     executor = common.make_executor(args.executor)
     executor.add_node(node)
     reader = threading.Thread(target=_commands, args=(sink, executor), daemon=True)

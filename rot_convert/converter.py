@@ -34,7 +34,6 @@ from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import PoseArray
 from geometry_msgs.msg import QuaternionStamped
 from geometry_msgs.msg import Vector3Stamped
-import numpy as np
 from rcl_interfaces.msg import FloatingPointRange
 from rcl_interfaces.msg import IntegerRange
 from rcl_interfaces.msg import ParameterDescriptor
@@ -46,6 +45,7 @@ from rclpy.event_handler import QoSOfferedIncompatibleQoSInfo
 from rclpy.event_handler import QoSRequestedIncompatibleQoSInfo
 from rclpy.event_handler import SubscriptionEventCallbacks
 from rclpy.executors import ExternalShutdownException
+from rclpy.executors import SingleThreadedExecutor
 from rclpy.impl.implementation_singleton import rclpy_implementation
 from rclpy.node import Node
 from rclpy.parameter import Parameter
@@ -55,7 +55,6 @@ from rclpy.qos import qos_profile_sensor_data
 from rclpy.qos import QoSProfile
 from rclpy.qos import ReliabilityPolicy
 from rot_convert import adapters
-from rot_convert import pose_array as pose_array_io
 from rot_convert.core.errors import RotationError
 from rot_convert.core.euler import parse_sequence
 from rot_convert.core.euler import unwrap_euler
@@ -315,6 +314,10 @@ class ConverterNode(Node):
         self._out_euler = Vector3Stamped()
         self._out_axis_angle = Vector3Stamped()
         if self._batch:
+            # Imported here: numpy and the batch path cost start-up time the other inputs
+            # do not need.
+            from rot_convert import pose_array
+            self._pose_array_io = pose_array
             self._pub_quaternions = self.create_publisher(
                 PoseArray, '~/quaternions', output_qos, event_callbacks=events)
             self._pub_euler_array = self.create_publisher(
@@ -451,6 +454,7 @@ class ConverterNode(Node):
         """Convert the N orientations of one serialized PoseArray in one batch call."""
         settings = self._settings
         counters = self._counters
+        pose_array_io = self._pose_array_io
         try:
             view = pose_array_io.read_pose_array(data)
         except ValueError as error:
@@ -482,8 +486,8 @@ class ConverterNode(Node):
             header = Header(frame_id=view.frame_id)
             header.stamp.sec, header.stamp.nanosec = view.stamp
             self._pub_singularity.publish(DiagnosticArray(header=header, status=found))
-            if not conversion.valid.all():
-                index = int(np.flatnonzero(~conversion.valid)[0])
+            index = pose_array_io.first_invalid(conversion)
+            if index is not None:
                 self._log_reject(RotationError(
                     f'pose {index}: {conversion.errors[index]}', str(conversion.reasons[index])))
 
@@ -540,17 +544,18 @@ def spin(node: Node, kind: str = 'single') -> None:
     """
     Spin ``node`` in the executor ``kind`` names until the context shuts down.
 
-    ``single`` is rclpy's SingleThreadedExecutor. ``events`` is
+    ``single`` is rclpy's SingleThreadedExecutor (what ``rclpy.spin`` runs, here on the
+    node's own context). ``events`` is
     rclpy.experimental.EventsExecutor; its ``spin()`` never returns in the rclpy 7.1.6
     wheels (it busy-loops with the GIL held, runs no callback and ignores SIGINT), while
     ``spin_once`` with a timeout delivers messages and timers, runs other threads and ends
     on SIGINT and SIGTERM, so that is what runs here. Shutting the context down wakes it.
     """
-    if kind != 'events':
-        rclpy.spin(node)
-        return
-    from rclpy.experimental import EventsExecutor
-    executor = EventsExecutor(context=node.context)
+    if kind == 'events':
+        from rclpy.experimental import EventsExecutor
+        executor = EventsExecutor(context=node.context)
+    else:
+        executor = SingleThreadedExecutor(context=node.context)
     try:
         executor.add_node(node)
         while node.context.ok():

@@ -145,6 +145,12 @@ def xyzw_of(conversion: batch.BatchConversion) -> np.ndarray:
     return np.column_stack((q[:, 1], q[:, 2], q[:, 3], q[:, 0]))
 
 
+def first_invalid(conversion: batch.BatchConversion) -> Optional[int]:
+    """Return the index of the first rejected element, or None."""
+    invalid = np.flatnonzero(~conversion.valid)
+    return int(invalid[0]) if invalid.size else None
+
+
 def multiarray_n_by_3(values: np.ndarray) -> Float64MultiArray:
     """Build an N x 3 Float64MultiArray (``~/euler_array``, ``~/axis_angle_array``)."""
     rows = values.shape[0]

@@ -229,3 +229,54 @@ def test_node_pose_array_rejects_nothing_silently(ros_context: Any, ros_executor
                for s in singularity[0].status)
     assert node._counters.rejected['non_finite'] == 3
     assert Level.ERROR == 2
+
+
+# --- the executor parameter ----------------------------------------------------------------
+
+def test_bad_executor_is_a_configuration_error(ros_context: Any) -> None:
+    from rot_convert.converter import ConfigurationError
+
+    with pytest.raises(ConfigurationError, match='executor'):
+        ConverterNode(context=ros_context, parameter_overrides=[
+            Parameter('executor', value='threads')])
+
+
+@pytest.mark.parametrize('kind', ['events', 'single'])
+def test_spin_delivers_messages_and_ends_on_shutdown(ros_context: Any, kind: str) -> None:
+    """Spin in the main thread, publish from another, shut the context down: bounded."""
+    import threading
+    import time
+
+    import rclpy
+    from rclpy.executors import ExternalShutdownException
+    from rot_convert.converter import spin
+
+    node = ConverterNode(context=ros_context, namespace='/ex', parameter_overrides=[
+        Parameter('input_type', value='pose_array'), Parameter('executor', value=kind),
+        Parameter('input_qos', value='reliable')])
+    assert node.executor_kind == kind
+    feeder = rclpy.create_node('feeder', context=ros_context)
+    publisher = feeder.create_publisher(PoseArray, '/ex/input', 10)
+    msg = make_pose_array(random_orientations(4))
+    received = node._counters
+
+    def feed() -> None:
+        deadline = time.monotonic() + 10.0
+        while time.monotonic() < deadline and received.converted < 40:
+            publisher.publish(msg)
+            time.sleep(0.02)
+        rclpy.try_shutdown(context=ros_context)
+
+    thread = threading.Thread(target=feed, daemon=True)
+    thread.start()
+    started = time.monotonic()
+    try:
+        spin(node, kind)
+    except ExternalShutdownException:
+        pass    # what both executors raise once the context is shut down (spin_node's case)
+    finally:
+        thread.join(5.0)
+        node.destroy_node()
+        feeder.destroy_node()
+    assert time.monotonic() - started < 12.0
+    assert received.converted >= 40
