@@ -22,7 +22,7 @@ compares PoseArray input (N poses a message) with single QuaternionStamped input
 Usage (from the repository root, after ``colcon build``)::
 
     python bench/bench_node.py --quick     # < 3 minutes
-    python bench/bench_node.py             # the full run of BENCHMARKS.md (about 12 minutes)
+    python bench/bench_node.py             # the full run of BENCHMARKS.md (about 10 minutes)
 """
 
 import argparse
@@ -339,6 +339,13 @@ class Bench:
                     bad = rate
                     break
                 good = rate
+                if result['achieved_rate'] < 0.95 * rate:
+                    # The source could not keep up: the rung counts at the rate it reached,
+                    # and the ladder ends there (a lower bound of the SUT's lossless rate).
+                    good = result['achieved_rate']
+                    result['source_limited'] = True
+                    print('  (the source reached only %.0f msg/s)' % good)
+                    break
                 time.sleep(0.3)
             for _ in range(self.args.refine if bad is not None and good is not None else 0):
                 rate = round(math.sqrt(good * bad))
@@ -353,7 +360,8 @@ class Bench:
                 else:
                     good = rate
             figures = {'name': system.name, 'label': system.label, 'rungs': rungs,
-                       'lossless_rate': good, 'first_lossy_rate': bad}
+                       'lossless_rate': good, 'first_lossy_rate': bad,
+                       'at_ladder_top': bad is None}
             if sut is not None:
                 figures['vm_hwm_kib'] = common.status_kib(sut.pid, 'VmHWM')
                 figures['cmdline'] = common.cmdline(sut.pid)
@@ -495,8 +503,9 @@ def print_table(results: Dict[str, dict], latency_rate: float, cpu_rate: float) 
         cpu_rung = _rung_at(figures, cpu_rate)
         cpu = cpu_rung['cpu_per_1000'] if cpu_rung else None
         hwm = figures.get('vm_hwm_kib')
-        print('| %s | %s | %s / %s / %s | %s | %s |' % (
-            figures['label'], _fmt(figures['lossless_rate'], '%.0f'),
+        print('| %s | %s%s | %s / %s / %s | %s | %s |' % (
+            figures['label'], '>= ' if figures.get('at_ladder_top') else '',
+            _fmt(figures['lossless_rate'], '%.0f'),
             _fmt(lat.get('p50')), _fmt(lat.get('p99')), _fmt(lat.get('max')),
             _fmt(cpu, '%.3f'), _fmt(hwm / 1024 if hwm else None, '%.1f')))
 
@@ -556,6 +565,10 @@ def print_ratios(results: Dict[str, dict], startup: Dict[str, dict], latency: Di
     print()
     print('| target | measured | limit | met |')
     print('|---|---:|---:|---|')
+    capped = [name for name, figures in results.items() if figures.get('at_ladder_top')]
+    if capped:
+        print('(no loss up to the top of the ladder: %s; their lossless rates are lower '
+              'bounds, and a ratio with one of them is a bound too)' % ', '.join(capped))
     for target, value, limit, met, upper in rows:
         print('| %s | %s | %s %.2f | %s |' % (
             target, _fmt(value), '<=' if upper else '>=', limit,
@@ -755,10 +768,14 @@ def main(argv: Optional[List[str]] = None) -> int:
     parser.add_argument('--no-startup', action='store_true')
     parser.add_argument('--domain', type=int, help='preferred ROS domain id (0..101)')
     parser.add_argument('--json', help='write every figure to this file')
+    parser.add_argument('--report', metavar='FIGURES_JSON',
+                        help='print the tables of an earlier run from its figures.json')
     args = parser.parse_args(argv)
+    if args.report:
+        return report(args.report)
     quick = args.quick
     args.rates = [float(r) for r in args.rates.split(',')] if args.rates else (
-        [250.0, 500.0, 1000.0, 2000.0, 4000.0])
+        [250.0, 500.0, 1000.0, 2000.0, 4000.0] + ([] if quick else [8000.0]))
     args.seconds = args.seconds or (2.0 if quick else 5.0)
     args.refine = args.refine if args.refine is not None else (2 if quick else 3)
     args.startup_repeats = args.startup_repeats or (3 if quick else 5)
@@ -812,6 +829,19 @@ def main(argv: Optional[List[str]] = None) -> int:
         time.monotonic() - started, ' '.join('%.2f' % v for v in os.getloadavg())))
     output.update({'startup': startup, 'latency': latency, 'results': results, 'targets': rows})
     _write_json(args.json or os.path.join(bench.log_dir, 'figures.json'), output)
+    return 0
+
+
+def report(path: str) -> int:
+    """Print the summary tables of an earlier run from its figures.json."""
+    with open(path) as handle:
+        data = json.load(handle)
+    args = data['args']
+    results = data['results']
+    for figures in results.values():
+        figures.setdefault('at_ladder_top', figures.get('first_lossy_rate') is None)
+    print_table(results, args['latency_rate'], args['cpu_rate'])
+    print_ratios(results, data.get('startup', {}), data.get('latency', {}), args['latency_rate'])
     return 0
 
 
