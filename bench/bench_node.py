@@ -554,21 +554,26 @@ def print_ratios(results: Dict[str, dict], startup: Dict[str, dict], latency: Di
             _ratio(conv['startup_s'], bare.get('delivered_s')), 1.3, True)
         add('converter constructed / bare node first publish',
             _ratio(conv.get('ready_s'), bare['startup_s']), 1.3, True)
+        add('converter start-up / bare node first delivered message, fastest starts',
+            _ratio(conv.get('startup_s_min'), bare.get('delivered_s_min')), 1.3, True)
     relay_start = startup.get('relay')
     if relay_start and conv:
         add('converter start-up / relay start-up (both to first output)',
             _ratio(conv['startup_s'], relay_start['startup_s']), 1.3, True)
+        add('converter start-up / relay start-up, fastest starts',
+            _ratio(conv.get('startup_s_min'), relay_start.get('startup_s_min')), 1.3, True)
     if 'converter_all_matrix' in results and 'equal_relay_matrix' in results:
         add('converter (matrix, all) lossless / equal relay (matrix, all)',
             _ratio(lossless('converter_all_matrix'), lossless('equal_relay_matrix')),
             0.95, False)
     print()
-    print('| target | measured | limit | met |')
-    print('|---|---:|---:|---|')
     capped = [name for name, figures in results.items() if figures.get('at_ladder_top')]
     if capped:
-        print('(no loss up to the top of the ladder: %s; their lossless rates are lower '
-              'bounds, and a ratio with one of them is a bound too)' % ', '.join(capped))
+        print('No loss up to the top of the ladder: %s; those lossless rates are lower '
+              'bounds, and so is a ratio with one of them.' % ', '.join(capped))
+        print()
+    print('| target | measured | limit | met |')
+    print('|---|---:|---:|---|')
     for target, value, limit, met, upper in rows:
         print('| %s | %s | %s %.2f | %s |' % (
             target, _fmt(value), '<=' if upper else '>=', limit,
@@ -778,7 +783,7 @@ def main(argv: Optional[List[str]] = None) -> int:
         [250.0, 500.0, 1000.0, 2000.0, 4000.0] + ([] if quick else [8000.0]))
     args.seconds = args.seconds or (2.0 if quick else 5.0)
     args.refine = args.refine if args.refine is not None else (2 if quick else 3)
-    args.startup_repeats = args.startup_repeats or (3 if quick else 5)
+    args.startup_repeats = args.startup_repeats or (3 if quick else 10)
     if args.latency_repeats is None:
         args.latency_repeats = 0 if quick else 3
     have_converter = os.path.exists(CONVERTER)
