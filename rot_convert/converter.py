@@ -475,11 +475,12 @@ class ConverterNode(Node):
             self._pub_quaternions.publish(
                 pose_array_io.pose_array_bytes(view, pose_array_io.xyzw_of(conversion)))
         if 'euler' in outputs:
-            self._pub_euler_array.publish(pose_array_io.multiarray_n_by_3(
-                pose_array_io.euler_in_unit(conversion.euler, settings.angle_unit)))
+            self._pub_euler_array.publish(pose_array_io.multiarray_n_by_3(pose_array_io.voided(
+                pose_array_io.euler_in_unit(conversion.euler, settings.angle_unit),
+                conversion.valid)))
         if 'axis_angle' in outputs:
-            self._pub_axis_angle_array.publish(
-                pose_array_io.multiarray_n_by_3(conversion.rotation_vector))
+            self._pub_axis_angle_array.publish(pose_array_io.multiarray_n_by_3(
+                pose_array_io.voided(conversion.rotation_vector, conversion.valid)))
         found = pose_array_io.statuses(
             self._status_name, view.frame_id, conversion, self._input_type, counters)
         if found:

@@ -11,8 +11,11 @@ cost more than the conversion itself, so neither direction does.
 Bytes not in little-endian XCDR1 (what rmw_fastrtps writes on every common CPU) are first
 deserialized and serialized again with rclpy; the results are the same.
 
-A rejected element (NaN, zero or far from unit) does not stop its message: its orientation
-in every output is NaN, and ``~/singularity`` gets an ERROR status for it. Every element
+A rejected element (NaN, zero or far from unit) does not stop its message and keeps its
+index: its orientation in ``~/quaternions`` is the null quaternion (0, 0, 0, 0), which no
+consumer can take for a rotation, its rows of ``~/euler_array`` and ``~/axis_angle_array``
+are 0, 0, 0, and ``~/singularity`` gets an ERROR status that names it. No output ever
+carries NaN. Every element
 whose report is not OK gets one status; ``hardware_id`` is ``<frame_id>[<index>]`` and the
 first key/value is ``index``.
 """
@@ -140,9 +143,18 @@ def convert_poses(
 
 
 def xyzw_of(conversion: batch.BatchConversion) -> np.ndarray:
-    """Return the (N, 4) converted quaternions in ROS order x, y, z, w."""
+    """Return the (N, 4) converted quaternions in ROS order x, y, z, w; rejected rows 0."""
     q = conversion.quaternion
-    return np.column_stack((q[:, 1], q[:, 2], q[:, 3], q[:, 0]))
+    return voided(np.column_stack((q[:, 1], q[:, 2], q[:, 3], q[:, 0])), conversion.valid)
+
+
+def voided(values: np.ndarray, valid: np.ndarray) -> np.ndarray:
+    """Return ``values`` with the rows of rejected elements (NaN in the batch result) zeroed."""
+    if valid.all():
+        return values
+    out = values.copy()
+    out[~valid] = 0.0
+    return out
 
 
 def first_invalid(conversion: batch.BatchConversion) -> Optional[int]:

@@ -137,7 +137,7 @@ def test_statuses_one_per_non_ok_element_indexed() -> None:
     assert counters.rejected['zero_norm'] == 1
     assert counters.near_zero == 1 and counters.near_pi == 1 and counters.normalised == 1
     assert not bool(conversion.valid[3])
-    assert np.isnan(pose_array.xyzw_of(conversion)[3]).all()
+    assert (pose_array.xyzw_of(conversion)[3] == 0.0).all()
 
 
 def test_continuous_sign_follows_the_same_element() -> None:
@@ -190,8 +190,9 @@ def test_node_pose_array_outputs(ros_context: Any, ros_executor: Any) -> None:
         ('rows', len(orientations)), ('cols', 3)]
     for i, (x, y, z, w) in enumerate(orientations):
         o = out.poses[i].orientation
-        if i == 23:      # the zero quaternion: rejected, NaN everywhere
-            assert math.isnan(o.w) and np.isnan(euler[i]).all() and np.isnan(rotvec[i]).all()
+        if i == 23:      # the zero quaternion: rejected, voided (never NaN) everywhere
+            assert (o.x, o.y, o.z, o.w) == (0.0, 0.0, 0.0, 0.0)
+            assert (euler[i] == 0.0).all() and (rotvec[i] == 0.0).all()
             continue
         scalar = convert_quaternion((w, x, y, z))
         assert np.allclose((o.w, o.x, o.y, o.z), scalar.quaternion, atol=1e-15, rtol=0)
@@ -223,7 +224,9 @@ def test_node_pose_array_rejects_nothing_silently(ros_context: Any, ros_executor
     publisher.publish(make_pose_array([]))
     assert harness.spin_until(lambda: len(quaternions) == 2 and singularity)
     assert len(quaternions[0].poses) == 3 and len(quaternions[1].poses) == 0
-    assert all(math.isnan(p.orientation.w) for p in quaternions[0].poses)
+    assert all((p.orientation.x, p.orientation.y, p.orientation.z, p.orientation.w)
+               == (0.0, 0.0, 0.0, 0.0) for p in quaternions[0].poses)
+    assert all(math.isfinite(p.position.x) for p in quaternions[0].poses)
     assert [s.hardware_id for s in singularity[0].status] == ['x[0]', 'x[1]', 'x[2]']
     assert all(s.level == b'\x02' and 'non_finite' in s.message
                for s in singularity[0].status)
