@@ -2,7 +2,7 @@
 #   make run    create the venv, build with colcon, start converter + demo_source + monitor
 #   make test   create the venv, build with colcon, run every test and linter
 #   make test-long   the long variants (soak, sweeps) that CI does not run
-#   make bench  run the benchmarks (figures go to BENCHMARKS.md by hand)
+#   make bench  the core benchmark against scipy; make bench-node the node benchmark
 SHELL := /bin/bash
 PYTHON ?= python3
 VENV ?= .venv
@@ -13,7 +13,7 @@ export ROS_AUTOMATIC_DISCOVERY_RANGE := LOCALHOST
 RUN_DOMAIN ?= $(shell echo $$(( $$$$ % 90 + 5 )))
 PYTEST_ARGS ?=
 
-.PHONY: venv build run test test-long lint bench clean
+.PHONY: venv build run test test-long lint bench bench-node clean
 
 venv: $(STAMP)
 
@@ -44,6 +44,9 @@ lint: $(STAMP)
 
 bench: build
 	env -u OPENBLAS_CORETYPE -u OPENBLAS_L2_SIZE $(VPY) bench/bench_core.py
+
+bench-node: build
+	$(VPY) bench/bench_node.py
 
 clean:
 	rm -rf build install log $(VENV)

@@ -25,3 +25,4 @@
     input_qos_depth: 10
     output_qos_depth: 10
     diagnostics_period: 1.0         # seconds between /diagnostics messages
+    executor: events                # events (EventsExecutor) or single (read-only)
