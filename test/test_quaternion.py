@@ -418,3 +418,12 @@ def test_norm_error_boundary_is_judged_like_the_batch_path() -> None:
         scalar_ok = False
         assert error.reason == reasons[0]
     assert scalar_ok == bool(valid[0])
+
+
+def test_an_iterator_is_checked_by_its_values() -> None:
+    """Reported by the fuzz work: a used-up iterator used to be described as empty."""
+    unit, _ = check_quaternion(iter([2.0, 0.0, 0.0, 0.0]), max_norm_error=1.5)
+    assert unit == (1.0, 0.0, 0.0, 0.0)
+    with pytest.raises(RotationError, match=r'finite.*got \(nan, 0, 0, 1\)') as raised:
+        check_quaternion(iter([float('nan'), 0, 0, 1]))
+    assert raised.value.reason == 'non_finite'
