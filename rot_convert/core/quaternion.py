@@ -194,7 +194,8 @@ def check_quaternion(q, norm_tolerance: float = 1e-6,
             if err <= max_norm_error:
                 return _new(Quaternion, (w / n, x / n, y / n, z / n)), err
     # Slow path: non-float elements, NaN/Inf, overflow or underflow of n2, or an error.
-    q = (w, x, y, z)   # q may have been an iterator, now used up
+    if iter(q) is q:
+        q = (w, x, y, z)   # an iterator, used up by the unpacking: check what it gave
     w, x, y, z = _reals(q, 4, _QUATERNION_FORM)
     # The same norm as the fast path (and the batch path) wherever it is representable, so
     # that a quaternion right at max_norm_error is judged alike everywhere.
