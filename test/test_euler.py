@@ -275,7 +275,9 @@ def test_round_trip_from_quaternion(seq, raw):
     sign = 1.0 if sum(a * b for a, b in zip(q, back)) >= 0.0 else -1.0
     assert max(abs(a - sign * b) for a, b in zip(q, back)) <= 1e-14
     # Only the direction of q matters.
-    assert euler_from_quaternion([2.5 * c for c in q], seq) == pytest.approx(out, abs=1e-15)
+    # (Angles within rounding of +-pi may come out on either side: compare modulo 2 pi.)
+    scaled = euler_from_quaternion([2.5 * c for c in q], seq)
+    assert all(abs(math.remainder(a - b, 2 * math.pi)) <= 1e-15 for a, b in zip(scaled, out))
 
 
 @SETTINGS

@@ -270,6 +270,13 @@ def _wrap(angle: float) -> float:
     return angle
 
 
+def _canonical(angles, sequence: str) -> tuple:
+    """Return the plan of ``sequence`` and its angles in the order of the fixed-axis rotations."""
+    plan = _plan(sequence)
+    t1, t2, t3 = _angles(angles)
+    return plan, ((t1, t2, t3) if plan[6] else (t3, t2, t1))
+
+
 def quaternion_from_euler(angles, sequence: str = 'xyz') -> Quaternion:
     """
     Return the unit quaternion of Euler angles in a sequence.
@@ -278,12 +285,7 @@ def quaternion_from_euler(angles, sequence: str = 'xyz') -> Quaternion:
     :param sequence: one of :data:`SEQUENCES` or ``'rpy'``.
     :raises RotationError: ``'sequence'``, or ``'shape'`` / ``'non_finite'`` for the angles.
     """
-    seq, i, j, k, p, proper, extrinsic = _plan(sequence)
-    t1, t2, t3 = _angles(angles)
-    if extrinsic:
-        a, b, c = t1, t2, t3
-    else:
-        a, b, c = t3, t2, t1
+    (seq, i, j, k, p, proper, extrinsic), (a, b, c) = _canonical(angles, sequence)
     ha = 0.5 * a
     hb = 0.5 * b
     hc = 0.5 * c
@@ -324,12 +326,7 @@ def matrix_from_euler(angles, sequence: str = 'xyz') -> tuple:
     :param sequence: one of :data:`SEQUENCES` or ``'rpy'``.
     :raises RotationError: ``'sequence'``, or ``'shape'`` / ``'non_finite'`` for the angles.
     """
-    seq, i, j, k, p, proper, extrinsic = _plan(sequence)
-    t1, t2, t3 = _angles(angles)
-    if extrinsic:
-        a, b, c = t1, t2, t3
-    else:
-        a, b, c = t3, t2, t1
+    (seq, i, j, k, p, proper, extrinsic), (a, b, c) = _canonical(angles, sequence)
     ca = cos(a)
     sa = sin(a)
     cb = cos(b)
