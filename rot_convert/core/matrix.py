@@ -211,14 +211,7 @@ def check_matrix(R, orthonormality_tolerance: float = 1e-6,
         return _check_matrix_slow(R, orthonormality_tolerance, max_orthonormality_error)
     if (a.__class__ is b.__class__ is c.__class__ is d.__class__ is e.__class__
             is f.__class__ is g.__class__ is h.__class__ is i.__class__ is float):
-        m11 = a * a + d * d + g * g - 1.0
-        m22 = b * b + e * e + h * h - 1.0
-        m33 = c * c + f * f + i * i - 1.0
-        m12 = a * b + d * e + g * h
-        m13 = a * c + d * f + g * i
-        m23 = b * c + e * f + h * i
-        err = sqrt(m11 * m11 + m22 * m22 + m33 * m33
-                   + 2.0 * (m12 * m12 + m13 * m13 + m23 * m23))
+        err = orthonormality_error(R)
         # err <= tolerance also proves every entry finite (NaN or Inf would reach err).
         if err <= orthonormality_tolerance:
             det = a * (e * i - f * h) + b * (f * g - d * i) + c * (d * h - e * g)
