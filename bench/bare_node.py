@@ -15,8 +15,6 @@ import time
 import common  # noqa: I100
 from geometry_msgs.msg import QuaternionStamped
 import rclpy
-from rclpy.executors import ExternalShutdownException
-from rclpy.executors import SingleThreadedExecutor
 
 
 def main() -> None:
@@ -34,16 +32,7 @@ def main() -> None:
         publisher.publish(msg)
 
     node.create_timer(0.005, tick)
-    executor = SingleThreadedExecutor()
-    executor.add_node(node)
-    try:
-        executor.spin()
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    finally:
-        executor.shutdown()
-        node.destroy_node()
-        rclpy.try_shutdown()
+    common.run(node, 'single')
 
 
 if __name__ == '__main__':

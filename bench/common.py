@@ -170,3 +170,20 @@ def spin(executor: 'object', kind: str) -> None:
     import rclpy
     while rclpy.ok():
         executor.spin_once(timeout_sec=0.1)
+
+
+def run(node: 'object', kind: str, executor: Optional['object'] = None) -> None:
+    """Spin ``node`` in ``executor`` (or a new one of ``kind``) until shutdown; clean up."""
+    import rclpy
+    from rclpy.executors import ExternalShutdownException
+    if executor is None:
+        executor = make_executor(kind)
+    executor.add_node(node)
+    try:
+        spin(executor, kind)
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    finally:
+        executor.shutdown()
+        node.destroy_node()
+        rclpy.try_shutdown()

@@ -17,7 +17,6 @@ import common
 from geometry_msgs.msg import QuaternionStamped
 from geometry_msgs.msg import Vector3Stamped
 import rclpy
-from rclpy.executors import ExternalShutdownException
 from std_msgs.msg import Float64MultiArray
 
 
@@ -92,16 +91,7 @@ def main() -> None:
         from rclpy.qos import ReliabilityPolicy
         qos.reliability = ReliabilityPolicy.BEST_EFFORT
     node.create_subscription(input_type, common.INPUT_TOPIC, callback, qos)
-    executor = common.make_executor(args.executor)
-    executor.add_node(node)
-    try:
-        common.spin(executor, args.executor)
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    finally:
-        executor.shutdown()
-        node.destroy_node()
-        rclpy.try_shutdown()
+    common.run(node, args.executor)
 
 
 if __name__ == '__main__':

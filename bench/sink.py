@@ -23,7 +23,6 @@ from typing import Callable, Dict, List
 
 import common
 import rclpy
-from rclpy.executors import ExternalShutdownException
 
 
 class Sink:
@@ -160,18 +159,10 @@ def main() -> None:
     node = rclpy.create_node('bench_sink')
     sink = Sink(node, args.topic, args.best_effort)
     executor = common.make_executor(args.executor)
-    executor.add_node(node)
     reader = threading.Thread(target=_commands, args=(sink, executor), daemon=True)
     reader.start()
     print(json.dumps({'ready': True}), flush=True)
-    try:
-        common.spin(executor, args.executor)
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    finally:
-        executor.shutdown()
-        node.destroy_node()
-        rclpy.try_shutdown()
+    common.run(node, args.executor, executor)
 
 
 if __name__ == '__main__':
