@@ -185,10 +185,7 @@ def matrix_from_rotation_vector(rv) -> tuple:
     :raises RotationError: ``'non_finite'`` if ``||r||`` overflows to infinity.
     """
     x, y, z = rv
-    xx = x * x
-    yy = y * y
-    zz = z * z
-    t2 = xx + yy + zz
+    t2 = x * x + y * y + z * z
     if t2 < _SMALL2:
         a = 1.0 - t2 * (1.0 / 6.0 - t2 * (1.0 / 120.0 - t2 * (1.0 / 5040.0)))
         b = 0.5 - t2 * (1.0 / 24.0 - t2 * (1.0 / 720.0 - t2 * (1.0 / 40320.0)))
@@ -198,12 +195,14 @@ def matrix_from_rotation_vector(rv) -> tuple:
         x /= t
         y /= t
         z /= t
-        xx = x * x
-        yy = y * y
-        zz = z * z
         a = sin(t)
         h = sin(0.5 * t)
         b = 2.0 * h * h
+    return _rodrigues(x, y, z, a, b)
+
+
+def _rodrigues(x: float, y: float, z: float, a: float, b: float) -> tuple:
+    """Return ``I + a hat(v) + b hat(v)^2`` for ``v = (x, y, z)`` (lecture eq. 2.4)."""
     bxy = b * x * y
     bxz = b * x * z
     byz = b * y * z
@@ -211,9 +210,9 @@ def matrix_from_rotation_vector(rv) -> tuple:
     ay = a * y
     az = a * z
     return (
-        (1.0 - b * (yy + zz), bxy - az, bxz + ay),
-        (bxy + az, 1.0 - b * (xx + zz), byz - ax),
-        (bxz - ay, byz + ax, 1.0 - b * (xx + yy)),
+        (1.0 - b * (y * y + z * z), bxy - az, bxz + ay),
+        (bxy + az, 1.0 - b * (x * x + z * z), byz - ax),
+        (bxz - ay, byz + ax, 1.0 - b * (x * x + y * y)),
     )
 
 
@@ -253,17 +252,8 @@ def matrix_from_axis_angle(axis, angle: float) -> tuple:
     ux, uy, uz, theta = _check_axis_angle(axis, angle)
     if theta == 0.0:
         return _IDENTITY_MATRIX
-    s = sin(theta)
     h = sin(0.5 * theta)
-    v = 2.0 * h * h
-    vxy = v * ux * uy
-    vxz = v * ux * uz
-    vyz = v * uy * uz
-    return (
-        (1.0 - v * (uy * uy + uz * uz), vxy - s * uz, vxz + s * uy),
-        (vxy + s * uz, 1.0 - v * (ux * ux + uz * uz), vyz - s * ux),
-        (vxz - s * uy, vyz + s * ux, 1.0 - v * (ux * ux + uy * uy)),
-    )
+    return _rodrigues(ux, uy, uz, sin(theta), 2.0 * h * h)
 
 
 __all__ = [

@@ -221,7 +221,12 @@ def _plan(sequence) -> tuple:
         return _PLANS[sequence]
     except (KeyError, TypeError):
         pass
-    raise RotationError(f'{_VALID_FORMS}; got {sequence!r}', 'sequence')
+    raise _sequence_error(sequence)
+
+
+def _sequence_error(sequence) -> RotationError:
+    """Return the error for an unknown sequence; its message lists the valid forms."""
+    return RotationError(f'{_VALID_FORMS}; got {sequence!r}', 'sequence')
 
 
 def parse_sequence(sequence) -> EulerSequence:
@@ -236,7 +241,7 @@ def parse_sequence(sequence) -> EulerSequence:
         return _SEQUENCE_OBJECTS[sequence]
     except (KeyError, TypeError):
         pass
-    raise RotationError(f'{_VALID_FORMS}; got {sequence!r}', 'sequence')
+    raise _sequence_error(sequence)
 
 
 def check_euler(angles) -> tuple:
