@@ -10,7 +10,7 @@ Usage::
     rot-convert [options] --stdin [KIND]
 
 Quaternions are written x, y, z, w here, as in ROS messages; the core works with w, x, y, z
-and the reorder happens only in this module. Exit status: 0 on success, 2 for bad
+(:func:`rot_convert.core.quaternion.quaternion_from_xyzw` and its inverse reorder them). Exit status: 0 on success, 2 for bad
 arguments or an orientation that cannot be converted (one line on stderr), and with
 ``--stdin`` 1 if any line was bad.
 """
@@ -25,7 +25,8 @@ from rot_convert.core.convert import Conversion
 from rot_convert.core.convert import CONVERTERS
 from rot_convert.core.errors import RotationError
 from rot_convert.core.euler import parse_sequence
-from rot_convert.core.quaternion import Quaternion
+from rot_convert.core.quaternion import quaternion_from_xyzw
+from rot_convert.core.quaternion import xyzw_from_quaternion
 from rot_convert.core.report import SingularityReport
 
 USAGE = """\
@@ -155,8 +156,7 @@ def parse_numbers(kind: str, tokens: Sequence[str]) -> List[float]:
 def core_input(kind: str, values: Sequence[float], degrees: bool) -> object:
     """Reorder or reshape the command-line numbers into what the core expects."""
     if kind == 'quaternion':
-        x, y, z, w = values
-        return Quaternion(w, x, y, z)
+        return quaternion_from_xyzw(values)
     if kind == 'matrix':
         return (tuple(values[0:3]), tuple(values[3:6]), tuple(values[6:9]))
     if kind == 'euler' and degrees:
@@ -176,10 +176,9 @@ def as_json(
     degrees: bool,
 ) -> dict:
     """Lay out one conversion as the documented JSON object (quaternion x, y, z, w)."""
-    w, x, y, z = (float(c) for c in quaternion)
     angles = [math.degrees(a) if degrees else float(a) for a in euler]
     return {
-        'quaternion': [x, y, z, w],
+        'quaternion': [float(c) for c in xyzw_from_quaternion(quaternion)],
         'euler': {'sequence': sequence, 'unit': 'deg' if degrees else 'rad', 'angles': angles},
         'axis_angle': {
             'axis': [float(a) for a in axis],
@@ -264,12 +263,6 @@ def convert_stream(opts: Options, lines: TextIO, out: TextIO) -> int:
 
     from rot_convert.core import batch
 
-    batch_converters: dict = {
-        'quaternion': batch.convert_quaternions,
-        'euler': batch.convert_eulers,
-        'axis_angle': batch.convert_rotation_vectors,
-        'matrix': batch.convert_matrices,
-    }
     results: List[Optional[dict]] = []
     groups: dict = {}
     for number, line in enumerate(lines, start=1):
@@ -281,20 +274,19 @@ def convert_stream(opts: Options, lines: TextIO, out: TextIO) -> int:
         except UsageError as error:
             results.append({'line': number, 'error': str(error)})
             continue
+        if kind == 'quaternion':
+            values = quaternion_from_xyzw(values)
         groups.setdefault(kind, []).append((len(results), number, values))
         results.append(None)
     for kind, rows in groups.items():
         array = np.array([values for _, _, values in rows], dtype=float)
-        if kind == 'quaternion':
-            array = array[:, [3, 0, 1, 2]]
-        elif kind == 'matrix':
+        if kind == 'matrix':
             array = array.reshape(-1, 3, 3)
         elif kind == 'euler' and opts.degrees:
             array = np.radians(array)
-        result = batch_converters[kind](
+        result = batch.CONVERTERS[kind](
             array, sequence=opts.sequence, sign=opts.sign, on_error='mask')
-        matrices = batch.matrix_from_quaternion(np.where(
-            result.valid[:, None], result.quaternion, 1.0))
+        matrices = result.matrix
         for i, (slot, number, _) in enumerate(rows):
             if not result.valid[i]:
                 results[slot] = {'line': number, 'error': result.errors[i]}

@@ -26,16 +26,17 @@ from rcl_interfaces.msg import FloatingPointRange
 from rcl_interfaces.msg import IntegerRange
 from rcl_interfaces.msg import ParameterDescriptor
 from rclpy.node import Node
-from rot_convert import adapters
-from rot_convert.converter import QOS_NAMES
-from rot_convert.converter import qos_profile
-from rot_convert.converter import spin_node
+from rot_convert import messages
 from rot_convert.core.axis_angle import rotation_vector_from_quaternion
 from rot_convert.core.euler import euler_from_quaternion
 from rot_convert.core.euler import parse_sequence
 from rot_convert.core.euler import quaternion_from_euler
 from rot_convert.core.quaternion import matrix_from_quaternion
 from rot_convert.core.quaternion import Quaternion
+from rot_convert.core.stream import euler_in_unit
+from rot_convert.params import QOS_NAMES
+from rot_convert.runtime import qos_profile
+from rot_convert.runtime import spin_node
 from sensor_msgs.msg import Imu
 from std_msgs.msg import Float64MultiArray
 from std_msgs.msg import Header
@@ -73,7 +74,7 @@ def make_message(input_type: str, header: Header, q: Quaternion, sequence: str,
     """Return ``q`` as a message of ``input_type``; ``bad`` makes it one to be rejected."""
     if bad:
         q = Quaternion(math.nan, 0.0, 0.0, 1.0)
-    orientation = adapters.quaternion_to_msg(q)
+    orientation = messages.quaternion_to_msg(q)
     if input_type == 'quaternion':
         return QuaternionStamped(header=header, quaternion=orientation)
     if input_type == 'imu':
@@ -94,19 +95,19 @@ def make_message(input_type: str, header: Header, q: Quaternion, sequence: str,
         return msg
     if input_type == 'euler':
         if bad:
-            return adapters.vector3_stamped(header, (math.nan, 0.0, 0.0))
-        return adapters.vector3_stamped(
-            header, adapters.euler_in_unit(euler_from_quaternion(q, sequence), angle_unit))
+            return messages.vector3_stamped(header, (math.nan, 0.0, 0.0))
+        return messages.vector3_stamped(
+            header, euler_in_unit(euler_from_quaternion(q, sequence), angle_unit))
     if input_type == 'axis_angle':
         if bad:
-            return adapters.vector3_stamped(header, (math.nan, 0.0, 0.0))
-        return adapters.vector3_stamped(header, rotation_vector_from_quaternion(q))
+            return messages.vector3_stamped(header, (math.nan, 0.0, 0.0))
+        return messages.vector3_stamped(header, rotation_vector_from_quaternion(q))
     if input_type == 'matrix':
         if bad:
             return Float64MultiArray(data=[1.0, 0.0, 0.0, 0.0, 1.0, 0.0])
-        return adapters.matrix_multiarray(matrix_from_quaternion(q))
+        return messages.matrix_multiarray(matrix_from_quaternion(q))
     raise ValueError(f'unknown input_type {input_type!r}; expected one of '
-                     f'{adapters.INPUT_TYPES}')
+                     f'{messages.INPUT_TYPES}')
 
 
 class DemoSource(Node):
@@ -119,7 +120,7 @@ class DemoSource(Node):
             floating_point_range=[FloatingPointRange(from_value=0.1, to_value=1000.0)]))
         self.declare_parameter('input_type', 'quaternion', ParameterDescriptor(
             description='message type to publish', read_only=True,
-            additional_constraints='one of ' + ', '.join(adapters.INPUT_TYPES)))
+            additional_constraints='one of ' + ', '.join(messages.INPUT_TYPES)))
         self.declare_parameter('euler_sequence', 'xyz', ParameterDescriptor(
             description='Euler sequence whose gimbal lock the tumble goes through (and of '
                         'euler output)', read_only=True))
@@ -138,8 +139,8 @@ class DemoSource(Node):
             description='publisher QoS', read_only=True,
             additional_constraints=', '.join(QOS_NAMES)))
         self._input_type = self.get_parameter('input_type').value
-        if self._input_type not in adapters.INPUTS:
-            raise ValueError(f'input_type: expected one of {adapters.INPUT_TYPES}, '
+        if self._input_type not in messages.INPUTS:
+            raise ValueError(f'input_type: expected one of {messages.INPUT_TYPES}, '
                              f'got {self._input_type!r}')
         self._sequence = parse_sequence(self.get_parameter('euler_sequence').value).name
         self._angle_unit = self.get_parameter('angle_unit').value
@@ -149,7 +150,7 @@ class DemoSource(Node):
         self._samples = max(samples, 8)
         self._k = 0
         self._publisher = self.create_publisher(
-            adapters.INPUTS[self._input_type].msg_type, 'input',
+            messages.INPUTS[self._input_type].msg_type, 'input',
             qos_profile(self.get_parameter('qos').value, 10))
         self._timer = self.create_timer(1.0 / rate, self.on_timer)
         self.get_logger().info(

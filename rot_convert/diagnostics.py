@@ -23,9 +23,7 @@ from rclpy.qos import QoSProfile
 from rot_convert.core.errors import REASONS
 from rot_convert.core.report import Level
 from rot_convert.core.report import SingularityReport
-
-_BYTE_OF_LEVEL = {0: DiagnosticStatus.OK, 1: DiagnosticStatus.WARN, 2: DiagnosticStatus.ERROR,
-                  3: DiagnosticStatus.STALE}
+from rot_convert.messages import LEVEL_BYTES
 
 
 class TaskStatus:
@@ -57,7 +55,7 @@ class TaskStatus:
     def to_msg(self) -> DiagnosticStatus:
         """Return the DiagnosticStatus message."""
         return DiagnosticStatus(
-            level=_BYTE_OF_LEVEL[self.level], name=self.name, message=self.message,
+            level=LEVEL_BYTES[self.level], name=self.name, message=self.message,
             hardware_id=self.hardware_id, values=self.values)
 
 

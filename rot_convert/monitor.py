@@ -24,18 +24,11 @@ from rcl_interfaces.msg import ParameterDescriptor
 from rclpy.node import Node
 from rclpy.qos import qos_profile_sensor_data
 from rclpy.qos import QoSProfile
-from rot_convert.converter import spin_node
-
-_LEVEL_NAMES = {DiagnosticStatus.OK: 'OK', DiagnosticStatus.WARN: 'WARN',
-                DiagnosticStatus.ERROR: 'ERROR', DiagnosticStatus.STALE: 'STALE'}
+from rot_convert.messages import level_name
+from rot_convert.runtime import spin_node
 
 #: How many recent stamps keep their singularity level for the live line.
 _RECENT = 64
-
-
-def level_name(level: bytes) -> str:
-    """Return OK, WARN, ERROR or STALE for a DiagnosticStatus level byte."""
-    return _LEVEL_NAMES.get(level, repr(level))
 
 
 def stamp_key(header: Any) -> tuple:

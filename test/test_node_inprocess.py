@@ -30,7 +30,7 @@ from rclpy.parameter_client import AsyncParameterClient
 from rclpy.qos import DurabilityPolicy
 from rclpy.qos import QoSProfile
 from rclpy.qos import ReliabilityPolicy
-from rot_convert import adapters
+from rot_convert import messages
 from rot_convert.converter import ConverterNode
 from rot_convert.core.convert import convert_euler
 from rot_convert.core.convert import convert_matrix
@@ -67,7 +67,7 @@ def key(msg: Any) -> tuple:
 def make_input(input_type: str, rotation: Rotation, header: Header) -> tuple:
     """Return (message, core conversion expected) for ``rotation`` as ``input_type``."""
     x, y, z, w = (float(c) for c in rotation.as_quat())
-    q = adapters.quaternion_to_msg((w, x, y, z))
+    q = messages.quaternion_to_msg((w, x, y, z))
     expected = None
     if input_type == 'quaternion':
         msg = QuaternionStamped(header=header, quaternion=q)
@@ -87,11 +87,11 @@ def make_input(input_type: str, rotation: Rotation, header: Header) -> tuple:
         msg.transform.rotation = q
     elif input_type == 'euler':
         angles = tuple(float(a) for a in rotation.as_euler('xyz'))
-        msg = adapters.vector3_stamped(header, angles)
+        msg = messages.vector3_stamped(header, angles)
         expected = convert_euler(angles)
     elif input_type == 'axis_angle':
         rv = tuple(float(a) for a in rotation.as_rotvec())
-        msg = adapters.vector3_stamped(header, rv)
+        msg = messages.vector3_stamped(header, rv)
         expected = convert_rotation_vector(rv)
     else:
         R = rotation.as_matrix()
@@ -128,12 +128,12 @@ def test_every_input_type_matches_core_and_scipy(ros_context: Any, ros_executor:
     rotations = Rotation.from_euler('xyz', np.random.default_rng(7).uniform(
         [-3.0, -1.4, -3.0], [3.0, 1.4, 3.0], size=(4, 3)))
     setups = {}
-    for input_type in adapters.INPUT_TYPES:
+    for input_type in messages.INPUT_TYPES:
         ns = f'/t_{input_type}'
         make_converter(ros_executor, ros_context, input_type, ns, outputs=ALL_OUTPUTS,
                        frame_id='matrix_frame')
         setups[input_type] = (
-            harness.publisher(adapters.INPUTS[input_type].msg_type, f'{ns}/input'),
+            harness.publisher(messages.INPUTS[input_type].msg_type, f'{ns}/input'),
             {name: harness.collect(t, f'{ns}/rot_convert/{name}') for name, t in (
                 ('quaternion', QuaternionStamped), ('euler', Vector3Stamped),
                 ('axis_angle', Vector3Stamped), ('matrix', Float64MultiArray))})
@@ -177,7 +177,7 @@ def test_every_input_type_matches_core_and_scipy(ros_context: Any, ros_executor:
 
 
 def _ros_q(wxyz: tuple) -> Any:
-    return adapters.quaternion_to_msg(wxyz)
+    return messages.quaternion_to_msg(wxyz)
 
 
 def test_singular_and_bad_inputs(ros_context: Any, ros_executor: Any) -> None:

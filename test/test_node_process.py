@@ -23,7 +23,7 @@ from geometry_msgs.msg import QuaternionStamped
 from geometry_msgs.msg import Vector3Stamped
 import numpy as np
 import pytest
-from rot_convert import adapters
+from rot_convert import messages
 from scipy.spatial.transform import Rotation
 from std_msgs.msg import Float64MultiArray
 from std_msgs.msg import Header
@@ -84,7 +84,7 @@ def test_installed_converter_end_to_end(ros_processes: ProcessLauncher, ros_cont
                                         sig: int) -> None:
     process = start_converter(ros_processes, '-p', f'input_type:={input_type}')
     harness = Harness(ros_executor, ros_context, timeout=START_TIMEOUT)
-    publisher = harness.publisher(adapters.INPUTS[input_type].msg_type, '/input')
+    publisher = harness.publisher(messages.INPUTS[input_type].msg_type, '/input')
     quaternion = harness.collect(QuaternionStamped, '/rot_convert/quaternion')
     euler = harness.collect(Vector3Stamped, '/rot_convert/euler')
     axis_angle = harness.collect(Vector3Stamped, '/rot_convert/axis_angle')

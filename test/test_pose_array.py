@@ -1,7 +1,7 @@
 """
-Test the ``pose_array`` batch input: the CDR adapters without DDS, then the node in-process.
+Test the ``pose_array`` batch input: the CDR boundary without DDS, then the node in-process.
 
-Adapters: a serialized PoseArray read by :mod:`rot_convert.pose_array` gives the poses rclpy
+Boundary: a serialized PoseArray read by :mod:`rot_convert.messages` gives the poses rclpy
 gives; the ``~/quaternions`` bytes deserialize to the input's header and positions with the
 converted orientations; every element equals the scalar core's conversion. Node: in a private
 rclpy Context over real DDS on the test's domain, ``~/quaternions``, ``~/euler_array`` and
@@ -20,10 +20,12 @@ import pytest
 from rclpy.parameter import Parameter
 from rclpy.serialization import deserialize_message
 from rclpy.serialization import serialize_message
-from rot_convert import pose_array
+from rot_convert import messages as pose_array
 from rot_convert.converter import ConverterNode
 from rot_convert.core.convert import convert_quaternion
 from rot_convert.core.report import Level
+from rot_convert.core.stream import OrientationStream
+from rot_convert.core.stream import StreamOptions
 from rot_convert.diagnostics import ConversionCounters
 from std_msgs.msg import Float64MultiArray
 
@@ -62,7 +64,7 @@ SPECIAL = [
 ]
 
 
-# --- adapters, no DDS ----------------------------------------------------------------------
+# --- boundary, no DDS ----------------------------------------------------------------------
 
 @pytest.mark.parametrize('frame_id', ['', 'a', 'map', 'frame_of_7', 'longer_frame_name_x'])
 @pytest.mark.parametrize('n', [0, 1, 5])
@@ -103,8 +105,9 @@ def test_bad_bytes_raise_value_error() -> None:
 def test_batch_equals_scalar_core() -> None:
     orientations = random_orientations(50) + SPECIAL[:3] + SPECIAL[4:]
     view = pose_array.read_pose_array(serialize_message(make_pose_array(orientations)))
-    conversion = pose_array.convert_poses(view, sequence='ZYX')
-    xyzw = pose_array.xyzw_of(conversion)
+    conversion = OrientationStream('quaternion').convert_array(
+        view.quaternions(), StreamOptions(sequence='ZYX'))
+    xyzw = pose_array.xyzw_rows(conversion)
     for i, (x, y, z, w) in enumerate(orientations):
         scalar = convert_quaternion((w, x, y, z), sequence='ZYX')
         assert np.allclose(conversion.quaternion[i], scalar.quaternion, atol=1e-15, rtol=0)
@@ -118,9 +121,9 @@ def test_batch_equals_scalar_core() -> None:
 
 def test_statuses_one_per_non_ok_element_indexed() -> None:
     view = pose_array.read_pose_array(serialize_message(make_pose_array(SPECIAL, 'base')))
-    conversion = pose_array.convert_poses(view)
+    conversion = OrientationStream('quaternion').convert_array(view.quaternions())
     counters = ConversionCounters()
-    found = pose_array.statuses('rot_convert: singularity', 'base', conversion, 'pose_array',
+    found = pose_array.array_statuses('rot_convert: singularity', 'base', conversion, 'pose_array',
                                 counters)
     indices = [int(s.values[0].value) for s in found]
     assert [s.values[0].key for s in found] == ['index'] * len(found)
@@ -137,16 +140,23 @@ def test_statuses_one_per_non_ok_element_indexed() -> None:
     assert counters.rejected['zero_norm'] == 1
     assert counters.near_zero == 1 and counters.near_pi == 1 and counters.normalised == 1
     assert not bool(conversion.valid[3])
-    assert (pose_array.xyzw_of(conversion)[3] == 0.0).all()
+    assert (pose_array.xyzw_rows(conversion)[3] == 0.0).all()
 
 
 def test_continuous_sign_follows_the_same_element() -> None:
     q = np.array([[0.5, 0.5, 0.5, 0.5], [0.0, 1.0, 0.0, 0.0]])
     previous = np.array([[-0.5, -0.5, -0.5, -0.5], [0.0, 1.0, 0.0, 0.0]])
-    flipped = pose_array.continuous_flip(q, previous)
-    assert flipped.tolist() == [[-0.5, -0.5, -0.5, -0.5], [0.0, 1.0, 0.0, 0.0]]
-    assert pose_array.continuous_flip(q, None) is q
-    assert pose_array.continuous_flip(q, previous[:1]) is q
+    continuous = StreamOptions(sign='continuous')
+
+    def flipped(previous_rows: Any) -> list:
+        stream = OrientationStream('quaternion')
+        if previous_rows is not None:
+            stream.convert_array(previous_rows, continuous)
+        return stream.convert_array(q, continuous).quaternion.tolist()
+
+    assert flipped(previous) == [[-0.5, -0.5, -0.5, -0.5], [0.0, 1.0, 0.0, 0.0]]
+    assert flipped(None) == q.tolist()
+    assert flipped(previous[:1]) == q.tolist()
 
 
 def test_multiarray_layout() -> None:
@@ -237,7 +247,7 @@ def test_node_pose_array_rejects_nothing_silently(ros_context: Any, ros_executor
 # --- the executor parameter ----------------------------------------------------------------
 
 def test_bad_executor_is_a_configuration_error(ros_context: Any) -> None:
-    from rot_convert.converter import ConfigurationError
+    from rot_convert.params import ConfigurationError
 
     with pytest.raises(ConfigurationError, match='executor'):
         ConverterNode(context=ros_context, parameter_overrides=[
@@ -252,7 +262,7 @@ def test_spin_delivers_messages_and_ends_on_shutdown(ros_context: Any, kind: str
 
     import rclpy
     from rclpy.executors import ExternalShutdownException
-    from rot_convert.converter import spin
+    from rot_convert.runtime import spin
 
     node = ConverterNode(context=ros_context, namespace='/ex', parameter_overrides=[
         Parameter('input_type', value='pose_array'), Parameter('executor', value=kind),

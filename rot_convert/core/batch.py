@@ -1178,3 +1178,12 @@ def convert_matrices(
     return _finish(
         _quaternion_from_entries(entries), name, sign, previous, thresholds, codes, rejected,
         euler=euler, error=error, det=det)
+
+
+#: The batch converter of each input kind, by the names of core.convert.CONVERTERS.
+CONVERTERS = {
+    'quaternion': convert_quaternions,
+    'euler': convert_eulers,
+    'axis_angle': convert_rotation_vectors,
+    'matrix': convert_matrices,
+}

@@ -411,9 +411,23 @@ def apply_sign_policy(q, policy: str, previous=None) -> Quaternion:
     return _new(Quaternion, (w, x, y, z))
 
 
+# -- component order of ROS messages ---------------------------------------------------------
+
+def quaternion_from_xyzw(xyzw) -> Quaternion:
+    """Return the core quaternion (w, x, y, z) of one given in ROS order (x, y, z, w)."""
+    x, y, z, w = xyzw
+    return _new(Quaternion, (w, x, y, z))
+
+
+def xyzw_from_quaternion(q) -> tuple:
+    """Return a core quaternion (w, x, y, z) in ROS order (x, y, z, w)."""
+    return (q[1], q[2], q[3], q[0])
+
+
 __all__ = [
     'IDENTITY_QUATERNION', 'Quaternion', 'SIGN_POLICIES', 'ZERO_NORM', 'apply_sign_policy',
     'check_quaternion', 'left_compound_matrix', 'matrix_from_quaternion', 'quaternion_conjugate',
-    'quaternion_from_matrix', 'quaternion_inverse', 'quaternion_multiply', 'quaternion_norm',
-    'right_compound_matrix', 'rotate_vector',
+    'quaternion_from_matrix', 'quaternion_from_xyzw', 'quaternion_inverse',
+    'quaternion_multiply', 'quaternion_norm', 'right_compound_matrix', 'rotate_vector',
+    'xyzw_from_quaternion',
 ]

@@ -1,5 +1,5 @@
 """
-Message adapters (message -> core -> message) and the diagnostics helpers, with no DDS.
+The message boundary (message -> core -> message) and the diagnostics helpers, with no DDS.
 
 Every ``input_type`` is read, converted and compared with :mod:`rot_convert.core` and scipy;
 the x, y, z, w <-> w, x, y, z reorder, header passthrough, builders and bad input are
@@ -18,11 +18,13 @@ from geometry_msgs.msg import TransformStamped
 from geometry_msgs.msg import Vector3Stamped
 from nav_msgs.msg import Odometry
 import pytest
-from rot_convert import adapters
+from rot_convert import messages
 from rot_convert.core.convert import convert_matrix
 from rot_convert.core.convert import convert_quaternion
 from rot_convert.core.errors import RotationError
 from rot_convert.core.report import Level
+from rot_convert.core.stream import euler_in_unit
+from rot_convert.core.stream import StreamOptions
 from rot_convert.diagnostics import ConversionCounters
 from rot_convert.diagnostics import RateMeter
 from rot_convert.diagnostics import TaskStatus
@@ -41,7 +43,7 @@ HEADER = Header(stamp=Time(sec=12, nanosec=345), frame_id='imu_link')
 
 def ros_quaternion_msg(input_type: str, xyzw, header: Header = HEADER):
     """Return a message of a quaternion-carrying ``input_type`` with ``xyzw``."""
-    q = adapters.QuaternionMsg(x=xyzw[0], y=xyzw[1], z=xyzw[2], w=xyzw[3])
+    q = messages.QuaternionMsg(x=xyzw[0], y=xyzw[1], z=xyzw[2], w=xyzw[3])
     if input_type == 'quaternion':
         return QuaternionStamped(header=header, quaternion=q)
     if input_type == 'imu':
@@ -74,13 +76,13 @@ def assert_same_rotation(q_wxyz, rotation: Rotation, tol: float = 1e-12) -> None
 def test_quaternion_inputs_reorder_and_convert(input_type: str) -> None:
     xyzw = ROTATION.as_quat()
     msg = ros_quaternion_msg(input_type, xyzw)
-    assert isinstance(msg, adapters.INPUTS[input_type].msg_type)
-    assert adapters.INPUTS[input_type].extract(msg) == (xyzw[3], xyzw[0], xyzw[1], xyzw[2])
-    conversion = adapters.convert_message(msg, input_type)
+    assert isinstance(msg, messages.INPUTS[input_type].msg_type)
+    assert messages.INPUTS[input_type].extract(msg) == (xyzw[3], xyzw[0], xyzw[1], xyzw[2])
+    conversion = messages.convert_message(msg, input_type)
     assert conversion == convert_quaternion((xyzw[3], xyzw[0], xyzw[1], xyzw[2]))
     assert conversion.euler == pytest.approx(tuple(ROTATION.as_euler('xyz')), abs=1e-12)
     assert conversion.rotation_vector == pytest.approx(tuple(ROTATION.as_rotvec()), abs=1e-12)
-    out = adapters.quaternion_stamped(msg.header, conversion.quaternion)
+    out = messages.quaternion_stamped(msg.header, conversion.quaternion)
     assert out.header is msg.header
     back = (out.quaternion.x, out.quaternion.y, out.quaternion.z, out.quaternion.w)
     assert back == pytest.approx(tuple(xyzw), abs=1e-15)
@@ -90,12 +92,12 @@ def test_reorder_is_not_a_no_op() -> None:
     # 90 degrees about x: ROS (x, y, z, w) = (s, 0, 0, s). Read as w, x, y, z by mistake it
     # would be a rotation about nothing like x.
     s = math.sqrt(0.5)
-    conversion = adapters.convert_message(ros_quaternion_msg('quaternion', (s, 0, 0, s)),
+    conversion = messages.convert_message(ros_quaternion_msg('quaternion', (s, 0, 0, s)),
                                           'quaternion')
     assert conversion.euler == pytest.approx((math.pi / 2, 0.0, 0.0), abs=1e-15)
-    assert adapters.quaternion_from_msg(adapters.quaternion_to_msg((1.0, 2.0, 3.0, 4.0))) == (
+    assert messages.quaternion_from_msg(messages.quaternion_to_msg((1.0, 2.0, 3.0, 4.0))) == (
         1.0, 2.0, 3.0, 4.0)
-    msg = adapters.quaternion_to_msg((1.0, 2.0, 3.0, 4.0))
+    msg = messages.quaternion_to_msg((1.0, 2.0, 3.0, 4.0))
     assert (msg.x, msg.y, msg.z, msg.w) == (2.0, 3.0, 4.0, 1.0)
 
 
@@ -105,20 +107,21 @@ def test_euler_input(sequence: str, unit: str) -> None:
     scipy_seq = 'xyz' if sequence == 'rpy' else sequence
     angles = ROTATION.as_euler(scipy_seq)
     given = [math.degrees(a) for a in angles] if unit == 'deg' else list(angles)
-    msg = adapters.vector3_stamped(HEADER, given)
-    conversion = adapters.convert_message(msg, 'euler', sequence=sequence, angle_unit=unit)
+    msg = messages.vector3_stamped(HEADER, given)
+    conversion = messages.convert_message(
+        msg, 'euler', StreamOptions(sequence=sequence, angle_unit=unit))
     assert_same_rotation(conversion.quaternion, ROTATION)
     assert conversion.euler == pytest.approx(tuple(angles), abs=1e-12)
-    out = adapters.euler_in_unit(conversion.euler, unit)
+    out = euler_in_unit(conversion.euler, unit)
     assert out == pytest.approx(tuple(given), abs=1e-10)
 
 
 def test_axis_angle_input() -> None:
-    msg = adapters.vector3_stamped(HEADER, ROTATION.as_rotvec())
-    conversion = adapters.convert_message(msg, 'axis_angle')
+    msg = messages.vector3_stamped(HEADER, ROTATION.as_rotvec())
+    conversion = messages.convert_message(msg, 'axis_angle')
     assert_same_rotation(conversion.quaternion, ROTATION)
     assert conversion.angle == pytest.approx(ROTATION.magnitude(), abs=1e-14)
-    out = adapters.vector3_stamped(msg.header, conversion.rotation_vector)
+    out = messages.vector3_stamped(msg.header, conversion.rotation_vector)
     assert out.header is msg.header
     assert (out.vector.x, out.vector.y, out.vector.z) == pytest.approx(
         tuple(ROTATION.as_rotvec()), abs=1e-14)
@@ -127,13 +130,13 @@ def test_axis_angle_input() -> None:
 def test_matrix_input_is_row_major() -> None:
     R = ROTATION.as_matrix()
     msg = Float64MultiArray(data=[float(v) for v in R.reshape(-1)])   # numpy: row-major
-    conversion = adapters.convert_message(msg, 'matrix')
+    conversion = messages.convert_message(msg, 'matrix')
     assert conversion == convert_matrix(tuple(tuple(row) for row in R))
     assert conversion.euler == pytest.approx(tuple(ROTATION.as_euler('xyz')), abs=1e-12)
     # The transpose is the inverse rotation: reading column-major would be caught here.
     assert not conversion.euler == pytest.approx(
         tuple(ROTATION.inv().as_euler('xyz')), abs=1e-3)
-    out = adapters.matrix_multiarray(conversion.matrix)
+    out = messages.matrix_multiarray(conversion.matrix)
     assert [d.size for d in out.layout.dim] == [3, 3]
     assert [d.stride for d in out.layout.dim] == [9, 3]
     assert [d.label for d in out.layout.dim] == ['rows', 'cols']
@@ -144,11 +147,11 @@ def test_matrix_data_offset_and_wrong_length() -> None:
     R = ROTATION.as_matrix()
     msg = Float64MultiArray(data=[7.0, 7.0] + [float(v) for v in R.reshape(-1)])
     msg.layout.data_offset = 2
-    assert adapters.convert_message(msg, 'matrix').euler == pytest.approx(
+    assert messages.convert_message(msg, 'matrix').euler == pytest.approx(
         tuple(ROTATION.as_euler('xyz')), abs=1e-12)
     for data in ([], [1.0] * 8, [1.0] * 10, [1.0] * 16):
         with pytest.raises(RotationError, match='9 row-major values, got') as info:
-            adapters.convert_message(Float64MultiArray(data=data), 'matrix')
+            messages.convert_message(Float64MultiArray(data=data), 'matrix')
         assert info.value.reason == 'shape'
 
 
@@ -157,17 +160,17 @@ def test_matrix_data_offset_and_wrong_length() -> None:
     ('pose', ros_quaternion_msg('pose', (math.nan, 0.0, 0.0, 1.0)), 'non_finite'),
     ('transform', ros_quaternion_msg('transform', (0.0, 0.0, 0.0, 1.5)), 'norm_error'),
     ('imu', ros_quaternion_msg('imu', (math.inf, 0.0, 0.0, 1.0)), 'non_finite'),
-    ('euler', adapters.vector3_stamped(HEADER, (0.0, math.nan, 0.0)), 'non_finite'),
-    ('axis_angle', adapters.vector3_stamped(HEADER, (0.0, 0.0, -math.inf)), 'non_finite'),
+    ('euler', messages.vector3_stamped(HEADER, (0.0, math.nan, 0.0)), 'non_finite'),
+    ('axis_angle', messages.vector3_stamped(HEADER, (0.0, 0.0, -math.inf)), 'non_finite'),
     ('matrix', Float64MultiArray(data=[1.0, 0, 0, 0, 1.0, 0, 0, 0, -1.0]), 'determinant'),
     ('matrix', Float64MultiArray(data=[1.0, 0.5, 0, 0, 1.0, 0, 0, 0, 1.0]), 'orthonormality'),
     ('matrix', Float64MultiArray(data=[1.0, 0, 0, 0, math.nan, 0, 0, 0, 1.0]), 'non_finite'),
 ])
 def test_bad_inputs_raise_with_reason(input_type: str, msg: object, reason: str) -> None:
     with pytest.raises(RotationError) as info:
-        adapters.convert_message(msg, input_type)
+        messages.convert_message(msg, input_type)
     assert info.value.reason == reason
-    status = adapters.rejected_status('rot_convert: singularity', 'imu_link', info.value,
+    status = messages.rejected_status('rot_convert: singularity', 'imu_link', info.value,
                                       input_type)
     assert status.level == DiagnosticStatus.ERROR
     assert status.message.startswith(f'input rejected ({reason}): ')
@@ -177,14 +180,14 @@ def test_bad_inputs_raise_with_reason(input_type: str, msg: object, reason: str)
 
 def test_imu_without_orientation() -> None:
     msg = Imu()
-    assert adapters.imu_has_orientation(msg)
+    assert messages.imu_has_orientation(msg)
     msg.orientation_covariance[0] = -1.0
-    assert not adapters.imu_has_orientation(msg)
+    assert not messages.imu_has_orientation(msg)
 
 
 def test_slightly_non_unit_quaternion_is_normalised() -> None:
     x, y, z, w = ROTATION.as_quat() * (1.0 + 1e-4)
-    conversion = adapters.convert_message(ros_quaternion_msg('odometry', (x, y, z, w)),
+    conversion = messages.convert_message(ros_quaternion_msg('odometry', (x, y, z, w)),
                                           'odometry')
     assert conversion.report.normalised and conversion.report.level == Level.WARN
     assert math.fsum(c * c for c in conversion.quaternion) == pytest.approx(1.0, abs=1e-15)
@@ -193,11 +196,11 @@ def test_slightly_non_unit_quaternion_is_normalised() -> None:
 def test_singularity_status_near_gimbal_lock() -> None:
     rotation = Rotation.from_euler('xyz', [0.2, math.pi / 2 - 1e-3, 0.1])
     x, y, z, w = rotation.as_quat()
-    conversion = adapters.convert_message(ros_quaternion_msg('quaternion', (x, y, z, w)),
+    conversion = messages.convert_message(ros_quaternion_msg('quaternion', (x, y, z, w)),
                                           'quaternion')
     report = conversion.report
     assert report.near_gimbal_lock and report.level == Level.WARN
-    status = adapters.singularity_status('rot_convert: singularity', 'imu_link', report,
+    status = messages.singularity_status('rot_convert: singularity', 'imu_link', report,
                                          'quaternion')
     assert status.level == DiagnosticStatus.WARN
     assert 'gimbal lock' in status.message
@@ -205,21 +208,21 @@ def test_singularity_status_near_gimbal_lock() -> None:
     values = {kv.key: kv.value for kv in status.values}
     assert float(values['gimbal_margin']) == report.gimbal_margin
     assert values['near_gimbal_lock'] == 'True' and values['sequence'] == 'xyz'
-    array = adapters.diagnostic_array(HEADER, status)
+    array = messages.diagnostic_array(HEADER, status)
     assert array.header is HEADER and array.status == [status]
-    assert adapters.level_byte(Level.ERROR) == DiagnosticStatus.ERROR
+    assert messages.level_byte(Level.ERROR) == DiagnosticStatus.ERROR
 
 
 def test_singularity_status_near_pi() -> None:
-    conversion = adapters.convert_message(
-        adapters.vector3_stamped(HEADER, (0.0, 0.0, math.pi - 1e-4)), 'axis_angle')
-    status = adapters.singularity_status('n: singularity', '', conversion.report, 'axis_angle')
+    conversion = messages.convert_message(
+        messages.vector3_stamped(HEADER, (0.0, 0.0, math.pi - 1e-4)), 'axis_angle')
+    status = messages.singularity_status('n: singularity', '', conversion.report, 'axis_angle')
     assert status.level == DiagnosticStatus.WARN
     assert 'pi' in status.message
 
 
 def test_builders_copy_header_unchanged() -> None:
-    out = adapters.vector3_stamped(HEADER, (1.0, 2.0, 3.0))
+    out = messages.vector3_stamped(HEADER, (1.0, 2.0, 3.0))
     assert out.header.stamp == Time(sec=12, nanosec=345) and out.header.frame_id == 'imu_link'
     assert isinstance(out, Vector3Stamped)
 
