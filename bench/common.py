@@ -6,12 +6,15 @@ its time publishing, not building messages), CDR decoding of the header stamp in
 /proc readings of the system under test. Imported by the scripts in this folder only.
 """
 
-import fcntl
 import os
-import random
+from pathlib import Path
 import struct
+import sys
 import time
-from typing import IO, Optional, Tuple
+from typing import Optional, Tuple
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / 'test'))
+from support.domain import DomainLock  # noqa: E402 (after the path to the test helpers)
 
 #: QoS of every publisher and subscription of the benchmark: reliable, keep last, depth 100.
 QOS_DEPTH = 100
@@ -21,12 +24,6 @@ CDR_LE = b'\x00\x01\x00\x00'
 
 #: Where the benchmark's processes meet.
 INPUT_TOPIC = '/bench/input'
-
-#: Environment variable that carries the lock-held domain to the child processes.
-DOMAIN_LOCK_TEMPLATE = '/tmp/rot_convert_domain_{}.lock'
-
-#: Valid ROS domain ids for Fast DDS default ports are 0..101.
-DOMAIN_RANGE = range(1, 102)
 
 _CLK_TCK = os.sysconf('SC_CLK_TCK')
 
@@ -42,27 +39,15 @@ def reliable_qos(depth: int = QOS_DEPTH) -> 'object':
         reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.VOLATILE)
 
 
-def lock_domain(preferred: Optional[int] = None) -> Tuple[int, IO]:
+def lock_domain(preferred: Optional[int] = None) -> Tuple[int, DomainLock]:
     """
-    Pick a ROS domain id and hold an fcntl lock on its lock file.
+    Pick a free ROS domain id and hold its lock (``test/support/domain.py``, the tests' own).
 
-    The lock file is /tmp/rot_convert_domain_<id>.lock, the convention of the tests, so that a
-    benchmark never shares a domain with a test or another benchmark. Keep the returned file
-    open for as long as the domain is in use.
+    A benchmark thus never shares a domain with a test or another benchmark. Keep the
+    returned lock for as long as the domain is in use; ``release()`` frees it.
     """
-    candidates = list(DOMAIN_RANGE)
-    random.shuffle(candidates)
-    if preferred is not None:
-        candidates.insert(0, preferred)
-    for domain in candidates:
-        handle = open(DOMAIN_LOCK_TEMPLATE.format(domain), 'a+')
-        try:
-            fcntl.flock(handle.fileno(), fcntl.LOCK_EX | fcntl.LOCK_NB)
-        except OSError:
-            handle.close()
-            continue
-        return domain, handle
-    raise RuntimeError('every ROS domain id in 1..101 is locked by another process')
+    lock = DomainLock(preferred=preferred)
+    return lock.domain_id, lock
 
 
 def child_env(domain: int) -> dict:

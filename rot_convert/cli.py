@@ -10,9 +10,9 @@ Usage::
     rot-convert [options] --stdin [KIND]
 
 Quaternions are written x, y, z, w here, as in ROS messages; the core works with w, x, y, z
-(:func:`rot_convert.core.quaternion.quaternion_from_xyzw` and its inverse reorder them). Exit status: 0 on success, 2 for bad
-arguments or an orientation that cannot be converted (one line on stderr), and with
-``--stdin`` 1 if any line was bad.
+(:func:`rot_convert.core.quaternion.quaternion_from_xyzw` and its inverse reorder them).
+Exit status: 0 on success, 2 for bad arguments or an orientation that cannot be converted
+(one line on stderr), and with ``--stdin`` 1 if any line was bad.
 """
 
 import json

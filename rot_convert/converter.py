@@ -214,7 +214,8 @@ class ConverterNode(Node):
             return
         outputs = settings.outputs
         if 'quaternion' in outputs:
-            self._pub_quaternions.publish(messages.pose_array_bytes(view, messages.xyzw_rows(conversion)))
+            self._pub_quaternions.publish(
+                messages.pose_array_bytes(view, messages.xyzw_rows(conversion)))
         if 'euler' in outputs:
             self._pub_euler_array.publish(
                 messages.euler_array(conversion, settings.stream.angle_unit))

@@ -214,7 +214,7 @@ class OutputMessages:
         self._axis_angle = Vector3Stamped()
 
     def quaternion(self, header: Header, q: Sequence[float]) -> QuaternionStamped:
-        """Fill ``~/quaternion`` from a core quaternion (w, x, y, z)."""
+        """Fill the ``~/quaternion`` message; ``q`` is in the core order w, x, y, z."""
         out = self._quaternion
         out.header = header
         o = out.quaternion
@@ -291,7 +291,7 @@ class PoseArrayView(NamedTuple):
         return header
 
     def quaternions(self) -> Any:
-        """Return the (N, 4) orientations as core quaternions (w, x, y, z)."""
+        """Return the orientations in the core order: (N, 4) rows of w, x, y, z."""
         import numpy as np
         o = self.poses[:, 3:7]
         return np.column_stack((o[:, 3], o[:, 0], o[:, 1], o[:, 2]))

@@ -1,142 +1,26 @@
 """
-Shared fixtures and helpers for the tests that talk over DDS.
+The fixtures of the tests that talk over DDS; their helpers are in the ``support`` package.
 
-* ``ros_domain``: a ROS_DOMAIN_ID in 1..101 that no other test on this machine holds (an
-  fcntl lock on ``/tmp/rot_convert_domain_<id>.lock`` for the test's duration), set in the
-  environment together with ``ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST``.
+* ``ros_domain``: a ROS_DOMAIN_ID in 1..101 that no other test or benchmark on this machine
+  holds (:class:`support.domain.DomainLock`) for the test's duration, set in the environment
+  together with ``ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST``.
 * ``ros_context``: a private rclpy Context on that domain, without signal handlers, and
   ``ros_executor`` a SingleThreadedExecutor on it; both torn down after the test.
-* ``ros_processes``: a :class:`ProcessLauncher` for installed executables (own session
-  each, output to files, signals to the process group) that kills whatever is left.
-* :class:`Harness`: a test node with publishers and collecting subscriptions.
-* :func:`spin_until`, :func:`wait_for`: every wait has a timeout.
-
-The venv's ``ros_wheels_bootstrapper`` .pth hook re-executes each Python process once
-(``os.execve``, same pid) to set LD_LIBRARY_PATH, so the pid that Popen returns is the
-node's own pid and a signal sent to it (or to its process group) reaches the node.
+* ``ros_processes``: a :class:`support.ros.ProcessLauncher` for installed executables that
+  kills whatever is left.
 """
 
-import errno
-import fcntl
 import os
 from pathlib import Path
-import random
-import signal
-import subprocess
-import sys
-import time
-from typing import Callable, Dict, Iterator, List, Optional, Sequence
+from typing import Iterator
 
 import pytest
-
-ROOT = Path(__file__).resolve().parents[1]
-
-#: The colcon install space the process tests use (``make test`` builds it first).
-INSTALL_BASE = Path(os.environ.get('ROT_CONVERT_INSTALL_BASE', ROOT / 'install'))
-
-DOMAIN_IDS = range(1, 102)
+from support.domain import DomainLock
+from support.ros import ProcessLauncher
 
 # No DDS traffic leaves the loopback interface, whatever the caller's environment says.
 os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
 os.environ.pop('ROS_STATIC_PEERS', None)
-
-
-def python_site_packages(install_base: Path, package: str = 'rot_convert') -> Path:
-    """Return the site-packages directory of ``package`` in a colcon install space."""
-    version = f'python{sys.version_info.major}.{sys.version_info.minor}'
-    return install_base / package / 'lib' / version / 'site-packages'
-
-
-def executable(name: str, install_base: Path = INSTALL_BASE) -> Path:
-    """Return the path of an installed executable of rot_convert (``ros2 run`` runs it)."""
-    return install_base / 'rot_convert' / 'lib' / 'rot_convert' / name
-
-
-def params_file(install_base: Path = INSTALL_BASE) -> Path:
-    """Return the installed ``config/params.yaml``."""
-    return install_base / 'rot_convert' / 'share' / 'rot_convert' / 'config' / 'params.yaml'
-
-
-def ros_env(domain_id: int, install_base: Path = INSTALL_BASE,
-            extra: Optional[Dict[str, str]] = None) -> Dict[str, str]:
-    """
-    Return the environment for a ROS process on ``domain_id``, loopback only.
-
-    PYTHONPATH gets the install space's site-packages first, as sourcing
-    ``install/setup.bash`` would, so the installed executables import the installed package.
-    """
-    env = dict(os.environ)
-    env['ROS_DOMAIN_ID'] = str(domain_id)
-    env['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
-    env.pop('ROS_STATIC_PEERS', None)
-    env['PYTHONUNBUFFERED'] = '1'
-    env['RCUTILS_LOGGING_BUFFERED_STREAM'] = '0'
-    paths = [str(python_site_packages(install_base))]
-    if env.get('PYTHONPATH'):
-        paths.append(env['PYTHONPATH'])
-    env['PYTHONPATH'] = os.pathsep.join(paths)
-    env.update(extra or {})
-    return env
-
-
-# --- bounded waits -------------------------------------------------------------------------
-
-def wait_for(predicate: Callable[[], bool], timeout: float, interval: float = 0.02) -> bool:
-    """Poll ``predicate`` until it is true or ``timeout`` seconds pass; return its last value."""
-    deadline = time.monotonic() + timeout
-    while True:
-        if predicate():
-            return True
-        if time.monotonic() >= deadline:
-            return False
-        time.sleep(interval)
-
-
-def spin_until(executor: object, predicate: Callable[[], bool], timeout: float) -> bool:
-    """Spin ``executor`` until ``predicate`` is true or ``timeout`` seconds pass."""
-    deadline = time.monotonic() + timeout
-    while not predicate():
-        remaining = deadline - time.monotonic()
-        if remaining <= 0.0:
-            return predicate()
-        executor.spin_once(timeout_sec=min(0.05, remaining))
-    return True
-
-
-def spin_for(executor: object, seconds: float) -> None:
-    """Spin ``executor`` for ``seconds`` (to let messages that should not come, not come)."""
-    spin_until(executor, lambda: False, seconds)
-
-
-# --- domains -------------------------------------------------------------------------------
-
-class DomainLock:
-    """Hold an exclusive fcntl lock on the lock file of one ROS domain id."""
-
-    def __init__(self, ids: Sequence[int] = DOMAIN_IDS) -> None:
-        self.domain_id: Optional[int] = None
-        self._file = None
-        candidates = list(ids)
-        random.shuffle(candidates)
-        for domain_id in candidates:
-            handle = open(f'/tmp/rot_convert_domain_{domain_id}.lock', 'a+')
-            try:
-                fcntl.flock(handle, fcntl.LOCK_EX | fcntl.LOCK_NB)
-            except OSError as error:
-                handle.close()
-                if error.errno in (errno.EAGAIN, errno.EACCES):
-                    continue
-                raise
-            self.domain_id, self._file = domain_id, handle
-            return
-        raise RuntimeError(f'no free ROS domain id in {ids}')
-
-    def release(self) -> None:
-        """Release the lock."""
-        if self._file is not None:
-            fcntl.flock(self._file, fcntl.LOCK_UN)
-            self._file.close()
-            self._file = None
 
 
 @pytest.fixture
@@ -182,164 +66,6 @@ def ros_executor(ros_context: object) -> Iterator[object]:
             executor.remove_node(node)
             node.destroy_node()
         executor.shutdown(timeout_sec=1.0)
-
-
-class Harness:
-    """
-    A test node on an executor: publishers, collecting subscriptions, bounded spinning.
-
-    ``collect`` returns a list that fills as messages arrive; ``wait_matched`` waits until
-    every publisher has a subscriber and every collector a publisher.
-    """
-
-    def __init__(self, executor: object, context: object, name: str = 'harness',
-                 timeout: float = 10.0) -> None:
-        from rclpy.node import Node
-
-        self.executor = executor
-        self.timeout = timeout
-        self.node = Node(name, context=context)
-        executor.add_node(self.node)
-        self.publishers: List[object] = []
-        self.subscriptions: List[object] = []
-
-    def publisher(self, msg_type: type, topic: str, qos: object = None) -> object:
-        """Create a publisher that wait_matched waits for; reliable, depth 50 by default."""
-        publisher = self.node.create_publisher(msg_type, topic, qos or reliable_qos())
-        self.publishers.append(publisher)
-        return publisher
-
-    def collect(self, msg_type: type, topic: str, qos: object = None) -> List[object]:
-        """Subscribe to ``topic`` (reliable, depth 50 by default); return the message list."""
-        received: List[object] = []
-        self.subscriptions.append(self.node.create_subscription(
-            msg_type, topic, received.append, qos or reliable_qos()))
-        return received
-
-    def spin_until(self, predicate: Callable[[], bool], timeout: Optional[float] = None
-                   ) -> bool:
-        """Spin until ``predicate`` is true or the timeout passes; return the predicate."""
-        return spin_until(self.executor, predicate, self.timeout if timeout is None else timeout)
-
-    def repeat_until(self, action: Callable[[], None], predicate: Callable[[], bool],
-                     period: float = 0.1, timeout: Optional[float] = None) -> bool:
-        """
-        Call ``action`` every ``period`` seconds, spinning, until ``predicate`` is true.
-
-        Use it to warm up a link to another process: discovery is asymmetric, so a
-        publisher of the other side may not know our subscriber yet when ours already
-        knows it, and volatile samples sent before that are lost.
-        """
-        deadline = time.monotonic() + (self.timeout if timeout is None else timeout)
-        while True:
-            action()
-            if self.spin_until(predicate, min(period, max(0.0, deadline - time.monotonic()))):
-                return True
-            if time.monotonic() >= deadline:
-                return False
-
-    def wait_matched(self, timeout: Optional[float] = None) -> None:
-        """Wait until every publisher and collector is matched, or fail the test."""
-        assert self.spin_until(lambda: all(
-            p.get_subscription_count() > 0 for p in self.publishers) and all(
-            s.get_publisher_count() > 0 for s in self.subscriptions), timeout), (
-            'discovery timed out')
-
-
-def reliable_qos(depth: int = 50) -> object:
-    """Return a reliable, volatile, keep-last QoS profile."""
-    from rclpy.qos import QoSProfile
-    from rclpy.qos import ReliabilityPolicy
-
-    return QoSProfile(depth=depth, reliability=ReliabilityPolicy.RELIABLE)
-
-
-# --- processes -----------------------------------------------------------------------------
-
-class RosProcess:
-    """An installed executable running in its own session, output captured to a file."""
-
-    def __init__(self, args: List[str], env: Dict[str, str], log_path: Path) -> None:
-        self.args = args
-        self.log_path = log_path
-        self._log = open(log_path, 'wb')
-        self.popen = subprocess.Popen(
-            args, env=env, stdin=subprocess.DEVNULL, stdout=self._log,
-            stderr=subprocess.STDOUT, start_new_session=True)
-        self.pid = self.popen.pid
-
-    def output(self) -> str:
-        """Return what the process printed so far (stdout and stderr)."""
-        self._log.flush()
-        return self.log_path.read_text(errors='replace')
-
-    def wait_for_output(self, text: str, timeout: float) -> bool:
-        """Wait until ``text`` appears in the output or the process ends."""
-        return wait_for(lambda: text in self.output() or self.popen.poll() is not None,
-                        timeout) and text in self.output()
-
-    def send_signal(self, sig: int) -> None:
-        """Send ``sig`` to the process group (the process and anything it started)."""
-        try:
-            os.killpg(self.pid, sig)
-        except ProcessLookupError:
-            pass
-
-    def wait(self, timeout: float) -> Optional[int]:
-        """Wait at most ``timeout`` seconds; return the exit status or None if still running."""
-        try:
-            return self.popen.wait(timeout)
-        except subprocess.TimeoutExpired:
-            return None
-
-    def group_alive(self) -> bool:
-        """Return whether any process of the group is left."""
-        try:
-            os.killpg(self.pid, 0)
-        except ProcessLookupError:
-            return False
-        except PermissionError:
-            return True
-        return True
-
-    def kill(self) -> None:
-        """SIGKILL the whole group and reap the process."""
-        self.send_signal(signal.SIGKILL)
-        self.wait(5.0)
-        self._log.close()
-
-
-class ProcessLauncher:
-    """Start installed executables on one domain; :meth:`cleanup` kills what is left."""
-
-    def __init__(self, domain_id: int, log_dir: Path,
-                 install_base: Path = INSTALL_BASE) -> None:
-        self.domain_id = domain_id
-        self.log_dir = log_dir
-        self.install_base = install_base
-        self.processes: List[RosProcess] = []
-
-    def start(self, name: str, *args: str, extra_env: Optional[Dict[str, str]] = None,
-              install_base: Optional[Path] = None) -> RosProcess:
-        """Start ``lib/rot_convert/<name>`` with ``args`` (e.g. ``--ros-args ...``)."""
-        base = install_base or self.install_base
-        path = executable(name, base)
-        if not path.exists():
-            pytest.fail(f'{path} not found: run `make build` (colcon build) first')
-        log_path = self.log_dir / f'{name}-{len(self.processes)}.log'
-        process = RosProcess([str(path), *args], ros_env(self.domain_id, base, extra_env),
-                             log_path)
-        self.processes.append(process)
-        return process
-
-    def cleanup(self) -> List[str]:
-        """Kill every process still running; return the names of those that were."""
-        left = []
-        for process in self.processes:
-            if process.popen.poll() is None or process.group_alive():
-                left.append(Path(process.args[0]).name)
-            process.kill()
-        return left
 
 
 @pytest.fixture

@@ -13,16 +13,16 @@ import subprocess
 import sys
 from typing import Any
 
-from conftest import executable
-from conftest import Harness
-from conftest import params_file
-from conftest import ProcessLauncher
-from conftest import python_site_packages
-from conftest import ROOT
 from diagnostic_msgs.msg import DiagnosticArray
 from diagnostic_msgs.msg import DiagnosticStatus
 from geometry_msgs.msg import Vector3Stamped
 import pytest
+from support.ros import executable
+from support.ros import Harness
+from support.ros import params_file
+from support.ros import ProcessLauncher
+from support.ros import python_site_packages
+from support.ros import ROOT
 
 BUILD_TIMEOUT = 240.0
 

@@ -25,18 +25,6 @@ import random
 import subprocess
 import sys
 
-from fuzz_strategies import canonical_sequence
-from fuzz_strategies import EDGE_FLOATS
-from fuzz_strategies import matrix_inputs
-from fuzz_strategies import matrix_oracle
-from fuzz_strategies import nearest_rotation
-from fuzz_strategies import orthonormality_error
-from fuzz_strategies import quaternion_oracle
-from fuzz_strategies import rotation_distance
-from fuzz_strategies import SEQUENCES
-from fuzz_strategies import unit_rotations
-from fuzz_strategies import vector_inputs
-from fuzz_strategies import vector_oracle
 from hypothesis import given
 from hypothesis import HealthCheck
 from hypothesis import settings
@@ -44,6 +32,18 @@ from hypothesis import strategies as st
 import numpy as np
 from rot_convert import cli
 from scipy.spatial.transform import Rotation
+from support.fuzz_strategies import canonical_sequence
+from support.fuzz_strategies import EDGE_FLOATS
+from support.fuzz_strategies import matrix_inputs
+from support.fuzz_strategies import matrix_oracle
+from support.fuzz_strategies import nearest_rotation
+from support.fuzz_strategies import orthonormality_error
+from support.fuzz_strategies import quaternion_oracle
+from support.fuzz_strategies import rotation_distance
+from support.fuzz_strategies import SEQUENCES
+from support.fuzz_strategies import unit_rotations
+from support.fuzz_strategies import vector_inputs
+from support.fuzz_strategies import vector_oracle
 
 ROOT = Path(__file__).resolve().parents[1]
 EXAMPLES = int(os.environ.get('ROT_CONVERT_FUZZ_EXAMPLES', '300'))

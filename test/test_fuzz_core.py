@@ -15,23 +15,6 @@ file takes a few seconds; ``pytest -m long`` or ``ROT_CONVERT_FUZZ_EXAMPLES=N`` 
 import math
 import os
 
-from fuzz_strategies import all_finite
-from fuzz_strategies import canonical_sequence
-from fuzz_strategies import from_wxyz
-from fuzz_strategies import gimbal_margin
-from fuzz_strategies import matrix_inputs
-from fuzz_strategies import matrix_oracle
-from fuzz_strategies import nearest_rotation
-from fuzz_strategies import orthonormality_error
-from fuzz_strategies import quaternion_inputs
-from fuzz_strategies import quaternion_oracle
-from fuzz_strategies import quaternion_wxyz
-from fuzz_strategies import rotation_distance
-from fuzz_strategies import SEQUENCES
-from fuzz_strategies import sequences
-from fuzz_strategies import unit_rotations
-from fuzz_strategies import vector_inputs
-from fuzz_strategies import vector_oracle
 from hypothesis import given
 from hypothesis import HealthCheck
 from hypothesis import settings
@@ -43,6 +26,23 @@ from rot_convert.core.errors import REASONS
 from rot_convert.core.errors import RotationError
 from rot_convert.core.report import Level
 from scipy.spatial.transform import Rotation
+from support.fuzz_strategies import all_finite
+from support.fuzz_strategies import canonical_sequence
+from support.fuzz_strategies import from_wxyz
+from support.fuzz_strategies import gimbal_margin
+from support.fuzz_strategies import matrix_inputs
+from support.fuzz_strategies import matrix_oracle
+from support.fuzz_strategies import nearest_rotation
+from support.fuzz_strategies import orthonormality_error
+from support.fuzz_strategies import quaternion_inputs
+from support.fuzz_strategies import quaternion_oracle
+from support.fuzz_strategies import quaternion_wxyz
+from support.fuzz_strategies import rotation_distance
+from support.fuzz_strategies import SEQUENCES
+from support.fuzz_strategies import sequences
+from support.fuzz_strategies import unit_rotations
+from support.fuzz_strategies import vector_inputs
+from support.fuzz_strategies import vector_oracle
 
 EXAMPLES = int(os.environ.get('ROT_CONVERT_FUZZ_EXAMPLES', '300'))
 FUZZ = settings(

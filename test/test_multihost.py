@@ -24,15 +24,15 @@ import subprocess
 import sys
 import time
 
-from conftest import executable
-from conftest import INSTALL_BASE
-from conftest import python_site_packages
 import pytest
-from reliability_support import kill_group
-from reliability_support import Netns
-from reliability_support import NetnsUnavailable
-from reliability_support import python_script
-from reliability_support import wait_for_line
+from support.reliability import kill_group
+from support.reliability import Netns
+from support.reliability import NetnsUnavailable
+from support.reliability import python_script
+from support.reliability import wait_for_line
+from support.ros import executable
+from support.ros import INSTALL_BASE
+from support.ros import python_site_packages
 
 DISCOVERY_PORT = 11811
 

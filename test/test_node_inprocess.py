@@ -13,8 +13,6 @@ import math
 from typing import Any, Dict, Optional
 
 from builtin_interfaces.msg import Time
-from conftest import Harness
-from conftest import spin_for
 from diagnostic_msgs.msg import DiagnosticArray
 from diagnostic_msgs.msg import DiagnosticStatus
 from geometry_msgs.msg import PoseStamped
@@ -40,6 +38,8 @@ from scipy.spatial.transform import Rotation
 from sensor_msgs.msg import Imu
 from std_msgs.msg import Float64MultiArray
 from std_msgs.msg import Header
+from support.ros import Harness
+from support.ros import spin_for
 
 TIMEOUT = 10.0
 RELIABLE = QoSProfile(depth=50, reliability=ReliabilityPolicy.RELIABLE)

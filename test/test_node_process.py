@@ -14,10 +14,6 @@ import signal
 import time
 from typing import Any
 
-from conftest import Harness
-from conftest import params_file
-from conftest import ProcessLauncher
-from conftest import RosProcess
 from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import QuaternionStamped
 from geometry_msgs.msg import Vector3Stamped
@@ -27,6 +23,10 @@ from rot_convert import messages
 from scipy.spatial.transform import Rotation
 from std_msgs.msg import Float64MultiArray
 from std_msgs.msg import Header
+from support.ros import Harness
+from support.ros import params_file
+from support.ros import ProcessLauncher
+from support.ros import RosProcess
 from test_node_inprocess import conversion_status
 from test_node_inprocess import diag_values
 from test_node_inprocess import key

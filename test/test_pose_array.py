@@ -123,8 +123,8 @@ def test_statuses_one_per_non_ok_element_indexed() -> None:
     view = pose_array.read_pose_array(serialize_message(make_pose_array(SPECIAL, 'base')))
     conversion = OrientationStream('quaternion').convert_array(view.quaternions())
     counters = ConversionCounters()
-    found = pose_array.array_statuses('rot_convert: singularity', 'base', conversion, 'pose_array',
-                                counters)
+    found = pose_array.array_statuses(
+        'rot_convert: singularity', 'base', conversion, 'pose_array', counters)
     indices = [int(s.values[0].value) for s in found]
     assert [s.values[0].key for s in found] == ['index'] * len(found)
     assert indices == [1, 2, 3, 4]
@@ -171,7 +171,7 @@ def test_multiarray_layout() -> None:
 # --- the node in-process, real DDS ---------------------------------------------------------
 
 def test_node_pose_array_outputs(ros_context: Any, ros_executor: Any) -> None:
-    from conftest import Harness
+    from support.ros import Harness
 
     node = ConverterNode(context=ros_context, namespace='/pa', parameter_overrides=[
         Parameter('input_type', value='pose_array'),
@@ -220,7 +220,7 @@ def test_node_pose_array_outputs(ros_context: Any, ros_executor: Any) -> None:
 
 
 def test_node_pose_array_rejects_nothing_silently(ros_context: Any, ros_executor: Any) -> None:
-    from conftest import Harness
+    from support.ros import Harness
 
     node = ConverterNode(context=ros_context, namespace='/pb', parameter_overrides=[
         Parameter('input_type', value='pose_array')])

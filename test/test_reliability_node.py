@@ -5,7 +5,7 @@ Fuzzed input, sustained load, faults and restarts, QoS and time.
 
 Every test runs installed executables (``install/rot_convert/lib/rot_convert/converter``,
 ``make test`` builds them) on a private ROS domain with
-``ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST`` (the ``ros_domain`` fixture of ``conftest.py``),
+``ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST`` (the ``ros_domain`` fixture),
 waits with bounds, seeds its generators, and kills the process groups it started.
 
 Long variants (marked ``long``, which ``pytest.ini`` deselects by default): ``make
@@ -26,23 +26,23 @@ import subprocess
 import time
 from typing import Dict, List
 
-from conftest import Harness
-from conftest import reliable_qos
-from conftest import ros_env
 import pytest
-from reliability_publisher import quaternion_of
-from reliability_support import allowed_reasons
-from reliability_support import conversion_statuses
-from reliability_support import counts
-from reliability_support import INPUT_TYPES
-from reliability_support import kill_group
-from reliability_support import make_case
-from reliability_support import proc_stats
-from reliability_support import python_script
-from reliability_support import rotation_of_quaternion_msg
-from reliability_support import status_values
-from reliability_support import wait_for_line
 from scipy.spatial.transform import Rotation
+from support.reliability import allowed_reasons
+from support.reliability import conversion_statuses
+from support.reliability import counts
+from support.reliability import INPUT_TYPES
+from support.reliability import kill_group
+from support.reliability import make_case
+from support.reliability import proc_stats
+from support.reliability import python_script
+from support.reliability import rotation_of_quaternion_msg
+from support.reliability import status_values
+from support.reliability import wait_for_line
+from support.reliability_publisher import quaternion_of
+from support.ros import Harness
+from support.ros import reliable_qos
+from support.ros import ros_env
 
 ROOT = Path(__file__).resolve().parents[1]
 FIGURES = ROOT / 'log' / 'reliability'

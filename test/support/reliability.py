@@ -5,7 +5,7 @@ Generated messages with their expected fate, /proc figures, /diagnostics parsing
 network namespaces for the multi-host test.
 
 The node fixtures (``ros_domain``, ``ros_processes``, :class:`Harness`) come from
-``conftest.py``; everything here only adds to them.
+``conftest.py`` and :mod:`support.ros`; everything here only adds to them.
 """
 
 import math
@@ -19,13 +19,13 @@ import sys
 import time
 from typing import Dict, List, Optional
 
-from fuzz_strategies import EDGE_FLOATS
-from fuzz_strategies import matrix_oracle
-from fuzz_strategies import nearest_rotation
-from fuzz_strategies import quaternion_oracle
-from fuzz_strategies import vector_oracle
 import numpy as np
 from scipy.spatial.transform import Rotation
+from support.fuzz_strategies import EDGE_FLOATS
+from support.fuzz_strategies import matrix_oracle
+from support.fuzz_strategies import nearest_rotation
+from support.fuzz_strategies import quaternion_oracle
+from support.fuzz_strategies import vector_oracle
 
 HERE = Path(__file__).resolve().parent
 
