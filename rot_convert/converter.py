@@ -19,8 +19,9 @@ a post-set callback that swaps one immutable settings object; spinning and QoS a
 
 import copy
 import sys
+import textwrap
 import time
-from typing import Any, Dict, List, Optional
+from typing import Any, Dict, List, Optional, Sequence
 
 from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import PoseArray
@@ -43,15 +44,20 @@ from rot_convert.diagnostics import ConversionCounters
 from rot_convert.diagnostics import RateMeter
 from rot_convert.diagnostics import TaskStatus
 from rot_convert.diagnostics import Updater
+from rot_convert.graph import GraphWatch
 from rot_convert.params import BATCH_INPUT_TYPES
+from rot_convert.params import check_command_line
 from rot_convert.params import check_start_up
 from rot_convert.params import ConfigurationError
+from rot_convert.params import expected_value
 from rot_convert.params import OUTPUT_NAMES
 from rot_convert.params import PARAMETERS
 from rot_convert.params import RUNTIME_PARAMETERS
 from rot_convert.params import settings_from_values
+from rot_convert.runtime import print_help
 from rot_convert.runtime import qos_profile
 from rot_convert.runtime import spin_node
+from rot_convert.runtime import wants_help
 from std_msgs.msg import Float64MultiArray
 from std_msgs.msg import Header
 
@@ -62,32 +68,54 @@ REJECT_LOG_PERIOD = 1.0
 class ConverterNode(Node):
     """Convert every orientation on ``input`` into the typed outputs, with diagnostics."""
 
-    def __init__(self, node_name: str = 'rot_convert', **kwargs: Any) -> None:
+    def __init__(self, node_name: str = 'rot_convert', *,
+                 start_up_warnings: Sequence[str] = (), **kwargs: Any) -> None:
         super().__init__(node_name, **kwargs)
-        for name, (default, descriptor) in PARAMETERS.items():
-            self.declare_parameter(name, default, copy.deepcopy(descriptor))
-        check_start_up({name: self.get_parameter(name).value for name in PARAMETERS})
+        self._declare_parameters()
+        for warning in start_up_warnings:
+            self.get_logger().warning(warning)
         self._input_type = self.get_parameter('input_type').value
         self.executor_kind = self.get_parameter('executor').value
-        self._settings = settings_from_values(self._runtime_values())
+        self._values = self._runtime_values()
+        self._settings = settings_from_values(self._values)
         self._batch = self._input_type in BATCH_INPUT_TYPES
         self._spec = None if self._batch else messages.INPUTS[self._input_type]
         self._stream = OrientationStream('quaternion' if self._batch else self._spec.kind)
         self._counters = ConversionCounters()
         self._last_reject_log: Dict[str, float] = {}
         self._suppressed: Dict[str, int] = {}
-        self._status_name = f'{self.get_name()}: singularity'
+        self._status_name = f'{self.get_fully_qualified_name()}: singularity'
         self._create_topics()
+        self._graph = GraphWatch(self, self._subscription, self._publishers_by_topic())
 
         self._rate = RateMeter(self.get_clock())
-        self._updater = Updater(self, self._settings.diagnostics_period)
-        self._updater.add(f'{self.get_name()}: conversion', self.fill_diagnostics)
+        self._updater = Updater(self, self._settings.diagnostics_period,
+                                hardware_id=self._subscription.topic_name)
+        self._updater.add(f'{self.get_fully_qualified_name()}: conversion',
+                          self.fill_diagnostics)
+        self.add_pre_set_parameters_callback(self.before_set_parameters)
         self.add_on_set_parameters_callback(self.on_set_parameters)
         self.add_post_set_parameters_callback(self.on_parameters_set)
         self.get_logger().info(
             f'converting {self._input_type} ({self._subscription.msg_type.__name__}) on '
             f'{self._subscription.topic_name} with {self.get_parameter("input_qos").value} '
             f'QoS; {self._settings.convention()}')
+
+    def _declare_parameters(self) -> None:
+        """
+        Declare every parameter, after checking the values the node was started with.
+
+        An integer given for a floating-point parameter (``-p diagnostics_period:=5``) is
+        taken as that number; any other bad value raises ConfigurationError, which ``main``
+        turns into one line on stderr and exit status 2.
+        """
+        overrides = self._parameter_overrides
+        given = {name: overrides[name].value for name in PARAMETERS if name in overrides}
+        for name, value in check_start_up(given).items():
+            if value is not given[name]:
+                overrides[name] = Parameter(name, value=value)
+        for name, (default, descriptor) in PARAMETERS.items():
+            self.declare_parameter(name, default, copy.deepcopy(descriptor))
 
     def _create_topics(self) -> None:
         """Create the subscription and every output publisher, enabled or not."""
@@ -101,22 +129,30 @@ class ConverterNode(Node):
         def publisher(msg_type: type, topic: str) -> Any:
             return self.create_publisher(msg_type, topic, output_qos, event_callbacks=events)
 
-        # Created up front, so the topic graph does not change when ``outputs`` changes.
-        self._pub_quaternion = publisher(QuaternionStamped, '~/quaternion')
-        self._pub_euler = publisher(Vector3Stamped, '~/euler')
-        self._pub_axis_angle = publisher(Vector3Stamped, '~/axis_angle')
-        self._pub_matrix = publisher(Float64MultiArray, '~/matrix')
-        self._pub_singularity = publisher(DiagnosticArray, '~/singularity')
-        self._out = messages.OutputMessages()
+        # Every output of the mode is created up front, so that the topic graph does not
+        # change when ``outputs`` changes; the other mode's outputs are never advertised.
         if self._batch:
             self._pub_quaternions = publisher(PoseArray, '~/quaternions')
             self._pub_euler_array = publisher(Float64MultiArray, '~/euler_array')
             self._pub_axis_angle_array = publisher(Float64MultiArray, '~/axis_angle_array')
+        else:
+            self._pub_quaternion = publisher(QuaternionStamped, '~/quaternion')
+            self._pub_euler = publisher(Vector3Stamped, '~/euler')
+            self._pub_axis_angle = publisher(Vector3Stamped, '~/axis_angle')
+            self._pub_matrix = publisher(Float64MultiArray, '~/matrix')
+            self._out = messages.OutputMessages()
+        self._pub_singularity = publisher(DiagnosticArray, '~/singularity')
         self._subscription = self.create_subscription(
             PoseArray if self._batch else self._spec.msg_type, 'input',
             self.on_pose_array if self._batch else self.on_input, input_qos,
             event_callbacks=SubscriptionEventCallbacks(
                 incompatible_qos=self.on_input_incompatible_qos), raw=self._batch)
+
+    def _publishers_by_topic(self) -> Dict[str, Any]:
+        """Return the output publishers by their resolved topic names."""
+        return {p.topic_name: p for p in self.publishers if p.topic_name != '/rosout'
+                and not p.topic_name.endswith('/parameter_events')
+                and p.topic_name != '/diagnostics'}
 
     # --- parameters ---------------------------------------------------------------------
 
@@ -135,10 +171,23 @@ class ConverterNode(Node):
             return SetParametersResult(successful=False, reason=str(error))
         return SetParametersResult(successful=True)
 
+    def before_set_parameters(self, parameters: List[Parameter]) -> List[Parameter]:
+        """Take an integer given for a floating-point parameter as that number."""
+        return [Parameter(p.name, value=float(p.value))
+                if p.type_ == Parameter.Type.INTEGER and p.name in PARAMETERS
+                and PARAMETERS[p.name][1].type == Parameter.Type.DOUBLE.value else p
+                for p in parameters]
+
     def on_parameters_set(self, parameters: List[Parameter]) -> None:
-        """Swap in the new settings; the next message is converted with them."""
-        self._settings = settings_from_values(self._runtime_values())
+        """Swap in the new settings (the next message is converted with them); log each."""
+        before = self._values
+        self._values = self._runtime_values()
+        self._settings = settings_from_values(self._values)
         self._updater.set_period(self._settings.diagnostics_period)
+        for name, value in self._values.items():
+            if value != before[name]:
+                self.get_logger().info(f'parameter {name} changed from {before[name]!r} to '
+                                       f'{value!r}')
 
     # --- QoS events ---------------------------------------------------------------------
 
@@ -257,6 +306,7 @@ class ConverterNode(Node):
         settings = self._settings
         stream = settings.stream
         self._counters.fill(status, self._rate.sample(self._counters.received))
+        self._graph.fill(status)
         status.add('input type', self._input_type)
         status.add('input topic', self._subscription.topic_name)
         status.add('input publishers', self._subscription.get_publisher_count())
@@ -268,17 +318,63 @@ class ConverterNode(Node):
         status.add('convention', settings.convention())
 
     def destroy_node(self) -> None:
-        """Destroy the diagnostics updater, then the node."""
+        """Destroy the diagnostics updater and the graph watch, then the node."""
         self._updater.destroy()
+        self._graph.destroy()
         super().destroy_node()
+
+
+def usage() -> str:
+    """Return the ``converter --help`` text: what it does, topics, parameters, an example."""
+    lines = [
+        'usage: converter [-h] [--ros-args [-p NAME:=VALUE]... [--params-file FILE]',
+        '                 [-r input:=TOPIC] [-r __node:=NAME] [-r __ns:=NAMESPACE]]',
+        '',
+        'Subscribe to orientations on the topic `input` and republish them as a unit',
+        'quaternion, Euler angles and a rotation vector, with diagnostics near singularities.',
+        '',
+        'topics (with the default node name rot_convert):',
+        '  input                   subscribed; its type is chosen by input_type',
+        '  ~/quaternion            geometry_msgs/msg/QuaternionStamped',
+        '  ~/euler                 geometry_msgs/msg/Vector3Stamped (angles of euler_sequence)',
+        '  ~/axis_angle            geometry_msgs/msg/Vector3Stamped (rotation vector, rad)',
+        '  ~/matrix                std_msgs/msg/Float64MultiArray (when outputs has matrix)',
+        '  ~/quaternions, ~/euler_array, ~/axis_angle_array   for input_type pose_array',
+        '  ~/singularity           diagnostic_msgs/msg/DiagnosticArray, inputs not OK',
+        '  /diagnostics            the status <node>: conversion with counts',
+        '',
+        'parameters (default):',
+    ]
+    for name, (default, descriptor) in PARAMETERS.items():
+        shown = '[' + ', '.join(default) + ']' if isinstance(default, list) else str(default)
+        flag = ', read-only' if descriptor.read_only else ''
+        lines.append(f'  {name} ({shown}{flag})')
+        lines.extend(textwrap.wrap(
+            f'{descriptor.description}; {expected_value(name)}', 88,
+            initial_indent=' ' * 6, subsequent_indent=' ' * 6))
+    lines += [
+        '',
+        'Parameter sources apply in command-line order: the later one wins.',
+        '',
+        'example:',
+        '  converter --ros-args --params-file install/rot_convert/share/rot_convert/config/'
+        'params.yaml \\',
+        '      -p input_type:=imu -r input:=/imu/data',
+    ]
+    return '\n'.join(lines)
 
 
 def main(args: Optional[List[str]] = None) -> None:
     """Run the converter node until SIGINT or SIGTERM; exit with status 0 either way."""
+    argv = sys.argv if args is None else args
+    if wants_help(argv):
+        print_help(usage())
+        return
     try:
-        spin_node(ConverterNode, args)
+        warnings = check_command_line(argv)
+        spin_node(lambda: ConverterNode(start_up_warnings=warnings), args)
     except ConfigurationError as error:
-        print(f'rot_convert converter: invalid parameter: {error}', file=sys.stderr)
+        print(f'rot_convert converter: invalid parameter {error}', file=sys.stderr)
         sys.exit(2)
 
 

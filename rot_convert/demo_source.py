@@ -15,6 +15,7 @@ The topic is the relative ``input``, so it connects to the converter's ``input``
 """
 
 import math
+import sys
 from typing import Any, List, Optional
 
 from geometry_msgs.msg import PoseStamped
@@ -36,7 +37,9 @@ from rot_convert.core.quaternion import Quaternion
 from rot_convert.core.stream import euler_in_unit
 from rot_convert.params import QOS_NAMES
 from rot_convert.runtime import qos_profile
+from rot_convert.runtime import print_help
 from rot_convert.runtime import spin_node
+from rot_convert.runtime import wants_help
 from sensor_msgs.msg import Imu
 from std_msgs.msg import Float64MultiArray
 from std_msgs.msg import Header
@@ -170,8 +173,33 @@ class DemoSource(Node):
             make_message(self._input_type, header, q, self._sequence, self._angle_unit, bad))
 
 
+USAGE = """\
+usage: demo_source [-h] [--ros-args [-p NAME:=VALUE]... [-r input:=TOPIC]]
+
+Publish a synthetic tumbling body on the topic `input`, as the message type of input_type,
+for the converter to convert: each cycle goes through gimbal lock of euler_sequence and
+through a rotation angle of pi.
+
+parameters (default; all read-only but bad_input_every):
+  rate (20.0)               messages per second
+  input_type (quaternion)   message type: quaternion, imu, pose, pose_with_covariance,
+                            odometry, transform, euler, axis_angle, matrix
+  euler_sequence (xyz)      the sequence whose gimbal lock the tumble goes through
+  angle_unit (rad)          unit of euler output: rad or deg
+  cycle_period (12.0)       seconds per tumble cycle
+  bad_input_every (0)       send one bad message every this many messages (0: never)
+  frame_id (odom)           header.frame_id of the published messages
+  qos (sensor_data)         publisher QoS: sensor_data, reliable, system_default
+
+example:
+  demo_source --ros-args -p input_type:=imu -p rate:=50.0 -r input:=/imu/data"""
+
+
 def main(args: Optional[List[str]] = None) -> None:
     """Run the node until SIGINT or SIGTERM; exit with status 0 either way."""
+    if wants_help(sys.argv if args is None else args):
+        print_help(USAGE)
+        return
     spin_node(DemoSource, args)
 
 

@@ -430,3 +430,18 @@ def first_invalid(conversion: Any) -> Optional[int]:
     import numpy as np
     invalid = np.flatnonzero(~conversion.valid)
     return int(invalid[0]) if invalid.size else None
+
+
+# --- message type names -----------------------------------------------------------------
+
+def ros_type_name(msg_type: type) -> str:
+    """Return the ROS name of a message class, e.g. ``sensor_msgs/msg/Imu``."""
+    return f'{msg_type.__module__.split(".")[0]}/msg/{msg_type.__name__}'
+
+
+def input_types_for(type_name: str) -> List[str]:
+    """Return the ``input_type`` values that subscribe to messages of ROS type ``type_name``."""
+    fitting = [name for name, spec in INPUTS.items() if ros_type_name(spec.msg_type) == type_name]
+    if type_name == ros_type_name(PoseArray):
+        fitting.append('pose_array')
+    return fitting

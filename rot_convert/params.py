@@ -14,7 +14,8 @@ Nothing here needs a node: the validation is a function of a dict of values.
 
 from dataclasses import dataclass
 import math
-from typing import Any, Dict, List
+import re
+from typing import Any, Dict, List, NamedTuple, Optional, Sequence, Tuple
 
 from rcl_interfaces.msg import FloatingPointRange
 from rcl_interfaces.msg import IntegerRange
@@ -26,6 +27,7 @@ from rot_convert.core.quaternion import SIGN_POLICIES
 from rot_convert.core.report import Thresholds
 from rot_convert.core.stream import ANGLE_UNITS
 from rot_convert.core.stream import StreamOptions
+import yaml
 
 #: Input types converted one orientation per message.
 SINGLE_INPUT_TYPES = (
@@ -199,15 +201,254 @@ RUNTIME_PARAMETERS = tuple(
     name for name, (_, d) in PARAMETERS.items() if not d.read_only)
 
 
-def check_start_up(values: Dict[str, Any]) -> None:
-    """Raise ConfigurationError for a read-only value the node cannot start with."""
-    if values['input_type'] not in ALL_INPUT_TYPES:
+#: The accepted values of the parameters that take one of a few words.
+CHOICES = {
+    'input_type': ALL_INPUT_TYPES,
+    'angle_unit': ANGLE_UNITS,
+    'quaternion_sign': SIGN_POLICIES,
+    'input_qos': QOS_NAMES,
+    'output_qos': QOS_NAMES,
+    'executor': EXECUTORS,
+}
+
+
+def expected_value(name: str) -> str:
+    """Describe in words what parameter ``name`` accepts."""
+    descriptor = PARAMETERS[name][1]
+    if name in CHOICES:
+        return 'one of ' + ', '.join(CHOICES[name])
+    if name == 'euler_sequence':
+        return 'one of the 24 Euler sequences (e.g. xyz, ZYX, zyz) or rpy'
+    if name == 'outputs':
+        return 'a list of ' + ', '.join(OUTPUT_NAMES)
+    if descriptor.type == _DOUBLE:
+        r = descriptor.floating_point_range[0]
+        return f'a number from {r.from_value:g} to {r.to_value:g}'
+    if descriptor.type == _INTEGER:
+        r = descriptor.integer_range[0]
+        return f'a whole number from {r.from_value} to {r.to_value}'
+    if descriptor.type == ParameterType.PARAMETER_BOOL:
+        return 'true or false'
+    return 'a string'
+
+
+def check_value(name: str, value: Any, where: str = '') -> Any:
+    """
+    Return ``value`` as parameter ``name`` takes it, or raise ConfigurationError.
+
+    An integer is accepted for a floating-point parameter (and returned as a float), as a
+    ROS user writes ``-p diagnostics_period:=5``. The error names the parameter, the value
+    given (and ``where`` it came from) and what is expected, in one line.
+    """
+    descriptor = PARAMETERS[name][1]
+    kind = descriptor.type
+    ok = True
+    if kind == _DOUBLE:
+        if isinstance(value, int) and not isinstance(value, bool):
+            value = float(value)
+        r = descriptor.floating_point_range[0]
+        ok = (isinstance(value, float) and math.isfinite(value)
+              and r.from_value <= value <= r.to_value)
+    elif kind == _INTEGER:
+        r = descriptor.integer_range[0]
+        ok = (isinstance(value, int) and not isinstance(value, bool)
+              and r.from_value <= value <= r.to_value)
+    elif kind == ParameterType.PARAMETER_BOOL:
+        ok = isinstance(value, bool)
+    elif kind == ParameterType.PARAMETER_STRING_ARRAY:
+        ok = (isinstance(value, (list, tuple)) and all(isinstance(v, str) for v in value)
+              and all(v in OUTPUT_NAMES for v in value))
+    else:
+        ok = isinstance(value, str)
+        if ok and name in CHOICES:
+            ok = value in CHOICES[name]
+        elif ok and name == 'euler_sequence':
+            try:
+                parse_sequence(value)
+            except RotationError:
+                ok = False
+    if not ok:
+        source = f' ({where})' if where else ''
         raise ConfigurationError(
-            f'input_type: expected one of {ALL_INPUT_TYPES}, got {values["input_type"]!r}')
-    if values['executor'] not in EXECUTORS:
+            f'{name}: got {_show(value)}{source}; expected {expected_value(name)}')
+    return value
+
+
+def _show(value: Any) -> str:
+    """Write a parameter value as a user typed it (YAML-like, strings quoted)."""
+    if isinstance(value, bool):
+        return 'true' if value else 'false'
+    if isinstance(value, list):
+        return '[' + ', '.join(_show(v) for v in value) + ']'
+    return repr(value)
+
+
+def check_start_up(values: Dict[str, Any]) -> Dict[str, Any]:
+    """
+    Check every parameter value a node starts with; return them, integers made floats.
+
+    :raises ConfigurationError: for the first value the node cannot run with.
+    """
+    checked = {name: check_value(name, value) for name, value in values.items()
+               if name in PARAMETERS}
+    settings_from_values({name: checked.get(name, PARAMETERS[name][0])
+                          for name in RUNTIME_PARAMETERS})
+    return checked
+
+
+# --- the command line -------------------------------------------------------------------
+
+class ParameterSource(NamedTuple):
+    """One value of one parameter on the command line: where it came from, name, value."""
+
+    where: str
+    name: str
+    value: Any
+
+
+#: ROS arguments that take a value we do not need (skipped with it).
+_ROS_FLAGS_WITH_VALUE = ('--log-level', '--log-file-name', '-e', '--enclave',
+                         '--log-config-file')
+
+
+def _node_identity(ros_args: Sequence[str], default_name: str) -> Tuple[str, str]:
+    """Return (namespace, name) of the node after ``-r __ns:=`` and ``-r __node:=``."""
+    namespace, name = '/', default_name
+    for flag, value in zip(ros_args, ros_args[1:]):
+        if flag in ('-r', '--remap') and ':=' in value:
+            key, _, target = value.rpartition(':=')
+            key = key.split(':')[-1]
+            if key == '__ns':
+                namespace = '/' + target.strip('/')
+            elif key in ('__node', '__name'):
+                name = target
+    return namespace, name
+
+
+def _ros_arguments(argv: Sequence[str]) -> List[str]:
+    """Return the arguments of every ``--ros-args`` section of ``argv``, in order."""
+    out: List[str] = []
+    inside = False
+    for arg in argv:
+        if arg == '--ros-args':
+            inside = True
+        elif arg == '--':
+            inside = False
+        elif inside:
+            out.append(arg)
+    return out
+
+
+def _file_keys_apply(key: str, fqn: str) -> bool:
+    """Return True if a params-file node key (``/**``, ``name``, ``/ns/*``) names ``fqn``."""
+    if key == '/**':
+        return True
+    pattern = re.escape('/' + key.lstrip('/')).replace(r'/\*\*', '(/[^/]+)*')
+    return re.fullmatch(pattern.replace(r'\*', '[^/]*'), fqn) is not None
+
+
+def _file_sources(path: str, fqn: str) -> List[ParameterSource]:
+    """Return the values a params file gives the node ``fqn``, wildcard entries first."""
+    where = f'--params-file {path}'
+    try:
+        with open(path, encoding='utf-8') as stream:
+            content = yaml.safe_load(stream)
+    except OSError as error:
+        raise ConfigurationError(f'params file {path}: {error.strerror}') from None
+    except yaml.YAMLError as error:
+        first = str(error).splitlines()[0]
+        raise ConfigurationError(f'params file {path} is not valid YAML: {first}') from None
+    if not isinstance(content, dict):
         raise ConfigurationError(
-            f'executor: expected one of {EXECUTORS}, got {values["executor"]!r}')
-    for name in ('input_qos', 'output_qos'):
-        if values[name] not in QOS_NAMES:
+            f'params file {path}: expected node names with ros__parameters, got '
+            f'{type(content).__name__}')
+    keys = [k for k in content if isinstance(k, str) and _file_keys_apply(k, fqn)]
+    keys.sort(key=lambda k: k != '/**')
+    sources = []
+    for key in keys:
+        entry = content[key]
+        if not isinstance(entry, dict) or not isinstance(entry.get('ros__parameters'), dict):
             raise ConfigurationError(
-                f'{name}: expected one of {QOS_NAMES}, got {values[name]!r}')
+                f'params file {path}: {key} has no ros__parameters mapping')
+        for name, value in entry['ros__parameters'].items():
+            sources.append(ParameterSource(where, str(name), value))
+    return sources
+
+
+def parameter_sources(argv: Sequence[str], node_name: str = 'rot_convert'
+                      ) -> List[ParameterSource]:
+    """
+    Return every parameter value of the command line for the node, in command-line order.
+
+    Reads ``-p``/``--param NAME:=VALUE`` (the value is YAML, as ROS reads it; a
+    ``node:NAME:=VALUE`` for another node is skipped) and ``--params-file FILE`` (the
+    entries for ``/**`` and for the node's fully qualified name). ROS applies them in this
+    order: the later one wins.
+
+    :raises ConfigurationError: for a params file that cannot be read.
+    """
+    ros_args = _ros_arguments(argv)
+    namespace, name = _node_identity(ros_args, node_name)
+    fqn = namespace.rstrip('/') + '/' + name
+    sources: List[ParameterSource] = []
+    i = 0
+    while i < len(ros_args):
+        flag = ros_args[i]
+        value = ros_args[i + 1] if i + 1 < len(ros_args) else None
+        if flag in ('-p', '--param') and value is not None:
+            key, sep, text = value.partition(':=')
+            if sep:
+                target, _, key = key.rpartition(':')
+                if not target or target in (name, fqn, fqn.lstrip('/')):
+                    try:
+                        parsed = yaml.safe_load(text) if text else ''
+                    except yaml.YAMLError:
+                        parsed = text
+                    sources.append(ParameterSource(f'-p {value}', key, parsed))
+            i += 2
+        elif flag == '--params-file' and value is not None:
+            sources.extend(_file_sources(value, fqn))
+            i += 2
+        elif flag in ('-r', '--remap') + _ROS_FLAGS_WITH_VALUE:
+            i += 2
+        else:
+            i += 1
+    return sources
+
+
+def check_command_line(argv: Sequence[str], node_name: str = 'rot_convert'
+                       ) -> List[str]:
+    """
+    Check every parameter value of the command line; return warnings for the log.
+
+    Each value is checked on its own, so a bad value is reported even where ROS would
+    silently drop it (a ``-p`` of another type than a params file's). A warning says
+    when a params file later on the command line overrides a ``-p`` value, and when a
+    name is not a parameter of the node.
+
+    :raises ConfigurationError: for the first bad value.
+    """
+    warnings = []
+    explicit: Dict[str, ParameterSource] = {}
+    final: Dict[str, Any] = {}
+    for source in parameter_sources(argv, node_name):
+        if source.name not in PARAMETERS:
+            if source.name not in ('use_sim_time', 'qos_overrides') and not (
+                    source.name.startswith('qos_overrides.')):
+                warnings.append(
+                    f'{source.name} ({source.where}) is not a parameter of this node; '
+                    'it has no effect')
+            continue
+        value = check_value(source.name, source.value, source.where)
+        earlier = explicit.get(source.name)
+        if (not source.where.startswith('-p') and earlier is not None
+                and value != check_value(earlier.name, earlier.value)):
+            warnings.append(
+                f'{source.name}: {earlier.where} is overridden by the later {source.where} '
+                f'({_show(value)}); ROS applies parameter sources in command-line order and '
+                'the later one wins')
+        if source.where.startswith('-p'):
+            explicit[source.name] = source
+        final[source.name] = value
+    check_start_up(final)
+    return warnings

@@ -13,7 +13,9 @@ is still used, and the node says so once in its log.
 """
 
 from importlib import metadata
+import os
 import signal
+import sys
 from typing import Callable, List, Optional
 
 import rclpy
@@ -129,3 +131,24 @@ def spin_node(make_node: Callable[[], Node], args: Optional[List[str]] = None) -
         if node is not None:
             node.destroy_node()
         rclpy.try_shutdown()
+
+
+def wants_help(argv: List[str]) -> bool:
+    """Return True if ``-h`` or ``--help`` is among the arguments outside ``--ros-args``."""
+    inside = False
+    for arg in argv[1:]:
+        if arg == '--ros-args':
+            inside = True
+        elif arg == '--':
+            inside = False
+        elif not inside and arg in ('-h', '--help'):
+            return True
+    return False
+
+
+def print_help(text: str) -> None:
+    """Print a ``--help`` text; a reader that stops early (``| head``) is not an error."""
+    try:
+        print(text, flush=True)
+    except BrokenPipeError:
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())

@@ -115,7 +115,7 @@ def diag_values(status: DiagnosticStatus) -> Dict[str, str]:
     return {kv.key: kv.value for kv in status.values}
 
 
-def conversion_status(array: DiagnosticArray, name: str = 'rot_convert: conversion'
+def conversion_status(array: DiagnosticArray, name: str = '/rot_convert: conversion'
                       ) -> Optional[DiagnosticStatus]:
     for status in array.status:
         if status.name == name:
@@ -227,7 +227,7 @@ def test_singular_and_bad_inputs(ros_context: Any, ros_executor: Any) -> None:
             (status,) = array.status
             assert status.level == level, (i, status.message)
             assert text in status.message, status.message
-            assert status.name == 'rot_convert: singularity'
+            assert status.name == '/rot_convert: singularity'
             values = diag_values(status)
             if level == DiagnosticStatus.WARN:
                 expected = convert_quaternion(wxyz).report
@@ -300,7 +300,7 @@ def test_matrix_and_imu_special_cases(ros_context: Any, ros_executor: Any) -> No
                 return diag_values(status)
         return None
 
-    assert harness.spin_until(lambda: (diag('rot_convert: conversion') or {}).get(
+    assert harness.spin_until(lambda: (diag('/i/rot_convert: conversion') or {}).get(
         'skipped (imu without orientation)') == '1' and any(
         diag_values(s).get('rejected shape') == '1' for d in diagnostics for s in d.status))
     spin_for(ros_executor, 0.1)

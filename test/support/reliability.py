@@ -62,8 +62,8 @@ def status_values(status) -> Dict[str, str]:
 
 
 def conversion_statuses(arrays: List, node_name: str) -> List:
-    """Return the ``<node_name>: conversion`` statuses found in DiagnosticArrays, in order."""
-    name = f'{node_name}: conversion'
+    """Return the ``/<node_name>: conversion`` statuses found in DiagnosticArrays, in order."""
+    name = f'/{node_name.lstrip("/")}: conversion'
     return [s for a in arrays for s in a.status if s.name == name]
 
 
