@@ -9,7 +9,7 @@ endpoint type it finds on the input topic or an output topic, and adds what it f
 the node's ``/diagnostics`` status, with the ``input_type`` that would fit.
 """
 
-from typing import Any, Dict, List, Tuple
+from typing import Any, Dict, Tuple
 
 from rclpy.clock import Clock
 from rclpy.clock import ClockType

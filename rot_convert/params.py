@@ -15,7 +15,7 @@ Nothing here needs a node: the validation is a function of a dict of values.
 from dataclasses import dataclass
 import math
 import re
-from typing import Any, Dict, List, NamedTuple, Optional, Sequence, Tuple
+from typing import Any, Dict, List, NamedTuple, Sequence, Tuple
 
 from rcl_interfaces.msg import FloatingPointRange
 from rcl_interfaces.msg import IntegerRange
