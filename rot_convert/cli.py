@@ -28,6 +28,7 @@ from rot_convert.core.euler import parse_sequence
 from rot_convert.core.quaternion import quaternion_from_xyzw
 from rot_convert.core.quaternion import xyzw_from_quaternion
 from rot_convert.core.report import SingularityReport
+from rot_convert.status import in_ros_order
 
 USAGE = """\
 usage: rot-convert [--json] [--sequence SEQ] [--degrees] [--quaternion-sign keep|positive_w]
@@ -233,8 +234,11 @@ def format_table(data: dict) -> str:
 def convert_one(opts: Options, out: TextIO) -> int:
     """Convert the orientation given on the command line and print it."""
     values = parse_numbers(opts.kind, opts.numbers)
-    conversion = CONVERTERS[opts.kind](
-        core_input(opts.kind, values, opts.degrees), sequence=opts.sequence, sign=opts.sign)
+    value = core_input(opts.kind, values, opts.degrees)
+    try:
+        conversion = CONVERTERS[opts.kind](value, sequence=opts.sequence, sign=opts.sign)
+    except RotationError as error:
+        raise in_ros_order(error, value) if opts.kind == 'quaternion' else error
     data = conversion_json(conversion, opts.degrees)
     out.write(json.dumps(data) + '\n' if opts.json else format_table(data))
     return 0
@@ -289,7 +293,10 @@ def convert_stream(opts: Options, lines: TextIO, out: TextIO) -> int:
         matrices = result.matrix
         for i, (slot, number, _) in enumerate(rows):
             if not result.valid[i]:
-                results[slot] = {'line': number, 'error': result.errors[i]}
+                error = RotationError(result.errors[i], result.reasons[i])
+                if kind == 'quaternion':
+                    error = in_ros_order(error, rows[i][2])
+                results[slot] = {'line': number, 'error': str(error)}
                 continue
             results[slot] = as_json(
                 result.quaternion[i], result.euler[i], opts.sequence, result.axis[i],

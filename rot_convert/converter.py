@@ -54,6 +54,7 @@ from rot_convert.params import OUTPUT_NAMES
 from rot_convert.params import PARAMETERS
 from rot_convert.params import RUNTIME_PARAMETERS
 from rot_convert.params import settings_from_values
+from rot_convert.status import in_ros_order
 from rot_convert.runtime import print_help
 from rot_convert.runtime import qos_profile
 from rot_convert.runtime import spin_node
@@ -222,9 +223,13 @@ class ConverterNode(Node):
             header = msg.header
         else:
             header = Header(stamp=self.get_clock().now().to_msg(), frame_id=settings.frame_id)
+        value = None
         try:
-            conversion = self._stream.convert(spec.extract(msg), settings.stream)
+            value = spec.extract(msg)
+            conversion = self._stream.convert(value, settings.stream)
         except RotationError as error:
+            if spec.kind == 'quaternion':
+                error = in_ros_order(error, value)
             self._reject(header, header.frame_id, error)
             return
         report = conversion.report
@@ -271,13 +276,16 @@ class ConverterNode(Node):
         if 'axis_angle' in outputs:
             self._pub_axis_angle_array.publish(messages.axis_angle_array(conversion))
         found = messages.array_statuses(
-            self._status_name, view.frame_id, conversion, self._input_type, counters)
+            self._status_name, view.frame_id, conversion, self._input_type, counters,
+            view.quaternions())
         if found:
             self._pub_singularity.publish(DiagnosticArray(header=view.header(), status=found))
             index = messages.first_invalid(conversion)
             if index is not None:
-                self._log_reject(RotationError(
-                    f'pose {index}: {conversion.errors[index]}', str(conversion.reasons[index])))
+                error = in_ros_order(RotationError(
+                    str(conversion.errors[index]), str(conversion.reasons[index])),
+                    view.quaternions()[index])
+                self._log_reject(RotationError(f'pose {index}: {error}', error.reason))
 
     def _reject(self, header: Header, hardware_id: str, error: RotationError) -> None:
         """Count, report on ``~/singularity`` and log an input that cannot be converted."""

@@ -58,6 +58,7 @@ from rot_convert.core.report import SingularityReport
 from rot_convert.core.stream import DEFAULT_OPTIONS
 from rot_convert.core.stream import OrientationStream
 from rot_convert.core.stream import StreamOptions
+from rot_convert.status import in_ros_order
 from rot_convert.status import rejection_fields
 from rot_convert.status import singularity_fields
 from rot_convert.status import StatusFields
@@ -388,7 +389,7 @@ def axis_angle_array(conversion: Any) -> Float64MultiArray:
 
 def array_statuses(
     name: str, frame_id: str, conversion: Any, input_type: str,
-    counters: Optional[object] = None,
+    counters: Optional[object] = None, inputs_wxyz: Any = None,
 ) -> List[DiagnosticStatus]:
     """
     Return one ``~/singularity`` status per element whose report is not OK, in index order.
@@ -396,7 +397,8 @@ def array_statuses(
     ``hardware_id`` is ``<frame_id>[<index>]`` and the first key/value is ``index``. With
     ``counters`` (a :class:`rot_convert.diagnostics.ConversionCounters`), also count every
     element: rejected by reason, or converted with its report's figures. Only the elements
-    that have report messages cost Python work; the others are counted at once.
+    that have report messages cost Python work; the others are counted at once. With the
+    (N, 4) ``inputs_wxyz``, a rejected element's message gives its quaternion x, y, z, w.
     """
     import numpy as np
     thresholds = conversion.thresholds
@@ -408,6 +410,8 @@ def array_statuses(
         hardware_id = f'{frame_id}[{index}]'
         if not valid[index]:
             error = RotationError(str(conversion.errors[index]), str(conversion.reasons[index]))
+            if inputs_wxyz is not None:
+                error = in_ros_order(error, inputs_wxyz[index])
             if counters is not None:
                 counters.reject(error.reason)
             status = rejected_status(name, hardware_id, error, input_type)

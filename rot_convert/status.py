@@ -6,7 +6,7 @@ The ``converter`` node wraps these in diagnostic_msgs/DiagnosticStatus on ``~/si
 statuses, so a live topic and its recording report the same words and figures.
 """
 
-from typing import List, NamedTuple, Tuple
+from typing import List, NamedTuple, Sequence, Tuple
 
 from rot_convert.core.errors import RotationError
 from rot_convert.core.report import Level
@@ -25,17 +25,17 @@ def singularity_fields(report: SingularityReport, input_type: str) -> StatusFiel
     """
     Return the status of a conversion whose report is not OK.
 
-    The message joins the report's messages; the values carry the report's figures
-    (angles in radians, as ``repr`` strings that round-trip).
+    The message joins the report's messages; the values carry the report's figures as
+    ``repr`` strings that round-trip, angles in radians (keys ending in ``_rad``).
     """
     return StatusFields(report.level, '; '.join(report.messages) or report.level.name.lower(), [
         ('input_type', input_type),
         ('sequence', report.sequence),
-        ('gimbal_margin', repr(report.gimbal_margin)),
+        ('gimbal_margin_rad', repr(report.gimbal_margin)),
         ('near_gimbal_lock', str(report.near_gimbal_lock)),
         ('at_gimbal_lock', str(report.at_gimbal_lock)),
-        ('axis_angle_margin_zero', repr(report.axis_angle_margin_zero)),
-        ('axis_angle_margin_pi', repr(report.axis_angle_margin_pi)),
+        ('axis_angle_margin_zero_rad', repr(report.axis_angle_margin_zero)),
+        ('axis_angle_margin_pi_rad', repr(report.axis_angle_margin_pi)),
         ('near_zero', str(report.near_zero)),
         ('near_pi', str(report.near_pi)),
         ('norm_error', repr(report.norm_error)),
@@ -50,3 +50,27 @@ def rejection_fields(error: RotationError, input_type: str) -> StatusFields:
     """Return the ERROR status of an input that was rejected."""
     return StatusFields(Level.ERROR, f'input rejected ({error.reason}): {error}', [
         ('input_type', input_type), ('reason', error.reason), ('error', str(error))])
+
+
+def _rendering(values: Sequence[float]) -> str:
+    """Write numbers as the core's error messages do: ``(1.0, nan, 0.0, 0.0)``."""
+    return '(' + ', '.join(repr(float(v)) for v in values) + ')'
+
+
+def in_ros_order(error: RotationError, q_wxyz: Sequence[float]) -> RotationError:
+    """
+    Return ``error`` about the quaternion ``q_wxyz`` with the quaternion written x, y, z, w.
+
+    The core works in w, x, y, z and says so in its messages; ROS messages and the
+    command line give quaternions as x, y, z, w, so that is how a user must read them back.
+    """
+    text = str(error)
+    try:
+        w, x, y, z = (float(c) for c in q_wxyz)
+    except (TypeError, ValueError):
+        return error
+    text = text.replace(_rendering((w, x, y, z)), _rendering((x, y, z, w)))
+    text = text.replace('(w, x, y, z)', '(x, y, z, w)')
+    if '(x, y, z, w)' not in text:
+        text = text.replace('quaternion', 'quaternion (x, y, z, w)', 1)
+    return RotationError(text, error.reason)

@@ -206,7 +206,7 @@ def test_singularity_status_near_gimbal_lock() -> None:
     assert 'gimbal lock' in status.message
     assert status.name == 'rot_convert: singularity' and status.hardware_id == 'imu_link'
     values = {kv.key: kv.value for kv in status.values}
-    assert float(values['gimbal_margin']) == report.gimbal_margin
+    assert float(values['gimbal_margin_rad']) == report.gimbal_margin
     assert values['near_gimbal_lock'] == 'True' and values['sequence'] == 'xyz'
     array = messages.diagnostic_array(HEADER, status)
     assert array.header is HEADER and array.status == [status]

@@ -232,8 +232,8 @@ def test_singular_and_bad_inputs(ros_context: Any, ros_executor: Any) -> None:
             if level == DiagnosticStatus.WARN:
                 expected = convert_quaternion(wxyz).report
                 assert status.message == '; '.join(expected.messages)
-                assert float(values['gimbal_margin']) == expected.gimbal_margin
-                assert float(values['axis_angle_margin_pi']) == expected.axis_angle_margin_pi
+                assert float(values['gimbal_margin_rad']) == expected.gimbal_margin
+                assert float(values['axis_angle_margin_pi_rad']) == expected.axis_angle_margin_pi
             else:
                 assert values['reason'] in status.message
         assert (k in output_keys) == (level != DiagnosticStatus.ERROR), i
