@@ -48,8 +48,15 @@ unless the angle is 0.
 from math import atan2, cos, hypot, sin, sqrt
 
 from rot_convert.core.errors import RotationError
-from rot_convert.core.quaternion import (
-    _describe, _length_error, _new, _real, _reals, Quaternion, quaternion_from_matrix, ZERO_NORM)
+from rot_convert.core.quaternion import Quaternion
+from rot_convert.core.quaternion import quaternion_from_matrix
+from rot_convert.core.quaternion import ZERO_NORM
+from rot_convert.core.validation import describe
+from rot_convert.core.validation import length_error
+from rot_convert.core.validation import real
+from rot_convert.core.validation import reals
+
+_new = tuple.__new__  # builds a Quaternion without its Python-level __new__
 
 _INF = float('inf')
 _SMALL2 = 1e-6    # series below a squared angle (or squared tan(theta/2)) of 1e-6
@@ -71,23 +78,23 @@ def check_rotation_vector(rv) -> tuple:
     try:
         x, y, z = rv
     except (TypeError, ValueError):
-        raise _length_error(rv, _ROTVEC_FORM, 3) from None
+        raise length_error(rv, _ROTVEC_FORM, 3) from None
     # x * 0 is 0 for every finite x and NaN for NaN and +-Inf.
     if x.__class__ is y.__class__ is z.__class__ is float and x * 0.0 + y * 0.0 + z * 0.0 == 0.0:
         return (x, y, z)
-    return _reals(rv, 3, _ROTVEC_FORM)
+    return reals(rv, 3, _ROTVEC_FORM)
 
 
 def _check_axis_angle(axis, angle) -> tuple:
     """Return ``(ux, uy, uz, angle)`` with a unit axis, or raise RotationError."""
-    ax, ay, az = _reals(axis, 3, _AXIS_FORM)
-    theta = _real(angle, 'a finite angle in radians', angle)
+    ax, ay, az = reals(axis, 3, _AXIS_FORM)
+    theta = real(angle, 'a finite angle in radians', angle)
     n = hypot(ax, ay, az)
     if n < ZERO_NORM:
         if theta == 0.0:
             return 1.0, 0.0, 0.0, 0.0
         raise RotationError(
-            f'expected an axis of non-zero norm, got {_describe(axis)} of norm {n:.3g} '
+            f'expected an axis of non-zero norm, got {describe(axis)} of norm {n:.3g} '
             f'(below {ZERO_NORM:g}) for the angle {theta!r}', 'zero_norm')
     return ax / n, ay / n, az / n, theta
 
@@ -170,7 +177,7 @@ def _overflowed_norm(rv, x: float, y: float, z: float) -> float:
     """Return the norm of a vector whose squared norm overflowed, or raise 'non_finite'."""
     t = hypot(x, y, z)
     if t == _INF:
-        raise RotationError(f'expected {_ROTVEC_FORM}, got {_describe(rv)}', 'non_finite')
+        raise RotationError(f'expected {_ROTVEC_FORM}, got {describe(rv)}', 'non_finite')
     return t
 
 

@@ -97,8 +97,9 @@ from math import atan2, cos, hypot, pi, remainder, sin
 from typing import NamedTuple
 
 from rot_convert.core.errors import RotationError
-from rot_convert.core.quaternion import _reals, Quaternion
+from rot_convert.core.quaternion import Quaternion
 from rot_convert.core.report import GIMBAL_LOCK_EPS
+from rot_convert.core.validation import reals
 
 __all__ = [
     'SEQUENCES', 'SEQUENCE_ALIASES', 'EulerSequence', 'parse_sequence',
@@ -251,7 +252,7 @@ def check_euler(angles) -> tuple:
     :raises RotationError: reason ``'shape'`` unless a sequence of 3 real numbers,
         ``'non_finite'`` for NaN or infinite angles.
     """
-    return _reals(angles, 3, _ANGLES_FORM)
+    return reals(angles, 3, _ANGLES_FORM)
 
 
 def _angles(angles) -> tuple:

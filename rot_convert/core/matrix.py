@@ -26,7 +26,10 @@ from math import sqrt
 from numbers import Real
 
 from rot_convert.core.errors import RotationError
-from rot_convert.core.quaternion import _describe, _kind, _real
+from rot_convert.core.validation import describe
+from rot_convert.core.validation import NOT_SEQUENCES
+from rot_convert.core.validation import real
+from rot_convert.core.validation import type_name
 
 _MATRIX_FORM = 'a 3x3 rotation matrix (3 rows of 3 finite numbers)'
 _MAX_NEWTON = 100
@@ -126,7 +129,7 @@ def nearest_rotation(R) -> tuple:
         if not det > 0.0:
             raise RotationError(
                 f'expected a matrix with det > 0 to project to a rotation, got '
-                f'{_describe(R)} with det {det:.3g}', 'determinant')
+                f'{describe(R)} with det {det:.3g}', 'determinant')
         if scaled:
             z = det ** (-1.0 / 3.0)
             p = 0.5 * z
@@ -158,22 +161,22 @@ def _matrix_floats(R) -> tuple:
     """Convert any 3x3 nested sequence of reals to 9 floats, or raise a 'shape' error."""
     if R is None:
         raise RotationError(f'expected {_MATRIX_FORM}, got None', 'shape')
-    if isinstance(R, (str, bytes, dict, set, frozenset)):
-        raise RotationError(f'expected {_MATRIX_FORM}, got {_kind(R)} {_describe(R)}', 'shape')
+    if isinstance(R, NOT_SEQUENCES):
+        raise RotationError(f'expected {_MATRIX_FORM}, got {type_name(R)} {describe(R)}', 'shape')
     try:
         rows = tuple(R)
     except TypeError:
         raise RotationError(
-            f'expected {_MATRIX_FORM}, got {_kind(R)} {_describe(R)}', 'shape') from None
+            f'expected {_MATRIX_FORM}, got {type_name(R)} {describe(R)}', 'shape') from None
     if len(rows) != 3:
         if len(rows) == 9 and all(isinstance(r, Real) for r in rows):
-            got = f'a flat sequence of 9 numbers {_describe(R)} (nest it as 3 rows of 3)'
+            got = f'a flat sequence of 9 numbers {describe(R)} (nest it as 3 rows of 3)'
         else:
-            got = f'{len(rows)} rows {_describe(R)}'
+            got = f'{len(rows)} rows {describe(R)}'
         raise RotationError(f'expected {_MATRIX_FORM}, got {got}', 'shape')
     values = []
     for k, row in enumerate(rows):
-        if row is None or isinstance(row, (str, bytes, dict, set, frozenset)):
+        if row is None or isinstance(row, NOT_SEQUENCES):
             items = None
         else:
             try:
@@ -182,14 +185,14 @@ def _matrix_floats(R) -> tuple:
                 items = None
         if items is None:
             raise RotationError(
-                f'expected {_MATRIX_FORM}, got {_describe(R)}: row {k} is '
-                f'{_kind(row)} {_describe(row)}, not a sequence of 3 numbers', 'shape')
+                f'expected {_MATRIX_FORM}, got {describe(R)}: row {k} is '
+                f'{type_name(row)} {describe(row)}, not a sequence of 3 numbers', 'shape')
         if len(items) != 3:
             raise RotationError(
-                f'expected {_MATRIX_FORM}, got {_describe(R)}: row {k} has '
+                f'expected {_MATRIX_FORM}, got {describe(R)}: row {k} has '
                 f'{len(items)} values', 'shape')
         values.extend(items)
-    return tuple([_real(v, _MATRIX_FORM, R) for v in values])
+    return tuple([real(v, _MATRIX_FORM, R) for v in values])
 
 
 def check_matrix(R, orthonormality_tolerance: float = 1e-6,
@@ -229,12 +232,12 @@ def _check_matrix_slow(R, orthonormality_tolerance: float,
     err = orthonormality_error(M)
     if not det > 0.0:
         raise RotationError(
-            f'expected {_MATRIX_FORM} with det = +1, got {_describe(R)} with det {det:.3g} '
+            f'expected {_MATRIX_FORM} with det = +1, got {describe(R)} with det {det:.3g} '
             '(a reflection or a singular matrix, not a rotation)', 'determinant')
     if not err <= max_orthonormality_error:
         raise RotationError(
             f'expected {_MATRIX_FORM} with ||R^T R - I||_F <= {max_orthonormality_error:g}, '
-            f'got {_describe(R)} with error {err:.3g}', 'orthonormality')
+            f'got {describe(R)} with error {err:.3g}', 'orthonormality')
     if err > orthonormality_tolerance:
         M = nearest_rotation(M)
     return M, err, det

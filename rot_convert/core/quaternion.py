@@ -40,11 +40,13 @@ bools, complex), ``'non_finite'`` (NaN or +-Inf), ``'zero_norm'`` (norm below
 not check again: they run once per ROS message.
 """
 
-from math import hypot, isfinite, sqrt
-from numbers import Real
+from math import hypot, sqrt
 from typing import NamedTuple
 
 from rot_convert.core.errors import RotationError
+from rot_convert.core.validation import describe
+from rot_convert.core.validation import length_error
+from rot_convert.core.validation import reals
 
 
 class Quaternion(NamedTuple):
@@ -71,85 +73,6 @@ _new = tuple.__new__
 _QUATERNION_FORM = 'a quaternion of 4 finite numbers (w, x, y, z)'
 
 
-# -- helpers shared with matrix.py and axis_angle.py (private to the core) ------------------
-
-def _describe(value, depth: int = 0) -> str:
-    """Return a short readable rendering of a (possibly nested) input value."""
-    if value is None or isinstance(value, (bool, str, bytes, int)):
-        return repr(value)
-    if isinstance(value, Real):
-        try:
-            return repr(float(value))
-        except (TypeError, ValueError, OverflowError):
-            return repr(value)
-    if depth < 2 and not isinstance(value, (dict, set, frozenset)):
-        try:
-            items = tuple(value)
-        except TypeError:
-            items = None
-        if items is not None and len(items) <= 12:
-            inner = ', '.join(_describe(item, depth + 1) for item in items)
-            return f'({inner},)' if len(items) == 1 else f'({inner})'
-    text = repr(value)
-    return text if len(text) <= 120 else text[:117] + '...'
-
-
-def _kind(value) -> str:
-    """Name the type of a value for an error message."""
-    return 'None' if value is None else type(value).__name__
-
-
-def _real(value, form: str, whole) -> float:
-    """
-    Convert one element to float, or raise RotationError 'shape' / 'non_finite'.
-
-    A real number is an instance of :class:`numbers.Real` that is not a bool (so ints, floats,
-    numpy floats and ints, fractions); strings, None, bools and complex numbers are not.
-    """
-    if isinstance(value, bool) or not isinstance(value, Real):
-        raise RotationError(
-            f'expected {form}, got {_describe(whole)}: '
-            f'element {_describe(value)} is {_kind(value)}, not a real number', 'shape')
-    try:
-        result = float(value)
-    except (TypeError, ValueError, OverflowError):
-        raise RotationError(
-            f'expected {form}, got {_describe(whole)}: '
-            f'element {_describe(value)} is not convertible to float', 'shape') from None
-    if not isfinite(result):
-        raise RotationError(f'expected {form}, got {_describe(whole)}', 'non_finite')
-    return result
-
-
-def _length_error(value, form: str, count: int) -> RotationError:
-    """Build the 'shape' error of a value that is not a sequence of ``count`` numbers."""
-    if value is None:
-        got = 'None'
-    elif isinstance(value, (str, bytes, dict, set, frozenset)):
-        got = f'{_kind(value)} {_describe(value)}'
-    else:
-        try:
-            n = len(value)
-        except TypeError:
-            got = f'{_kind(value)} {_describe(value)}'
-        else:
-            got = f'{n} values {_describe(value)}'
-    return RotationError(f'expected {form}, got {got}', 'shape')
-
-
-def _reals(value, count: int, form: str) -> tuple:
-    """Convert a sequence of exactly ``count`` real numbers to a tuple of finite floats."""
-    if isinstance(value, (str, bytes, dict, set, frozenset)):
-        raise _length_error(value, form, count)
-    try:
-        items = tuple(value)
-    except TypeError:
-        raise _length_error(value, form, count) from None
-    if len(items) != count:
-        raise _length_error(value, form, count)
-    return tuple([_real(item, form, value) for item in items])
-
-
 # -- validation --------------------------------------------------------------------------------
 
 def _norm_checked(q, w: float, x: float, y: float, z: float, n: float,
@@ -157,13 +80,13 @@ def _norm_checked(q, w: float, x: float, y: float, z: float, n: float,
     """Normalise ``(w, x, y, z)`` of norm ``n`` after the zero and norm-error checks."""
     if not n >= ZERO_NORM:
         raise RotationError(
-            f'expected a quaternion of non-zero norm, got {_describe(q)} of norm {n:.3g} '
+            f'expected a quaternion of non-zero norm, got {describe(q)} of norm {n:.3g} '
             f'(below {ZERO_NORM:g}): it has no direction to normalise to', 'zero_norm')
     err = abs(n - 1.0)
     if not err <= max_norm_error:
         raise RotationError(
             f'expected a unit quaternion (| ||q|| - 1 | <= {max_norm_error:g}), '
-            f'got {_describe(q)} of norm {n!r} (error {err:.3g})', 'norm_error')
+            f'got {describe(q)} of norm {n!r} (error {err:.3g})', 'norm_error')
     return _new(Quaternion, (w / n, x / n, y / n, z / n)), err
 
 
@@ -185,7 +108,7 @@ def check_quaternion(q, norm_tolerance: float = 1e-6,
     try:
         w, x, y, z = q
     except (TypeError, ValueError):
-        raise _length_error(q, _QUATERNION_FORM, 4) from None
+        raise length_error(q, _QUATERNION_FORM, 4) from None
     if w.__class__ is x.__class__ is y.__class__ is z.__class__ is float:
         n2 = w * w + x * x + y * y + z * z
         if _ZERO_NORM2 <= n2 < _INF:
@@ -196,7 +119,7 @@ def check_quaternion(q, norm_tolerance: float = 1e-6,
     # Slow path: non-float elements, NaN/Inf, overflow or underflow of n2, or an error.
     if iter(q) is q:
         q = (w, x, y, z)   # an iterator, used up by the unpacking: check what it gave
-    w, x, y, z = _reals(q, 4, _QUATERNION_FORM)
+    w, x, y, z = reals(q, 4, _QUATERNION_FORM)
     # The same norm as the fast path (and the batch path) wherever it is representable, so
     # that a quaternion right at max_norm_error is judged alike everywhere.
     n2 = w * w + x * x + y * y + z * z
@@ -245,7 +168,7 @@ def quaternion_inverse(q) -> Quaternion:
     n = hypot(w, x, y, z)
     if not n > 0.0:
         raise RotationError(
-            f'expected a quaternion of non-zero norm, got {_describe(q)} of norm {n:.3g}: '
+            f'expected a quaternion of non-zero norm, got {describe(q)} of norm {n:.3g}: '
             'it has no inverse', 'zero_norm')
     # q* / n / n rather than q* / n^2: n^2 may underflow or overflow where n does not.
     return _new(Quaternion, (w / n / n, -x / n / n, -y / n / n, -z / n / n))
@@ -400,7 +323,7 @@ def apply_sign_policy(q, policy: str, previous=None) -> Quaternion:
                 pw, px, py, pz = previous
                 flip = w * pw + x * px + y * py + z * pz < 0.0
             except (TypeError, ValueError):
-                raise _length_error(
+                raise length_error(
                     previous, 'a previous quaternion of 4 numbers (w, x, y, z)', 4) from None
             if flip:
                 w, x, y, z = -w, -x, -y, -z

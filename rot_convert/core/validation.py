@@ -1,0 +1,110 @@
+"""
+Input validation shared by the scalar modules: real numbers, sequences of them, messages.
+
+The scalar checks (:func:`~rot_convert.core.quaternion.check_quaternion`,
+:func:`~rot_convert.core.euler.check_euler`,
+:func:`~rot_convert.core.axis_angle.check_rotation_vector`,
+:func:`~rot_convert.core.matrix.check_matrix`) accept and reject elements with these
+helpers. A real number is an instance of :class:`numbers.Real` that is not a bool: ints,
+floats, numpy integer and floating scalars, fractions. Strings (numeric or not), bytes, None,
+bools (``numpy.bool_`` included), complex numbers and nested sequences are not: they are a
+``'shape'`` error.
+"""
+
+from math import isfinite
+from numbers import Real
+
+from rot_convert.core.errors import RotationError
+
+__all__ = [
+    'NOT_SEQUENCES', 'describe', 'is_real', 'length_error', 'real', 'reals', 'type_name',
+]
+
+#: Containers that are never a sequence of numbers, though iterable.
+NOT_SEQUENCES = (str, bytes, dict, set, frozenset)
+
+
+def describe(value, depth: int = 0) -> str:
+    """Return a short readable rendering of a (possibly nested) input value."""
+    if value is None or isinstance(value, (bool, str, bytes, int)):
+        return repr(value)
+    if isinstance(value, Real):
+        try:
+            return repr(float(value))
+        except (TypeError, ValueError, OverflowError):
+            return repr(value)
+    if depth < 2 and not isinstance(value, (dict, set, frozenset)):
+        try:
+            items = tuple(value)
+        except TypeError:
+            items = None
+        if items is not None and len(items) <= 12:
+            inner = ', '.join(describe(item, depth + 1) for item in items)
+            return f'({inner},)' if len(items) == 1 else f'({inner})'
+    text = repr(value)
+    return text if len(text) <= 120 else text[:117] + '...'
+
+
+def type_name(value) -> str:
+    """Name the type of a value for an error message."""
+    return 'None' if value is None else type(value).__name__
+
+
+def is_real(value) -> bool:
+    """Return True for an accepted element: a :class:`numbers.Real` that is not a bool."""
+    return value.__class__ is float or (isinstance(value, Real) and not isinstance(value, bool))
+
+
+def _type_error(value, form: str, whole) -> RotationError:
+    """Return the 'shape' error of an element that is not a real number."""
+    return RotationError(
+        f'expected {form}, got {describe(whole)}: '
+        f'element {describe(value)} is {type_name(value)}, not a real number', 'shape')
+
+
+def real(value, form: str, whole) -> float:
+    """
+    Convert one element to float, or raise RotationError 'shape' / 'non_finite'.
+
+    See the module docstring for what counts as a real number.
+    """
+    if not is_real(value):
+        raise _type_error(value, form, whole)
+    try:
+        result = float(value)
+    except (TypeError, ValueError, OverflowError):
+        raise RotationError(
+            f'expected {form}, got {describe(whole)}: '
+            f'element {describe(value)} is not convertible to float', 'shape') from None
+    if not isfinite(result):
+        raise RotationError(f'expected {form}, got {describe(whole)}', 'non_finite')
+    return result
+
+
+def length_error(value, form: str, count: int) -> RotationError:
+    """Build the 'shape' error of a value that is not a sequence of ``count`` numbers."""
+    if value is None:
+        got = 'None'
+    elif isinstance(value, NOT_SEQUENCES):
+        got = f'{type_name(value)} {describe(value)}'
+    else:
+        try:
+            n = len(value)
+        except TypeError:
+            got = f'{type_name(value)} {describe(value)}'
+        else:
+            got = f'{n} values {describe(value)}'
+    return RotationError(f'expected {form}, got {got}', 'shape')
+
+
+def reals(value, count: int, form: str) -> tuple:
+    """Convert a sequence of exactly ``count`` real numbers to a tuple of finite floats."""
+    if isinstance(value, NOT_SEQUENCES):
+        raise length_error(value, form, count)
+    try:
+        items = tuple(value)
+    except TypeError:
+        raise length_error(value, form, count) from None
+    if len(items) != count:
+        raise length_error(value, form, count)
+    return tuple([real(item, form, value) for item in items])
