@@ -59,10 +59,14 @@ from rot_convert.core.validation import reals
 _new = tuple.__new__  # builds a Quaternion without its Python-level __new__
 
 _INF = float('inf')
-_SMALL2 = 1e-6    # series below a squared angle (or squared tan(theta/2)) of 1e-6
-_TINY2 = 1e-290   # squared norms below this may have lost digits to underflow
-_TINY = 1e-145    # norms below this are rescaled by _SCALE_UP before dividing by them
-_SCALE_UP = 2.0 ** 600
+# Shared with the batch path (rot_convert.core.batch):
+#: Series below a squared angle (or squared tan(theta/2)) of 1e-6.
+SMALL_SQUARE = 1e-6
+#: Squared norms below this may have lost digits to underflow (use hypot).
+TINY_SQUARE = 1e-290
+#: Norms below this are rescaled by SCALE_UP (exact) before dividing by them.
+TINY_NORM = 1e-145
+SCALE_UP = 2.0 ** 600
 _IDENTITY_MATRIX = ((1.0, 0.0, 0.0), (0.0, 1.0, 0.0), (0.0, 0.0, 1.0))
 _DEFAULT_AXIS = (1.0, 0.0, 0.0)
 _ROTVEC_FORM = 'a rotation vector of 3 finite numbers (rx, ry, rz) in radians'
@@ -110,17 +114,17 @@ def axis_angle_from_quaternion(q) -> tuple:
     if w < 0.0:
         w, x, y, z = -w, -x, -y, -z
     n2 = x * x + y * y + z * z
-    if _TINY2 < n2 < _INF:
+    if TINY_SQUARE < n2 < _INF:
         n = sqrt(n2)
     else:
         n = hypot(x, y, z)
         if n == 0.0:
             return _DEFAULT_AXIS, 0.0
-        if n < _TINY:
+        if n < TINY_NORM:
             # A subnormal norm has lost digits: normalise the vector part scaled up exactly
             # by a power of two, so that the axis is unit to rounding whatever its size.
             angle = 2.0 * atan2(n, w)
-            x, y, z = x * _SCALE_UP, y * _SCALE_UP, z * _SCALE_UP
+            x, y, z = x * SCALE_UP, y * SCALE_UP, z * SCALE_UP
             n = hypot(x, y, z)
             return (x / n, y / n, z / n), angle
     return (x / n, y / n, z / n), 2.0 * atan2(n, w)
@@ -137,11 +141,11 @@ def rotation_vector_from_quaternion(q) -> tuple:
     aw = -w if w < 0.0 else w
     n2 = x * x + y * y + z * z
     w2 = aw * aw
-    if n2 < _SMALL2 * w2:
+    if n2 < SMALL_SQUARE * w2:
         s = n2 / w2
         f = (2.0 / aw) * (1.0 - s * (1.0 / 3.0 - s * (1.0 / 5.0 - s * (1.0 / 7.0))))
     else:
-        if _TINY2 < n2 < _INF:
+        if TINY_SQUARE < n2 < _INF:
             n = sqrt(n2)
         else:
             n = hypot(x, y, z)
@@ -163,7 +167,7 @@ def quaternion_from_rotation_vector(rv) -> Quaternion:
     """
     x, y, z = rv
     t2 = x * x + y * y + z * z
-    if t2 < _SMALL2:
+    if t2 < SMALL_SQUARE:
         s = 0.5 - t2 * (1.0 / 48.0 - t2 * (1.0 / 3840.0 - t2 * (1.0 / 645120.0)))
         w = 1.0 - t2 * (1.0 / 8.0 - t2 * (1.0 / 384.0 - t2 * (1.0 / 46080.0)))
         return _new(Quaternion, (w, x * s, y * s, z * s))
@@ -193,7 +197,7 @@ def matrix_from_rotation_vector(rv) -> tuple:
     """
     x, y, z = rv
     t2 = x * x + y * y + z * z
-    if t2 < _SMALL2:
+    if t2 < SMALL_SQUARE:
         a = 1.0 - t2 * (1.0 / 6.0 - t2 * (1.0 / 120.0 - t2 * (1.0 / 5040.0)))
         b = 0.5 - t2 * (1.0 / 24.0 - t2 * (1.0 / 720.0 - t2 * (1.0 / 40320.0)))
     else:

@@ -39,7 +39,6 @@ same except, in principle, for a margin within an ulp of GIMBAL_LOCK_EPS.
 
 from dataclasses import dataclass
 import functools
-import math
 from typing import Optional
 
 import numpy as np
@@ -48,9 +47,19 @@ from rot_convert.core import axis_angle as _axis_angle
 from rot_convert.core import euler as _euler
 from rot_convert.core import matrix as _matrix
 from rot_convert.core import quaternion as _quaternion
+from rot_convert.core.axis_angle import SCALE_UP
+from rot_convert.core.axis_angle import SMALL_SQUARE
+from rot_convert.core.axis_angle import TINY_NORM
+from rot_convert.core.axis_angle import TINY_SQUARE
 from rot_convert.core.errors import REASONS
 from rot_convert.core.errors import RotationError
+from rot_convert.core.euler import HALF_PI
 from rot_convert.core.euler import parse_sequence
+from rot_convert.core.euler import PI
+from rot_convert.core.euler import sequence_plan
+from rot_convert.core.euler import TAU
+from rot_convert.core.quaternion import SIGN_POLICIES
+from rot_convert.core.quaternion import ZERO_NORM
 from rot_convert.core.report import DEFAULT_THRESHOLDS
 from rot_convert.core.report import GIMBAL_LOCK_EPS
 from rot_convert.core.report import Level
@@ -58,19 +67,9 @@ from rot_convert.core.report import make_report
 from rot_convert.core.report import SingularityReport
 from rot_convert.core.report import Thresholds
 
-SIGN_POLICIES = ('keep', 'positive_w', 'continuous')
 ON_ERROR = ('raise', 'mask')
 
-_PI = math.pi
-_TWO_PI = 2.0 * math.pi
-_HALF_PI = 0.5 * math.pi
-#: Below this squared norm (or at inf) a plain sqrt of a sum of squares under/overflows.
-_TINY_SQUARE = 1e-290
-_TINY_NORM = 1e-145
-_SCALE_UP = 2.0 ** 600
-_ZERO_NORM2 = _quaternion.ZERO_NORM * _quaternion.ZERO_NORM
-#: Below this squared angle (or squared tan(theta/2)) the rotation vector maps use series.
-_SMALL2 = 1e-6
+_ZERO_NORM2 = ZERO_NORM * ZERO_NORM
 #: Reason codes by index; index 0 means valid.
 _REASON_CODES = np.array((None,) + REASONS, dtype=object)
 _CODE = {reason: index + 1 for index, reason in enumerate(REASONS)}
@@ -122,9 +121,9 @@ def _norm(a: np.ndarray, b: np.ndarray, c: Optional[np.ndarray] = None) -> np.nd
     if c is not None:
         square += c * c
     norm = np.sqrt(square)
-    if square.size and square.min() >= _TINY_SQUARE and square.max() < np.inf:
+    if square.size and square.min() >= TINY_SQUARE and square.max() < np.inf:
         return norm
-    bad = ~(square >= _TINY_SQUARE) | (square == np.inf)
+    bad = ~(square >= TINY_SQUARE) | (square == np.inf)
     if bad.any():
         if c is None:
             norm[bad] = np.hypot(a[bad], b[bad])
@@ -216,12 +215,12 @@ def _check_quaternions(q: np.ndarray, max_norm_error: float) -> tuple:
     norm_error = np.abs(norm - 1.0)
     ok = norm_error <= max_norm_error
     if slow.any():
-        ok &= norm >= _quaternion.ZERO_NORM
+        ok &= norm >= ZERO_NORM
     codes = np.zeros(q.shape[0], dtype=np.int8)
     if not ok.all():
         not_ok = ~ok
         codes[not_ok] = _CODE['norm_error']
-        codes[not_ok & ~(norm >= _quaternion.ZERO_NORM)] = _CODE['zero_norm']
+        codes[not_ok & ~(norm >= ZERO_NORM)] = _CODE['zero_norm']
         codes[~np.isfinite(q).all(axis=1)] = _CODE['non_finite']
         norm[not_ok] = np.nan
         norm_error[not_ok] = np.nan
@@ -402,7 +401,7 @@ def _vector_norm(x: np.ndarray, y: np.ndarray, z: np.ndarray, square: np.ndarray
     ``slow``), so that no digit is lost to under- or overflow.
     """
     norm = np.sqrt(square)
-    slow = ~(square > _TINY_SQUARE) | (square == np.inf)
+    slow = ~(square > TINY_SQUARE) | (square == np.inf)
     if slow.any():
         norm[slow] = np.hypot(np.hypot(x[slow], y[slow]), z[slow])
     return norm, slow
@@ -435,11 +434,11 @@ def axis_angle_from_quaternion(quaternions) -> tuple:
     np.divide(x, signed, out=axis[:, 0])
     np.divide(y, signed, out=axis[:, 1])
     np.divide(z, signed, out=axis[:, 2])
-    tiny = (n < _TINY_NORM) & (n > 0.0)
+    tiny = (n < TINY_NORM) & (n > 0.0)
     if tiny.any():
         # As the scalar path: a subnormal norm has lost digits, so normalise the vector part
         # scaled up exactly by a power of two.
-        v = q[tiny, 1:] * _SCALE_UP
+        v = q[tiny, 1:] * SCALE_UP
         m = np.hypot(np.hypot(v[:, 0], v[:, 1]), v[:, 2])
         m[w[tiny] < 0.0] *= -1.0
         axis[tiny] = v / m[:, None]
@@ -467,7 +466,7 @@ def rotation_vector_from_quaternion(quaternions) -> np.ndarray:
     f = np.arctan2(n, aw)
     f *= 2.0
     np.divide(f, n, out=f, where=n != 0.0)
-    small = n2 < _SMALL2 * w2
+    small = n2 < SMALL_SQUARE * w2
     if small.any():
         s = n2[small] / w2[small]
         f[small] = (2.0 / aw[small]) * (
@@ -512,7 +511,7 @@ def _quaternion_from_rotation_vector(rv: np.ndarray) -> tuple:
     np.divide(y, t, out=out[:, 2])
     np.divide(z, t, out=out[:, 3])
     out[:, 1:] *= s[:, None]
-    small = t2 < _SMALL2
+    small = t2 < SMALL_SQUARE
     if small.any():
         u = t2[small]
         s = 0.5 - u * (1.0 / 48.0 - u * (1.0 / 3840.0 - u * (1.0 / 645120.0)))
@@ -553,7 +552,7 @@ def matrix_from_rotation_vector(rotation_vectors) -> np.ndarray:
     t2 = _square3(x, y, z)
     t, overflow = _rotation_vector_norm(x, y, z, t2)
     _raise_overflow(rv, overflow)
-    small = t2 < _SMALL2
+    small = t2 < SMALL_SQUARE
     x, y, z = x / t, y / t, z / t
     a = np.sin(t)
     b = np.sin(0.5 * t)
@@ -733,13 +732,6 @@ def nearest_rotation(matrices) -> np.ndarray:
 
 # --------------------------------------------------------------------------- Euler angles
 
-def _plan(sequence: str) -> tuple:
-    """Return (i, j, k, p, proper, extrinsic) of a sequence, as euler.py's algorithms use."""
-    seq = parse_sequence(sequence)
-    i, j = seq.fixed_axes[0], seq.fixed_axes[1]
-    return i, j, 3 - i - j, seq.fixed_parity, seq.proper, seq.extrinsic
-
-
 def _signed(value: np.ndarray, p: int) -> np.ndarray:
     """Return p * value for p = +-1 (exact)."""
     return value if p > 0 else -value
@@ -753,7 +745,7 @@ def quaternion_from_euler(angles, sequence: str = 'xyz') -> np.ndarray:
     Extrinsic 'abc': q = q_c(t3) q_b(t2) q_a(t1); intrinsic 'ABC': q = q_A(t1) q_B(t2) q_C(t3);
     the product written out as in :func:`rot_convert.core.euler.quaternion_from_euler`.
     """
-    i, j, k, p, proper, extrinsic = _plan(sequence)
+    _, i, j, k, p, proper, extrinsic = sequence_plan(sequence)
     e = np.asarray(angles, dtype=np.float64)
     if extrinsic:
         a, b, c = e[:, 0], e[:, 1], e[:, 2]
@@ -781,8 +773,8 @@ def quaternion_from_euler(angles, sequence: str = 'xyz') -> np.ndarray:
 
 def _wrap(angle: np.ndarray) -> np.ndarray:
     """Map angles in [-2 pi, 2 pi] into (-pi, pi], in place (exact, as euler._wrap)."""
-    angle -= _TWO_PI * (angle > _PI)
-    angle += _TWO_PI * (angle <= -_PI)
+    angle -= TAU * (angle > PI)
+    angle += TAU * (angle <= -PI)
     return angle
 
 
@@ -811,7 +803,7 @@ def euler_from_quaternion_with_margin(quaternions, sequence: str = 'xyz') -> tup
     margin is at most :data:`~rot_convert.core.report.GIMBAL_LOCK_EPS` the third angle is 0
     and the first carries the combined rotation.
     """
-    i, j, k, p, proper, extrinsic = _plan(sequence)
+    _, i, j, k, p, proper, extrinsic = sequence_plan(sequence)
     q = np.asarray(quaternions, dtype=np.float64)
     w = q[:, 0]
     v = (q[:, 1], q[:, 2], q[:, 3])
@@ -827,13 +819,13 @@ def euler_from_quaternion_with_margin(quaternions, sequence: str = 'xyz') -> tup
     half_diff = np.arctan2(d, c)
     middle = np.arctan2(_norm(c, d), _norm(a, b))
     middle *= 2.0
-    low = middle < _HALF_PI
+    low = middle < HALF_PI
     if proper:
-        margin = np.where(low, middle, _PI - middle)
+        margin = np.where(low, middle, PI - middle)
     else:
-        middle -= _HALF_PI
+        middle -= HALF_PI
         margin = np.abs(middle)
-        np.subtract(_HALF_PI, margin, out=margin)
+        np.subtract(HALF_PI, margin, out=margin)
     locked = margin <= GIMBAL_LOCK_EPS
     first = half_sum - half_diff
     _wrap(first)
@@ -859,8 +851,8 @@ def euler_from_quaternion(quaternions, sequence: str = 'xyz') -> np.ndarray:
 
 def _remainder(x: np.ndarray) -> np.ndarray:
     """Return the IEEE remainder of x in [-3 pi, 3 pi] by 2 pi, in place (exact)."""
-    x -= _TWO_PI * (x > _PI)
-    x += _TWO_PI * (x < -_PI)
+    x -= TAU * (x > PI)
+    x += TAU * (x < -PI)
     return x
 
 
@@ -879,7 +871,7 @@ def euler_from_matrix_with_margin(matrices, sequence: str = 'xyz') -> tuple:
 
 def _euler_from_entries(e: list, sequence: str) -> tuple:
     """Return euler_from_matrix_with_margin of the (9, N) entries of matrices."""
-    i, j, k, p, proper, extrinsic = _plan(sequence)
+    _, i, j, k, p, proper, extrinsic = sequence_plan(sequence)
     m11, m12, m13 = e[3 * i + i], e[3 * i + j], _signed(e[3 * i + k], p)
     m21, m22, m23 = e[3 * j + i], e[3 * j + j], _signed(e[3 * j + k], p)
     m31, m32, m33 = _signed(e[3 * k + i], p), _signed(e[3 * k + j], p), e[3 * k + k]
@@ -887,8 +879,8 @@ def _euler_from_entries(e: list, sequence: str) -> tuple:
         middle = np.arctan2(_norm(m12, m13), m11)
         a0 = np.arctan2(m12, m13)
         c0 = np.arctan2(m21, -m31)
-        low = middle <= _HALF_PI
-        margin = np.where(low, middle, _PI - middle)
+        low = middle <= HALF_PI
+        margin = np.where(low, middle, PI - middle)
         combined = np.arctan2(
             np.where(low, m32 - m23, m32 + m23), np.where(low, m22 + m33, m22 - m33))
     else:
@@ -897,7 +889,7 @@ def _euler_from_entries(e: list, sequence: str) -> tuple:
         c0 = np.arctan2(m21, m11)
         low = middle < 0.0
         margin = np.abs(middle)
-        np.subtract(_HALF_PI, margin, out=margin)
+        np.subtract(HALF_PI, margin, out=margin)
         combined = np.arctan2(
             np.where(low, -(m23 + m12), m23 - m12), np.where(low, m22 - m13, m22 + m13))
     locked = margin <= GIMBAL_LOCK_EPS
@@ -992,7 +984,7 @@ def _levels(
 ) -> np.ndarray:
     """Return the report levels (int8) with the rules of report.make_report."""
     warn = locked | (margin < thresholds.gimbal_warn_margin)
-    warn |= (_PI - angle) < thresholds.axis_angle_warn_margin
+    warn |= (PI - angle) < thresholds.axis_angle_warn_margin
     warn |= norm_error > thresholds.norm_tolerance
     warn |= error > thresholds.orthonormality_tolerance
     level = warn.astype(np.int8)

@@ -105,7 +105,7 @@ __all__ = [
     'SEQUENCES', 'SEQUENCE_ALIASES', 'EulerSequence', 'parse_sequence',
     'quaternion_from_euler', 'matrix_from_euler', 'euler_from_quaternion', 'euler_from_matrix',
     'euler_from_quaternion_with_margin', 'euler_from_matrix_with_margin', 'check_euler',
-    'unwrap_euler',
+    'sequence_plan', 'unwrap_euler',
 ]
 
 _AXES = 'xyz'
@@ -120,9 +120,10 @@ SEQUENCES = SEQUENCES + tuple(name.upper() for name in SEQUENCES)
 #: Alternative names accepted wherever a sequence is.
 SEQUENCE_ALIASES = {'rpy': 'xyz'}
 
-_PI = pi
-_TAU = 2.0 * pi
-_HALF_PI = 0.5 * pi
+#: pi, a full turn and a quarter turn, shared with the batch path.
+PI = pi
+TAU = 2.0 * pi
+HALF_PI = 0.5 * pi
 _EPS = GIMBAL_LOCK_EPS
 
 _VALID_FORMS = (
@@ -216,8 +217,15 @@ def _matrix_map(plan: tuple) -> tuple:
 _MATRIX_MAPS = {plan[0].name: _matrix_map(plan) for plan in _PLANS.values()}
 
 
-def _plan(sequence) -> tuple:
-    """Return the precomputed plan of a sequence, or raise RotationError 'sequence'."""
+def sequence_plan(sequence) -> tuple:
+    """
+    Return the plan of a sequence: ``(EulerSequence, i, j, k, p, proper, extrinsic)``.
+
+    One precomputed tuple per name (see ``_PLANS``), used by the scalar algorithms here and
+    the batch ones in :mod:`rot_convert.core.batch`.
+
+    :raises RotationError: reason ``'sequence'`` for an unknown sequence.
+    """
     try:
         return _PLANS[sequence]
     except (KeyError, TypeError):
@@ -269,16 +277,16 @@ def _angles(angles) -> tuple:
 
 def _wrap(angle: float) -> float:
     """Map an angle in [-2 pi, 2 pi] to (-pi, pi] exactly (Sterbenz: no rounding)."""
-    if angle > _PI:
-        return angle - _TAU
-    if angle <= -_PI:
-        return angle + _TAU
+    if angle > PI:
+        return angle - TAU
+    if angle <= -PI:
+        return angle + TAU
     return angle
 
 
 def _canonical(angles, sequence: str) -> tuple:
     """Return the plan of ``sequence`` and its angles in the order of the fixed-axis rotations."""
-    plan = _plan(sequence)
+    plan = sequence_plan(sequence)
     t1, t2, t3 = _angles(angles)
     return plan, ((t1, t2, t3) if plan[6] else (t3, t2, t1))
 
@@ -380,12 +388,12 @@ def _from_quaternion(q, plan: tuple) -> tuple:
     half_sum = atan2(b, a)
     half_diff = atan2(d, c)
     middle = 2.0 * atan2(hypot(c, d), hypot(a, b))
-    low = middle < _HALF_PI
+    low = middle < HALF_PI
     if proper:
-        margin = middle if low else _PI - middle
+        margin = middle if low else PI - middle
     else:
-        middle -= _HALF_PI
-        margin = _HALF_PI - abs(middle)
+        middle -= HALF_PI
+        margin = HALF_PI - abs(middle)
     if margin > _EPS:
         first = _wrap(half_sum - half_diff)
         third = half_sum + half_diff
@@ -429,13 +437,13 @@ def _from_matrix(R, plan: tuple) -> tuple:
         middle = atan2(hypot(m12, m13), m11)
         a0 = atan2(m12, m13)
         c0 = atan2(m21, -m31)
-        low = middle <= _HALF_PI
+        low = middle <= HALF_PI
         if low:
             margin = middle
             # m32 - m23 = (1 + cb) sin(a + c), m22 + m33 = (1 + cb) cos(a + c)
             combined = atan2(m32 - m23, m22 + m33)
         else:
-            margin = _PI - middle
+            margin = PI - middle
             # m32 + m23 = (1 - cb) sin(c - a), m22 - m33 = (1 - cb) cos(c - a)
             combined = atan2(m32 + m23, m22 - m33)
     else:
@@ -445,7 +453,7 @@ def _from_matrix(R, plan: tuple) -> tuple:
         a0 = atan2(m32, m33)
         c0 = atan2(m21, m11)
         low = middle < 0.0
-        margin = _HALF_PI - abs(middle)
+        margin = HALF_PI - abs(middle)
         if low:
             # -(m23 + m12) = (1 - sb) sin(a + c), m22 - m13 = (1 - sb) cos(a + c)
             combined = atan2(-(m23 + m12), m22 - m13)
@@ -456,10 +464,10 @@ def _from_matrix(R, plan: tuple) -> tuple:
         # a0 and c0 come from entries of size ~ sin(margin): keep their well-determined
         # split, take the combination from the O(1) entries. Far from lock delta ~ eps.
         if low:
-            delta = 0.5 * remainder(combined - (a0 + c0), _TAU)
+            delta = 0.5 * remainder(combined - (a0 + c0), TAU)
             first = a0 + delta
         else:
-            delta = 0.5 * remainder(combined - (c0 - a0), _TAU)
+            delta = 0.5 * remainder(combined - (c0 - a0), TAU)
             first = a0 - delta
         third = c0 + delta
         locked = False
@@ -491,7 +499,7 @@ def euler_from_quaternion(q, sequence: str = 'xyz') -> tuple:
     try:
         plan = _PLANS[sequence]
     except (KeyError, TypeError):
-        plan = _plan(sequence)
+        plan = sequence_plan(sequence)
     t1, t2, t3, _, _ = _from_quaternion(q, plan)
     return (t1, t2, t3)
 
@@ -504,7 +512,7 @@ def euler_from_quaternion_with_margin(q, sequence: str = 'xyz') -> tuple:
     :param sequence: one of :data:`SEQUENCES` or ``'rpy'``.
     :raises RotationError: reason ``'sequence'`` for an unknown sequence.
     """
-    t1, t2, t3, margin, locked = _from_quaternion(q, _plan(sequence))
+    t1, t2, t3, margin, locked = _from_quaternion(q, sequence_plan(sequence))
     return (t1, t2, t3), margin, locked
 
 
@@ -516,7 +524,7 @@ def euler_from_matrix(R, sequence: str = 'xyz') -> tuple:
     :param sequence: one of :data:`SEQUENCES` or ``'rpy'``.
     :raises RotationError: reason ``'sequence'`` for an unknown sequence.
     """
-    t1, t2, t3, _, _ = _from_matrix(R, _plan(sequence))
+    t1, t2, t3, _, _ = _from_matrix(R, sequence_plan(sequence))
     return (t1, t2, t3)
 
 
@@ -528,7 +536,7 @@ def euler_from_matrix_with_margin(R, sequence: str = 'xyz') -> tuple:
     :param sequence: one of :data:`SEQUENCES` or ``'rpy'``.
     :raises RotationError: reason ``'sequence'`` for an unknown sequence.
     """
-    t1, t2, t3, margin, locked = _from_matrix(R, _plan(sequence))
+    t1, t2, t3, margin, locked = _from_matrix(R, sequence_plan(sequence))
     return (t1, t2, t3), margin, locked
 
 
@@ -546,6 +554,6 @@ def unwrap_euler(angles, previous) -> tuple:
     previous = check_euler(previous)
     out = []
     for angle, prev in zip(angles, previous):
-        turns = round((prev - angle) / _TAU)
-        out.append(angle + turns * _TAU if turns else angle)
+        turns = round((prev - angle) / TAU)
+        out.append(angle + turns * TAU if turns else angle)
     return tuple(out)
