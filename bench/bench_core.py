@@ -120,7 +120,7 @@ def bench_scalar(rng) -> list:
     """Time the per-rotation paths; return the rows of the table."""
     q = rng.normal(size=(SCALAR_CALLS, 4))
     q /= np.linalg.norm(q, axis=1)[:, None]
-    r = batch.matrix_from_quaternion(q)
+    r = batch._matrix_from_quaternion(q)
     q_ours = [tuple(row) for row in q.tolist()]
     r_ours = [tuple(tuple(x) for x in m) for m in r.tolist()]
     q_scipy = [np.array(row[[1, 2, 3, 0]]) for row in q]
@@ -167,16 +167,16 @@ def bench_batch(rng) -> list:
     q = rng.normal(size=(BATCH_N, 4))
     q /= np.linalg.norm(q, axis=1)[:, None]
     q_scipy = np.ascontiguousarray(q[:, [1, 2, 3, 0]])
-    r = batch.matrix_from_quaternion(q)
+    r = batch._matrix_from_quaternion(q)
 
     def ours_euler():
-        return batch.euler_from_quaternion(batch.check_quaternions(q)[0], 'xyz')
+        return batch._euler_from_quaternion(batch._check_quaternions(q)[0], 'xyz')
 
     def ours_rotvec():
-        return batch.rotation_vector_from_quaternion(batch.check_quaternions(q)[0])
+        return batch._rotation_vector_from_quaternion(batch._check_quaternions(q)[0])
 
     def ours_quat():
-        return batch.quaternion_from_matrix(batch.check_matrices(r)[0])
+        return batch._quaternion_from_matrix(batch._check_matrices(r)[0])
 
     def time_it(function):
         return best(function, 1, BATCH_REPEATS)
@@ -215,28 +215,28 @@ def near_lock(rng, sequence: str, n: int) -> np.ndarray:
         angles[:, 1] = np.where(side, offset, math.pi - offset)
     else:
         angles[:, 1] = np.where(side, 1.0, -1.0) * (math.pi / 2 - offset)
-    return batch.quaternion_from_euler(angles, sequence)
+    return batch._quaternion_from_euler(angles, sequence)
 
 
 def round_trips(rng) -> tuple:
     """Return per sequence the worst round-trip errors, and the overall worst."""
     q = rng.normal(size=(ACCURACY_N, 4))
     q /= np.linalg.norm(q, axis=1)[:, None]
-    r = batch.matrix_from_quaternion(q)
+    r = batch._matrix_from_quaternion(q)
     scalar_q = [tuple(row) for row in q[:ACCURACY_N // 10].tolist()]
     results = []
     for sequence in euler.SEQUENCES:
         lock_q = near_lock(rng, sequence, ACCURACY_N // 10)
         worst = {}
         for label, values in (('random', q), ('near lock', lock_q)):
-            angles = batch.euler_from_quaternion(values, sequence)
-            back = batch.quaternion_from_euler(angles, sequence)
+            angles = batch._euler_from_quaternion(values, sequence)
+            back = batch._quaternion_from_euler(angles, sequence)
             worst[f'batch quaternion, {label}'] = rotation_angle_between(values, back).max()
-        angles = batch.euler_from_matrix(r, sequence)
-        back = batch.quaternion_from_euler(angles, sequence)
+        angles = batch._euler_from_matrix(r, sequence)
+        back = batch._quaternion_from_euler(angles, sequence)
         worst['batch matrix, random'] = rotation_angle_between(q, back).max()
-        angles = batch.euler_from_matrix(batch.matrix_from_quaternion(lock_q), sequence)
-        back = batch.quaternion_from_euler(angles, sequence)
+        angles = batch._euler_from_matrix(batch._matrix_from_quaternion(lock_q), sequence)
+        back = batch._quaternion_from_euler(angles, sequence)
         worst['batch matrix, near lock'] = rotation_angle_between(lock_q, back).max()
         back = np.array([
             euler.quaternion_from_euler(euler.euler_from_quaternion(value, sequence), sequence)
@@ -284,13 +284,13 @@ def edge_angles(rng) -> list:
             [axis_angle.axis_angle_from_quaternion(row)[1] for row in quats.tolist()],
             exact_q)))
         rows.append((f'{label}: quaternion -> angle, batch',
-                     worst(batch.axis_angle_from_quaternion(quats)[1], exact_q)))
+                     worst(batch._axis_angle_from_quaternion(quats)[1], exact_q)))
         rows.append((f'{label}: quaternion -> norm of rotation vector, batch', worst(
-            np.linalg.norm(batch.rotation_vector_from_quaternion(quats), axis=1), exact_q)))
+            np.linalg.norm(batch._rotation_vector_from_quaternion(quats), axis=1), exact_q)))
         rows.append((f'{label}: matrix -> angle, scalar', worst(
             [axis_angle.axis_angle_from_matrix(m)[1] for m in mats.tolist()], exact_m)))
         rows.append((f'{label}: matrix -> angle, batch',
-                     worst(batch.axis_angle_from_matrix(mats)[1], exact_m)))
+                     worst(batch._axis_angle_from_matrix(mats)[1], exact_m)))
         rows.append((f'{label}: scipy from_quat().magnitude() (reference)', worst(
             Rotation.from_quat(quats[:, [1, 2, 3, 0]]).magnitude(), exact_q)))
         rows.append((f'{label}: 2 acos(w) (the formula we avoid)', worst(

@@ -293,8 +293,7 @@ def convert_stream(opts: Options, lines: TextIO, out: TextIO) -> int:
             array = np.radians(array)
         result = batch_converters[kind](
             array, sequence=opts.sequence, sign=opts.sign, on_error='mask')
-        matrices = batch.matrix_from_quaternion(np.where(
-            result.valid[:, None], result.quaternion, 1.0))
+        matrices = result.matrix
         for i, (slot, number, _) in enumerate(rows):
             if not result.valid[i]:
                 results[slot] = {'line': number, 'error': result.errors[i]}

@@ -402,6 +402,6 @@ def test_subnormal_rotation_vector_keeps_a_unit_axis(rv: tuple) -> None:
     q = quaternion_from_rotation_vector(rv)
     axis, angle = axis_angle_from_quaternion(q)
     assert abs(math.hypot(*axis) - 1.0) <= 2 * EPS
-    baxis, _ = batch.axis_angle_from_quaternion(np.array([q]))
+    baxis, _ = batch._axis_angle_from_quaternion(np.array([q]))
     assert abs(float(np.linalg.norm(baxis[0])) - 1.0) <= 2 * EPS
     assert np.allclose(baxis[0], axis, rtol=0, atol=4 * EPS)

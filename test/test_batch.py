@@ -83,12 +83,12 @@ def test_euler_matches_scalar_in_every_sequence(sequence):
     rng = np.random.default_rng(sum(map(ord, sequence)))
     q = np.vstack([
         unit_quaternions(rng, 400), special_quaternions(),
-        batch.quaternion_from_euler(near_lock_angles(rng, sequence, 400), sequence)])
-    matrices = batch.matrix_from_quaternion(q)
+        batch._quaternion_from_euler(near_lock_angles(rng, sequence, 400), sequence)])
+    matrices = batch._matrix_from_quaternion(q)
     for path, values, scalar in (
             ('quaternion', q, se.euler_from_quaternion_with_margin),
             ('matrix', matrices, se.euler_from_matrix_with_margin)):
-        function = getattr(batch, f'euler_from_{path}_with_margin')
+        function = getattr(batch, f'_euler_from_{path}_with_margin')
         angles, margin, locked = function(values, sequence)
         expected = [scalar(row, sequence) for row in rows_of(values)]
         s_angles = np.array([e[0] for e in expected])
@@ -108,7 +108,7 @@ def test_euler_matches_scalar_in_every_sequence(sequence):
 def test_quaternion_from_euler_matches_scalar(sequence):
     rng = np.random.default_rng(7)
     angles = np.vstack([rng.uniform(-7, 7, (300, 3)), near_lock_angles(rng, sequence, 100)])
-    got = batch.quaternion_from_euler(angles, sequence)
+    got = batch._quaternion_from_euler(angles, sequence)
     expected = np.array([se.quaternion_from_euler(row, sequence) for row in rows_of(angles)])
     assert np.abs(got - expected).max() <= TOL
 
@@ -117,20 +117,20 @@ def test_quaternion_and_matrix_maps_match_scalar():
     rng = np.random.default_rng(11)
     q = np.vstack([unit_quaternions(rng, 2000), special_quaternions()])
     rows = rows_of(q)
-    r = batch.matrix_from_quaternion(q)
+    r = batch._matrix_from_quaternion(q)
     assert np.abs(r - np.array([sq.matrix_from_quaternion(row) for row in rows])).max() <= TOL
-    back = batch.quaternion_from_matrix(r)
+    back = batch._quaternion_from_matrix(r)
     expected = np.array([sq.quaternion_from_matrix(m) for m in rows_of(r)])
     assert np.abs(back - expected).max() <= TOL
     assert np.all(back[:, 0] >= 0.0)
-    axis, angle = batch.axis_angle_from_quaternion(q)
+    axis, angle = batch._axis_angle_from_quaternion(q)
     s_axis_angle = [sa.axis_angle_from_quaternion(row) for row in rows]
     assert np.abs(axis - np.array([a for a, _ in s_axis_angle])).max() <= TOL
     assert np.abs(angle - np.array([t for _, t in s_axis_angle])).max() <= TOL
-    rv = batch.rotation_vector_from_quaternion(q)
+    rv = batch._rotation_vector_from_quaternion(q)
     expected = np.array([sa.rotation_vector_from_quaternion(row) for row in rows])
     assert np.abs(rv - expected).max() <= 4e-15
-    rv_m = batch.rotation_vector_from_matrix(r)
+    rv_m = batch._rotation_vector_from_matrix(r)
     expected = np.array([sa.rotation_vector_from_matrix(m) for m in rows_of(r)])
     assert np.abs(rv_m - expected).max() <= 4e-15
 
@@ -142,34 +142,34 @@ def test_rotation_vector_maps_match_scalar():
     rows = rows_of(rv)
     # One ulp of a long rotation vector's norm moves its angle by that much: scale the bound.
     bound = 2e-15 * np.maximum(1.0, np.linalg.norm(rv, axis=1))
-    q = batch.quaternion_from_rotation_vector(rv)
+    q = batch._quaternion_from_rotation_vector(rv)
     expected = np.array([sa.quaternion_from_rotation_vector(row) for row in rows])
     assert np.all(np.abs(q - expected).max(axis=1) <= bound)
-    r = batch.matrix_from_rotation_vector(rv)
+    r = batch._matrix_from_rotation_vector(rv)
     expected = np.array([sa.matrix_from_rotation_vector(row) for row in rows])
     assert np.all(np.abs(r - expected).max(axis=(1, 2)) <= 2 * bound)
     huge = np.array([(1.0, 0.0, 0.0), (1.5e308, 1.5e308, 1.5e308)])
-    for function in (batch.quaternion_from_rotation_vector, batch.matrix_from_rotation_vector):
+    for function in (batch._quaternion_from_rotation_vector, batch._matrix_from_rotation_vector):
         with pytest.raises(RotationError, match='^row 1: ') as info:
             function(huge)
         assert info.value.reason == 'non_finite'
     # Tiny rotations keep full relative precision in both directions.
     tiny = rng.normal(size=(100, 3)) * 1e-9
-    back = batch.rotation_vector_from_quaternion(batch.quaternion_from_rotation_vector(tiny))
+    back = batch._rotation_vector_from_quaternion(batch._quaternion_from_rotation_vector(tiny))
     assert np.abs(back - tiny).max() <= 1e-24
 
 
 def test_matrix_checks_match_scalar():
     rng = np.random.default_rng(17)
     n = 600
-    r = batch.matrix_from_quaternion(unit_quaternions(rng, n))
+    r = batch._matrix_from_quaternion(unit_quaternions(rng, n))
     noise = rng.choice([0.0, 1e-12, 1e-7, 1e-5, 1e-3, 0.05, 1.0], n)
     r = r + rng.normal(size=(n, 3, 3)) * noise[:, None, None]
     r[1] = -r[1]
     r[2] = 0.0
     r[3, 1, 2] = np.nan
     r[4, 0, 0] = np.inf
-    rotations, error, det, valid, reasons = batch.check_matrices(r, on_error='mask')
+    rotations, error, det, valid, reasons = batch._check_matrices(r, on_error='mask')
     for index, m in enumerate(rows_of(r)):
         try:
             s_rotation, s_error, s_det = sm.check_matrix(m)
@@ -183,19 +183,19 @@ def test_matrix_checks_match_scalar():
         assert abs(det[index] - s_det) <= 1e-15
         assert np.abs(rotations[index] - np.array(s_rotation)).max() <= 1e-14
     assert set(reasons[~valid]) == {'determinant', 'orthonormality', 'non_finite'}
-    assert np.abs(batch.determinant(r[valid]) - det[valid]).max() == 0.0
+    assert np.abs(batch._determinant(r[valid]) - det[valid]).max() == 0.0
 
 
 def test_nearest_rotation_matches_scalar_newton():
     rng = np.random.default_rng(19)
-    r = batch.matrix_from_quaternion(unit_quaternions(rng, 300))
+    r = batch._matrix_from_quaternion(unit_quaternions(rng, 300))
     r = r + rng.normal(size=r.shape) * 0.05
-    got = batch.nearest_rotation(r)
+    got = batch._nearest_rotation(r)
     expected = np.array([sm.nearest_rotation(m) for m in rows_of(r)])
     assert np.abs(got - expected).max() <= 1e-14
-    assert np.abs(batch.orthonormality_error(got)).max() <= 4e-15
+    assert np.abs(batch._orthonormality_error(got)).max() <= 4e-15
     with pytest.raises(RotationError, match=r'row 1: .*det') as info:
-        batch.nearest_rotation(np.stack([np.eye(3), -np.eye(3)]))
+        batch._nearest_rotation(np.stack([np.eye(3), -np.eye(3)]))
     assert info.value.reason == 'determinant'
 
 
@@ -274,7 +274,7 @@ def check_against_scalar(values, kind, **options):
         angle_tol = tol / min(1.0, max(expected.angle, 1e-3))
         assert np.abs(result.quaternion[index] - expected.quaternion).max() <= tol
         assert wrapped(result.euler[index], expected.euler).max() <= euler_tol
-        rebuilt = batch.quaternion_from_euler(
+        rebuilt = batch._quaternion_from_euler(
             np.array([result.euler[index], expected.euler]), result.sequence)
         assert min(np.abs(rebuilt[0] - rebuilt[1]).max(),
                    np.abs(rebuilt[0] + rebuilt[1]).max()) <= 4 * tol
@@ -306,7 +306,7 @@ def test_convert_quaternions_matches_scalar(sign):
     q = np.vstack([
         unit_quaternions(rng, 300) * rng.choice([1.0, 1 + 1e-9, 1 + 1e-5, 0.95], (300, 1)),
         special_quaternions(), bad_quaternions(),
-        batch.quaternion_from_euler(near_lock_angles(rng, 'ZYX', 100), 'ZYX')])
+        batch._quaternion_from_euler(near_lock_angles(rng, 'ZYX', 100), 'ZYX')])
     q = q[rng.permutation(len(q))]
     result = check_against_scalar(q, 'quaternion', sequence='ZYX', sign=sign,
                                   previous=(0.0, 1.0, 0.0, 0.0))
@@ -316,9 +316,9 @@ def test_convert_quaternions_matches_scalar(sign):
 
 def test_convert_matrices_matches_scalar():
     rng = np.random.default_rng(31)
-    r = batch.matrix_from_quaternion(np.vstack([
+    r = batch._matrix_from_quaternion(np.vstack([
         unit_quaternions(rng, 300), special_quaternions(),
-        batch.quaternion_from_euler(near_lock_angles(rng, 'xzx', 100), 'xzx')]))
+        batch._quaternion_from_euler(near_lock_angles(rng, 'xzx', 100), 'xzx')]))
     noise = rng.choice([0.0, 0.0, 1e-9, 1e-5, 0.02, 1.0], len(r))
     r = r + rng.normal(size=r.shape) * noise[:, None, None]
     r[5] = -r[5]
@@ -372,8 +372,8 @@ def test_hypothesis_quaternions(rows, sequence, sign):
 def test_hypothesis_euler_at_and_near_lock(rows, sequence):
     angles = np.array([(a, b + d, c) for a, b, c, d in rows])
     check_against_scalar(angles, 'euler', sequence=sequence)
-    q = batch.quaternion_from_euler(angles, sequence)
-    check_against_scalar(batch.matrix_from_quaternion(q), 'matrix', sequence=sequence)
+    q = batch._quaternion_from_euler(angles, sequence)
+    check_against_scalar(batch._matrix_from_quaternion(q), 'matrix', sequence=sequence)
 
 
 @settings(max_examples=100, deadline=None)
@@ -387,13 +387,13 @@ def test_hypothesis_matrices(rows):
 def test_check_quaternions_raise_and_mask():
     q = np.array([(1.0, 0.0, 0.0, 0.0), (2.0, 0.0, 0.0, 0.0), (np.nan, 0.0, 0.0, 0.0)])
     with pytest.raises(RotationError, match=r'^row 1: expected a unit quaternion') as info:
-        batch.check_quaternions(q)
+        batch._check_quaternions(q)
     assert info.value.reason == 'norm_error'
-    unit, error, valid, reasons = batch.check_quaternions(q, on_error='mask')
+    unit, error, valid, reasons = batch._check_quaternions(q, on_error='mask')
     assert valid.tolist() == [True, False, False]
     assert reasons.tolist() == [None, 'norm_error', 'non_finite']
     assert np.isnan(unit[1:]).all() and np.isnan(error[1:]).all()
-    unit, error = batch.check_quaternions(q[:1] * 1.01)
+    unit, error = batch._check_quaternions(q[:1] * 1.01)
     assert unit.tolist() == [[1.0, 0.0, 0.0, 0.0]] and abs(error[0] - 0.01) < 1e-15
 
 
@@ -441,15 +441,15 @@ def test_agrees_with_scipy(sequence):
     rng = np.random.default_rng(43)
     q = unit_quaternions(rng, 2000)
     rotation = Rotation.from_quat(q[:, [1, 2, 3, 0]])
-    angles = batch.euler_from_quaternion(q, sequence)
+    angles = batch._euler_from_quaternion(q, sequence)
     middle = angles[:, 1] if se.parse_sequence(sequence).proper else angles[:, 1] + math.pi / 2
     away = np.minimum(middle, math.pi - middle) > 1e-6  # scipy zeroes the third within 1e-7
     assert wrapped(angles[away], rotation[away].as_euler(sequence)).max() <= 1e-13
     rebuilt = Rotation.from_euler(sequence, angles).as_matrix()
     assert np.abs(rebuilt - rotation.as_matrix()).max() <= 1e-14
-    assert np.abs(batch.quaternion_from_euler(angles, sequence)
+    assert np.abs(batch._quaternion_from_euler(angles, sequence)
                   - Rotation.from_euler(sequence, angles).as_quat()[:, [3, 0, 1, 2]]
-                  * np.sign(batch.quaternion_from_euler(angles, sequence)[:, :1])
+                  * np.sign(batch._quaternion_from_euler(angles, sequence)[:, :1])
                   * np.sign(Rotation.from_euler(sequence, angles).as_quat()[:, 3:])
                   ).max() <= 1e-14
 
@@ -459,15 +459,15 @@ def test_agrees_with_scipy_on_other_maps():
     q = unit_quaternions(rng, 5000)
     rotation = Rotation.from_quat(q[:, [1, 2, 3, 0]])
     r = rotation.as_matrix()
-    assert np.abs(batch.matrix_from_quaternion(q) - r).max() <= 1e-14
+    assert np.abs(batch._matrix_from_quaternion(q) - r).max() <= 1e-14
     positive = batch.apply_sign_policy(q, 'positive_w')
-    assert np.abs(batch.quaternion_from_matrix(r) - positive).max() <= 1e-14
+    assert np.abs(batch._quaternion_from_matrix(r) - positive).max() <= 1e-14
     rv = rotation.as_rotvec()
-    assert np.abs(batch.rotation_vector_from_quaternion(q) - rv).max() <= 1e-14
-    assert np.abs(batch.rotation_vector_from_matrix(r) - rv).max() <= 1e-14
-    assert np.abs(batch.matrix_from_rotation_vector(rv) - r).max() <= 1e-14
-    assert np.abs(batch.apply_sign_policy(batch.quaternion_from_rotation_vector(rv),
+    assert np.abs(batch._rotation_vector_from_quaternion(q) - rv).max() <= 1e-14
+    assert np.abs(batch._rotation_vector_from_matrix(r) - rv).max() <= 1e-14
+    assert np.abs(batch._matrix_from_rotation_vector(rv) - r).max() <= 1e-14
+    assert np.abs(batch.apply_sign_policy(batch._quaternion_from_rotation_vector(rv),
                                           'positive_w') - positive).max() <= 1e-14
     noisy = r + rng.normal(size=r.shape) * 1e-3
-    assert np.abs(batch.nearest_rotation(noisy) - Rotation.from_matrix(noisy).as_matrix()
+    assert np.abs(batch._nearest_rotation(noisy) - Rotation.from_matrix(noisy).as_matrix()
                   ).max() <= 1e-14

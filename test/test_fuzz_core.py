@@ -554,22 +554,22 @@ def test_batch_direct_functions_on_valid_edge_rotations(rotations, sequence) -> 
     ref = Rotation.from_quat(q, scalar_first=True)
     outputs = {
         'euler_from_quaternion': Rotation.from_euler(
-            sequence, batch.euler_from_quaternion(q, sequence)),
-        'euler_from_matrix': Rotation.from_euler(sequence, batch.euler_from_matrix(m, sequence)),
+            sequence, batch._euler_from_quaternion(q, sequence)),
+        'euler_from_matrix': Rotation.from_euler(sequence, batch._euler_from_matrix(m, sequence)),
         'rotation_vector_from_quaternion': Rotation.from_rotvec(
-            batch.rotation_vector_from_quaternion(q)),
+            batch._rotation_vector_from_quaternion(q)),
         'rotation_vector_from_matrix': Rotation.from_rotvec(
-            batch.rotation_vector_from_matrix(m)),
-        'matrix_from_quaternion': Rotation.from_matrix(batch.matrix_from_quaternion(q)),
+            batch._rotation_vector_from_matrix(m)),
+        'matrix_from_quaternion': Rotation.from_matrix(batch._matrix_from_quaternion(q)),
         'quaternion_from_matrix': Rotation.from_quat(
-            batch.quaternion_from_matrix(m), scalar_first=True),
-        'quaternion_from_euler': Rotation.from_quat(batch.quaternion_from_euler(
-            batch.euler_from_quaternion(q, sequence), sequence), scalar_first=True),
+            batch._quaternion_from_matrix(m), scalar_first=True),
+        'quaternion_from_euler': Rotation.from_quat(batch._quaternion_from_euler(
+            batch._euler_from_quaternion(q, sequence), sequence), scalar_first=True),
         'quaternion_from_rotation_vector': Rotation.from_quat(
-            batch.quaternion_from_rotation_vector(batch.rotation_vector_from_quaternion(q)),
+            batch._quaternion_from_rotation_vector(batch._rotation_vector_from_quaternion(q)),
             scalar_first=True),
-        'matrix_from_rotation_vector': Rotation.from_matrix(batch.matrix_from_rotation_vector(
-            batch.rotation_vector_from_quaternion(q))),
+        'matrix_from_rotation_vector': Rotation.from_matrix(batch._matrix_from_rotation_vector(
+            batch._rotation_vector_from_quaternion(q))),
     }
     for name, r in outputs.items():
         assert np.isfinite(r.as_quat()).all(), name

@@ -410,7 +410,7 @@ def test_norm_error_boundary_is_judged_like_the_batch_path() -> None:
     from rot_convert.core import batch
 
     q = np.array([[0.0054999770833621744, 0.7778077366072166, 0.7778077366072166, 0.0]])
-    _, _, valid, reasons = batch.check_quaternions(q, on_error='mask')
+    _, _, valid, reasons = batch._check_quaternions(q, on_error='mask')
     try:
         check_quaternion(tuple(q[0]))
         scalar_ok = True

@@ -1,9 +1,14 @@
 """
-Convert whole arrays of rotations at once with numpy, with the semantics of the scalar path.
+The numpy backend of the conversions: N rotations at once, with the semantics of the scalar path.
 
-Every function here has the name, conventions and results of its scalar counterpart in
-:mod:`rot_convert.core.quaternion`, :mod:`~rot_convert.core.matrix`,
-:mod:`~rot_convert.core.axis_angle` and :mod:`~rot_convert.core.euler`, on arrays:
+Public API: the four converters :func:`convert_quaternions`, :func:`convert_eulers`,
+:func:`convert_rotation_vectors` and :func:`convert_matrices`, the batch counterparts of
+:mod:`rot_convert.core.convert`'s and keyed alike in :data:`CONVERTERS`; their result
+:class:`BatchConversion`; and :func:`apply_sign_policy`. Everything else here (the maps
+between representations, checks and projections on arrays) is private: each has the
+conventions and results of its scalar counterpart in :mod:`rot_convert.core.quaternion`,
+:mod:`~rot_convert.core.matrix`, :mod:`~rot_convert.core.axis_angle` and
+:mod:`~rot_convert.core.euler`. Arrays are
 
 * quaternions ``(N, 4)`` in w, x, y, z order (Hamilton, scalar first);
 * rotation matrices ``(N, 3, 3)``;
@@ -12,8 +17,7 @@ Every function here has the name, conventions and results of its scalar counterp
 No function loops in Python over the N rows; the only per-row Python work is formatting the
 message of a rejected row (see below), so its cost grows with the number of rejected rows only.
 
-Errors. ``check_quaternions`` and ``check_matrices`` (and the ``convert_*`` functions) take
-``on_error``:
+Errors. The ``convert_*`` functions take ``on_error``:
 
 * ``'raise'`` (default): the first bad row raises
   :class:`~rot_convert.core.errors.RotationError` whose message starts with ``row <i>:`` and
@@ -168,7 +172,7 @@ def _scalar_error(check, row, *args) -> RotationError:
 # --------------------------------------------------------------------------- quaternions
 
 @_quiet
-def check_quaternions(
+def _check_quaternions(
     quaternions,
     norm_tolerance: float = 1e-6,
     max_norm_error: float = 0.1,
@@ -189,7 +193,7 @@ def check_quaternions(
     """
     _check_option(on_error, ON_ERROR, 'on_error')
     q = _as_rows(quaternions, (4,), 'quaternions (w, x, y, z)')
-    unit, norm_error, codes = _check_quaternions(q, max_norm_error)
+    unit, norm_error, codes = _validate_quaternions(q, max_norm_error)
     if on_error == 'raise':
         if codes.any():
             index = _first_bad(codes)
@@ -200,7 +204,7 @@ def check_quaternions(
     return unit, norm_error, codes == 0, _REASON_CODES[codes]
 
 
-def _check_quaternions(q: np.ndarray, max_norm_error: float) -> tuple:
+def _validate_quaternions(q: np.ndarray, max_norm_error: float) -> tuple:
     """Return (unit, norm_error, codes) for an (N, 4) float array; bad rows NaN, code > 0."""
     w, x, y, z = _components(q)
     square = w * w
@@ -229,7 +233,7 @@ def _check_quaternions(q: np.ndarray, max_norm_error: float) -> tuple:
 
 
 @_quiet
-def matrix_from_quaternion(quaternions) -> np.ndarray:
+def _matrix_from_quaternion(quaternions) -> np.ndarray:
     """Return the (N, 3, 3) rotation matrices of unit quaternions (N, 4) (lecture eq. 2.19)."""
     q = np.asarray(quaternions, dtype=np.float64)
     w, x, y, z = _components(q)
@@ -256,7 +260,7 @@ def _entries(matrices: np.ndarray) -> list:
 
 
 @_quiet
-def quaternion_from_matrix(matrices) -> np.ndarray:
+def _quaternion_from_matrix(matrices) -> np.ndarray:
     """
     Return unit quaternions (N, 4), with w >= 0, of rotation matrices (N, 3, 3).
 
@@ -270,7 +274,7 @@ def quaternion_from_matrix(matrices) -> np.ndarray:
 
 
 def _quaternion_from_entries(e: list) -> np.ndarray:
-    """Return quaternion_from_matrix of the entries of matrices (overwrites some entries)."""
+    """Return _quaternion_from_matrix of the entries of matrices (overwrites some entries)."""
     r11, r12, r13, r21, r22, r23, r31, r32, r33 = e
     tr = r11 + r22
     tr += r33
@@ -416,7 +420,7 @@ def _square3(x: np.ndarray, y: np.ndarray, z: np.ndarray) -> np.ndarray:
 
 
 @_quiet
-def axis_angle_from_quaternion(quaternions) -> tuple:
+def _axis_angle_from_quaternion(quaternions) -> tuple:
     """
     Return (axis (N, 3), angle (N,)) of quaternions (N, 4), angle in [0, pi].
 
@@ -450,7 +454,7 @@ def axis_angle_from_quaternion(quaternions) -> tuple:
 
 
 @_quiet
-def rotation_vector_from_quaternion(quaternions) -> np.ndarray:
+def _rotation_vector_from_quaternion(quaternions) -> np.ndarray:
     """
     Return the rotation vectors theta * axis (N, 3) of quaternions (N, 4).
 
@@ -498,7 +502,7 @@ def _raise_overflow(rv: np.ndarray, overflow) -> None:
         _raise_row(index, str(error), error.reason)
 
 
-def _quaternion_from_rotation_vector(rv: np.ndarray) -> tuple:
+def _rotation_vector_quaternions(rv: np.ndarray) -> tuple:
     """Return (quaternions, overflow rows or None) of rotation vectors (N, 3)."""
     x, y, z = rv[:, 0], rv[:, 1], rv[:, 2]
     t2 = _square3(x, y, z)
@@ -521,7 +525,7 @@ def _quaternion_from_rotation_vector(rv: np.ndarray) -> tuple:
 
 
 @_quiet
-def quaternion_from_rotation_vector(rotation_vectors) -> np.ndarray:
+def _quaternion_from_rotation_vector(rotation_vectors) -> np.ndarray:
     """
     Return quaternions (N, 4) of rotation vectors (N, 3) of any length (eq. 2.17).
 
@@ -531,13 +535,13 @@ def quaternion_from_rotation_vector(rotation_vectors) -> np.ndarray:
     :raises RotationError: ``'non_finite'`` naming the first row whose norm overflows.
     """
     rv = np.asarray(rotation_vectors, dtype=np.float64)
-    out, overflow = _quaternion_from_rotation_vector(rv)
+    out, overflow = _rotation_vector_quaternions(rv)
     _raise_overflow(rv, overflow)
     return out
 
 
 @_quiet
-def matrix_from_rotation_vector(rotation_vectors) -> np.ndarray:
+def _matrix_from_rotation_vector(rotation_vectors) -> np.ndarray:
     """
     Return rotation matrices (N, 3, 3) of rotation vectors (N, 3) (Rodrigues, eq. 2.4).
 
@@ -573,20 +577,20 @@ def matrix_from_rotation_vector(rotation_vectors) -> np.ndarray:
     ), (rv.shape[0], 3, 3))
 
 
-def rotation_vector_from_matrix(matrices) -> np.ndarray:
+def _rotation_vector_from_matrix(matrices) -> np.ndarray:
     """Return rotation vectors (N, 3) of rotation matrices (N, 3, 3), via the quaternion."""
-    return rotation_vector_from_quaternion(quaternion_from_matrix(matrices))
+    return _rotation_vector_from_quaternion(_quaternion_from_matrix(matrices))
 
 
-def axis_angle_from_matrix(matrices) -> tuple:
+def _axis_angle_from_matrix(matrices) -> tuple:
     """Return (axis (N, 3), angle (N,)) of rotation matrices (N, 3, 3), via the quaternion."""
-    return axis_angle_from_quaternion(quaternion_from_matrix(matrices))
+    return _axis_angle_from_quaternion(_quaternion_from_matrix(matrices))
 
 
 # --------------------------------------------------------------------------- matrices
 
 @_quiet
-def check_matrices(
+def _check_matrices(
     matrices,
     orthonormality_tolerance: float = 1e-6,
     max_orthonormality_error: float = 0.1,
@@ -606,7 +610,7 @@ def check_matrices(
     """
     _check_option(on_error, ON_ERROR, 'on_error')
     r = _as_rows(matrices, (3, 3), 'rotation matrices')
-    rotations, error, det, codes, _ = _check_matrices(
+    rotations, error, det, codes, _ = _validate_matrices(
         r, orthonormality_tolerance, max_orthonormality_error)
     if on_error == 'raise':
         if codes.any():
@@ -619,7 +623,7 @@ def check_matrices(
     return rotations, error, det, codes == 0, _REASON_CODES[codes]
 
 
-def _orthonormality_error(e: list) -> np.ndarray:
+def _orthonormality_error_of(e: list) -> np.ndarray:
     """Return ||R^T R - I||_F from the (9, N) entries, summed as the scalar path sums."""
     a, b, c, d, e_, f, g, h, i = e
 
@@ -643,7 +647,7 @@ def _orthonormality_error(e: list) -> np.ndarray:
     return np.sqrt(total, out=total)
 
 
-def _determinant(e: list) -> np.ndarray:
+def _determinant_of(e: list) -> np.ndarray:
     """Return det R from the (9, N) entries (cofactor expansion along the first row)."""
     a, b, c, d, e_, f, g, h, i = e
     det = e_ * i
@@ -661,22 +665,22 @@ def _determinant(e: list) -> np.ndarray:
 
 
 @_quiet
-def determinant(matrices) -> np.ndarray:
+def _determinant(matrices) -> np.ndarray:
     """Return det R of (N, 3, 3) matrices (cofactor expansion along the first row)."""
-    return _determinant(_entries(np.asarray(matrices, dtype=np.float64)))
+    return _determinant_of(_entries(np.asarray(matrices, dtype=np.float64)))
 
 
 @_quiet
-def orthonormality_error(matrices) -> np.ndarray:
+def _orthonormality_error(matrices) -> np.ndarray:
     """Return ||R^T R - I||_F of (N, 3, 3) matrices."""
-    return _orthonormality_error(_entries(np.asarray(matrices, dtype=np.float64)))
+    return _orthonormality_error_of(_entries(np.asarray(matrices, dtype=np.float64)))
 
 
-def _check_matrices(r: np.ndarray, tolerance: float, max_error: float) -> tuple:
+def _validate_matrices(r: np.ndarray, tolerance: float, max_error: float) -> tuple:
     """Return (rotations, error, det, codes, _entries of the rotations) of (N, 3, 3) input."""
     e = _entries(r)
-    error = _orthonormality_error(e)
-    det = _determinant(e)
+    error = _orthonormality_error_of(e)
+    det = _determinant_of(e)
     ok = (det > 0.0) & (error <= max_error)
     codes = np.zeros(r.shape[0], dtype=np.int8)
     all_ok = bool(ok.all())
@@ -695,7 +699,7 @@ def _check_matrices(r: np.ndarray, tolerance: float, max_error: float) -> tuple:
     if any_project or not all_ok:
         rotations = r.copy()
         if any_project:
-            projected = nearest_rotation(r[project]).reshape(-1, 9)
+            projected = _nearest_rotation(r[project]).reshape(-1, 9)
             rotations[project] = projected.reshape(-1, 3, 3)
             for index, entry in enumerate(e):
                 entry[project] = projected[:, index]
@@ -709,7 +713,7 @@ def _check_matrices(r: np.ndarray, tolerance: float, max_error: float) -> tuple:
 
 
 @_quiet
-def nearest_rotation(matrices) -> np.ndarray:
+def _nearest_rotation(matrices) -> np.ndarray:
     """
     Return the nearest rotations (N, 3, 3) to matrices with det > 0 (polar factor U V^T).
 
@@ -719,7 +723,7 @@ def nearest_rotation(matrices) -> np.ndarray:
     :raises RotationError: ``'determinant'`` naming the first row with det <= 0.
     """
     r = np.asarray(matrices, dtype=np.float64)
-    det = _determinant(_entries(r))
+    det = _determinant_of(_entries(r))
     bad = ~(det > 0.0)
     if bad.any():
         index = int(np.argmax(bad))
@@ -738,7 +742,7 @@ def _signed(value: np.ndarray, p: int) -> np.ndarray:
 
 
 @_quiet
-def quaternion_from_euler(angles, sequence: str = 'xyz') -> np.ndarray:
+def _quaternion_from_euler(angles, sequence: str = 'xyz') -> np.ndarray:
     """
     Return unit quaternions (N, 4) of Euler angles (N, 3) in radians in ``sequence``.
 
@@ -793,7 +797,7 @@ def _finish_euler(first, middle, third, margin, locked, p, proper, extrinsic) ->
 
 
 @_quiet
-def euler_from_quaternion_with_margin(quaternions, sequence: str = 'xyz') -> tuple:
+def _euler_from_quaternion_with_margin(quaternions, sequence: str = 'xyz') -> tuple:
     """
     Return (angles (N, 3), gimbal_margin (N,), at_gimbal_lock (N,)) of quaternions (N, 4).
 
@@ -844,9 +848,9 @@ def euler_from_quaternion_with_margin(quaternions, sequence: str = 'xyz') -> tup
     return _finish_euler(first, middle, third, margin, locked, p, proper, extrinsic)
 
 
-def euler_from_quaternion(quaternions, sequence: str = 'xyz') -> np.ndarray:
+def _euler_from_quaternion(quaternions, sequence: str = 'xyz') -> np.ndarray:
     """Return Euler angles (N, 3) of quaternions (N, 4) in ``sequence``."""
-    return euler_from_quaternion_with_margin(quaternions, sequence)[0]
+    return _euler_from_quaternion_with_margin(quaternions, sequence)[0]
 
 
 def _remainder(x: np.ndarray) -> np.ndarray:
@@ -857,7 +861,7 @@ def _remainder(x: np.ndarray) -> np.ndarray:
 
 
 @_quiet
-def euler_from_matrix_with_margin(matrices, sequence: str = 'xyz') -> tuple:
+def _euler_from_matrix_with_margin(matrices, sequence: str = 'xyz') -> tuple:
     """
     Return (angles (N, 3), gimbal_margin (N,), at_gimbal_lock (N,)) of matrices (N, 3, 3).
 
@@ -870,7 +874,7 @@ def euler_from_matrix_with_margin(matrices, sequence: str = 'xyz') -> tuple:
 
 
 def _euler_from_entries(e: list, sequence: str) -> tuple:
-    """Return euler_from_matrix_with_margin of the (9, N) entries of matrices."""
+    """Return _euler_from_matrix_with_margin of the (9, N) entries of matrices."""
     _, i, j, k, p, proper, extrinsic = sequence_plan(sequence)
     m11, m12, m13 = e[3 * i + i], e[3 * i + j], _signed(e[3 * i + k], p)
     m21, m22, m23 = e[3 * j + i], e[3 * j + j], _signed(e[3 * j + k], p)
@@ -911,9 +915,9 @@ def _euler_from_entries(e: list, sequence: str) -> tuple:
     return _finish_euler(first, middle, third, margin, locked, p, proper, extrinsic)
 
 
-def euler_from_matrix(matrices, sequence: str = 'xyz') -> np.ndarray:
+def _euler_from_matrix(matrices, sequence: str = 'xyz') -> np.ndarray:
     """Return Euler angles (N, 3) of rotation matrices (N, 3, 3) in ``sequence``."""
-    return euler_from_matrix_with_margin(matrices, sequence)[0]
+    return _euler_from_matrix_with_margin(matrices, sequence)[0]
 
 
 # --------------------------------------------------------------------------- conversions
@@ -956,7 +960,7 @@ class BatchConversion:
     @property
     def matrix(self) -> np.ndarray:
         """Return the (N, 3, 3) rotation matrices, computed from the quaternions."""
-        return matrix_from_quaternion(self.quaternion)
+        return _matrix_from_quaternion(self.quaternion)
 
     def report(self, index: int) -> SingularityReport:
         """
@@ -1009,9 +1013,9 @@ def _finish(
     n = q.shape[0]
     q = apply_sign_policy(q, sign, previous)
     if euler is None:
-        euler = euler_from_quaternion_with_margin(q, sequence)
+        euler = _euler_from_quaternion_with_margin(q, sequence)
     angles, margin, locked = euler
-    axis, angle = axis_angle_from_quaternion(q)
+    axis, angle = _axis_angle_from_quaternion(q)
     rotation_vector = axis * angle[:, None]
     valid = codes == 0
     all_valid = bool(valid.all())
@@ -1073,7 +1077,7 @@ def convert_quaternions(
     """
     name = _check_mode(sequence, sign, on_error)
     q = _as_rows(values, (4,), 'quaternions (w, x, y, z)')
-    unit, norm_error, codes = _check_quaternions(q, thresholds.max_norm_error)
+    unit, norm_error, codes = _validate_quaternions(q, thresholds.max_norm_error)
     rejected = _rejecter(
         q, codes, on_error, _quaternion.check_quaternion, thresholds.norm_tolerance,
         thresholds.max_norm_error)
@@ -1113,7 +1117,7 @@ def convert_eulers(
     e = _as_rows(values, (3,), f'Euler angles ({name})')
     codes = _non_finite_codes(e)
     rejected = _rejecter(e, codes, on_error, _euler.check_euler)
-    q = quaternion_from_euler(e, name)
+    q = _quaternion_from_euler(e, name)
     if codes.any():
         q[codes != 0] = np.nan
     return _finish(q, name, sign, previous, thresholds, codes, rejected)
@@ -1133,7 +1137,7 @@ def convert_rotation_vectors(
     name = _check_mode(sequence, sign, on_error)
     rv = _as_rows(values, (3,), 'rotation vectors')
     codes = _non_finite_codes(rv)
-    q, overflow = _quaternion_from_rotation_vector(rv)
+    q, overflow = _rotation_vector_quaternions(rv)
     if overflow is not None:
         codes[overflow] = _CODE['non_finite']
     rejected = _rejecter(rv, codes, on_error, _check_rotation_vector)
@@ -1161,7 +1165,7 @@ def convert_matrices(
     """
     name = _check_mode(sequence, sign, on_error)
     r = _as_rows(values, (3, 3), 'rotation matrices')
-    _, error, det, codes, entries = _check_matrices(
+    _, error, det, codes, entries = _validate_matrices(
         r, thresholds.orthonormality_tolerance, thresholds.max_orthonormality_error)
     rejected = _rejecter(
         r, codes, on_error, _matrix.check_matrix, thresholds.orthonormality_tolerance,
@@ -1170,3 +1174,17 @@ def convert_matrices(
     return _finish(
         _quaternion_from_entries(entries), name, sign, previous, thresholds, codes, rejected,
         euler=euler, error=error, det=det)
+
+
+#: The batch converter for each input kind, keyed as :data:`rot_convert.core.convert.CONVERTERS`.
+CONVERTERS = {
+    'quaternion': convert_quaternions,
+    'euler': convert_eulers,
+    'axis_angle': convert_rotation_vectors,
+    'matrix': convert_matrices,
+}
+
+__all__ = [
+    'BatchConversion', 'CONVERTERS', 'ON_ERROR', 'SIGN_POLICIES', 'apply_sign_policy',
+    'convert_eulers', 'convert_matrices', 'convert_quaternions', 'convert_rotation_vectors',
+]
