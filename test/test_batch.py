@@ -199,26 +199,65 @@ def test_nearest_rotation_matches_scalar_newton():
     assert info.value.reason == 'determinant'
 
 
+def previous_quaternions(rng, q):
+    """Return an (N, 4) previous output for ``q``: random rows, ties (dot 0) and NaN rows."""
+    previous = unit_quaternions(rng, len(q))
+    # Rows orthogonal to q (a dot of exactly 0 keeps the row), and rejected previous rows.
+    previous[::7] = np.column_stack((-q[::7, 1], q[::7, 0], -q[::7, 3], q[::7, 2]))
+    previous[3::11] = np.nan
+    return previous
+
+
 @pytest.mark.parametrize('policy', ['keep', 'positive_w', 'continuous'])
-def test_sign_policies_match_scalar_chain(policy):
+def test_sign_policies_match_scalar(policy):
     rng = np.random.default_rng(23)
     q = np.vstack([unit_quaternions(rng, 500), special_quaternions()])
-    # Runs of small steps with sign flips, and rows with a dot of exactly 0 to the previous.
     q[100:200] = np.cumsum(rng.normal(size=(100, 4)) * 0.05, axis=0) + (1.0, 0.0, 0.0, 0.0)
     q[100:200] *= rng.choice([-1.0, 1.0], (100, 1))
     q[300:306] = [(1, 0, 0, 0), (0, 1, 0, 0), (0, -1, 0, 0), (0, 0, 1, 0), (-1, 0, 0, 0),
                   (0, 0, 0, 1)]
-    for previous in (None, (0.0, 0.0, 0.0, -1.0)):
-        got = batch.apply_sign_policy(q, policy, previous)
-        last = previous
+    previous = previous_quaternions(rng, q)
+    got = batch.apply_sign_policy(q, policy, previous)
+    for index, row in enumerate(rows_of(q)):
+        expected = sq.apply_sign_policy(row, policy, previous[index].tolist())
+        assert got[index].tolist() == list(expected), index
+    if policy == 'continuous':
+        assert (got[:, 0] != q[:, 0]).any(), 'some rows must flip'
+    # No previous, or one of another N: every row kept as the scalar policy without one.
+    for other in (None, previous[:-1], previous[0]):
+        got = batch.apply_sign_policy(q, policy, other)
         for index, row in enumerate(rows_of(q)):
-            expected = sq.apply_sign_policy(row, policy, last)
-            assert got[index].tolist() == list(expected), (index, previous)
-            if policy == 'continuous':
-                last = expected
+            assert got[index].tolist() == list(sq.apply_sign_policy(row, policy)), index
     with pytest.raises(RotationError, match='sign policy') as info:
         batch.apply_sign_policy(q, 'flip')
     assert info.value.reason == 'option'
+
+
+quaternion_rows = st.lists(st.tuples(*[st.floats(-1.0, 1.0)] * 4), min_size=1, max_size=12)
+
+
+@settings(max_examples=200, deadline=None)
+@given(quaternion_rows.flatmap(lambda rows: st.tuples(
+    st.just(rows), st.lists(st.one_of(st.tuples(*[st.floats(-1.0, 1.0)] * 4),
+                                      st.just((math.nan,) * 4),
+                                      st.sampled_from(rows).map(
+                                          lambda r: (-r[1], r[0], -r[3], r[2]))),
+                            min_size=len(rows), max_size=len(rows)))))
+def test_hypothesis_continuous_is_elementwise(case):
+    """Batch continuous row i is the scalar continuous policy of q[i] against previous[i]."""
+    rows, previous_rows = case
+    q = np.array(rows)
+    previous = np.array(previous_rows)
+    got = batch.apply_sign_policy(q, 'continuous', previous)
+    converted = batch.convert_quaternions(
+        q, sign='continuous', previous=previous, on_error='mask')
+    for index, row in enumerate(rows):
+        expected = sq.apply_sign_policy(row, 'continuous', previous_rows[index])
+        assert got[index].tolist() == list(expected), index
+        if converted.valid[index]:
+            unit, _ = sq.check_quaternion(row)
+            expected = sq.apply_sign_policy(unit, 'continuous', previous_rows[index])
+            assert np.abs(converted.quaternion[index] - expected).max() <= TOL
 
 
 # --------------------------------------------------------------------------- conversions
@@ -243,12 +282,15 @@ def check_against_scalar(values, kind, **options):
               'rotation_vector': sc.convert_rotation_vector, 'euler': sc.convert_euler}[kind]
     result = function(values, on_error='mask', **options)
     previous = options.pop('previous', None)
-    continuous = options.get('sign') == 'continuous'
+    if previous is not None and np.shape(previous) != np.shape(result.quaternion):
+        previous = None   # the batch keeps every row, as the scalar path without previous
     assert len(result) == len(values)
     first_bad = None
     for index, row in enumerate(rows_of(np.asarray(values, dtype=float))):
         try:
-            expected = scalar(row, previous=previous, **options)
+            expected = scalar(
+                row, previous=None if previous is None else previous[index].tolist(),
+                **options)
         except RotationError as exc:
             first_bad = index if first_bad is None else first_bad
             assert not result.valid[index]
@@ -262,8 +304,6 @@ def check_against_scalar(values, kind, **options):
             with pytest.raises(RotationError):
                 result.report(index)
             continue
-        if continuous:
-            previous = expected.quaternion
         assert result.valid[index] and result.reasons[index] is None
         assert result.errors[index] is None
         # A projected matrix is projected by SVD here and by Newton iteration in the scalar
@@ -309,7 +349,7 @@ def test_convert_quaternions_matches_scalar(sign):
         batch._quaternion_from_euler(near_lock_angles(rng, 'ZYX', 100), 'ZYX')])
     q = q[rng.permutation(len(q))]
     result = check_against_scalar(q, 'quaternion', sequence='ZYX', sign=sign,
-                                  previous=(0.0, 1.0, 0.0, 0.0))
+                                  previous=previous_quaternions(rng, q))
     assert result.at_gimbal_lock.sum() > 10
     assert set(result.reasons[~result.valid]) == {'non_finite', 'zero_norm', 'norm_error'}
 
@@ -428,10 +468,24 @@ def test_empty_batches():
     assert batch.convert_matrices(np.zeros((0, 3, 3))).quaternion.shape == (0, 4)
 
 
-def test_continuous_skips_rejected_rows():
+def test_continuous_follows_the_previous_call_element_by_element():
     q = np.array([(1.0, 0.0, 0.0, 0.0), (np.nan, 0.0, 0.0, 0.0), (-1.0, 0.1, 0.0, 0.0)])
+    # Within one call rows are not chained: without a previous call every row is kept.
     result = batch.convert_quaternions(q, sign='continuous', on_error='mask')
+    assert result.quaternion[2, 0] < 0.0 and not result.valid[1]
+    # The next call follows this one row by row; the rejected (NaN) row keeps its element.
+    following = batch.convert_quaternions(
+        -q, sign='continuous', previous=result.quaternion, on_error='mask')
+    assert np.array_equal(following.quaternion[[0, 2]], result.quaternion[[0, 2]])
+    assert not following.valid[1]
+    identity = np.tile((1.0, 0.0, 0.0, 0.0), (3, 1))
+    result = batch.convert_quaternions(q, sign='continuous', previous=identity,
+                                       on_error='mask')
     assert result.quaternion[2, 0] > 0.0 and not result.valid[1]
+    # A previous call of another N keeps every row.
+    result = batch.convert_quaternions(q, sign='continuous', previous=identity[:2],
+                                       on_error='mask')
+    assert result.quaternion[2, 0] < 0.0
 
 
 # --------------------------------------------------------------------------- scipy

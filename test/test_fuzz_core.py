@@ -418,30 +418,36 @@ BATCH_KINDS = {
 
 @st.composite
 def batch_cases(draw) -> tuple:
-    """Draw a kind, 0 to 24 rows of it (good and bad mixed) and the options."""
+    """Draw a kind, 0 to 24 rows of it (good and bad mixed), the options and a previous."""
     kind = draw(st.sampled_from(sorted(BATCH_KINDS)))
     rows = draw(st.lists(BATCH_KINDS[kind][2], max_size=24))
     sequence = draw(st.sampled_from(SEQUENCES + ('rpy',)))
     sign = draw(st.sampled_from(SIGNS))
-    return kind, rows, sequence, sign
+    # The (N, 4) output of a previous call, for 'continuous' (NaN rows: rejected there).
+    previous = draw(st.one_of(st.none(), st.lists(
+        st.one_of(unit_rotations().map(quaternion_wxyz), st.just((float('nan'),) * 4)),
+        min_size=len(rows), max_size=len(rows))))
+    return kind, rows, sequence, sign, previous
 
 
 @FUZZ
 @given(batch_cases())
 def test_batch_rows_agree_with_the_scalar_path(case) -> None:
     from rot_convert.core import batch
-    kind, rows, sequence, sign = case
+    kind, rows, sequence, sign, previous = case
     scalar, name, _ = BATCH_KINDS[kind]
     shape = (len(rows), 3, 3) if kind == 'matrix' else (len(rows), 4 if kind == 'quaternion'
                                                         else 3)
     array = np.array(rows, dtype=float).reshape(shape)
-    result = getattr(batch, name)(array, sequence=sequence, sign=sign, on_error='mask')
+    result = getattr(batch, name)(
+        array, sequence=sequence, sign=sign, on_error='mask',
+        previous=None if previous is None else np.array(previous, dtype=float).reshape(-1, 4))
     assert len(result) == len(rows)
-    previous = None
     for i, row in enumerate(rows):
         try:
-            # 'continuous' chains along the batch: each row follows the last valid one.
-            c = scalar(row, sequence=sequence, sign=sign, previous=previous)
+            # 'continuous': row i follows row i of the previous call's output.
+            c = scalar(row, sequence=sequence, sign=sign,
+                       previous=None if previous is None else previous[i])
         except RotationError as error:
             assert not result.valid[i], (i, row, 'valid in batch, rejected by the scalar path')
             assert result.reasons[i] == error.reason, (row, result.reasons[i], error.reason)
@@ -453,7 +459,6 @@ def test_batch_rows_agree_with_the_scalar_path(case) -> None:
                 result.report(i)
             continue
         assert result.valid[i], (i, row, result.errors[i])
-        previous = c.quaternion
         outputs = (result.quaternion[i], result.euler[i], result.axis[i], result.angle[i],
                    result.rotation_vector[i], result.matrix[i], result.gimbal_margin[i],
                    result.norm_error[i], result.orthonormality_error[i],
@@ -479,7 +484,7 @@ def test_batch_rows_agree_with_the_scalar_path(case) -> None:
 @given(batch_cases())
 def test_batch_raise_mode_names_the_first_bad_row(case) -> None:
     from rot_convert.core import batch
-    kind, rows, sequence, sign = case
+    kind, rows, sequence, sign, _ = case
     scalar, name, _ = BATCH_KINDS[kind]
     tail = (3, 3) if kind == 'matrix' else ((4,) if kind == 'quaternion' else (3,))
     array = np.array(rows, dtype=float).reshape((len(rows),) + tail)

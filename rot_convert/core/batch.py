@@ -30,6 +30,14 @@ Errors. The ``convert_*`` functions take ``on_error``:
 A wrong array shape, an unknown sequence or an unknown sign policy concern the whole call and
 always raise.
 
+Sign. ``sign`` and ``previous`` of the converters mean what they mean for one rotation,
+element by element: with ``'continuous'``, ``previous`` is the (N, 4) ``quaternion`` array of
+the previous call's result (the same N bodies, one call later), and row i is put in the
+hemisphere of ``previous[i]`` exactly as the scalar
+:func:`~rot_convert.core.quaternion.apply_sign_policy` puts one quaternion in the hemisphere
+of one previous quaternion. Rows of one call are never chained to each other. A ``previous``
+of another shape (or None) keeps every row.
+
 Agreement with the scalar path. The formulas and their order of operations are the scalar
 modules'; the results agree to about 1e-15 (test/test_batch.py holds them to it), and are
 often bit-identical. The differences: a norm here is the sqrt of the sum of squares (hypot
@@ -328,16 +336,20 @@ def _quaternion_from_entries(e: list) -> np.ndarray:
 @_quiet
 def apply_sign_policy(quaternions, policy: str, previous=None) -> np.ndarray:
     """
-    Return quaternions (N, 4) with their sign chosen by ``policy``.
+    Return quaternions (N, 4) with their sign chosen by ``policy``, row by row.
+
+    Each row gets the sign that :func:`rot_convert.core.quaternion.apply_sign_policy` gives it:
 
     * ``'keep'``: as given;
     * ``'positive_w'``: w >= 0; where w == 0 the first non-zero of x, y, z is positive;
-    * ``'continuous'``: along the batch, each row in the hemisphere of the row before it
-      (dot >= 0) after that row's own sign was chosen; row 0 in the hemisphere of
-      ``previous`` (w, x, y, z) if given, else kept. Rows containing NaN are skipped: the row
-      after them follows the last finite row.
+    * ``'continuous'``: row i in the hemisphere of row i of ``previous``, the (N, 4) output
+      (w, x, y, z) of the previous call: flipped iff dot(row i, previous[i]) < 0, so a dot
+      of exactly 0 or NaN keeps the row. With ``previous`` None or of another shape than
+      the quaternions (the previous call had another N), every row is kept. Rows are
+      never compared with each other.
 
-    :raises RotationError: with reason 'option' for an unknown policy.
+    :raises RotationError: with reason 'option' for an unknown policy; 'shape' for a
+        ``previous`` that is not an array of numbers.
     """
     _check_option(policy, SIGN_POLICIES, 'the sign policy')
     q = np.asarray(quaternions, dtype=np.float64)
@@ -354,44 +366,28 @@ def apply_sign_policy(quaternions, policy: str, previous=None) -> np.ndarray:
         out[flip] *= -1.0
         out[zero_w, 0] = 0.0
         return out
-    finite = ~np.isnan(q).any(axis=1)
-    rows = None if finite.all() else np.flatnonzero(finite)
-    v = q if rows is None else q[rows]
-    n = v.shape[0]
-    if n == 0:
-        return q
-    w, x, y, z = _components(v)
-    # dot(row i, row i - 1) in the scalar path's order of summation; dot(row 0, previous).
-    dot = np.empty(n)
-    np.multiply(w[1:], w[:-1], out=dot[1:])
-    dot[1:] += x[1:] * x[:-1]
-    dot[1:] += y[1:] * y[:-1]
-    dot[1:] += z[1:] * z[:-1]
     if previous is None:
-        dot[0] = 0.0
-    else:
-        try:
-            pw, px, py, pz = (float(c) for c in previous)
-        except (TypeError, ValueError):
-            raise RotationError(
-                'expected a previous quaternion of 4 numbers (w, x, y, z), '
-                f'got {previous!r}', 'shape') from None
-        dot[0] = float(w[0]) * pw + float(x[0]) * px + float(y[0]) * py + float(z[0]) * pz
-    # Row i is flipped iff row i - 1 was flipped XOR dot_i < 0, except that a dot of exactly
-    # 0 keeps row i as it is (the scalar tie rule), which restarts the chain there.
-    flip = np.logical_xor.accumulate(dot < 0.0)
-    tie = dot == 0.0
-    if tie.any():
-        last = np.maximum.accumulate(np.where(tie, np.arange(n), -1))
-        base = flip[np.maximum(last, 0)] & (last >= 0)
-        flip ^= base
+        return q
+    try:
+        p = np.asarray(previous, dtype=np.float64)
+    except (TypeError, ValueError):
+        raise RotationError(
+            'expected a previous array of quaternions (N, 4) (w, x, y, z), '
+            f'got {previous!r}', 'shape') from None
+    if p.shape != q.shape:
+        return q
+    # dot(row i, previous[i]) summed in the scalar path's order.
+    w, x, y, z = _components(q)
+    pw, px, py, pz = _components(p)
+    dot = w * pw
+    dot += x * px
+    dot += y * py
+    dot += z * pz
+    flip = dot < 0.0
     if not flip.any():
         return q
     out = q.copy()
-    if rows is None:
-        out[flip] *= -1.0
-    else:
-        out[rows[flip]] *= -1.0
+    out[flip] *= -1.0
     return out
 
 

@@ -301,8 +301,10 @@ def apply_sign_policy(q, policy: str, previous=None) -> Quaternion:
     * ``'keep'``: ``q`` as computed.
     * ``'positive_w'``: ``w >= 0``; if ``w == 0``, the first non-zero of ``x, y, z`` is
       positive (``w`` is then returned as +0.0).
-    * ``'continuous'``: the hemisphere of ``previous``, ``dot(q, previous) >= 0`` (a tie keeps
-      ``q``); with ``previous`` None it behaves like ``'keep'``.
+    * ``'continuous'``: the hemisphere of ``previous``, ``dot(q, previous) >= 0`` (a tie or a
+      NaN dot keeps ``q``); with ``previous`` None it behaves like ``'keep'``. The batch
+      policy (:func:`rot_convert.core.batch.apply_sign_policy`) applies exactly this to each
+      row against the same row of the previous call's output.
 
     :raises RotationError: ``'option'`` for a policy not in :data:`SIGN_POLICIES`;
         ``'shape'`` for a ``previous`` that is not 4 numbers.
