@@ -23,6 +23,7 @@ from rot_convert.core.errors import RotationError
 from rot_convert.core.report import GIMBAL_LOCK_EPS
 from rot_convert.core.report import Level
 from rot_convert.core.report import Thresholds
+from rot_convert.core.report import warn_rules
 from scipy.spatial.transform import Rotation
 
 TOL = 2e-15
@@ -387,6 +388,19 @@ def test_thresholds_reach_levels_and_reports():
     thresholds = Thresholds(gimbal_warn_margin=0.3, axis_angle_warn_margin=0.5,
                             norm_tolerance=1e-4, max_norm_error=0.05)
     check_against_scalar(q, 'quaternion', thresholds=thresholds)
+
+
+def test_warn_rules_are_the_same_on_floats_and_arrays():
+    rng = np.random.default_rng(53)
+    thresholds = Thresholds(gimbal_warn_margin=0.3, axis_angle_warn_margin=0.5,
+                            norm_tolerance=1e-4, orthonormality_tolerance=1e-3)
+    n = 400
+    figures = (rng.uniform(0.0, 0.6, n), rng.random(n) < 0.1, rng.uniform(0.0, 1.0, n),
+               rng.choice([0.0, 1e-5, 2e-4, np.nan], n), rng.choice([0.0, 5e-4, 2e-3], n))
+    arrays = warn_rules(*figures, thresholds)
+    for index in range(n):
+        row = [f[index].item() for f in figures]
+        assert [bool(a[index]) for a in arrays] == list(warn_rules(*row, thresholds)), row
 
 
 float_or_special = st.one_of(

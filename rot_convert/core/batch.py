@@ -78,6 +78,7 @@ from rot_convert.core.report import Level
 from rot_convert.core.report import make_report
 from rot_convert.core.report import SingularityReport
 from rot_convert.core.report import Thresholds
+from rot_convert.core.report import warn_rules
 
 ON_ERROR = ('raise', 'mask')
 
@@ -982,12 +983,13 @@ def _levels(
     valid: np.ndarray,
     thresholds: Thresholds,
 ) -> np.ndarray:
-    """Return the report levels (int8) with the rules of report.make_report."""
-    warn = locked | (margin < thresholds.gimbal_warn_margin)
-    warn |= (PI - angle) < thresholds.axis_angle_warn_margin
-    warn |= norm_error > thresholds.norm_tolerance
-    warn |= error > thresholds.orthonormality_tolerance
-    level = warn.astype(np.int8)
+    """Return the report levels (int8) by report.warn_rules; rejected rows are ERROR."""
+    near_lock, near_pi, normalised, projected = warn_rules(
+        margin, locked, PI - angle, norm_error, error, thresholds)
+    near_lock |= near_pi
+    near_lock |= normalised
+    near_lock |= projected
+    level = near_lock.astype(np.int8)
     level[~valid] = Level.ERROR
     return level
 

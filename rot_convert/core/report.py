@@ -104,6 +104,37 @@ class SingularityReport(NamedTuple):
         }
 
 
+def warn_rules(
+    gimbal_margin,
+    at_gimbal_lock,
+    margin_pi,
+    norm_error,
+    orthonormality_error,
+    thresholds: Thresholds = DEFAULT_THRESHOLDS,
+) -> tuple:
+    """
+    Return ``(near_lock, near_pi, normalised, projected)``: the rules that make a report WARN.
+
+    The one statement of the level rules, for :func:`make_report` (floats and bools) and for
+    the batch path's levels (numpy arrays, element-wise; a NaN figure breaks no rule). A
+    conversion is WARN if any rule holds and OK otherwise (near theta = 0 alone stays OK);
+    ERROR is for rejected input, which the scalar path raises and the batch path masks.
+
+    :param gimbal_margin: radians from the middle angle to its singular value.
+    :param at_gimbal_lock: whether the lock rule was applied (bool, or a bool array).
+    :param margin_pi: pi - theta.
+    :param norm_error: | ||q|| - 1 | of an input quaternion.
+    :param orthonormality_error: ||R^T R - I||_F of an input matrix.
+    :param thresholds: the limits.
+    """
+    return (
+        at_gimbal_lock | (gimbal_margin < thresholds.gimbal_warn_margin),
+        margin_pi < thresholds.axis_angle_warn_margin,
+        norm_error > thresholds.norm_tolerance,
+        orthonormality_error > thresholds.orthonormality_tolerance,
+    )
+
+
 def make_report(
     sequence: str,
     gimbal_margin: float,
@@ -127,11 +158,9 @@ def make_report(
     :param determinant: det R of an input matrix.
     """
     margin_pi = math.pi - angle
-    near_lock = at_gimbal_lock or gimbal_margin < thresholds.gimbal_warn_margin
+    near_lock, near_pi, normalised, projected = warn_rules(
+        gimbal_margin, at_gimbal_lock, margin_pi, norm_error, orthonormality_error, thresholds)
     near_zero = angle < thresholds.axis_angle_warn_margin
-    near_pi = margin_pi < thresholds.axis_angle_warn_margin
-    normalised = norm_error > thresholds.norm_tolerance
-    projected = orthonormality_error > thresholds.orthonormality_tolerance
     if not (near_lock or near_zero or near_pi or normalised or projected):
         return _new(SingularityReport, (
             _OK, (), sequence, gimbal_margin, False, False, angle, margin_pi,
