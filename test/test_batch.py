@@ -479,7 +479,45 @@ def test_bad_options_raise():
 def test_empty_batches():
     result = batch.convert_quaternions(np.zeros((0, 4)), sign='continuous')
     assert len(result) == 0 and result.euler.shape == (0, 3)
+    assert result.matrix.shape == (0, 3, 3)
     assert batch.convert_matrices(np.zeros((0, 3, 3))).quaternion.shape == (0, 4)
+
+
+EMPTY_Q, EMPTY_R, EMPTY_V = np.empty((0, 4)), np.empty((0, 3, 3)), np.empty((0, 3))
+
+
+@pytest.mark.parametrize('name, args, shapes', [
+    ('_check_quaternions', (EMPTY_Q,), [(0, 4), (0,)]),
+    ('_matrix_from_quaternion', (EMPTY_Q,), [(0, 3, 3)]),
+    ('_quaternion_from_matrix', (EMPTY_R,), [(0, 4)]),
+    ('apply_sign_policy', (EMPTY_Q, 'positive_w'), [(0, 4)]),
+    ('apply_sign_policy', (EMPTY_Q, 'continuous', EMPTY_Q), [(0, 4)]),
+    ('_axis_angle_from_quaternion', (EMPTY_Q,), [(0, 3), (0,)]),
+    ('_rotation_vector_from_quaternion', (EMPTY_Q,), [(0, 3)]),
+    ('_quaternion_from_rotation_vector', (EMPTY_V,), [(0, 4)]),
+    ('_matrix_from_rotation_vector', (EMPTY_V,), [(0, 3, 3)]),
+    ('_rotation_vector_from_matrix', (EMPTY_R,), [(0, 3)]),
+    ('_axis_angle_from_matrix', (EMPTY_R,), [(0, 3), (0,)]),
+    ('_check_matrices', (EMPTY_R,), [(0, 3, 3), (0,), (0,)]),
+    ('_determinant', (EMPTY_R,), [(0,)]),
+    ('_orthonormality_error', (EMPTY_R,), [(0,)]),
+    ('_nearest_rotation', (EMPTY_R,), [(0, 3, 3)]),
+    ('_quaternion_from_euler', (EMPTY_V, 'ZYX'), [(0, 4)]),
+    ('_euler_from_quaternion_with_margin', (EMPTY_Q, 'xyx'), [(0, 3), (0,), (0,)]),
+    ('_euler_from_matrix_with_margin', (EMPTY_R, 'XZX'), [(0, 3), (0,), (0,)]),
+])
+def test_every_batch_function_takes_n_0(name, args, shapes):
+    out = getattr(batch, name)(*args)
+    out = out if isinstance(out, tuple) else (out,)
+    assert [o.shape for o in out] == shapes
+
+
+@pytest.mark.parametrize('kind, empty', [
+    ('quaternion', EMPTY_Q), ('euler', EMPTY_V), ('axis_angle', EMPTY_V), ('matrix', EMPTY_R)])
+def test_every_converter_takes_n_0(kind, empty):
+    result = batch.CONVERTERS[kind](empty, on_error='mask')
+    assert len(result) == 0 and result.matrix.shape == (0, 3, 3)
+    assert result.quaternion.shape == (0, 4) and result.level.shape == (0,)
 
 
 def test_continuous_follows_the_previous_call_element_by_element():
@@ -539,3 +577,8 @@ def test_agrees_with_scipy_on_other_maps():
     noisy = r + rng.normal(size=r.shape) * 1e-3
     assert np.abs(batch._nearest_rotation(noisy) - Rotation.from_matrix(noisy).as_matrix()
                   ).max() <= 1e-14
+
+
+def test_converters_are_keyed_as_the_scalar_ones():
+    assert list(batch.CONVERTERS) == list(sc.CONVERTERS)
+    assert batch.CONVERTERS['axis_angle'] is batch.convert_rotation_vectors

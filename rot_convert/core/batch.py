@@ -153,7 +153,7 @@ def _components(quaternions: np.ndarray) -> tuple:
 def _stack(columns, shape: tuple) -> np.ndarray:
     """Stack component arrays into a new array of ``shape`` (N, ...) in C order."""
     out = np.empty(shape)
-    flat = out.reshape(shape[0], -1)
+    flat = out.reshape(shape[0], len(columns))   # not -1: that fails for N = 0
     for index, column in enumerate(columns):
         flat[:, index] = column
     return out
