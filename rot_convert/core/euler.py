@@ -264,12 +264,14 @@ def check_euler(angles) -> tuple:
 
 
 def _angles(angles) -> tuple:
-    """Unpack 3 finite angles fast; fall back to :func:`check_euler` for its error."""
+    """Unpack 3 finite float angles fast; anything else goes through :func:`check_euler`."""
     try:
         t1, t2, t3 = angles
-        # x - x is 0.0 for a finite x and NaN for NaN or +-inf, without overflow.
-        if (t1 - t1) + (t2 - t2) + (t3 - t3) == 0.0:
-            return float(t1), float(t2), float(t3)
+        # x - x is 0.0 for a finite x and NaN for NaN or +-inf, without overflow. Only
+        # floats take this path: a bool would pass the test too.
+        if (t1.__class__ is t2.__class__ is t3.__class__ is float
+                and (t1 - t1) + (t2 - t2) + (t3 - t3) == 0.0):
+            return t1, t2, t3
     except (TypeError, ValueError):
         pass
     return check_euler(angles)

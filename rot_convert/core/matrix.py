@@ -27,8 +27,8 @@ from numbers import Real
 
 from rot_convert.core.errors import RotationError
 from rot_convert.core.validation import describe
+from rot_convert.core.validation import floats
 from rot_convert.core.validation import NOT_SEQUENCES
-from rot_convert.core.validation import real
 from rot_convert.core.validation import type_name
 
 _MATRIX_FORM = 'a 3x3 rotation matrix (3 rows of 3 finite numbers)'
@@ -192,7 +192,7 @@ def _matrix_floats(R) -> tuple:
                 f'expected {_MATRIX_FORM}, got {describe(R)}: row {k} has '
                 f'{len(items)} values', 'shape')
         values.extend(items)
-    return tuple([real(v, _MATRIX_FORM, R) for v in values])
+    return floats(values, _MATRIX_FORM, R)
 
 
 def check_matrix(R, orthonormality_tolerance: float = 1e-6,

@@ -8,7 +8,8 @@ The scalar checks (:func:`~rot_convert.core.quaternion.check_quaternion`,
 helpers. A real number is an instance of :class:`numbers.Real` that is not a bool: ints,
 floats, numpy integer and floating scalars, fractions. Strings (numeric or not), bytes, None,
 bools (``numpy.bool_`` included), complex numbers and nested sequences are not: they are a
-``'shape'`` error.
+``'shape'`` error. The element types are checked before the values, so an input with an
+element of the wrong type is a ``'shape'`` error even if another element is NaN.
 """
 
 from math import isfinite
@@ -17,7 +18,8 @@ from numbers import Real
 from rot_convert.core.errors import RotationError
 
 __all__ = [
-    'NOT_SEQUENCES', 'describe', 'is_real', 'length_error', 'real', 'reals', 'type_name',
+    'NOT_SEQUENCES', 'describe', 'floats', 'is_real', 'is_real_type', 'length_error', 'real',
+    'reals', 'type_name',
 ]
 
 #: Containers that are never a sequence of numbers, though iterable.
@@ -50,9 +52,14 @@ def type_name(value) -> str:
     return 'None' if value is None else type(value).__name__
 
 
+def is_real_type(kind: type) -> bool:
+    """Return True for the type of an accepted element: a :class:`numbers.Real`, not bool."""
+    return issubclass(kind, Real) and not issubclass(kind, bool)
+
+
 def is_real(value) -> bool:
     """Return True for an accepted element: a :class:`numbers.Real` that is not a bool."""
-    return value.__class__ is float or (isinstance(value, Real) and not isinstance(value, bool))
+    return value.__class__ is float or is_real_type(type(value))
 
 
 def _type_error(value, form: str, whole) -> RotationError:
@@ -97,6 +104,20 @@ def length_error(value, form: str, count: int) -> RotationError:
     return RotationError(f'expected {form}, got {got}', 'shape')
 
 
+def floats(items, form: str, whole) -> tuple:
+    """
+    Convert elements to a tuple of finite floats: 'shape' first, then 'non_finite'.
+
+    Every element's type is checked before any value, so the reason does not depend on the
+    order of the elements (and is the batch path's, which rejects a whole array of a wrong
+    element type before it looks at any value).
+    """
+    for item in items:
+        if not is_real(item):
+            raise _type_error(item, form, whole)
+    return tuple([real(item, form, whole) for item in items])
+
+
 def reals(value, count: int, form: str) -> tuple:
     """Convert a sequence of exactly ``count`` real numbers to a tuple of finite floats."""
     if isinstance(value, NOT_SEQUENCES):
@@ -107,4 +128,4 @@ def reals(value, count: int, form: str) -> tuple:
         raise length_error(value, form, count) from None
     if len(items) != count:
         raise length_error(value, form, count)
-    return tuple([real(item, form, value) for item in items])
+    return floats(items, form, value)
