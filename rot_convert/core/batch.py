@@ -79,6 +79,9 @@ from rot_convert.core.report import make_report
 from rot_convert.core.report import SingularityReport
 from rot_convert.core.report import Thresholds
 from rot_convert.core.report import warn_rules
+from rot_convert.core.validation import describe
+from rot_convert.core.validation import is_real_type
+from rot_convert.core.validation import type_name
 
 ON_ERROR = ('raise', 'mask')
 
@@ -100,18 +103,49 @@ def _quiet(function):
 
 
 def _as_rows(values, tail: tuple, what: str) -> np.ndarray:
-    """Return ``values`` as a float64 array of shape (N,) + tail, or raise 'shape'."""
-    try:
+    """
+    Return ``values`` as a float64 array of shape (N,) + tail, or raise 'shape'.
+
+    The elements accepted are the scalar path's (:mod:`rot_convert.core.validation`): a
+    numpy array of integer or floating dtype, or (nested sequences, object arrays) elements
+    that are real numbers and not bools. A bool, a string (numeric or not), None, a complex
+    number or a sequence where a number belongs makes the whole call a 'shape' error, as a
+    wrong shape does.
+    """
+    form = f'an array of shape (N, {", ".join(map(str, tail))}) of {what}'
+    if isinstance(values, np.ndarray) and values.dtype.kind in 'fiu':
         array = np.asarray(values, dtype=np.float64)
+    elif isinstance(values, np.ndarray) and values.dtype.kind != 'O':
+        raise RotationError(
+            f'expected {form}, got values that are not numbers: an array of dtype '
+            f'{values.dtype}', 'shape')
+    else:
+        array = _real_array(values, form)
+    if array.ndim != 1 + len(tail) or array.shape[1:] != tail:
+        raise RotationError(f'expected {form}, got shape {array.shape}', 'shape')
+    return array
+
+
+def _real_array(values, form: str) -> np.ndarray:
+    """Convert nested sequences (or an object array) of real numbers to float64, or raise."""
+    try:
+        objects = np.array(values, dtype=object)
     except (TypeError, ValueError) as error:
         raise RotationError(
-            f'expected an array of shape (N, {", ".join(map(str, tail))}) of {what}, '
-            f'got values that are not numbers ({error})', 'shape') from None
-    if array.ndim != 1 + len(tail) or array.shape[1:] != tail:
+            f'expected {form}, got values that are not numbers ({error})', 'shape') from None
+    flat = objects.reshape(-1)
+    # One Python call per element (type), then one check per distinct type.
+    bad = {kind for kind in set(map(type, flat)) if not is_real_type(kind)}
+    if bad:
+        item = next(item for item in flat if type(item) in bad)
         raise RotationError(
-            f'expected an array of shape (N, {", ".join(map(str, tail))}) of {what}, '
-            f'got shape {array.shape}', 'shape')
-    return array
+            f'expected {form}, got values that are not numbers: element {describe(item)} '
+            f'is {type_name(item)}, not a real number', 'shape')
+    try:
+        return flat.astype(np.float64).reshape(objects.shape)
+    except (TypeError, ValueError, OverflowError) as error:
+        raise RotationError(
+            f'expected {form}, got values that are not numbers ({error})', 'shape') from None
 
 
 def _check_option(value: str, options: tuple, name: str) -> None:
