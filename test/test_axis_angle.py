@@ -383,12 +383,12 @@ def test_axis_angle_rejects(axis, angle, reason, match):
         assert info.value.reason == reason
 
 
-def test_huge_rotation_vectors_stay_finite():
-    for rv in [(1e200, 0.0, 0.0), (1e200, 1e200, -1e200)]:
-        q = quaternion_from_rotation_vector(rv)
-        assert abs(math.fsum(c * c for c in q) - 1.0) <= 1e-15
-        R = matrix_from_rotation_vector(rv)
-        assert all(math.isfinite(x) for row in R for x in row)
+@pytest.mark.parametrize('rv', [(1e200, 0.0, 0.0), (1e200, 1e200, -1e200)])
+def test_huge_rotation_vectors_stay_finite(rv):
+    q = quaternion_from_rotation_vector(rv)
+    assert abs(math.fsum(c * c for c in q) - 1.0) <= 1e-15
+    R = matrix_from_rotation_vector(rv)
+    assert all(math.isfinite(x) for row in R for x in row)
 
 
 EPS = 2.0 ** -52

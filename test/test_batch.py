@@ -79,30 +79,29 @@ def wrapped(a, b):
 
 # --------------------------------------------------------------------------- scalar agreement
 
+@pytest.mark.parametrize('path', ['quaternion', 'matrix'])
 @pytest.mark.parametrize('sequence', SEQUENCES)
-def test_euler_matches_scalar_in_every_sequence(sequence):
+def test_euler_matches_scalar_in_every_sequence(sequence, path):
     rng = np.random.default_rng(sum(map(ord, sequence)))
     q = np.vstack([
         unit_quaternions(rng, 400), special_quaternions(),
         batch._quaternion_from_euler(near_lock_angles(rng, sequence, 400), sequence)])
-    matrices = batch._matrix_from_quaternion(q)
-    for path, values, scalar in (
-            ('quaternion', q, se.euler_from_quaternion_with_margin),
-            ('matrix', matrices, se.euler_from_matrix_with_margin)):
-        function = getattr(batch, f'_euler_from_{path}_with_margin')
-        angles, margin, locked = function(values, sequence)
-        expected = [scalar(row, sequence) for row in rows_of(values)]
-        s_angles = np.array([e[0] for e in expected])
-        s_margin = np.array([e[1] for e in expected])
-        s_locked = np.array([e[2] for e in expected])
-        assert wrapped(angles, s_angles).max() <= TOL, path
-        assert np.abs(margin - s_margin).max() <= TOL, path
-        decided = np.abs(s_margin - GIMBAL_LOCK_EPS) > LOCK_BAND
-        assert np.array_equal(locked[decided], s_locked[decided]), path
-        assert locked.sum() > 50, 'the inputs must exercise the lock rule'
-        # Lock rule: third angle exactly 0 at lock; ranges as documented.
-        assert np.all(angles[locked, 2] == 0.0)
-        assert np.all((angles[:, [0, 2]] > -math.pi) & (angles[:, [0, 2]] <= math.pi))
+    values = q if path == 'quaternion' else batch._matrix_from_quaternion(q)
+    scalar = getattr(se, f'euler_from_{path}_with_margin')
+    function = getattr(batch, f'_euler_from_{path}_with_margin')
+    angles, margin, locked = function(values, sequence)
+    expected = [scalar(row, sequence) for row in rows_of(values)]
+    s_angles = np.array([e[0] for e in expected])
+    s_margin = np.array([e[1] for e in expected])
+    s_locked = np.array([e[2] for e in expected])
+    assert wrapped(angles, s_angles).max() <= TOL, path
+    assert np.abs(margin - s_margin).max() <= TOL, path
+    decided = np.abs(s_margin - GIMBAL_LOCK_EPS) > LOCK_BAND
+    assert np.array_equal(locked[decided], s_locked[decided]), path
+    assert locked.sum() > 50, 'the inputs must exercise the lock rule'
+    # Lock rule: third angle exactly 0 at lock; ranges as documented.
+    assert np.all(angles[locked, 2] == 0.0)
+    assert np.all((angles[:, [0, 2]] > -math.pi) & (angles[:, [0, 2]] <= math.pi))
 
 
 @pytest.mark.parametrize('sequence', ['xyz', 'ZYX', 'zxz', 'YXY'])

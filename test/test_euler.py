@@ -129,14 +129,17 @@ def test_sequence_names():
     assert sum(s.isupper() for s in SEQUENCES) == 12
     assert len(TB) == 12 and len(PROPER) == 12
     assert SEQUENCE_ALIASES == {'rpy': 'xyz'}
-    for name in SEQUENCES:
-        parsed = parse_sequence(name)
-        assert isinstance(parsed, EulerSequence)
-        assert parsed.name == name
-        assert parsed.extrinsic == name.islower()
-        assert parsed.axes == tuple('xyz'.index(c) for c in name.lower())
-        assert parsed.proper == (name[0] == name[2])
-        assert parse_sequence(name) is parsed  # cached
+
+
+@pytest.mark.parametrize('name', SEQUENCES)
+def test_parse_sequence(name):
+    parsed = parse_sequence(name)
+    assert isinstance(parsed, EulerSequence)
+    assert parsed.name == name
+    assert parsed.extrinsic == name.islower()
+    assert parsed.axes == tuple('xyz'.index(c) for c in name.lower())
+    assert parsed.proper == (name[0] == name[2])
+    assert parse_sequence(name) is parsed  # cached
 
 
 def test_sequence_fields():
@@ -450,16 +453,20 @@ def test_scipy_near_lock_is_what_we_improve_on():
 
 # -- ranges --------------------------------------------------------------------------------
 
+@pytest.mark.parametrize('first, third', [
+    (-PI, -PI), (PI, PI), (-PI, 0.1), (3 * PI, -5 * PI)])
 @pytest.mark.parametrize('seq', SEQUENCES)
-def test_minus_pi_maps_to_pi(seq):
+def test_minus_pi_maps_to_pi(seq, first, third):
     middle = 0.5 if parse_sequence(seq).proper else 0.25
-    for angles in [(-PI, middle, -PI), (PI, middle, PI), (-PI, middle, 0.1),
-                   (3 * PI, middle, -5 * PI)]:
-        expected = [PI if abs(abs(a) % (2 * PI) - PI) < 1e-9 else a for a in angles]
-        for out in (euler_from_quaternion(quaternion_from_euler(angles, seq), seq),
-                    euler_from_matrix(matrix_from_euler(angles, seq), seq)):
-            check_ranges(out, seq)
-            assert all(wrapped(a - b) < 1e-14 for a, b in zip(out, expected))
+    angles = (first, middle, third)
+    expected = [PI if abs(abs(a) % (2 * PI) - PI) < 1e-9 else a for a in angles]
+    for out in (euler_from_quaternion(quaternion_from_euler(angles, seq), seq),
+                euler_from_matrix(matrix_from_euler(angles, seq), seq)):
+        check_ranges(out, seq)
+        assert all(wrapped(a - b) < 1e-14 for a, b in zip(out, expected))
+
+
+def test_signed_zero_matrices_give_plus_pi():
     # Exact matrices with signed zeros: atan2(-0.0, -1.0) = -pi must come out as +pi.
     rx_pi = ((1.0, 0.0, 0.0), (0.0, -1.0, -0.0), (0.0, -0.0, -1.0))
     assert euler_from_matrix(rx_pi, 'xyz') == (PI, 0.0, 0.0)
@@ -494,20 +501,23 @@ def test_large_input_angles():
 def test_check_euler():
     assert check_euler((1, 2.5, np.float32(0.5))) == (1.0, 2.5, 0.5)
     assert all(type(a) is float for a in check_euler([1, 2, np.int64(3)]))
-    for bad, reason in [((0.0, 0.0), 'shape'), ((0.0, 0.0, 0.0, 0.0), 'shape'), (None, 'shape'),
-                        ('abc', 'shape'), ((0.0, '1', 0.0), 'shape'), (1.0, 'shape'),
-                        ((0.0, 1j, 0.0), 'shape'),
-                        ((0.0, math.nan, 0.0), 'non_finite'),
-                        ((math.inf, 0.0, 0.0), 'non_finite')]:
-        with pytest.raises(RotationError, match='Euler angles: 3 finite numbers') as info:
-            check_euler(bad)
-        assert info.value.reason == reason
-        with pytest.raises(RotationError) as info:
-            quaternion_from_euler(bad)
-        assert info.value.reason == reason
-        with pytest.raises(RotationError) as info:
-            matrix_from_euler(bad, 'ZXZ')
-        assert info.value.reason == reason
+
+
+@pytest.mark.parametrize('bad, reason', [
+    ((0.0, 0.0), 'shape'), ((0.0, 0.0, 0.0, 0.0), 'shape'), (None, 'shape'), ('abc', 'shape'),
+    ((0.0, '1', 0.0), 'shape'), (1.0, 'shape'), ((0.0, 1j, 0.0), 'shape'),
+    ((True, 0.0, 0.0), 'shape'), ((math.nan, False, 0.0), 'shape'),
+    ((0.0, math.nan, 0.0), 'non_finite'), ((math.inf, 0.0, 0.0), 'non_finite')])
+def test_check_euler_rejects(bad, reason):
+    with pytest.raises(RotationError, match='Euler angles: 3 finite numbers') as info:
+        check_euler(bad)
+    assert info.value.reason == reason
+    with pytest.raises(RotationError) as info:
+        quaternion_from_euler(bad)
+    assert info.value.reason == reason
+    with pytest.raises(RotationError) as info:
+        matrix_from_euler(bad, 'ZXZ')
+    assert info.value.reason == reason
 
 
 def test_unwrap_euler():

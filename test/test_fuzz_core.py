@@ -513,19 +513,28 @@ WRONG_ARRAYS = (
 )
 
 
-@pytest.mark.parametrize('name, tail', [
+BATCH_CONVERTERS = [
     ('convert_quaternions', (4,)), ('convert_eulers', (3,)),
-    ('convert_rotation_vectors', (3,)), ('convert_matrices', (3, 3))])
+    ('convert_rotation_vectors', (3,)), ('convert_matrices', (3, 3))]
+
+
+@pytest.mark.parametrize('values', WRONG_ARRAYS, ids=[
+    f'{i}-{type(v).__name__}{getattr(v, "shape", "")}' for i, v in enumerate(WRONG_ARRAYS)])
+@pytest.mark.parametrize('name, tail', BATCH_CONVERTERS)
+def test_batch_wrong_arrays_are_shape_errors(name, tail, values) -> None:
+    from rot_convert.core import batch
+    if isinstance(values, np.ndarray) and values.shape[1:] == tail:
+        return   # a valid (here empty) array of this kind
+    for on_error in ('raise', 'mask'):
+        with pytest.raises(RotationError) as raised:
+            getattr(batch, name)(values, on_error=on_error)
+        expect_error(raised.value, {'shape'})
+
+
+@pytest.mark.parametrize('name, tail', BATCH_CONVERTERS)
 def test_batch_whole_call_errors(name, tail) -> None:
     from rot_convert.core import batch
     function = getattr(batch, name)
-    for values in WRONG_ARRAYS:
-        if isinstance(values, np.ndarray) and values.shape[1:] == tail:
-            continue
-        for on_error in ('raise', 'mask'):
-            with pytest.raises(RotationError) as raised:
-                function(values, on_error=on_error)
-            expect_error(raised.value, {'shape'})
     good = np.zeros((2,) + tail)
     with pytest.raises(RotationError) as raised:
         function(good, sequence='xyzx', on_error='mask')
