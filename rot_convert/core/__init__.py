@@ -3,8 +3,9 @@ Pure-Python rotation conversions with singularity reports; no ROS imports.
 
 The scalar path (this package's modules, re-exported here) works on plain floats with the
 ``math`` module and is what the node calls per message. The batch path,
-:mod:`rot_convert.core.batch`, has the same functions on numpy arrays of N rotations; it is
-not imported here, so that importing the scalar core does not import numpy.
+:mod:`rot_convert.core.batch`, is the numpy backend: the same converters on arrays of N
+rotations (``batch.CONVERTERS``, keyed as :data:`rot_convert.core.convert.CONVERTERS`); it
+is not imported here, so that importing the scalar core does not import numpy.
 
 Functions are named ``<to>_from_<from>``; quaternions are Hamilton and scalar first,
 ``Quaternion(w, x, y, z)``. Every convention is stated in ``docs/conventions.md``.
