@@ -383,12 +383,12 @@ def test_axis_angle_rejects(axis, angle, reason, match):
         assert info.value.reason == reason
 
 
-def test_huge_rotation_vectors_stay_finite():
-    for rv in [(1e200, 0.0, 0.0), (1e200, 1e200, -1e200)]:
-        q = quaternion_from_rotation_vector(rv)
-        assert abs(math.fsum(c * c for c in q) - 1.0) <= 1e-15
-        R = matrix_from_rotation_vector(rv)
-        assert all(math.isfinite(x) for row in R for x in row)
+@pytest.mark.parametrize('rv', [(1e200, 0.0, 0.0), (1e200, 1e200, -1e200)])
+def test_huge_rotation_vectors_stay_finite(rv):
+    q = quaternion_from_rotation_vector(rv)
+    assert abs(math.fsum(c * c for c in q) - 1.0) <= 1e-15
+    R = matrix_from_rotation_vector(rv)
+    assert all(math.isfinite(x) for row in R for x in row)
 
 
 EPS = 2.0 ** -52
@@ -402,6 +402,6 @@ def test_subnormal_rotation_vector_keeps_a_unit_axis(rv: tuple) -> None:
     q = quaternion_from_rotation_vector(rv)
     axis, angle = axis_angle_from_quaternion(q)
     assert abs(math.hypot(*axis) - 1.0) <= 2 * EPS
-    baxis, _ = batch.axis_angle_from_quaternion(np.array([q]))
+    baxis, _ = batch._axis_angle_from_quaternion(np.array([q]))
     assert abs(float(np.linalg.norm(baxis[0])) - 1.0) <= 2 * EPS
     assert np.allclose(baxis[0], axis, rtol=0, atol=4 * EPS)

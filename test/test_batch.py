@@ -23,6 +23,7 @@ from rot_convert.core.errors import RotationError
 from rot_convert.core.report import GIMBAL_LOCK_EPS
 from rot_convert.core.report import Level
 from rot_convert.core.report import Thresholds
+from rot_convert.core.report import warn_rules
 from scipy.spatial.transform import Rotation
 
 TOL = 2e-15
@@ -78,37 +79,36 @@ def wrapped(a, b):
 
 # --------------------------------------------------------------------------- scalar agreement
 
+@pytest.mark.parametrize('path', ['quaternion', 'matrix'])
 @pytest.mark.parametrize('sequence', SEQUENCES)
-def test_euler_matches_scalar_in_every_sequence(sequence):
+def test_euler_matches_scalar_in_every_sequence(sequence, path):
     rng = np.random.default_rng(sum(map(ord, sequence)))
     q = np.vstack([
         unit_quaternions(rng, 400), special_quaternions(),
-        batch.quaternion_from_euler(near_lock_angles(rng, sequence, 400), sequence)])
-    matrices = batch.matrix_from_quaternion(q)
-    for path, values, scalar in (
-            ('quaternion', q, se.euler_from_quaternion_with_margin),
-            ('matrix', matrices, se.euler_from_matrix_with_margin)):
-        function = getattr(batch, f'euler_from_{path}_with_margin')
-        angles, margin, locked = function(values, sequence)
-        expected = [scalar(row, sequence) for row in rows_of(values)]
-        s_angles = np.array([e[0] for e in expected])
-        s_margin = np.array([e[1] for e in expected])
-        s_locked = np.array([e[2] for e in expected])
-        assert wrapped(angles, s_angles).max() <= TOL, path
-        assert np.abs(margin - s_margin).max() <= TOL, path
-        decided = np.abs(s_margin - GIMBAL_LOCK_EPS) > LOCK_BAND
-        assert np.array_equal(locked[decided], s_locked[decided]), path
-        assert locked.sum() > 50, 'the inputs must exercise the lock rule'
-        # Lock rule: third angle exactly 0 at lock; ranges as documented.
-        assert np.all(angles[locked, 2] == 0.0)
-        assert np.all((angles[:, [0, 2]] > -math.pi) & (angles[:, [0, 2]] <= math.pi))
+        batch._quaternion_from_euler(near_lock_angles(rng, sequence, 400), sequence)])
+    values = q if path == 'quaternion' else batch._matrix_from_quaternion(q)
+    scalar = getattr(se, f'euler_from_{path}_with_margin')
+    function = getattr(batch, f'_euler_from_{path}_with_margin')
+    angles, margin, locked = function(values, sequence)
+    expected = [scalar(row, sequence) for row in rows_of(values)]
+    s_angles = np.array([e[0] for e in expected])
+    s_margin = np.array([e[1] for e in expected])
+    s_locked = np.array([e[2] for e in expected])
+    assert wrapped(angles, s_angles).max() <= TOL, path
+    assert np.abs(margin - s_margin).max() <= TOL, path
+    decided = np.abs(s_margin - GIMBAL_LOCK_EPS) > LOCK_BAND
+    assert np.array_equal(locked[decided], s_locked[decided]), path
+    assert locked.sum() > 50, 'the inputs must exercise the lock rule'
+    # Lock rule: third angle exactly 0 at lock; ranges as documented.
+    assert np.all(angles[locked, 2] == 0.0)
+    assert np.all((angles[:, [0, 2]] > -math.pi) & (angles[:, [0, 2]] <= math.pi))
 
 
 @pytest.mark.parametrize('sequence', ['xyz', 'ZYX', 'zxz', 'YXY'])
 def test_quaternion_from_euler_matches_scalar(sequence):
     rng = np.random.default_rng(7)
     angles = np.vstack([rng.uniform(-7, 7, (300, 3)), near_lock_angles(rng, sequence, 100)])
-    got = batch.quaternion_from_euler(angles, sequence)
+    got = batch._quaternion_from_euler(angles, sequence)
     expected = np.array([se.quaternion_from_euler(row, sequence) for row in rows_of(angles)])
     assert np.abs(got - expected).max() <= TOL
 
@@ -117,20 +117,20 @@ def test_quaternion_and_matrix_maps_match_scalar():
     rng = np.random.default_rng(11)
     q = np.vstack([unit_quaternions(rng, 2000), special_quaternions()])
     rows = rows_of(q)
-    r = batch.matrix_from_quaternion(q)
+    r = batch._matrix_from_quaternion(q)
     assert np.abs(r - np.array([sq.matrix_from_quaternion(row) for row in rows])).max() <= TOL
-    back = batch.quaternion_from_matrix(r)
+    back = batch._quaternion_from_matrix(r)
     expected = np.array([sq.quaternion_from_matrix(m) for m in rows_of(r)])
     assert np.abs(back - expected).max() <= TOL
     assert np.all(back[:, 0] >= 0.0)
-    axis, angle = batch.axis_angle_from_quaternion(q)
+    axis, angle = batch._axis_angle_from_quaternion(q)
     s_axis_angle = [sa.axis_angle_from_quaternion(row) for row in rows]
     assert np.abs(axis - np.array([a for a, _ in s_axis_angle])).max() <= TOL
     assert np.abs(angle - np.array([t for _, t in s_axis_angle])).max() <= TOL
-    rv = batch.rotation_vector_from_quaternion(q)
+    rv = batch._rotation_vector_from_quaternion(q)
     expected = np.array([sa.rotation_vector_from_quaternion(row) for row in rows])
     assert np.abs(rv - expected).max() <= 4e-15
-    rv_m = batch.rotation_vector_from_matrix(r)
+    rv_m = batch._rotation_vector_from_matrix(r)
     expected = np.array([sa.rotation_vector_from_matrix(m) for m in rows_of(r)])
     assert np.abs(rv_m - expected).max() <= 4e-15
 
@@ -142,34 +142,34 @@ def test_rotation_vector_maps_match_scalar():
     rows = rows_of(rv)
     # One ulp of a long rotation vector's norm moves its angle by that much: scale the bound.
     bound = 2e-15 * np.maximum(1.0, np.linalg.norm(rv, axis=1))
-    q = batch.quaternion_from_rotation_vector(rv)
+    q = batch._quaternion_from_rotation_vector(rv)
     expected = np.array([sa.quaternion_from_rotation_vector(row) for row in rows])
     assert np.all(np.abs(q - expected).max(axis=1) <= bound)
-    r = batch.matrix_from_rotation_vector(rv)
+    r = batch._matrix_from_rotation_vector(rv)
     expected = np.array([sa.matrix_from_rotation_vector(row) for row in rows])
     assert np.all(np.abs(r - expected).max(axis=(1, 2)) <= 2 * bound)
     huge = np.array([(1.0, 0.0, 0.0), (1.5e308, 1.5e308, 1.5e308)])
-    for function in (batch.quaternion_from_rotation_vector, batch.matrix_from_rotation_vector):
+    for function in (batch._quaternion_from_rotation_vector, batch._matrix_from_rotation_vector):
         with pytest.raises(RotationError, match='^row 1: ') as info:
             function(huge)
         assert info.value.reason == 'non_finite'
     # Tiny rotations keep full relative precision in both directions.
     tiny = rng.normal(size=(100, 3)) * 1e-9
-    back = batch.rotation_vector_from_quaternion(batch.quaternion_from_rotation_vector(tiny))
+    back = batch._rotation_vector_from_quaternion(batch._quaternion_from_rotation_vector(tiny))
     assert np.abs(back - tiny).max() <= 1e-24
 
 
 def test_matrix_checks_match_scalar():
     rng = np.random.default_rng(17)
     n = 600
-    r = batch.matrix_from_quaternion(unit_quaternions(rng, n))
+    r = batch._matrix_from_quaternion(unit_quaternions(rng, n))
     noise = rng.choice([0.0, 1e-12, 1e-7, 1e-5, 1e-3, 0.05, 1.0], n)
     r = r + rng.normal(size=(n, 3, 3)) * noise[:, None, None]
     r[1] = -r[1]
     r[2] = 0.0
     r[3, 1, 2] = np.nan
     r[4, 0, 0] = np.inf
-    rotations, error, det, valid, reasons = batch.check_matrices(r, on_error='mask')
+    rotations, error, det, valid, reasons = batch._check_matrices(r, on_error='mask')
     for index, m in enumerate(rows_of(r)):
         try:
             s_rotation, s_error, s_det = sm.check_matrix(m)
@@ -183,42 +183,81 @@ def test_matrix_checks_match_scalar():
         assert abs(det[index] - s_det) <= 1e-15
         assert np.abs(rotations[index] - np.array(s_rotation)).max() <= 1e-14
     assert set(reasons[~valid]) == {'determinant', 'orthonormality', 'non_finite'}
-    assert np.abs(batch.determinant(r[valid]) - det[valid]).max() == 0.0
+    assert np.abs(batch._determinant(r[valid]) - det[valid]).max() == 0.0
 
 
 def test_nearest_rotation_matches_scalar_newton():
     rng = np.random.default_rng(19)
-    r = batch.matrix_from_quaternion(unit_quaternions(rng, 300))
+    r = batch._matrix_from_quaternion(unit_quaternions(rng, 300))
     r = r + rng.normal(size=r.shape) * 0.05
-    got = batch.nearest_rotation(r)
+    got = batch._nearest_rotation(r)
     expected = np.array([sm.nearest_rotation(m) for m in rows_of(r)])
     assert np.abs(got - expected).max() <= 1e-14
-    assert np.abs(batch.orthonormality_error(got)).max() <= 4e-15
+    assert np.abs(batch._orthonormality_error(got)).max() <= 4e-15
     with pytest.raises(RotationError, match=r'row 1: .*det') as info:
-        batch.nearest_rotation(np.stack([np.eye(3), -np.eye(3)]))
+        batch._nearest_rotation(np.stack([np.eye(3), -np.eye(3)]))
     assert info.value.reason == 'determinant'
 
 
+def previous_quaternions(rng, q):
+    """Return an (N, 4) previous output for ``q``: random rows, ties (dot 0) and NaN rows."""
+    previous = unit_quaternions(rng, len(q))
+    # Rows orthogonal to q (a dot of exactly 0 keeps the row), and rejected previous rows.
+    previous[::7] = np.column_stack((-q[::7, 1], q[::7, 0], -q[::7, 3], q[::7, 2]))
+    previous[3::11] = np.nan
+    return previous
+
+
 @pytest.mark.parametrize('policy', ['keep', 'positive_w', 'continuous'])
-def test_sign_policies_match_scalar_chain(policy):
+def test_sign_policies_match_scalar(policy):
     rng = np.random.default_rng(23)
     q = np.vstack([unit_quaternions(rng, 500), special_quaternions()])
-    # Runs of small steps with sign flips, and rows with a dot of exactly 0 to the previous.
     q[100:200] = np.cumsum(rng.normal(size=(100, 4)) * 0.05, axis=0) + (1.0, 0.0, 0.0, 0.0)
     q[100:200] *= rng.choice([-1.0, 1.0], (100, 1))
     q[300:306] = [(1, 0, 0, 0), (0, 1, 0, 0), (0, -1, 0, 0), (0, 0, 1, 0), (-1, 0, 0, 0),
                   (0, 0, 0, 1)]
-    for previous in (None, (0.0, 0.0, 0.0, -1.0)):
-        got = batch.apply_sign_policy(q, policy, previous)
-        last = previous
+    previous = previous_quaternions(rng, q)
+    got = batch.apply_sign_policy(q, policy, previous)
+    for index, row in enumerate(rows_of(q)):
+        expected = sq.apply_sign_policy(row, policy, previous[index].tolist())
+        assert got[index].tolist() == list(expected), index
+    if policy == 'continuous':
+        assert (got[:, 0] != q[:, 0]).any(), 'some rows must flip'
+    # No previous, or one of another N: every row kept as the scalar policy without one.
+    for other in (None, previous[:-1], previous[0]):
+        got = batch.apply_sign_policy(q, policy, other)
         for index, row in enumerate(rows_of(q)):
-            expected = sq.apply_sign_policy(row, policy, last)
-            assert got[index].tolist() == list(expected), (index, previous)
-            if policy == 'continuous':
-                last = expected
+            assert got[index].tolist() == list(sq.apply_sign_policy(row, policy)), index
     with pytest.raises(RotationError, match='sign policy') as info:
         batch.apply_sign_policy(q, 'flip')
     assert info.value.reason == 'option'
+
+
+quaternion_rows = st.lists(st.tuples(*[st.floats(-1.0, 1.0)] * 4), min_size=1, max_size=12)
+
+
+@settings(max_examples=200, deadline=None)
+@given(quaternion_rows.flatmap(lambda rows: st.tuples(
+    st.just(rows), st.lists(st.one_of(st.tuples(*[st.floats(-1.0, 1.0)] * 4),
+                                      st.just((math.nan,) * 4),
+                                      st.sampled_from(rows).map(
+                                          lambda r: (-r[1], r[0], -r[3], r[2]))),
+                            min_size=len(rows), max_size=len(rows)))))
+def test_hypothesis_continuous_is_elementwise(case):
+    """Batch continuous row i is the scalar continuous policy of q[i] against previous[i]."""
+    rows, previous_rows = case
+    q = np.array(rows)
+    previous = np.array(previous_rows)
+    got = batch.apply_sign_policy(q, 'continuous', previous)
+    converted = batch.convert_quaternions(
+        q, sign='continuous', previous=previous, on_error='mask')
+    for index, row in enumerate(rows):
+        expected = sq.apply_sign_policy(row, 'continuous', previous_rows[index])
+        assert got[index].tolist() == list(expected), index
+        if converted.valid[index]:
+            unit, _ = sq.check_quaternion(row)
+            expected = sq.apply_sign_policy(unit, 'continuous', previous_rows[index])
+            assert np.abs(converted.quaternion[index] - expected).max() <= TOL
 
 
 # --------------------------------------------------------------------------- conversions
@@ -243,12 +282,15 @@ def check_against_scalar(values, kind, **options):
               'rotation_vector': sc.convert_rotation_vector, 'euler': sc.convert_euler}[kind]
     result = function(values, on_error='mask', **options)
     previous = options.pop('previous', None)
-    continuous = options.get('sign') == 'continuous'
+    if previous is not None and np.shape(previous) != np.shape(result.quaternion):
+        previous = None   # the batch keeps every row, as the scalar path without previous
     assert len(result) == len(values)
     first_bad = None
     for index, row in enumerate(rows_of(np.asarray(values, dtype=float))):
         try:
-            expected = scalar(row, previous=previous, **options)
+            expected = scalar(
+                row, previous=None if previous is None else previous[index].tolist(),
+                **options)
         except RotationError as exc:
             first_bad = index if first_bad is None else first_bad
             assert not result.valid[index]
@@ -262,8 +304,6 @@ def check_against_scalar(values, kind, **options):
             with pytest.raises(RotationError):
                 result.report(index)
             continue
-        if continuous:
-            previous = expected.quaternion
         assert result.valid[index] and result.reasons[index] is None
         assert result.errors[index] is None
         # A projected matrix is projected by SVD here and by Newton iteration in the scalar
@@ -274,7 +314,7 @@ def check_against_scalar(values, kind, **options):
         angle_tol = tol / min(1.0, max(expected.angle, 1e-3))
         assert np.abs(result.quaternion[index] - expected.quaternion).max() <= tol
         assert wrapped(result.euler[index], expected.euler).max() <= euler_tol
-        rebuilt = batch.quaternion_from_euler(
+        rebuilt = batch._quaternion_from_euler(
             np.array([result.euler[index], expected.euler]), result.sequence)
         assert min(np.abs(rebuilt[0] - rebuilt[1]).max(),
                    np.abs(rebuilt[0] + rebuilt[1]).max()) <= 4 * tol
@@ -306,19 +346,19 @@ def test_convert_quaternions_matches_scalar(sign):
     q = np.vstack([
         unit_quaternions(rng, 300) * rng.choice([1.0, 1 + 1e-9, 1 + 1e-5, 0.95], (300, 1)),
         special_quaternions(), bad_quaternions(),
-        batch.quaternion_from_euler(near_lock_angles(rng, 'ZYX', 100), 'ZYX')])
+        batch._quaternion_from_euler(near_lock_angles(rng, 'ZYX', 100), 'ZYX')])
     q = q[rng.permutation(len(q))]
     result = check_against_scalar(q, 'quaternion', sequence='ZYX', sign=sign,
-                                  previous=(0.0, 1.0, 0.0, 0.0))
+                                  previous=previous_quaternions(rng, q))
     assert result.at_gimbal_lock.sum() > 10
     assert set(result.reasons[~result.valid]) == {'non_finite', 'zero_norm', 'norm_error'}
 
 
 def test_convert_matrices_matches_scalar():
     rng = np.random.default_rng(31)
-    r = batch.matrix_from_quaternion(np.vstack([
+    r = batch._matrix_from_quaternion(np.vstack([
         unit_quaternions(rng, 300), special_quaternions(),
-        batch.quaternion_from_euler(near_lock_angles(rng, 'xzx', 100), 'xzx')]))
+        batch._quaternion_from_euler(near_lock_angles(rng, 'xzx', 100), 'xzx')]))
     noise = rng.choice([0.0, 0.0, 1e-9, 1e-5, 0.02, 1.0], len(r))
     r = r + rng.normal(size=r.shape) * noise[:, None, None]
     r[5] = -r[5]
@@ -349,6 +389,19 @@ def test_thresholds_reach_levels_and_reports():
     check_against_scalar(q, 'quaternion', thresholds=thresholds)
 
 
+def test_warn_rules_are_the_same_on_floats_and_arrays():
+    rng = np.random.default_rng(53)
+    thresholds = Thresholds(gimbal_warn_margin=0.3, axis_angle_warn_margin=0.5,
+                            norm_tolerance=1e-4, orthonormality_tolerance=1e-3)
+    n = 400
+    figures = (rng.uniform(0.0, 0.6, n), rng.random(n) < 0.1, rng.uniform(0.0, 1.0, n),
+               rng.choice([0.0, 1e-5, 2e-4, np.nan], n), rng.choice([0.0, 5e-4, 2e-3], n))
+    arrays = warn_rules(*figures, thresholds)
+    for index in range(n):
+        row = [f[index].item() for f in figures]
+        assert [bool(a[index]) for a in arrays] == list(warn_rules(*row, thresholds)), row
+
+
 float_or_special = st.one_of(
     st.floats(-1.0, 1.0), st.sampled_from([0.0, -0.0, 1.0, -1.0, 0.5, math.sqrt(0.5),
                                            1e-9, 1e-17, 1e-200, math.nan, math.inf]))
@@ -372,8 +425,8 @@ def test_hypothesis_quaternions(rows, sequence, sign):
 def test_hypothesis_euler_at_and_near_lock(rows, sequence):
     angles = np.array([(a, b + d, c) for a, b, c, d in rows])
     check_against_scalar(angles, 'euler', sequence=sequence)
-    q = batch.quaternion_from_euler(angles, sequence)
-    check_against_scalar(batch.matrix_from_quaternion(q), 'matrix', sequence=sequence)
+    q = batch._quaternion_from_euler(angles, sequence)
+    check_against_scalar(batch._matrix_from_quaternion(q), 'matrix', sequence=sequence)
 
 
 @settings(max_examples=100, deadline=None)
@@ -387,13 +440,13 @@ def test_hypothesis_matrices(rows):
 def test_check_quaternions_raise_and_mask():
     q = np.array([(1.0, 0.0, 0.0, 0.0), (2.0, 0.0, 0.0, 0.0), (np.nan, 0.0, 0.0, 0.0)])
     with pytest.raises(RotationError, match=r'^row 1: expected a unit quaternion') as info:
-        batch.check_quaternions(q)
+        batch._check_quaternions(q)
     assert info.value.reason == 'norm_error'
-    unit, error, valid, reasons = batch.check_quaternions(q, on_error='mask')
+    unit, error, valid, reasons = batch._check_quaternions(q, on_error='mask')
     assert valid.tolist() == [True, False, False]
     assert reasons.tolist() == [None, 'norm_error', 'non_finite']
     assert np.isnan(unit[1:]).all() and np.isnan(error[1:]).all()
-    unit, error = batch.check_quaternions(q[:1] * 1.01)
+    unit, error = batch._check_quaternions(q[:1] * 1.01)
     assert unit.tolist() == [[1.0, 0.0, 0.0, 0.0]] and abs(error[0] - 0.01) < 1e-15
 
 
@@ -425,13 +478,65 @@ def test_bad_options_raise():
 def test_empty_batches():
     result = batch.convert_quaternions(np.zeros((0, 4)), sign='continuous')
     assert len(result) == 0 and result.euler.shape == (0, 3)
+    assert result.matrix.shape == (0, 3, 3)
     assert batch.convert_matrices(np.zeros((0, 3, 3))).quaternion.shape == (0, 4)
 
 
-def test_continuous_skips_rejected_rows():
+EMPTY_Q, EMPTY_R, EMPTY_V = np.empty((0, 4)), np.empty((0, 3, 3)), np.empty((0, 3))
+
+
+@pytest.mark.parametrize('name, args, shapes', [
+    ('_check_quaternions', (EMPTY_Q,), [(0, 4), (0,)]),
+    ('_matrix_from_quaternion', (EMPTY_Q,), [(0, 3, 3)]),
+    ('_quaternion_from_matrix', (EMPTY_R,), [(0, 4)]),
+    ('apply_sign_policy', (EMPTY_Q, 'positive_w'), [(0, 4)]),
+    ('apply_sign_policy', (EMPTY_Q, 'continuous', EMPTY_Q), [(0, 4)]),
+    ('_axis_angle_from_quaternion', (EMPTY_Q,), [(0, 3), (0,)]),
+    ('_rotation_vector_from_quaternion', (EMPTY_Q,), [(0, 3)]),
+    ('_quaternion_from_rotation_vector', (EMPTY_V,), [(0, 4)]),
+    ('_matrix_from_rotation_vector', (EMPTY_V,), [(0, 3, 3)]),
+    ('_rotation_vector_from_matrix', (EMPTY_R,), [(0, 3)]),
+    ('_axis_angle_from_matrix', (EMPTY_R,), [(0, 3), (0,)]),
+    ('_check_matrices', (EMPTY_R,), [(0, 3, 3), (0,), (0,)]),
+    ('_determinant', (EMPTY_R,), [(0,)]),
+    ('_orthonormality_error', (EMPTY_R,), [(0,)]),
+    ('_nearest_rotation', (EMPTY_R,), [(0, 3, 3)]),
+    ('_quaternion_from_euler', (EMPTY_V, 'ZYX'), [(0, 4)]),
+    ('_euler_from_quaternion_with_margin', (EMPTY_Q, 'xyx'), [(0, 3), (0,), (0,)]),
+    ('_euler_from_matrix_with_margin', (EMPTY_R, 'XZX'), [(0, 3), (0,), (0,)]),
+])
+def test_every_batch_function_takes_n_0(name, args, shapes):
+    out = getattr(batch, name)(*args)
+    out = out if isinstance(out, tuple) else (out,)
+    assert [o.shape for o in out] == shapes
+
+
+@pytest.mark.parametrize('kind, empty', [
+    ('quaternion', EMPTY_Q), ('euler', EMPTY_V), ('axis_angle', EMPTY_V), ('matrix', EMPTY_R)])
+def test_every_converter_takes_n_0(kind, empty):
+    result = batch.CONVERTERS[kind](empty, on_error='mask')
+    assert len(result) == 0 and result.matrix.shape == (0, 3, 3)
+    assert result.quaternion.shape == (0, 4) and result.level.shape == (0,)
+
+
+def test_continuous_follows_the_previous_call_element_by_element():
     q = np.array([(1.0, 0.0, 0.0, 0.0), (np.nan, 0.0, 0.0, 0.0), (-1.0, 0.1, 0.0, 0.0)])
+    # Within one call rows are not chained: without a previous call every row is kept.
     result = batch.convert_quaternions(q, sign='continuous', on_error='mask')
+    assert result.quaternion[2, 0] < 0.0 and not result.valid[1]
+    # The next call follows this one row by row; the rejected (NaN) row keeps its element.
+    following = batch.convert_quaternions(
+        -q, sign='continuous', previous=result.quaternion, on_error='mask')
+    assert np.array_equal(following.quaternion[[0, 2]], result.quaternion[[0, 2]])
+    assert not following.valid[1]
+    identity = np.tile((1.0, 0.0, 0.0, 0.0), (3, 1))
+    result = batch.convert_quaternions(q, sign='continuous', previous=identity,
+                                       on_error='mask')
     assert result.quaternion[2, 0] > 0.0 and not result.valid[1]
+    # A previous call of another N keeps every row.
+    result = batch.convert_quaternions(q, sign='continuous', previous=identity[:2],
+                                       on_error='mask')
+    assert result.quaternion[2, 0] < 0.0
 
 
 # --------------------------------------------------------------------------- scipy
@@ -441,15 +546,15 @@ def test_agrees_with_scipy(sequence):
     rng = np.random.default_rng(43)
     q = unit_quaternions(rng, 2000)
     rotation = Rotation.from_quat(q[:, [1, 2, 3, 0]])
-    angles = batch.euler_from_quaternion(q, sequence)
+    angles = batch._euler_from_quaternion(q, sequence)
     middle = angles[:, 1] if se.parse_sequence(sequence).proper else angles[:, 1] + math.pi / 2
     away = np.minimum(middle, math.pi - middle) > 1e-6  # scipy zeroes the third within 1e-7
     assert wrapped(angles[away], rotation[away].as_euler(sequence)).max() <= 1e-13
     rebuilt = Rotation.from_euler(sequence, angles).as_matrix()
     assert np.abs(rebuilt - rotation.as_matrix()).max() <= 1e-14
-    assert np.abs(batch.quaternion_from_euler(angles, sequence)
+    assert np.abs(batch._quaternion_from_euler(angles, sequence)
                   - Rotation.from_euler(sequence, angles).as_quat()[:, [3, 0, 1, 2]]
-                  * np.sign(batch.quaternion_from_euler(angles, sequence)[:, :1])
+                  * np.sign(batch._quaternion_from_euler(angles, sequence)[:, :1])
                   * np.sign(Rotation.from_euler(sequence, angles).as_quat()[:, 3:])
                   ).max() <= 1e-14
 
@@ -459,15 +564,20 @@ def test_agrees_with_scipy_on_other_maps():
     q = unit_quaternions(rng, 5000)
     rotation = Rotation.from_quat(q[:, [1, 2, 3, 0]])
     r = rotation.as_matrix()
-    assert np.abs(batch.matrix_from_quaternion(q) - r).max() <= 1e-14
+    assert np.abs(batch._matrix_from_quaternion(q) - r).max() <= 1e-14
     positive = batch.apply_sign_policy(q, 'positive_w')
-    assert np.abs(batch.quaternion_from_matrix(r) - positive).max() <= 1e-14
+    assert np.abs(batch._quaternion_from_matrix(r) - positive).max() <= 1e-14
     rv = rotation.as_rotvec()
-    assert np.abs(batch.rotation_vector_from_quaternion(q) - rv).max() <= 1e-14
-    assert np.abs(batch.rotation_vector_from_matrix(r) - rv).max() <= 1e-14
-    assert np.abs(batch.matrix_from_rotation_vector(rv) - r).max() <= 1e-14
-    assert np.abs(batch.apply_sign_policy(batch.quaternion_from_rotation_vector(rv),
+    assert np.abs(batch._rotation_vector_from_quaternion(q) - rv).max() <= 1e-14
+    assert np.abs(batch._rotation_vector_from_matrix(r) - rv).max() <= 1e-14
+    assert np.abs(batch._matrix_from_rotation_vector(rv) - r).max() <= 1e-14
+    assert np.abs(batch.apply_sign_policy(batch._quaternion_from_rotation_vector(rv),
                                           'positive_w') - positive).max() <= 1e-14
     noisy = r + rng.normal(size=r.shape) * 1e-3
-    assert np.abs(batch.nearest_rotation(noisy) - Rotation.from_matrix(noisy).as_matrix()
+    assert np.abs(batch._nearest_rotation(noisy) - Rotation.from_matrix(noisy).as_matrix()
                   ).max() <= 1e-14
+
+
+def test_converters_are_keyed_as_the_scalar_ones():
+    assert list(batch.CONVERTERS) == list(sc.CONVERTERS)
+    assert batch.CONVERTERS['axis_angle'] is batch.convert_rotation_vectors

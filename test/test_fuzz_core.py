@@ -418,30 +418,36 @@ BATCH_KINDS = {
 
 @st.composite
 def batch_cases(draw) -> tuple:
-    """Draw a kind, 0 to 24 rows of it (good and bad mixed) and the options."""
+    """Draw a kind, 0 to 24 rows of it (good and bad mixed), the options and a previous."""
     kind = draw(st.sampled_from(sorted(BATCH_KINDS)))
     rows = draw(st.lists(BATCH_KINDS[kind][2], max_size=24))
     sequence = draw(st.sampled_from(SEQUENCES + ('rpy',)))
     sign = draw(st.sampled_from(SIGNS))
-    return kind, rows, sequence, sign
+    # The (N, 4) output of a previous call, for 'continuous' (NaN rows: rejected there).
+    previous = draw(st.one_of(st.none(), st.lists(
+        st.one_of(unit_rotations().map(quaternion_wxyz), st.just((float('nan'),) * 4)),
+        min_size=len(rows), max_size=len(rows))))
+    return kind, rows, sequence, sign, previous
 
 
 @FUZZ
 @given(batch_cases())
 def test_batch_rows_agree_with_the_scalar_path(case) -> None:
     from rot_convert.core import batch
-    kind, rows, sequence, sign = case
+    kind, rows, sequence, sign, previous = case
     scalar, name, _ = BATCH_KINDS[kind]
     shape = (len(rows), 3, 3) if kind == 'matrix' else (len(rows), 4 if kind == 'quaternion'
                                                         else 3)
     array = np.array(rows, dtype=float).reshape(shape)
-    result = getattr(batch, name)(array, sequence=sequence, sign=sign, on_error='mask')
+    result = getattr(batch, name)(
+        array, sequence=sequence, sign=sign, on_error='mask',
+        previous=None if previous is None else np.array(previous, dtype=float).reshape(-1, 4))
     assert len(result) == len(rows)
-    previous = None
     for i, row in enumerate(rows):
         try:
-            # 'continuous' chains along the batch: each row follows the last valid one.
-            c = scalar(row, sequence=sequence, sign=sign, previous=previous)
+            # 'continuous': row i follows row i of the previous call's output.
+            c = scalar(row, sequence=sequence, sign=sign,
+                       previous=None if previous is None else previous[i])
         except RotationError as error:
             assert not result.valid[i], (i, row, 'valid in batch, rejected by the scalar path')
             assert result.reasons[i] == error.reason, (row, result.reasons[i], error.reason)
@@ -453,7 +459,6 @@ def test_batch_rows_agree_with_the_scalar_path(case) -> None:
                 result.report(i)
             continue
         assert result.valid[i], (i, row, result.errors[i])
-        previous = c.quaternion
         outputs = (result.quaternion[i], result.euler[i], result.axis[i], result.angle[i],
                    result.rotation_vector[i], result.matrix[i], result.gimbal_margin[i],
                    result.norm_error[i], result.orthonormality_error[i],
@@ -479,7 +484,7 @@ def test_batch_rows_agree_with_the_scalar_path(case) -> None:
 @given(batch_cases())
 def test_batch_raise_mode_names_the_first_bad_row(case) -> None:
     from rot_convert.core import batch
-    kind, rows, sequence, sign = case
+    kind, rows, sequence, sign, _ = case
     scalar, name, _ = BATCH_KINDS[kind]
     tail = (3, 3) if kind == 'matrix' else ((4,) if kind == 'quaternion' else (3,))
     array = np.array(rows, dtype=float).reshape((len(rows),) + tail)
@@ -508,19 +513,28 @@ WRONG_ARRAYS = (
 )
 
 
-@pytest.mark.parametrize('name, tail', [
+BATCH_CONVERTERS = [
     ('convert_quaternions', (4,)), ('convert_eulers', (3,)),
-    ('convert_rotation_vectors', (3,)), ('convert_matrices', (3, 3))])
+    ('convert_rotation_vectors', (3,)), ('convert_matrices', (3, 3))]
+
+
+@pytest.mark.parametrize('values', WRONG_ARRAYS, ids=[
+    f'{i}-{type(v).__name__}{getattr(v, "shape", "")}' for i, v in enumerate(WRONG_ARRAYS)])
+@pytest.mark.parametrize('name, tail', BATCH_CONVERTERS)
+def test_batch_wrong_arrays_are_shape_errors(name, tail, values) -> None:
+    from rot_convert.core import batch
+    if isinstance(values, np.ndarray) and values.shape[1:] == tail:
+        return   # a valid (here empty) array of this kind
+    for on_error in ('raise', 'mask'):
+        with pytest.raises(RotationError) as raised:
+            getattr(batch, name)(values, on_error=on_error)
+        expect_error(raised.value, {'shape'})
+
+
+@pytest.mark.parametrize('name, tail', BATCH_CONVERTERS)
 def test_batch_whole_call_errors(name, tail) -> None:
     from rot_convert.core import batch
     function = getattr(batch, name)
-    for values in WRONG_ARRAYS:
-        if isinstance(values, np.ndarray) and values.shape[1:] == tail:
-            continue
-        for on_error in ('raise', 'mask'):
-            with pytest.raises(RotationError) as raised:
-                function(values, on_error=on_error)
-            expect_error(raised.value, {'shape'})
     good = np.zeros((2,) + tail)
     with pytest.raises(RotationError) as raised:
         function(good, sequence='xyzx', on_error='mask')
@@ -554,22 +568,22 @@ def test_batch_direct_functions_on_valid_edge_rotations(rotations, sequence) -> 
     ref = Rotation.from_quat(q, scalar_first=True)
     outputs = {
         'euler_from_quaternion': Rotation.from_euler(
-            sequence, batch.euler_from_quaternion(q, sequence)),
-        'euler_from_matrix': Rotation.from_euler(sequence, batch.euler_from_matrix(m, sequence)),
+            sequence, batch._euler_from_quaternion(q, sequence)),
+        'euler_from_matrix': Rotation.from_euler(sequence, batch._euler_from_matrix(m, sequence)),
         'rotation_vector_from_quaternion': Rotation.from_rotvec(
-            batch.rotation_vector_from_quaternion(q)),
+            batch._rotation_vector_from_quaternion(q)),
         'rotation_vector_from_matrix': Rotation.from_rotvec(
-            batch.rotation_vector_from_matrix(m)),
-        'matrix_from_quaternion': Rotation.from_matrix(batch.matrix_from_quaternion(q)),
+            batch._rotation_vector_from_matrix(m)),
+        'matrix_from_quaternion': Rotation.from_matrix(batch._matrix_from_quaternion(q)),
         'quaternion_from_matrix': Rotation.from_quat(
-            batch.quaternion_from_matrix(m), scalar_first=True),
-        'quaternion_from_euler': Rotation.from_quat(batch.quaternion_from_euler(
-            batch.euler_from_quaternion(q, sequence), sequence), scalar_first=True),
+            batch._quaternion_from_matrix(m), scalar_first=True),
+        'quaternion_from_euler': Rotation.from_quat(batch._quaternion_from_euler(
+            batch._euler_from_quaternion(q, sequence), sequence), scalar_first=True),
         'quaternion_from_rotation_vector': Rotation.from_quat(
-            batch.quaternion_from_rotation_vector(batch.rotation_vector_from_quaternion(q)),
+            batch._quaternion_from_rotation_vector(batch._rotation_vector_from_quaternion(q)),
             scalar_first=True),
-        'matrix_from_rotation_vector': Rotation.from_matrix(batch.matrix_from_rotation_vector(
-            batch.rotation_vector_from_quaternion(q))),
+        'matrix_from_rotation_vector': Rotation.from_matrix(batch._matrix_from_rotation_vector(
+            batch._rotation_vector_from_quaternion(q))),
     }
     for name, r in outputs.items():
         assert np.isfinite(r.as_quat()).all(), name

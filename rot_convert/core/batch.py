@@ -1,9 +1,14 @@
 """
-Convert whole arrays of rotations at once with numpy, with the semantics of the scalar path.
+The numpy backend of the conversions: N rotations at once, with the semantics of the scalar path.
 
-Every function here has the name, conventions and results of its scalar counterpart in
-:mod:`rot_convert.core.quaternion`, :mod:`~rot_convert.core.matrix`,
-:mod:`~rot_convert.core.axis_angle` and :mod:`~rot_convert.core.euler`, on arrays:
+Public API: the four converters :func:`convert_quaternions`, :func:`convert_eulers`,
+:func:`convert_rotation_vectors` and :func:`convert_matrices`, the batch counterparts of
+:mod:`rot_convert.core.convert`'s and keyed alike in :data:`CONVERTERS`; their result
+:class:`BatchConversion`; and :func:`apply_sign_policy`. Everything else here (the maps
+between representations, checks and projections on arrays) is private: each has the
+conventions and results of its scalar counterpart in :mod:`rot_convert.core.quaternion`,
+:mod:`~rot_convert.core.matrix`, :mod:`~rot_convert.core.axis_angle` and
+:mod:`~rot_convert.core.euler`. Arrays are
 
 * quaternions ``(N, 4)`` in w, x, y, z order (Hamilton, scalar first);
 * rotation matrices ``(N, 3, 3)``;
@@ -12,8 +17,7 @@ Every function here has the name, conventions and results of its scalar counterp
 No function loops in Python over the N rows; the only per-row Python work is formatting the
 message of a rejected row (see below), so its cost grows with the number of rejected rows only.
 
-Errors. ``check_quaternions`` and ``check_matrices`` (and the ``convert_*`` functions) take
-``on_error``:
+Errors. The ``convert_*`` functions take ``on_error``:
 
 * ``'raise'`` (default): the first bad row raises
   :class:`~rot_convert.core.errors.RotationError` whose message starts with ``row <i>:`` and
@@ -25,6 +29,14 @@ Errors. ``check_quaternions`` and ``check_matrices`` (and the ``convert_*`` func
 
 A wrong array shape, an unknown sequence or an unknown sign policy concern the whole call and
 always raise.
+
+Sign. ``sign`` and ``previous`` of the converters mean what they mean for one rotation,
+element by element: with ``'continuous'``, ``previous`` is the (N, 4) ``quaternion`` array of
+the previous call's result (the same N bodies, one call later), and row i is put in the
+hemisphere of ``previous[i]`` exactly as the scalar
+:func:`~rot_convert.core.quaternion.apply_sign_policy` puts one quaternion in the hemisphere
+of one previous quaternion. Rows of one call are never chained to each other. A ``previous``
+of another shape (or None) keeps every row.
 
 Agreement with the scalar path. The formulas and their order of operations are the scalar
 modules'; the results agree to about 1e-15 (test/test_batch.py holds them to it), and are
@@ -39,7 +51,6 @@ same except, in principle, for a margin within an ulp of GIMBAL_LOCK_EPS.
 
 from dataclasses import dataclass
 import functools
-import math
 from typing import Optional
 
 import numpy as np
@@ -48,29 +59,33 @@ from rot_convert.core import axis_angle as _axis_angle
 from rot_convert.core import euler as _euler
 from rot_convert.core import matrix as _matrix
 from rot_convert.core import quaternion as _quaternion
+from rot_convert.core.axis_angle import SCALE_UP
+from rot_convert.core.axis_angle import SMALL_SQUARE
+from rot_convert.core.axis_angle import TINY_NORM
+from rot_convert.core.axis_angle import TINY_SQUARE
 from rot_convert.core.errors import REASONS
 from rot_convert.core.errors import RotationError
+from rot_convert.core.euler import HALF_PI
 from rot_convert.core.euler import parse_sequence
+from rot_convert.core.euler import PI
+from rot_convert.core.euler import sequence_plan
+from rot_convert.core.euler import TAU
+from rot_convert.core.quaternion import SIGN_POLICIES
+from rot_convert.core.quaternion import ZERO_NORM
 from rot_convert.core.report import DEFAULT_THRESHOLDS
 from rot_convert.core.report import GIMBAL_LOCK_EPS
 from rot_convert.core.report import Level
 from rot_convert.core.report import make_report
 from rot_convert.core.report import SingularityReport
 from rot_convert.core.report import Thresholds
+from rot_convert.core.report import warn_rules
+from rot_convert.core.validation import describe
+from rot_convert.core.validation import is_real_type
+from rot_convert.core.validation import type_name
 
-SIGN_POLICIES = ('keep', 'positive_w', 'continuous')
 ON_ERROR = ('raise', 'mask')
 
-_PI = math.pi
-_TWO_PI = 2.0 * math.pi
-_HALF_PI = 0.5 * math.pi
-#: Below this squared norm (or at inf) a plain sqrt of a sum of squares under/overflows.
-_TINY_SQUARE = 1e-290
-_TINY_NORM = 1e-145
-_SCALE_UP = 2.0 ** 600
-_ZERO_NORM2 = _quaternion.ZERO_NORM * _quaternion.ZERO_NORM
-#: Below this squared angle (or squared tan(theta/2)) the rotation vector maps use series.
-_SMALL2 = 1e-6
+_ZERO_NORM2 = ZERO_NORM * ZERO_NORM
 #: Reason codes by index; index 0 means valid.
 _REASON_CODES = np.array((None,) + REASONS, dtype=object)
 _CODE = {reason: index + 1 for index, reason in enumerate(REASONS)}
@@ -88,18 +103,49 @@ def _quiet(function):
 
 
 def _as_rows(values, tail: tuple, what: str) -> np.ndarray:
-    """Return ``values`` as a float64 array of shape (N,) + tail, or raise 'shape'."""
-    try:
+    """
+    Return ``values`` as a float64 array of shape (N,) + tail, or raise 'shape'.
+
+    The elements accepted are the scalar path's (:mod:`rot_convert.core.validation`): a
+    numpy array of integer or floating dtype, or (nested sequences, object arrays) elements
+    that are real numbers and not bools. A bool, a string (numeric or not), None, a complex
+    number or a sequence where a number belongs makes the whole call a 'shape' error, as a
+    wrong shape does.
+    """
+    form = f'an array of shape (N, {", ".join(map(str, tail))}) of {what}'
+    if isinstance(values, np.ndarray) and values.dtype.kind in 'fiu':
         array = np.asarray(values, dtype=np.float64)
+    elif isinstance(values, np.ndarray) and values.dtype.kind != 'O':
+        raise RotationError(
+            f'expected {form}, got values that are not numbers: an array of dtype '
+            f'{values.dtype}', 'shape')
+    else:
+        array = _real_array(values, form)
+    if array.ndim != 1 + len(tail) or array.shape[1:] != tail:
+        raise RotationError(f'expected {form}, got shape {array.shape}', 'shape')
+    return array
+
+
+def _real_array(values, form: str) -> np.ndarray:
+    """Convert nested sequences (or an object array) of real numbers to float64, or raise."""
+    try:
+        objects = np.array(values, dtype=object)
     except (TypeError, ValueError) as error:
         raise RotationError(
-            f'expected an array of shape (N, {", ".join(map(str, tail))}) of {what}, '
-            f'got values that are not numbers ({error})', 'shape') from None
-    if array.ndim != 1 + len(tail) or array.shape[1:] != tail:
+            f'expected {form}, got values that are not numbers ({error})', 'shape') from None
+    flat = objects.reshape(-1)
+    # One Python call per element (type), then one check per distinct type.
+    bad = {kind for kind in set(map(type, flat)) if not is_real_type(kind)}
+    if bad:
+        item = next(item for item in flat if type(item) in bad)
         raise RotationError(
-            f'expected an array of shape (N, {", ".join(map(str, tail))}) of {what}, '
-            f'got shape {array.shape}', 'shape')
-    return array
+            f'expected {form}, got values that are not numbers: element {describe(item)} '
+            f'is {type_name(item)}, not a real number', 'shape')
+    try:
+        return flat.astype(np.float64).reshape(objects.shape)
+    except (TypeError, ValueError, OverflowError) as error:
+        raise RotationError(
+            f'expected {form}, got values that are not numbers ({error})', 'shape') from None
 
 
 def _check_option(value: str, options: tuple, name: str) -> None:
@@ -122,9 +168,9 @@ def _norm(a: np.ndarray, b: np.ndarray, c: Optional[np.ndarray] = None) -> np.nd
     if c is not None:
         square += c * c
     norm = np.sqrt(square)
-    if square.size and square.min() >= _TINY_SQUARE and square.max() < np.inf:
+    if square.size and square.min() >= TINY_SQUARE and square.max() < np.inf:
         return norm
-    bad = ~(square >= _TINY_SQUARE) | (square == np.inf)
+    bad = ~(square >= TINY_SQUARE) | (square == np.inf)
     if bad.any():
         if c is None:
             norm[bad] = np.hypot(a[bad], b[bad])
@@ -141,7 +187,7 @@ def _components(quaternions: np.ndarray) -> tuple:
 def _stack(columns, shape: tuple) -> np.ndarray:
     """Stack component arrays into a new array of ``shape`` (N, ...) in C order."""
     out = np.empty(shape)
-    flat = out.reshape(shape[0], -1)
+    flat = out.reshape(shape[0], len(columns))   # not -1: that fails for N = 0
     for index, column in enumerate(columns):
         flat[:, index] = column
     return out
@@ -169,7 +215,7 @@ def _scalar_error(check, row, *args) -> RotationError:
 # --------------------------------------------------------------------------- quaternions
 
 @_quiet
-def check_quaternions(
+def _check_quaternions(
     quaternions,
     norm_tolerance: float = 1e-6,
     max_norm_error: float = 0.1,
@@ -190,7 +236,7 @@ def check_quaternions(
     """
     _check_option(on_error, ON_ERROR, 'on_error')
     q = _as_rows(quaternions, (4,), 'quaternions (w, x, y, z)')
-    unit, norm_error, codes = _check_quaternions(q, max_norm_error)
+    unit, norm_error, codes = _validate_quaternions(q, max_norm_error)
     if on_error == 'raise':
         if codes.any():
             index = _first_bad(codes)
@@ -201,7 +247,7 @@ def check_quaternions(
     return unit, norm_error, codes == 0, _REASON_CODES[codes]
 
 
-def _check_quaternions(q: np.ndarray, max_norm_error: float) -> tuple:
+def _validate_quaternions(q: np.ndarray, max_norm_error: float) -> tuple:
     """Return (unit, norm_error, codes) for an (N, 4) float array; bad rows NaN, code > 0."""
     w, x, y, z = _components(q)
     square = w * w
@@ -216,12 +262,12 @@ def _check_quaternions(q: np.ndarray, max_norm_error: float) -> tuple:
     norm_error = np.abs(norm - 1.0)
     ok = norm_error <= max_norm_error
     if slow.any():
-        ok &= norm >= _quaternion.ZERO_NORM
+        ok &= norm >= ZERO_NORM
     codes = np.zeros(q.shape[0], dtype=np.int8)
     if not ok.all():
         not_ok = ~ok
         codes[not_ok] = _CODE['norm_error']
-        codes[not_ok & ~(norm >= _quaternion.ZERO_NORM)] = _CODE['zero_norm']
+        codes[not_ok & ~(norm >= ZERO_NORM)] = _CODE['zero_norm']
         codes[~np.isfinite(q).all(axis=1)] = _CODE['non_finite']
         norm[not_ok] = np.nan
         norm_error[not_ok] = np.nan
@@ -230,7 +276,7 @@ def _check_quaternions(q: np.ndarray, max_norm_error: float) -> tuple:
 
 
 @_quiet
-def matrix_from_quaternion(quaternions) -> np.ndarray:
+def _matrix_from_quaternion(quaternions) -> np.ndarray:
     """Return the (N, 3, 3) rotation matrices of unit quaternions (N, 4) (lecture eq. 2.19)."""
     q = np.asarray(quaternions, dtype=np.float64)
     w, x, y, z = _components(q)
@@ -257,7 +303,7 @@ def _entries(matrices: np.ndarray) -> list:
 
 
 @_quiet
-def quaternion_from_matrix(matrices) -> np.ndarray:
+def _quaternion_from_matrix(matrices) -> np.ndarray:
     """
     Return unit quaternions (N, 4), with w >= 0, of rotation matrices (N, 3, 3).
 
@@ -271,7 +317,7 @@ def quaternion_from_matrix(matrices) -> np.ndarray:
 
 
 def _quaternion_from_entries(e: list) -> np.ndarray:
-    """Return quaternion_from_matrix of the entries of matrices (overwrites some entries)."""
+    """Return _quaternion_from_matrix of the entries of matrices (overwrites some entries)."""
     r11, r12, r13, r21, r22, r23, r31, r32, r33 = e
     tr = r11 + r22
     tr += r33
@@ -325,16 +371,20 @@ def _quaternion_from_entries(e: list) -> np.ndarray:
 @_quiet
 def apply_sign_policy(quaternions, policy: str, previous=None) -> np.ndarray:
     """
-    Return quaternions (N, 4) with their sign chosen by ``policy``.
+    Return quaternions (N, 4) with their sign chosen by ``policy``, row by row.
+
+    Each row gets the sign that :func:`rot_convert.core.quaternion.apply_sign_policy` gives it:
 
     * ``'keep'``: as given;
     * ``'positive_w'``: w >= 0; where w == 0 the first non-zero of x, y, z is positive;
-    * ``'continuous'``: along the batch, each row in the hemisphere of the row before it
-      (dot >= 0) after that row's own sign was chosen; row 0 in the hemisphere of
-      ``previous`` (w, x, y, z) if given, else kept. Rows containing NaN are skipped: the row
-      after them follows the last finite row.
+    * ``'continuous'``: row i in the hemisphere of row i of ``previous``, the (N, 4) output
+      (w, x, y, z) of the previous call: flipped iff dot(row i, previous[i]) < 0, so a dot
+      of exactly 0 or NaN keeps the row. With ``previous`` None or of another shape than
+      the quaternions (the previous call had another N), every row is kept. Rows are
+      never compared with each other.
 
-    :raises RotationError: with reason 'option' for an unknown policy.
+    :raises RotationError: with reason 'option' for an unknown policy; 'shape' for a
+        ``previous`` that is not an array of numbers.
     """
     _check_option(policy, SIGN_POLICIES, 'the sign policy')
     q = np.asarray(quaternions, dtype=np.float64)
@@ -351,44 +401,28 @@ def apply_sign_policy(quaternions, policy: str, previous=None) -> np.ndarray:
         out[flip] *= -1.0
         out[zero_w, 0] = 0.0
         return out
-    finite = ~np.isnan(q).any(axis=1)
-    rows = None if finite.all() else np.flatnonzero(finite)
-    v = q if rows is None else q[rows]
-    n = v.shape[0]
-    if n == 0:
-        return q
-    w, x, y, z = _components(v)
-    # dot(row i, row i - 1) in the scalar path's order of summation; dot(row 0, previous).
-    dot = np.empty(n)
-    np.multiply(w[1:], w[:-1], out=dot[1:])
-    dot[1:] += x[1:] * x[:-1]
-    dot[1:] += y[1:] * y[:-1]
-    dot[1:] += z[1:] * z[:-1]
     if previous is None:
-        dot[0] = 0.0
-    else:
-        try:
-            pw, px, py, pz = (float(c) for c in previous)
-        except (TypeError, ValueError):
-            raise RotationError(
-                'expected a previous quaternion of 4 numbers (w, x, y, z), '
-                f'got {previous!r}', 'shape') from None
-        dot[0] = float(w[0]) * pw + float(x[0]) * px + float(y[0]) * py + float(z[0]) * pz
-    # Row i is flipped iff row i - 1 was flipped XOR dot_i < 0, except that a dot of exactly
-    # 0 keeps row i as it is (the scalar tie rule), which restarts the chain there.
-    flip = np.logical_xor.accumulate(dot < 0.0)
-    tie = dot == 0.0
-    if tie.any():
-        last = np.maximum.accumulate(np.where(tie, np.arange(n), -1))
-        base = flip[np.maximum(last, 0)] & (last >= 0)
-        flip ^= base
+        return q
+    try:
+        p = np.asarray(previous, dtype=np.float64)
+    except (TypeError, ValueError):
+        raise RotationError(
+            'expected a previous array of quaternions (N, 4) (w, x, y, z), '
+            f'got {previous!r}', 'shape') from None
+    if p.shape != q.shape:
+        return q
+    # dot(row i, previous[i]) summed in the scalar path's order.
+    w, x, y, z = _components(q)
+    pw, px, py, pz = _components(p)
+    dot = w * pw
+    dot += x * px
+    dot += y * py
+    dot += z * pz
+    flip = dot < 0.0
     if not flip.any():
         return q
     out = q.copy()
-    if rows is None:
-        out[flip] *= -1.0
-    else:
-        out[rows[flip]] *= -1.0
+    out[flip] *= -1.0
     return out
 
 
@@ -402,7 +436,7 @@ def _vector_norm(x: np.ndarray, y: np.ndarray, z: np.ndarray, square: np.ndarray
     ``slow``), so that no digit is lost to under- or overflow.
     """
     norm = np.sqrt(square)
-    slow = ~(square > _TINY_SQUARE) | (square == np.inf)
+    slow = ~(square > TINY_SQUARE) | (square == np.inf)
     if slow.any():
         norm[slow] = np.hypot(np.hypot(x[slow], y[slow]), z[slow])
     return norm, slow
@@ -417,7 +451,7 @@ def _square3(x: np.ndarray, y: np.ndarray, z: np.ndarray) -> np.ndarray:
 
 
 @_quiet
-def axis_angle_from_quaternion(quaternions) -> tuple:
+def _axis_angle_from_quaternion(quaternions) -> tuple:
     """
     Return (axis (N, 3), angle (N,)) of quaternions (N, 4), angle in [0, pi].
 
@@ -435,11 +469,11 @@ def axis_angle_from_quaternion(quaternions) -> tuple:
     np.divide(x, signed, out=axis[:, 0])
     np.divide(y, signed, out=axis[:, 1])
     np.divide(z, signed, out=axis[:, 2])
-    tiny = (n < _TINY_NORM) & (n > 0.0)
+    tiny = (n < TINY_NORM) & (n > 0.0)
     if tiny.any():
         # As the scalar path: a subnormal norm has lost digits, so normalise the vector part
         # scaled up exactly by a power of two.
-        v = q[tiny, 1:] * _SCALE_UP
+        v = q[tiny, 1:] * SCALE_UP
         m = np.hypot(np.hypot(v[:, 0], v[:, 1]), v[:, 2])
         m[w[tiny] < 0.0] *= -1.0
         axis[tiny] = v / m[:, None]
@@ -451,7 +485,7 @@ def axis_angle_from_quaternion(quaternions) -> tuple:
 
 
 @_quiet
-def rotation_vector_from_quaternion(quaternions) -> np.ndarray:
+def _rotation_vector_from_quaternion(quaternions) -> np.ndarray:
     """
     Return the rotation vectors theta * axis (N, 3) of quaternions (N, 4).
 
@@ -467,7 +501,7 @@ def rotation_vector_from_quaternion(quaternions) -> np.ndarray:
     f = np.arctan2(n, aw)
     f *= 2.0
     np.divide(f, n, out=f, where=n != 0.0)
-    small = n2 < _SMALL2 * w2
+    small = n2 < SMALL_SQUARE * w2
     if small.any():
         s = n2[small] / w2[small]
         f[small] = (2.0 / aw[small]) * (
@@ -499,7 +533,7 @@ def _raise_overflow(rv: np.ndarray, overflow) -> None:
         _raise_row(index, str(error), error.reason)
 
 
-def _quaternion_from_rotation_vector(rv: np.ndarray) -> tuple:
+def _rotation_vector_quaternions(rv: np.ndarray) -> tuple:
     """Return (quaternions, overflow rows or None) of rotation vectors (N, 3)."""
     x, y, z = rv[:, 0], rv[:, 1], rv[:, 2]
     t2 = _square3(x, y, z)
@@ -512,7 +546,7 @@ def _quaternion_from_rotation_vector(rv: np.ndarray) -> tuple:
     np.divide(y, t, out=out[:, 2])
     np.divide(z, t, out=out[:, 3])
     out[:, 1:] *= s[:, None]
-    small = t2 < _SMALL2
+    small = t2 < SMALL_SQUARE
     if small.any():
         u = t2[small]
         s = 0.5 - u * (1.0 / 48.0 - u * (1.0 / 3840.0 - u * (1.0 / 645120.0)))
@@ -522,7 +556,7 @@ def _quaternion_from_rotation_vector(rv: np.ndarray) -> tuple:
 
 
 @_quiet
-def quaternion_from_rotation_vector(rotation_vectors) -> np.ndarray:
+def _quaternion_from_rotation_vector(rotation_vectors) -> np.ndarray:
     """
     Return quaternions (N, 4) of rotation vectors (N, 3) of any length (eq. 2.17).
 
@@ -532,13 +566,13 @@ def quaternion_from_rotation_vector(rotation_vectors) -> np.ndarray:
     :raises RotationError: ``'non_finite'`` naming the first row whose norm overflows.
     """
     rv = np.asarray(rotation_vectors, dtype=np.float64)
-    out, overflow = _quaternion_from_rotation_vector(rv)
+    out, overflow = _rotation_vector_quaternions(rv)
     _raise_overflow(rv, overflow)
     return out
 
 
 @_quiet
-def matrix_from_rotation_vector(rotation_vectors) -> np.ndarray:
+def _matrix_from_rotation_vector(rotation_vectors) -> np.ndarray:
     """
     Return rotation matrices (N, 3, 3) of rotation vectors (N, 3) (Rodrigues, eq. 2.4).
 
@@ -553,7 +587,7 @@ def matrix_from_rotation_vector(rotation_vectors) -> np.ndarray:
     t2 = _square3(x, y, z)
     t, overflow = _rotation_vector_norm(x, y, z, t2)
     _raise_overflow(rv, overflow)
-    small = t2 < _SMALL2
+    small = t2 < SMALL_SQUARE
     x, y, z = x / t, y / t, z / t
     a = np.sin(t)
     b = np.sin(0.5 * t)
@@ -574,20 +608,20 @@ def matrix_from_rotation_vector(rotation_vectors) -> np.ndarray:
     ), (rv.shape[0], 3, 3))
 
 
-def rotation_vector_from_matrix(matrices) -> np.ndarray:
+def _rotation_vector_from_matrix(matrices) -> np.ndarray:
     """Return rotation vectors (N, 3) of rotation matrices (N, 3, 3), via the quaternion."""
-    return rotation_vector_from_quaternion(quaternion_from_matrix(matrices))
+    return _rotation_vector_from_quaternion(_quaternion_from_matrix(matrices))
 
 
-def axis_angle_from_matrix(matrices) -> tuple:
+def _axis_angle_from_matrix(matrices) -> tuple:
     """Return (axis (N, 3), angle (N,)) of rotation matrices (N, 3, 3), via the quaternion."""
-    return axis_angle_from_quaternion(quaternion_from_matrix(matrices))
+    return _axis_angle_from_quaternion(_quaternion_from_matrix(matrices))
 
 
 # --------------------------------------------------------------------------- matrices
 
 @_quiet
-def check_matrices(
+def _check_matrices(
     matrices,
     orthonormality_tolerance: float = 1e-6,
     max_orthonormality_error: float = 0.1,
@@ -607,7 +641,7 @@ def check_matrices(
     """
     _check_option(on_error, ON_ERROR, 'on_error')
     r = _as_rows(matrices, (3, 3), 'rotation matrices')
-    rotations, error, det, codes, _ = _check_matrices(
+    rotations, error, det, codes, _ = _validate_matrices(
         r, orthonormality_tolerance, max_orthonormality_error)
     if on_error == 'raise':
         if codes.any():
@@ -620,7 +654,7 @@ def check_matrices(
     return rotations, error, det, codes == 0, _REASON_CODES[codes]
 
 
-def _orthonormality_error(e: list) -> np.ndarray:
+def _orthonormality_error_of(e: list) -> np.ndarray:
     """Return ||R^T R - I||_F from the (9, N) entries, summed as the scalar path sums."""
     a, b, c, d, e_, f, g, h, i = e
 
@@ -644,7 +678,7 @@ def _orthonormality_error(e: list) -> np.ndarray:
     return np.sqrt(total, out=total)
 
 
-def _determinant(e: list) -> np.ndarray:
+def _determinant_of(e: list) -> np.ndarray:
     """Return det R from the (9, N) entries (cofactor expansion along the first row)."""
     a, b, c, d, e_, f, g, h, i = e
     det = e_ * i
@@ -662,22 +696,22 @@ def _determinant(e: list) -> np.ndarray:
 
 
 @_quiet
-def determinant(matrices) -> np.ndarray:
+def _determinant(matrices) -> np.ndarray:
     """Return det R of (N, 3, 3) matrices (cofactor expansion along the first row)."""
-    return _determinant(_entries(np.asarray(matrices, dtype=np.float64)))
+    return _determinant_of(_entries(np.asarray(matrices, dtype=np.float64)))
 
 
 @_quiet
-def orthonormality_error(matrices) -> np.ndarray:
+def _orthonormality_error(matrices) -> np.ndarray:
     """Return ||R^T R - I||_F of (N, 3, 3) matrices."""
-    return _orthonormality_error(_entries(np.asarray(matrices, dtype=np.float64)))
+    return _orthonormality_error_of(_entries(np.asarray(matrices, dtype=np.float64)))
 
 
-def _check_matrices(r: np.ndarray, tolerance: float, max_error: float) -> tuple:
+def _validate_matrices(r: np.ndarray, tolerance: float, max_error: float) -> tuple:
     """Return (rotations, error, det, codes, _entries of the rotations) of (N, 3, 3) input."""
     e = _entries(r)
-    error = _orthonormality_error(e)
-    det = _determinant(e)
+    error = _orthonormality_error_of(e)
+    det = _determinant_of(e)
     ok = (det > 0.0) & (error <= max_error)
     codes = np.zeros(r.shape[0], dtype=np.int8)
     all_ok = bool(ok.all())
@@ -696,7 +730,7 @@ def _check_matrices(r: np.ndarray, tolerance: float, max_error: float) -> tuple:
     if any_project or not all_ok:
         rotations = r.copy()
         if any_project:
-            projected = nearest_rotation(r[project]).reshape(-1, 9)
+            projected = _nearest_rotation(r[project]).reshape(-1, 9)
             rotations[project] = projected.reshape(-1, 3, 3)
             for index, entry in enumerate(e):
                 entry[project] = projected[:, index]
@@ -710,7 +744,7 @@ def _check_matrices(r: np.ndarray, tolerance: float, max_error: float) -> tuple:
 
 
 @_quiet
-def nearest_rotation(matrices) -> np.ndarray:
+def _nearest_rotation(matrices) -> np.ndarray:
     """
     Return the nearest rotations (N, 3, 3) to matrices with det > 0 (polar factor U V^T).
 
@@ -720,7 +754,7 @@ def nearest_rotation(matrices) -> np.ndarray:
     :raises RotationError: ``'determinant'`` naming the first row with det <= 0.
     """
     r = np.asarray(matrices, dtype=np.float64)
-    det = _determinant(_entries(r))
+    det = _determinant_of(_entries(r))
     bad = ~(det > 0.0)
     if bad.any():
         index = int(np.argmax(bad))
@@ -733,27 +767,20 @@ def nearest_rotation(matrices) -> np.ndarray:
 
 # --------------------------------------------------------------------------- Euler angles
 
-def _plan(sequence: str) -> tuple:
-    """Return (i, j, k, p, proper, extrinsic) of a sequence, as euler.py's algorithms use."""
-    seq = parse_sequence(sequence)
-    i, j = seq.fixed_axes[0], seq.fixed_axes[1]
-    return i, j, 3 - i - j, seq.fixed_parity, seq.proper, seq.extrinsic
-
-
 def _signed(value: np.ndarray, p: int) -> np.ndarray:
     """Return p * value for p = +-1 (exact)."""
     return value if p > 0 else -value
 
 
 @_quiet
-def quaternion_from_euler(angles, sequence: str = 'xyz') -> np.ndarray:
+def _quaternion_from_euler(angles, sequence: str = 'xyz') -> np.ndarray:
     """
     Return unit quaternions (N, 4) of Euler angles (N, 3) in radians in ``sequence``.
 
     Extrinsic 'abc': q = q_c(t3) q_b(t2) q_a(t1); intrinsic 'ABC': q = q_A(t1) q_B(t2) q_C(t3);
     the product written out as in :func:`rot_convert.core.euler.quaternion_from_euler`.
     """
-    i, j, k, p, proper, extrinsic = _plan(sequence)
+    _, i, j, k, p, proper, extrinsic = sequence_plan(sequence)
     e = np.asarray(angles, dtype=np.float64)
     if extrinsic:
         a, b, c = e[:, 0], e[:, 1], e[:, 2]
@@ -781,8 +808,8 @@ def quaternion_from_euler(angles, sequence: str = 'xyz') -> np.ndarray:
 
 def _wrap(angle: np.ndarray) -> np.ndarray:
     """Map angles in [-2 pi, 2 pi] into (-pi, pi], in place (exact, as euler._wrap)."""
-    angle -= _TWO_PI * (angle > _PI)
-    angle += _TWO_PI * (angle <= -_PI)
+    angle -= TAU * (angle > PI)
+    angle += TAU * (angle <= -PI)
     return angle
 
 
@@ -801,7 +828,7 @@ def _finish_euler(first, middle, third, margin, locked, p, proper, extrinsic) ->
 
 
 @_quiet
-def euler_from_quaternion_with_margin(quaternions, sequence: str = 'xyz') -> tuple:
+def _euler_from_quaternion_with_margin(quaternions, sequence: str = 'xyz') -> tuple:
     """
     Return (angles (N, 3), gimbal_margin (N,), at_gimbal_lock (N,)) of quaternions (N, 4).
 
@@ -811,7 +838,7 @@ def euler_from_quaternion_with_margin(quaternions, sequence: str = 'xyz') -> tup
     margin is at most :data:`~rot_convert.core.report.GIMBAL_LOCK_EPS` the third angle is 0
     and the first carries the combined rotation.
     """
-    i, j, k, p, proper, extrinsic = _plan(sequence)
+    _, i, j, k, p, proper, extrinsic = sequence_plan(sequence)
     q = np.asarray(quaternions, dtype=np.float64)
     w = q[:, 0]
     v = (q[:, 1], q[:, 2], q[:, 3])
@@ -827,13 +854,13 @@ def euler_from_quaternion_with_margin(quaternions, sequence: str = 'xyz') -> tup
     half_diff = np.arctan2(d, c)
     middle = np.arctan2(_norm(c, d), _norm(a, b))
     middle *= 2.0
-    low = middle < _HALF_PI
+    low = middle < HALF_PI
     if proper:
-        margin = np.where(low, middle, _PI - middle)
+        margin = np.where(low, middle, PI - middle)
     else:
-        middle -= _HALF_PI
+        middle -= HALF_PI
         margin = np.abs(middle)
-        np.subtract(_HALF_PI, margin, out=margin)
+        np.subtract(HALF_PI, margin, out=margin)
     locked = margin <= GIMBAL_LOCK_EPS
     first = half_sum - half_diff
     _wrap(first)
@@ -852,20 +879,20 @@ def euler_from_quaternion_with_margin(quaternions, sequence: str = 'xyz') -> tup
     return _finish_euler(first, middle, third, margin, locked, p, proper, extrinsic)
 
 
-def euler_from_quaternion(quaternions, sequence: str = 'xyz') -> np.ndarray:
+def _euler_from_quaternion(quaternions, sequence: str = 'xyz') -> np.ndarray:
     """Return Euler angles (N, 3) of quaternions (N, 4) in ``sequence``."""
-    return euler_from_quaternion_with_margin(quaternions, sequence)[0]
+    return _euler_from_quaternion_with_margin(quaternions, sequence)[0]
 
 
 def _remainder(x: np.ndarray) -> np.ndarray:
     """Return the IEEE remainder of x in [-3 pi, 3 pi] by 2 pi, in place (exact)."""
-    x -= _TWO_PI * (x > _PI)
-    x += _TWO_PI * (x < -_PI)
+    x -= TAU * (x > PI)
+    x += TAU * (x < -PI)
     return x
 
 
 @_quiet
-def euler_from_matrix_with_margin(matrices, sequence: str = 'xyz') -> tuple:
+def _euler_from_matrix_with_margin(matrices, sequence: str = 'xyz') -> tuple:
     """
     Return (angles (N, 3), gimbal_margin (N,), at_gimbal_lock (N,)) of matrices (N, 3, 3).
 
@@ -878,8 +905,8 @@ def euler_from_matrix_with_margin(matrices, sequence: str = 'xyz') -> tuple:
 
 
 def _euler_from_entries(e: list, sequence: str) -> tuple:
-    """Return euler_from_matrix_with_margin of the (9, N) entries of matrices."""
-    i, j, k, p, proper, extrinsic = _plan(sequence)
+    """Return _euler_from_matrix_with_margin of the (9, N) entries of matrices."""
+    _, i, j, k, p, proper, extrinsic = sequence_plan(sequence)
     m11, m12, m13 = e[3 * i + i], e[3 * i + j], _signed(e[3 * i + k], p)
     m21, m22, m23 = e[3 * j + i], e[3 * j + j], _signed(e[3 * j + k], p)
     m31, m32, m33 = _signed(e[3 * k + i], p), _signed(e[3 * k + j], p), e[3 * k + k]
@@ -887,8 +914,8 @@ def _euler_from_entries(e: list, sequence: str) -> tuple:
         middle = np.arctan2(_norm(m12, m13), m11)
         a0 = np.arctan2(m12, m13)
         c0 = np.arctan2(m21, -m31)
-        low = middle <= _HALF_PI
-        margin = np.where(low, middle, _PI - middle)
+        low = middle <= HALF_PI
+        margin = np.where(low, middle, PI - middle)
         combined = np.arctan2(
             np.where(low, m32 - m23, m32 + m23), np.where(low, m22 + m33, m22 - m33))
     else:
@@ -897,7 +924,7 @@ def _euler_from_entries(e: list, sequence: str) -> tuple:
         c0 = np.arctan2(m21, m11)
         low = middle < 0.0
         margin = np.abs(middle)
-        np.subtract(_HALF_PI, margin, out=margin)
+        np.subtract(HALF_PI, margin, out=margin)
         combined = np.arctan2(
             np.where(low, -(m23 + m12), m23 - m12), np.where(low, m22 - m13, m22 + m13))
     locked = margin <= GIMBAL_LOCK_EPS
@@ -919,9 +946,9 @@ def _euler_from_entries(e: list, sequence: str) -> tuple:
     return _finish_euler(first, middle, third, margin, locked, p, proper, extrinsic)
 
 
-def euler_from_matrix(matrices, sequence: str = 'xyz') -> np.ndarray:
+def _euler_from_matrix(matrices, sequence: str = 'xyz') -> np.ndarray:
     """Return Euler angles (N, 3) of rotation matrices (N, 3, 3) in ``sequence``."""
-    return euler_from_matrix_with_margin(matrices, sequence)[0]
+    return _euler_from_matrix_with_margin(matrices, sequence)[0]
 
 
 # --------------------------------------------------------------------------- conversions
@@ -964,7 +991,7 @@ class BatchConversion:
     @property
     def matrix(self) -> np.ndarray:
         """Return the (N, 3, 3) rotation matrices, computed from the quaternions."""
-        return matrix_from_quaternion(self.quaternion)
+        return _matrix_from_quaternion(self.quaternion)
 
     def report(self, index: int) -> SingularityReport:
         """
@@ -990,12 +1017,13 @@ def _levels(
     valid: np.ndarray,
     thresholds: Thresholds,
 ) -> np.ndarray:
-    """Return the report levels (int8) with the rules of report.make_report."""
-    warn = locked | (margin < thresholds.gimbal_warn_margin)
-    warn |= (_PI - angle) < thresholds.axis_angle_warn_margin
-    warn |= norm_error > thresholds.norm_tolerance
-    warn |= error > thresholds.orthonormality_tolerance
-    level = warn.astype(np.int8)
+    """Return the report levels (int8) by report.warn_rules; rejected rows are ERROR."""
+    near_lock, near_pi, normalised, projected = warn_rules(
+        margin, locked, PI - angle, norm_error, error, thresholds)
+    near_lock |= near_pi
+    near_lock |= normalised
+    near_lock |= projected
+    level = near_lock.astype(np.int8)
     level[~valid] = Level.ERROR
     return level
 
@@ -1017,9 +1045,9 @@ def _finish(
     n = q.shape[0]
     q = apply_sign_policy(q, sign, previous)
     if euler is None:
-        euler = euler_from_quaternion_with_margin(q, sequence)
+        euler = _euler_from_quaternion_with_margin(q, sequence)
     angles, margin, locked = euler
-    axis, angle = axis_angle_from_quaternion(q)
+    axis, angle = _axis_angle_from_quaternion(q)
     rotation_vector = axis * angle[:, None]
     valid = codes == 0
     all_valid = bool(valid.all())
@@ -1081,7 +1109,7 @@ def convert_quaternions(
     """
     name = _check_mode(sequence, sign, on_error)
     q = _as_rows(values, (4,), 'quaternions (w, x, y, z)')
-    unit, norm_error, codes = _check_quaternions(q, thresholds.max_norm_error)
+    unit, norm_error, codes = _validate_quaternions(q, thresholds.max_norm_error)
     rejected = _rejecter(
         q, codes, on_error, _quaternion.check_quaternion, thresholds.norm_tolerance,
         thresholds.max_norm_error)
@@ -1121,7 +1149,7 @@ def convert_eulers(
     e = _as_rows(values, (3,), f'Euler angles ({name})')
     codes = _non_finite_codes(e)
     rejected = _rejecter(e, codes, on_error, _euler.check_euler)
-    q = quaternion_from_euler(e, name)
+    q = _quaternion_from_euler(e, name)
     if codes.any():
         q[codes != 0] = np.nan
     return _finish(q, name, sign, previous, thresholds, codes, rejected)
@@ -1141,7 +1169,7 @@ def convert_rotation_vectors(
     name = _check_mode(sequence, sign, on_error)
     rv = _as_rows(values, (3,), 'rotation vectors')
     codes = _non_finite_codes(rv)
-    q, overflow = _quaternion_from_rotation_vector(rv)
+    q, overflow = _rotation_vector_quaternions(rv)
     if overflow is not None:
         codes[overflow] = _CODE['non_finite']
     rejected = _rejecter(rv, codes, on_error, _check_rotation_vector)
@@ -1169,7 +1197,7 @@ def convert_matrices(
     """
     name = _check_mode(sequence, sign, on_error)
     r = _as_rows(values, (3, 3), 'rotation matrices')
-    _, error, det, codes, entries = _check_matrices(
+    _, error, det, codes, entries = _validate_matrices(
         r, thresholds.orthonormality_tolerance, thresholds.max_orthonormality_error)
     rejected = _rejecter(
         r, codes, on_error, _matrix.check_matrix, thresholds.orthonormality_tolerance,
@@ -1180,10 +1208,15 @@ def convert_matrices(
         euler=euler, error=error, det=det)
 
 
-#: The batch converter of each input kind, by the names of core.convert.CONVERTERS.
+#: The batch converter for each input kind, keyed as :data:`rot_convert.core.convert.CONVERTERS`.
 CONVERTERS = {
     'quaternion': convert_quaternions,
     'euler': convert_eulers,
     'axis_angle': convert_rotation_vectors,
     'matrix': convert_matrices,
 }
+
+__all__ = [
+    'BatchConversion', 'CONVERTERS', 'ON_ERROR', 'SIGN_POLICIES', 'apply_sign_policy',
+    'convert_eulers', 'convert_matrices', 'convert_quaternions', 'convert_rotation_vectors',
+]
