@@ -54,11 +54,11 @@ from rot_convert.params import OUTPUT_NAMES
 from rot_convert.params import PARAMETERS
 from rot_convert.params import RUNTIME_PARAMETERS
 from rot_convert.params import settings_from_values
-from rot_convert.status import in_ros_order
 from rot_convert.runtime import print_help
 from rot_convert.runtime import qos_profile
 from rot_convert.runtime import spin_node
 from rot_convert.runtime import wants_help
+from rot_convert.status import in_ros_order
 from std_msgs.msg import Float64MultiArray
 from std_msgs.msg import Header
 
