@@ -25,7 +25,9 @@ from rclpy.node import Node
 from rclpy.qos import qos_profile_sensor_data
 from rclpy.qos import QoSProfile
 from rot_convert.messages import level_name
+from rot_convert.runtime import print_help
 from rot_convert.runtime import spin_node
+from rot_convert.runtime import wants_help
 
 #: How many recent stamps keep their singularity level for the live line.
 _RECENT = 64
@@ -165,8 +167,27 @@ class Monitor(Node):
         self._print(format_live_line(euler, self._axis_angle, self._sequence, self._unit, level))
 
 
+USAGE = """\
+usage: monitor [-h] [--ros-args [-p NAME:=VALUE]...]
+
+Print the converter's outputs as readable lines, live: the latest conversion, each
+singularity report, and the converter's status on /diagnostics.
+
+topics: <converter>/euler, <converter>/axis_angle, <converter>/singularity, /diagnostics
+
+parameters (default; read-only):
+  converter (/rot_convert)   fully qualified name of the converter node to watch
+  lines_per_second (5.0)     at most this many live lines and singularity lines a second
+
+example:
+  monitor --ros-args -p converter:=/robot1/imu_conv"""
+
+
 def main(args: Optional[List[str]] = None) -> None:
     """Run the node until SIGINT or SIGTERM; exit with status 0 either way."""
+    if wants_help(sys.argv if args is None else args):
+        print_help(USAGE)
+        return
     spin_node(Monitor, args)
 
 

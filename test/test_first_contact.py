@@ -1,0 +1,253 @@
+"""
+The first minutes of a ROS 2 user with the installed executables, as separate processes.
+
+Every bad start-up value ends with one line on stderr and exit status 2; integers are
+numbers; ``--help`` never starts a node; a publisher or a subscriber of another type is
+reported within 2 s of its discovery; a namespaced, renamed node reports under its fully
+qualified name; parameter changes are logged; rejection texts give quaternions in ROS
+order; a node advertises only the topics its mode publishes.
+"""
+
+from concurrent.futures import ThreadPoolExecutor
+import math
+from pathlib import Path
+import subprocess
+import sys
+import time
+from typing import Any, Dict, List
+
+from diagnostic_msgs.msg import DiagnosticArray
+from diagnostic_msgs.msg import DiagnosticStatus
+from geometry_msgs.msg import QuaternionStamped
+import pytest
+from rclpy.parameter import Parameter
+from rclpy.parameter_client import AsyncParameterClient
+from sensor_msgs.msg import Imu
+from std_msgs.msg import Header
+from support.params_cases import BAD_VALUES
+from support.ros import executable
+from support.ros import Harness
+from support.ros import params_file
+from support.ros import ProcessLauncher
+from support.ros import ros_env
+from support.ros import wait_for
+import yaml
+
+#: Bound on start-up and discovery of a freshly started process.
+START_TIMEOUT = 20.0
+
+
+def run_executable(name: str, args: List[str], domain: int, timeout: float = 20.0,
+                   extra_env: Dict[str, str] = None) -> subprocess.CompletedProcess:
+    """Run an installed executable to its end, stdout and stderr apart."""
+    return subprocess.run(
+        [str(executable(name)), *args], env=ros_env(domain, extra=extra_env),
+        stdin=subprocess.DEVNULL, capture_output=True, text=True, timeout=timeout)
+
+
+@pytest.mark.parametrize('source', ['-p', 'params-file'])
+def test_every_bad_start_up_value_is_one_line_and_exit_2(
+        ros_domain: int, tmp_path: Path, source: str) -> None:
+    def run_case(i: int) -> Any:
+        name, text, expected = BAD_VALUES[i]
+        if source == '-p':
+            args = ['--ros-args', '--params-file', str(params_file()), '-p', f'{name}:={text}']
+        else:
+            path = tmp_path / f'bad{i}.yaml'
+            path.write_text(yaml.safe_dump(
+                {'/**': {'ros__parameters': {name: yaml.safe_load(text)}}}))
+            args = ['--ros-args', '--params-file', str(params_file()),
+                    '--params-file', str(path)]
+        result = run_executable('converter', args, ros_domain)
+        lines = result.stderr.strip().splitlines()
+        if (result.returncode == 2 and len(lines) == 1 and name in lines[0]
+                and expected in lines[0] and 'Traceback' not in result.stderr):
+            return None
+        return (name, text, result.returncode, result.stderr[-300:])
+
+    with ThreadPoolExecutor(max_workers=4) as pool:
+        failures = [f for f in pool.map(run_case, range(len(BAD_VALUES))) if f is not None]
+    assert not failures, failures
+
+
+def test_help_prints_usage_without_a_node(ros_domain: int) -> None:
+    # With ROS_SECURITY_ENABLE=true and no keystore, creating a node would fail: --help
+    # succeeding shows that it creates none.
+    for name in ('converter', 'demo_source', 'monitor'):
+        for flag in ('-h', '--help'):
+            result = run_executable(name, [flag], ros_domain, timeout=10.0,
+                                    extra_env={'ROS_SECURITY_ENABLE': 'true'})
+            assert result.returncode == 0, (name, result.stderr)
+            assert result.stdout.startswith(f'usage: {name}'), result.stdout
+            assert 'example:' in result.stdout and 'parameters' in result.stdout
+            assert result.stderr == '', result.stderr
+    text = run_executable('converter', ['--help'], ros_domain).stdout
+    assert all(name in text for name in ('input_type', 'euler_sequence', 'executor'))
+    assert max(len(line) for line in text.splitlines()) <= 100
+
+
+def wait_status(harness: Harness, diagnostics: List[Any], name: str, predicate: Any,
+                timeout: float = START_TIMEOUT) -> DiagnosticStatus:
+    found: List[DiagnosticStatus] = []
+
+    def match() -> bool:
+        for array in diagnostics:
+            for status in array.status:
+                if status.name == name and predicate(status):
+                    found.append(status)
+                    return True
+        return False
+    assert harness.spin_until(match, timeout), [
+        (s.name, s.message) for a in diagnostics[-3:] for s in a.status]
+    return found[0]
+
+
+def values(status: DiagnosticStatus) -> Dict[str, str]:
+    return {kv.key: kv.value for kv in status.values}
+
+
+def test_integers_are_numbers_and_changes_are_logged(ros_processes: ProcessLauncher,
+                                                     ros_context: Any, ros_executor: Any,
+                                                     tmp_path: Path) -> None:
+    path = tmp_path / 'ints.yaml'
+    path.write_text('/**:\n  ros__parameters:\n    diagnostics_period: 1\n')
+    process = ros_processes.start(
+        'converter', '--ros-args', '--params-file', str(params_file()),
+        '--params-file', str(path), '-p', 'gimbal_warn_margin_deg:=5')
+    assert process.wait_for_output('converting quaternion', START_TIMEOUT), process.output()
+    harness = Harness(ros_executor, ros_context, timeout=START_TIMEOUT)
+    client = AsyncParameterClient(harness.node, '/rot_convert')
+    assert client.wait_for_services(timeout_sec=START_TIMEOUT)
+    future = client.get_parameters(['gimbal_warn_margin_deg', 'diagnostics_period'])
+    assert harness.spin_until(future.done)
+    got = [v.double_value for v in future.result().values]
+    assert got == [5.0, 1.0]
+    # ros2 param set /rot_convert gimbal_warn_margin_deg 2  (an integer)
+    future = client.set_parameters([Parameter('gimbal_warn_margin_deg', value=2),
+                                    Parameter('euler_sequence', value='ZYX')])
+    assert harness.spin_until(future.done)
+    assert all(r.successful for r in future.result().results), future.result()
+    assert process.wait_for_output(
+        'parameter gimbal_warn_margin_deg changed from 5.0 to 2.0', 5.0), process.output()
+    assert process.wait_for_output("parameter euler_sequence changed from 'xyz' to 'ZYX'",
+                                   5.0), process.output()
+    future = client.set_parameters([Parameter('gimbal_warn_margin_deg', value=500)])
+    assert harness.spin_until(future.done)
+    (result,) = future.result().results
+    assert not result.successful and 'range' in result.reason
+    assert process.output().count('changed from') == 2
+
+
+def test_wrong_message_types_are_reported(ros_processes: ProcessLauncher, ros_context: Any,
+                                          ros_executor: Any) -> None:
+    process = ros_processes.start('converter', '--ros-args', '--params-file',
+                                  str(params_file()), '-p', 'diagnostics_period:=0.5')
+    assert process.wait_for_output('converting quaternion', START_TIMEOUT), process.output()
+    harness = Harness(ros_executor, ros_context, timeout=START_TIMEOUT)
+    diagnostics = harness.collect(DiagnosticArray, '/diagnostics')
+    imu = harness.publisher(Imu, '/input')
+    harness.node.create_subscription(QuaternionStamped, '/rot_convert/euler', lambda m: None,
+                                     10)
+    assert harness.spin_until(lambda: harness.node.count_publishers('/rot_convert/euler') > 0)
+    discovered = time.monotonic()
+    imu.publish(Imu())
+    assert process.wait_for_output('sends sensor_msgs/msg/Imu', 5.0), process.output()
+    assert process.wait_for_output('expects geometry_msgs/msg/QuaternionStamped', 5.0)
+    assert time.monotonic() - discovered <= 2.5
+    log = process.output()
+    assert '[WARN]' in log and 'input_type imu would fit' in log
+    status = wait_status(harness, diagnostics, '/rot_convert: conversion',
+                         lambda s: 'input publisher type' in values(s))
+    assert status.level == DiagnosticStatus.WARN
+    v = values(status)
+    assert v['input publisher type'] == 'sensor_msgs/msg/Imu'
+    assert v['input expected type'] == 'geometry_msgs/msg/QuaternionStamped'
+    assert v['input_type that fits'] == 'imu'
+    assert v['subscriber type on /rot_convert/euler'] == 'geometry_msgs/msg/QuaternionStamped'
+    assert v['published type on /rot_convert/euler'] == 'geometry_msgs/msg/Vector3Stamped'
+    assert log.count('sends sensor_msgs/msg/Imu') == 1     # one WARN, not one a second
+
+
+def test_namespaced_node_reports_its_full_name(ros_processes: ProcessLauncher,
+                                               ros_context: Any, ros_executor: Any) -> None:
+    process = ros_processes.start(
+        'converter', '--ros-args', '--params-file', str(params_file()),
+        '-r', '__ns:=/robot1', '-r', '__node:=imu_conv', '-p', 'diagnostics_period:=0.5',
+        '-p', 'input_qos:=reliable')
+    assert process.wait_for_output('converting quaternion', START_TIMEOUT), process.output()
+    harness = Harness(ros_executor, ros_context, timeout=START_TIMEOUT)
+    diagnostics = harness.collect(DiagnosticArray, '/diagnostics')
+    singularity = harness.collect(DiagnosticArray, '/robot1/imu_conv/singularity')
+    publisher = harness.publisher(QuaternionStamped, '/robot1/input')
+    harness.wait_matched()
+    bad = QuaternionStamped(header=Header(frame_id='imu_link'))
+    bad.quaternion.x, bad.quaternion.w = math.nan, 1.0
+    assert harness.repeat_until(lambda: publisher.publish(bad), lambda: len(singularity) > 0)
+    (status,) = singularity[0].status
+    assert status.name == '/robot1/imu_conv: singularity'
+    assert status.hardware_id == 'imu_link'
+    # The quaternion as the message had it, x, y, z, w, and saying so.
+    assert '(x, y, z, w)' in status.message and '(nan, 0.0, 0.0, 1.0)' in status.message
+    assert '(w, x, y, z)' not in status.message
+    conversion = wait_status(harness, diagnostics, '/robot1/imu_conv: conversion',
+                             lambda s: True)
+    assert conversion.hardware_id == '/robot1/input'
+
+
+def test_singularity_keys_carry_units(ros_processes: ProcessLauncher, ros_context: Any,
+                                      ros_executor: Any) -> None:
+    ros_processes.start('converter', '--ros-args', '--params-file', str(params_file()),
+                        '-p', 'input_qos:=reliable')
+    harness = Harness(ros_executor, ros_context, timeout=START_TIMEOUT)
+    singularity = harness.collect(DiagnosticArray, '/rot_convert/singularity')
+    publisher = harness.publisher(QuaternionStamped, '/input')
+    harness.wait_matched()
+    near_pi = QuaternionStamped()
+    near_pi.quaternion.x, near_pi.quaternion.w = 1.0, 1e-4
+    assert harness.repeat_until(lambda: publisher.publish(near_pi),
+                                lambda: len(singularity) > 0)
+    keys = [kv.key for kv in singularity[0].status[0].values]
+    angles = [k for k in keys if 'margin' in k]
+    assert angles == ['gimbal_margin_rad', 'axis_angle_margin_zero_rad',
+                      'axis_angle_margin_pi_rad']
+    message = singularity[0].status[0].message
+    assert not message.endswith(('...', '..', ' ')), message
+
+
+@pytest.mark.parametrize('input_type,present,absent', [
+    ('quaternion', ['quaternion', 'euler', 'axis_angle', 'matrix', 'singularity'],
+     ['quaternions', 'euler_array', 'axis_angle_array']),
+    ('pose_array', ['quaternions', 'euler_array', 'axis_angle_array', 'singularity'],
+     ['quaternion', 'euler', 'axis_angle', 'matrix']),
+])
+def test_only_the_modes_topics_are_advertised(ros_processes: ProcessLauncher, ros_context: Any,
+                                              ros_executor: Any, input_type: str,
+                                              present: List[str], absent: List[str]) -> None:
+    process = ros_processes.start('converter', '--ros-args', '--params-file',
+                                  str(params_file()), '-p', f'input_type:={input_type}')
+    assert process.wait_for_output(f'converting {input_type}', START_TIMEOUT)
+    harness = Harness(ros_executor, ros_context, timeout=START_TIMEOUT)
+
+    def topics() -> List[str]:
+        return [name for name, _ in harness.node.get_topic_names_and_types()]
+    assert harness.spin_until(lambda: all(f'/rot_convert/{t}' in topics() for t in present))
+    harness.spin_until(lambda: False, 0.5)
+    assert not [t for t in absent if f'/rot_convert/{t}' in topics()]
+
+
+def test_a_later_params_file_overriding_p_is_logged(ros_processes: ProcessLauncher) -> None:
+    process = ros_processes.start('converter', '--ros-args', '-p', 'input_type:=imu',
+                                  '--params-file', str(params_file()))
+    assert process.wait_for_output('converting', START_TIMEOUT), process.output()
+    log = process.output()
+    assert '[WARN]' in log and 'input_type: -p input_type:=imu is overridden' in log
+    assert 'later one wins' in log
+
+
+def test_python_m_imports_nothing_from_rclpy_for_the_cli() -> None:
+    code = ('import sys; import rot_convert.cli; '
+            'print(any(m.startswith("rclpy") for m in sys.modules))')
+    result = subprocess.run([sys.executable, '-c', code], capture_output=True, text=True,
+                            timeout=30)
+    assert result.stdout.strip() == 'False', result.stderr
+    assert wait_for(lambda: True, 0.1)
