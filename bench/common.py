@@ -28,6 +28,9 @@ DOMAIN_LOCK_TEMPLATE = '/tmp/rot_convert_domain_{}.lock'
 #: Valid ROS domain ids for Fast DDS default ports are 0..101.
 DOMAIN_RANGE = range(1, 102)
 
+#: Timeout of each ``spin_once`` of an EventsExecutor loop, as in the converter's ``spin``.
+SPIN_TIMEOUT = 0.5
+
 _CLK_TCK = os.sysconf('SC_CLK_TCK')
 
 
@@ -92,11 +95,44 @@ def encode_quaternion_stamped(stamp_ns: int, frame_id: bytes,
     return CDR_LE + body + struct.pack('<4d', *xyzw)
 
 
+class StampedTemplate:
+    """
+    A serialized QuaternionStamped with everything but the stamp built once.
+
+    ``at(stamp_ns)`` returns the message stamped ``stamp_ns``: the encapsulation, the packed
+    stamp and the pre-built rest (frame_id, padding, quaternion), one join.
+    """
+
+    __slots__ = ('_tail', '_stamp')
+
+    def __init__(self, frame_id: bytes, xyzw: Tuple[float, float, float, float]) -> None:
+        self._tail = encode_quaternion_stamped(0, frame_id, xyzw)[12:]
+        self._stamp = struct.Struct('<iI').pack
+
+    def at(self, stamp_ns: int) -> bytes:
+        """Return the serialized message stamped ``stamp_ns`` (wall clock, ns)."""
+        sec, nanosec = divmod(stamp_ns, 1_000_000_000)
+        return CDR_LE + self._stamp(sec, nanosec) + self._tail
+
+
 def encode_matrix_array(values: Tuple[float, ...]) -> bytes:
     """Return the serialized std_msgs/msg/Float64MultiArray with no dims and these data."""
     body = struct.pack('<III', 0, 0, len(values))
     body += b'\x00' * _pad(len(body), 8)
     return CDR_LE + body + struct.pack('<%dd' % len(values), *values)
+
+
+def percentiles(values: list) -> dict:
+    """Return p50, p99 and max of sorted ns values, in ms, and their number."""
+    if not values:
+        return {}
+    last = len(values) - 1
+    return {
+        'p50': values[int(0.50 * last)] / 1e6,
+        'p99': values[int(0.99 * last)] / 1e6,
+        'max': values[last] / 1e6,
+        'n': len(values),
+    }
 
 
 def stamp_ns_of(data: bytes) -> int:
@@ -162,14 +198,15 @@ def spin(executor: 'object', kind: str) -> None:
 
     Jazzy's EventsExecutor (rclpy 7.1.6 wheels) never returns from ``spin()`` here: it busy
     loops with the GIL held, delivers nothing and ignores SIGINT. A ``spin_once`` loop with a
-    timeout works (messages, timers, other threads and signals), so that is what we run.
+    timeout works (messages, timers, other threads and signals), so that is what we run, with
+    the converter's timeout (:data:`SPIN_TIMEOUT`).
     """
     if kind != 'events':
         executor.spin()
         return
     import rclpy
     while rclpy.ok():
-        executor.spin_once(timeout_sec=0.1)
+        executor.spin_once(timeout_sec=SPIN_TIMEOUT)
 
 
 def run(node: 'object', kind: str, executor: Optional['object'] = None) -> None:

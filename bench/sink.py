@@ -4,12 +4,15 @@ Receive the outputs of the system under test, count them and time them.
 Subscribes raw (no deserialization: the stamp is read straight from the CDR bytes, so the sink
 is as cheap as rclpy allows) to every ``--topic NAME:KIND`` (KIND ``stamped`` for a message
 that starts with a std_msgs/Header, ``count`` for one without). Per message it records the
-receipt time minus the header stamp. Commands on stdin, answers as JSON lines on stdout:
+receipt time minus the header stamp. A topic given twice is counted twice, under ``NAME#2``
+the second time (the harness's ceiling: three subscriptions to the source). Commands on stdin,
+answers as JSON lines on stdout:
 
 - ``reset``: forget everything received so far.
 - ``counts``: the number received per topic.
 - ``report``: counts, first receipt time per topic (wall clock ns) and the latency
-  percentiles (ms) over every stamped topic.
+  percentiles (ms) over every stamped topic; ``report raw`` adds every latency (ns), so that
+  the reports of several sink processes (one per output topic) can be pooled exactly.
 - ``quit``: end the process.
 """
 
@@ -40,12 +43,15 @@ class Sink:
             from rclpy.qos import ReliabilityPolicy
             qos.reliability = ReliabilityPolicy.BEST_EFFORT
         for spec in topics:
-            name, _, kind = spec.rpartition(':')
+            topic, _, kind = spec.rpartition(':')
+            name = topic
+            if name in self.names:
+                name = '%s#%d' % (topic, self.names.count(topic) + 1)
             self.names.append(name)
-            msg_type = _type_of(name, kind)
+            msg_type = _type_of(topic, kind)
             callback = self._stamped(name) if kind != 'count' else self._counted(name)
             self.subscriptions.append(node.create_subscription(
-                msg_type, name, callback, qos, raw=True))
+                msg_type, topic, callback, qos, raw=True))
         self.reset()
 
     def reset(self) -> None:
@@ -79,28 +85,17 @@ class Sink:
             counter[0] += 1
         return callback
 
-    def report(self) -> dict:
-        """Return counts, first receipt times and latency percentiles."""
+    def report(self, raw: bool = False) -> dict:
+        """Return counts, first receipt times, latency percentiles (and every latency)."""
         pooled = sorted(v for values in self.latency.values() for v in values)
         answer = {
             'counts': {name: value[0] for name, value in self.counts.items()},
             'first_ns': {name: value[0] for name, value in self.first.items()},
-            'latency_ms': _percentiles(pooled),
+            'latency_ms': common.percentiles(pooled),
         }
+        if raw:
+            answer['latency_ns'] = pooled
         return answer
-
-
-def _percentiles(values: List[int]) -> dict:
-    """Return p50, p99 and max of sorted ns values, in ms."""
-    if not values:
-        return {}
-    last = len(values) - 1
-    return {
-        'p50': values[int(0.50 * last)] / 1e6,
-        'p99': values[int(0.99 * last)] / 1e6,
-        'max': values[last] / 1e6,
-        'n': len(values),
-    }
 
 
 def _type_of(name: str, kind: str) -> type:
@@ -131,8 +126,8 @@ def _commands(sink: Sink, executor: object) -> None:
                 answer: dict = {'reset': True}
             elif word == 'counts':
                 answer = {name: value[0] for name, value in sink.counts.items()}
-            elif word == 'report':
-                answer = sink.report()
+            elif word in ('report', 'report raw'):
+                answer = sink.report(raw=word == 'report raw')
             elif word == 'quit':
                 break
             elif not word:

@@ -9,10 +9,11 @@ Reads one command a line on stdin and answers on stdout with one JSON line:
   (``sent``, ``seconds``, ``achieved_rate``, ``first_seq``, ``last_seq``).
 - ``quit``: end the process.
 
-QuaternionStamped input carries the send time (wall clock) in its header stamp and the sequence
-number in ``frame_id``; each message is serialized by hand (see ``common``) so the source spends
-its time in ``publish``. Matrix input (std_msgs/Float64MultiArray) has no header: it carries a
-fixed rotation. PoseArray input carries N poses (serialized once) and the send time.
+QuaternionStamped input carries the send time (wall clock) in its header stamp and the
+``frame_id`` ``base_link``; the message is serialized once and only its stamp is packed per
+message (``common.StampedTemplate``), so the source spends its time in ``publish``. Matrix
+input (std_msgs/Float64MultiArray) has no header: it carries a fixed rotation. PoseArray
+input carries N poses (serialized once) and the send time.
 """
 
 import argparse
@@ -51,7 +52,9 @@ class Source:
         if input_type == 'quaternion':
             from geometry_msgs.msg import QuaternionStamped
             msg_type = QuaternionStamped
-            self.make: Callable[[int], object] = self._quaternion
+            stamped = common.StampedTemplate(b'base_link', _Q).at
+            clock = time.time_ns
+            self.make: Callable[[int], object] = lambda seq: stamped(clock())
         elif input_type == 'matrix':
             from std_msgs.msg import Float64MultiArray
             msg_type = Float64MultiArray
@@ -69,10 +72,6 @@ class Source:
         self.seq = 0
         self.thread: Optional[threading.Thread] = None
         self.result: dict = {}
-
-    def _quaternion(self, seq: int) -> bytes:
-        """Return a QuaternionStamped stamped now, sequence number in frame_id."""
-        return common.encode_quaternion_stamped(time.time_ns(), b'%d' % seq, _Q)
 
     @staticmethod
     def _pose_array_template(poses: int) -> bytes:
