@@ -8,9 +8,15 @@ Vector3Stamped on ``~/euler`` and ``~/axis_angle``, Float64MultiArray on ``~/mat
 the input header and numbers copied, not converted. A natural rclpy implementation: a fresh
 message per output, the default SingleThreadedExecutor (``--executor events`` for the
 EventsExecutor), reliable QoS depth 100.
+``--mode raw3``: the limit of any Python node that publishes three messages per input: a raw
+subscription (bytes, no message object), and three ``publish(bytes)`` of outputs built from
+the input bytes with trivial arithmetic: the input's header copied, its quaternion negated
+(``~/quaternion``), its x, y, z and w, x, y (``~/euler``, ``~/axis_angle``, Vector3Stamped).
+Meant for the EventsExecutor (``--executor events``, spun with ``spin_once`` in a loop).
 """
 
 import argparse
+import struct
 from typing import Callable, List
 
 import common
@@ -68,10 +74,32 @@ def _equal(node: object, matrix_input: bool, outputs: List[str]) -> Callable:
     return callback
 
 
+def _raw3(node: object) -> Callable:
+    """Return the callback of the raw three-output relay (input: serialized bytes)."""
+    qos = common.reliable_qos()
+    pub_q = node.create_publisher(QuaternionStamped, '~/quaternion', qos).publish
+    pub_e = node.create_publisher(Vector3Stamped, '~/euler', qos).publish
+    pub_a = node.create_publisher(Vector3Stamped, '~/axis_angle', qos).publish
+    length_of = struct.Struct('<I').unpack_from
+    unpack4 = struct.Struct('<4d').unpack_from
+    pack4 = struct.Struct('<4d').pack
+    pack3 = struct.Struct('<3d').pack
+
+    def callback(data: bytes) -> None:
+        end = 16 + length_of(data, 12)[0]
+        at = end + ((4 - end) & 7)      # the doubles are 8-aligned from the body's start
+        x, y, z, w = unpack4(data, at)
+        prefix = data[:at]
+        pub_q(prefix + pack4(-x, -y, -z, -w))
+        pub_e(prefix + pack3(x, y, z))
+        pub_a(prefix + pack3(w, x, y))
+    return callback
+
+
 def main() -> None:
     """Build the relay and spin it."""
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[1])
-    parser.add_argument('--mode', choices=('plain', 'equal'), default='plain')
+    parser.add_argument('--mode', choices=('plain', 'equal', 'raw3'), default='plain')
     parser.add_argument('--input-type', choices=('quaternion', 'matrix'), default='quaternion')
     parser.add_argument('--outputs', default='quaternion,euler,axis_angle')
     parser.add_argument('--executor', choices=('single', 'events'), default='single')
@@ -82,7 +110,12 @@ def main() -> None:
     node = rclpy.create_node(args.name)
     matrix_input = args.input_type == 'matrix'
     input_type = Float64MultiArray if matrix_input else QuaternionStamped
-    if args.mode == 'plain':
+    raw = args.mode == 'raw3'
+    if raw:
+        if matrix_input:
+            raise SystemExit('--mode raw3 relays QuaternionStamped input only')
+        callback = _raw3(node)
+    elif args.mode == 'plain':
         callback = _plain(node, input_type)
     else:
         callback = _equal(node, matrix_input, args.outputs.split(','))
@@ -90,7 +123,7 @@ def main() -> None:
     if args.input_qos == 'best_effort':
         from rclpy.qos import ReliabilityPolicy
         qos.reliability = ReliabilityPolicy.BEST_EFFORT
-    node.create_subscription(input_type, common.INPUT_TOPIC, callback, qos)
+    node.create_subscription(input_type, common.INPUT_TOPIC, callback, qos, raw=raw)
     common.run(node, args.executor)
 
 
