@@ -6,28 +6,40 @@ A paced source process publishes reliable (depth 100) input at a ladder of rates
 system under test (SUT), whose outputs a sink process counts and times. Systems:
 
 - ``direct``: no SUT, the sink subscribes to the source (the harness's own ceiling);
+- ``direct3``: no SUT, three sinks subscribed to the source: the harness's ceiling for
+  systems with three outputs;
 - ``relay``: a plain rclpy relay, one output per input (the ceiling of the issue);
+- ``relay_events``: the same relay on the EventsExecutor;
+- ``raw_relay3``: raw subscription, three ``publish(bytes)`` of outputs built from the input
+  bytes, EventsExecutor: the limit of any Python node with three outputs;
 - ``equal_relay``: a relay publishing the converter's default outputs without converting;
 - ``converter``: the installed ``converter`` with its default outputs;
+- ``converter_raw``: the converter with :data:`CONVERTER_RAW_PARAMETERS` (the raw-CDR path;
+  the same node as ``converter`` until the node has that path) and ``--raw-param``;
 - ``equal_relay_matrix`` and ``converter_all_matrix``: matrix input, all four outputs.
 
-For each: the highest rate with zero loss (a ladder, then bisection between the last lossless
-and the first lossy rate), latency header stamp -> sink receipt (p50, p99, max), CPU seconds
+Each system runs ``--rounds`` ladders, the systems alternating, and keeps its best. One sink
+process per output topic (``--one-sink`` for one process with every topic), so that the
+figures measure the system, not the sink. For each: the highest rate with zero loss (a ladder
+doubling to the first loss, then steps of ``--step`` (15 %) up from the last lossless rate),
+latency header stamp -> sink receipt (p50, p99, max), CPU seconds
 of the SUT per 1,000 input messages (utime + stime from /proc), peak RSS (VmHWM), and ratios
 against the relays. Start-up: process spawn -> first output at the sink, for the converter and
 the relay, against a bare rclpy node's spawn -> its first publish. ``--imports`` measures import
 times and checks that scipy is never imported by the node or the CLI. ``--pose-array``
 compares PoseArray input (N poses a message) with single QuaternionStamped input.
 
+The targets of the raw-CDR path (``converter_raw`` against the relays, the harness's ceiling
+``direct3`` beside them) are printed from the same run.
+
 Usage (from the repository root, after ``colcon build``)::
 
-    python bench/bench_node.py --quick     # < 3 minutes
-    python bench/bench_node.py             # the full run of BENCHMARKS.md (about 10 minutes)
+    python bench/bench_node.py --quick     # about 4 minutes: checks that everything runs
+    python bench/bench_node.py             # the full run of BENCHMARKS.md
 """
 
 import argparse
 import json
-import math
 import os
 import queue
 import signal
@@ -36,7 +48,7 @@ import subprocess
 import sys
 import threading
 import time
-from typing import Dict, List, Optional
+from typing import Callable, Dict, List, Optional
 
 import common
 
@@ -49,6 +61,9 @@ DEFAULT_OUTPUTS = ('quaternion', 'euler', 'axis_angle')
 #: A start slower than this waited for a periodic discovery announcement (3 s in Fast DDS).
 SLOW_DISCOVERY_S = 2.0
 ALL_OUTPUTS = ('quaternion', 'euler', 'axis_angle', 'matrix')
+#: Parameters that turn the converter's raw-CDR path on, for ``converter_raw``. Empty until
+#: the node has that path: then ``converter_raw`` is the same node as ``converter``.
+CONVERTER_RAW_PARAMETERS: Dict[str, str] = {}
 
 
 class Child:
@@ -95,11 +110,15 @@ class Child:
             if text.startswith('{'):
                 return json.loads(text)
 
-    def ask(self, command: str, timeout: float = 30.0) -> dict:
-        """Send a command and return its JSON answer."""
+    def send(self, command: str) -> None:
+        """Send a command without waiting for its answer."""
         assert self.proc.stdin is not None
         self.proc.stdin.write(command + '\n')
         self.proc.stdin.flush()
+
+    def ask(self, command: str, timeout: float = 30.0) -> dict:
+        """Send a command and return its JSON answer."""
+        self.send(command)
         return self.line(timeout)
 
     def stop(self, timeout: float = 5.0) -> Optional[int]:
@@ -127,6 +146,51 @@ class Child:
         return self.proc.returncode
 
 
+class SinkGroup:
+    """
+    Several sink processes (one per output topic) that answer like one sink.
+
+    A command goes to every sink before any answer is read. Counts and first receipt times
+    are merged (a topic that two sinks count, as in ``direct3``, becomes ``NAME#2``), and
+    latencies are pooled from every sink's raw values before the percentiles.
+    """
+
+    def __init__(self, sinks: List[Child]) -> None:
+        self.sinks = sinks
+        self.name = '+'.join(sink.name for sink in sinks)
+
+    def line(self, timeout: float) -> dict:
+        """Return the next JSON line of every sink (the first one's)."""
+        return [sink.line(timeout) for sink in self.sinks][0]
+
+    @staticmethod
+    def _merge(answers: List[dict]) -> dict:
+        merged: dict = {}
+        for answer in answers:
+            for name, value in answer.items():
+                key, index = name, 1
+                while key in merged:
+                    index += 1
+                    key = '%s#%d' % (name, index)
+                merged[key] = value
+        return merged
+
+    def ask(self, command: str, timeout: float = 30.0) -> dict:
+        """Send a command to every sink and return the merged answer."""
+        word = 'report raw' if command == 'report' else command
+        for sink in self.sinks:
+            sink.send(word)
+        answers = [sink.line(timeout) for sink in self.sinks]
+        if command == 'counts':
+            return self._merge(answers)
+        if command == 'report':
+            pooled = sorted(v for answer in answers for v in answer.get('latency_ns', ()))
+            return {'counts': self._merge([a['counts'] for a in answers]),
+                    'first_ns': self._merge([a['first_ns'] for a in answers]),
+                    'latency_ms': common.percentiles(pooled)}
+        return answers[0]
+
+
 class System:
     """One system under test: how to start it and which topics it outputs."""
 
@@ -139,7 +203,8 @@ class System:
         self.label = label
 
 
-def _converter_argv(input_type: str, outputs: tuple, executor: Optional[str]) -> List[str]:
+def _converter_argv(input_type: str, outputs: tuple, executor: Optional[str],
+                    extra: Optional[Dict[str, str]] = None) -> List[str]:
     """Return the command line of the installed converter under the benchmark's QoS."""
     argv = [CONVERTER, '--ros-args']
     if os.path.exists(PARAMS):
@@ -151,12 +216,14 @@ def _converter_argv(input_type: str, outputs: tuple, executor: Optional[str]) ->
     }
     if executor:
         overrides['executor'] = executor
+    overrides.update(extra or {})
     for key, value in overrides.items():
         argv += ['-p', '%s:=%s' % (key, value)]
     return argv + ['-r', 'input:=' + common.INPUT_TOPIC]
 
 
-def make_systems(executor: Optional[str], poses: int) -> Dict[str, System]:
+def make_systems(executor: Optional[str], poses: int,
+                 raw_parameters: Optional[Dict[str, str]] = None) -> Dict[str, System]:
     """Return every system the benchmark knows, by name."""
     py = sys.executable
     relay = [py, os.path.join(HERE, 'relay.py')]
@@ -168,6 +235,12 @@ def make_systems(executor: Optional[str], poses: int) -> Dict[str, System]:
     return {
         'direct': System('direct', 'quaternion', [common.INPUT_TOPIC + ':stamped'], None,
                          'no SUT: source -> sink'),
+        'direct3': System('direct3', 'quaternion', [common.INPUT_TOPIC + ':stamped'] * 3, None,
+                          'no SUT: source -> 3 sinks (the ceiling for 3 outputs)'),
+        'raw_relay3': System(
+            'raw_relay3', 'quaternion', stamped('/bench_relay', DEFAULT_OUTPUTS),
+            relay + ['--mode', 'raw3', '--executor', 'events'],
+            'raw 3-output relay, EventsExecutor'),
         'relay': System('relay', 'quaternion', ['/bench_relay/out:stamped'],
                         relay + ['--mode', 'plain'], 'plain relay (1 output)'),
         'relay_events': System('relay_events', 'quaternion', ['/bench_relay/out:stamped'],
@@ -184,6 +257,10 @@ def make_systems(executor: Optional[str], poses: int) -> Dict[str, System]:
             'converter', 'quaternion', stamped('/rot_convert', DEFAULT_OUTPUTS),
             _converter_argv('quaternion', DEFAULT_OUTPUTS, executor),
             'converter, default outputs'),
+        'converter_raw': System(
+            'converter_raw', 'quaternion', stamped('/rot_convert', DEFAULT_OUTPUTS),
+            _converter_argv('quaternion', DEFAULT_OUTPUTS, executor, raw_parameters),
+            'converter, raw-CDR path, default outputs'),
         'converter_single': System(
             'converter_single', 'quaternion', stamped('/rot_convert', DEFAULT_OUTPUTS),
             _converter_argv('quaternion', DEFAULT_OUTPUTS, 'single'),
@@ -229,8 +306,11 @@ class Bench:
         self.children.append(child)
         return child
 
-    def stop(self, child: Child) -> Optional[int]:
-        """Stop a child and forget it."""
+    def stop(self, child: 'Child | SinkGroup') -> Optional[int]:
+        """Stop a child (or every sink of a group) and forget it."""
+        if isinstance(child, SinkGroup):
+            codes = [self.stop(sink) for sink in child.sinks]
+            return next((code for code in codes if code), codes[0])
         code = child.stop()
         if child in self.children:
             self.children.remove(child)
@@ -247,9 +327,15 @@ class Bench:
         sink_argv = [py, os.path.join(HERE, 'sink.py'), '--executor', self.args.sink_executor]
         if best_effort:
             sink_argv.append('--best-effort')
-        for topic in system.topics:
-            sink_argv += ['--topic', topic]
-        sink = self.spawn('sink-' + system.name, sink_argv)
+        groups = [[topic] for topic in system.topics] if not self.args.one_sink else [
+            system.topics]
+        sinks = []
+        for topics in groups:
+            argv = list(sink_argv)
+            for topic in topics:
+                argv += ['--topic', topic]
+            sinks.append(self.spawn('sink-' + system.name, argv))
+        sink = SinkGroup(sinks)
         source = self.spawn('source-' + system.name, [
             py, os.path.join(HERE, 'source.py'), '--input-type', system.input_type,
             '--poses', str(self.args.poses)])
@@ -347,9 +433,12 @@ class Bench:
                     print('  (the source reached only %.0f msg/s)' % good)
                     break
                 time.sleep(0.3)
+            # Steps of --step up from the last lossless rate, to the first loss (at most
+            # --refine of them, and never to the rate already lost).
+            rate = good
             for _ in range(self.args.refine if bad is not None and good is not None else 0):
-                rate = round(math.sqrt(good * bad))
-                if rate in (good, bad):
+                rate = round(rate * self.args.step)
+                if rate >= bad:
                     break
                 time.sleep(0.5)
                 result = self.rung(source, sink, sut, rate, self.args.seconds)
@@ -357,8 +446,8 @@ class Bench:
                 _print_rung(system.name, result)
                 if result['lost']:
                     bad = rate
-                else:
-                    good = rate
+                    break
+                good = rate
             figures = {'name': system.name, 'label': system.label, 'rungs': rungs,
                        'lossless_rate': good, 'first_lossy_rate': bad,
                        'at_ladder_top': bad is None}
@@ -581,14 +670,125 @@ def print_ratios(results: Dict[str, dict], startup: Dict[str, dict], latency: Di
     return rows
 
 
+def best_of(rounds: List[dict]) -> dict:
+    """
+    Return the figures of a system's best round (highest lossless rate), with every round.
+
+    ``rounds`` keeps each round's figures; ``lossless_rates`` lists their lossless rates.
+    """
+    best = max(rounds, key=lambda figures: figures['lossless_rate'] or 0.0)
+    merged = dict(best)
+    merged['rounds'] = rounds
+    merged['lossless_rates'] = [figures['lossless_rate'] for figures in rounds]
+    merged['at_ladder_top'] = any(figures['at_ladder_top'] for figures in rounds)
+    return merged
+
+
+def best_at(figures: dict, rate: float, pick: Callable[[dict], Optional[float]]) -> \
+        Optional[float]:
+    """Return the lowest value ``pick`` gives for the lossless rungs at ``rate`` of any round."""
+    found = []
+    for one in figures.get('rounds', [figures]):
+        rung = _rung_at(one, rate)
+        if rung is not None and not rung['lost']:
+            value = pick(rung)
+            if value is not None:
+                found.append(value)
+    return min(found) if found else None
+
+
+def print_raw_targets(results: Dict[str, dict], startup: Dict[str, dict],
+                      latency: Dict[str, dict], cpu_rate: float,
+                      latency_rate: float) -> List[tuple]:
+    """
+    Print the targets of the raw-CDR path, from best-of-rounds figures; return the rows.
+
+    Lossless rates: each system's best round. CPU per 1,000 messages and p99 latency: the
+    lowest of the rounds' lossless rungs at ``cpu_rate`` and ``latency_rate`` (p99 from the
+    alternating fresh starts of :func:`run_latency` where they ran). Start-up: the median
+    of the starts under 2 s.
+    """
+    def lossless(name: str) -> Optional[float]:
+        return results[name]['lossless_rate'] if name in results else None
+
+    def cpu(name: str) -> Optional[float]:
+        if name not in results:
+            return None
+        return best_at(results[name], cpu_rate, lambda rung: rung['cpu_per_1000'])
+
+    def p99(name: str) -> Optional[float]:
+        if name in latency:
+            return latency[name]['p99']
+        if name not in results:
+            return None
+        return best_at(results[name], latency_rate, lambda rung: rung['latency_ms'].get('p99'))
+
+    print()
+    print('| system (best of %s rounds) | lossless msg/s, each round | CPU s/1000 msg @ %g '
+          '| p99 ms @ %g |' % (
+              '/'.join(sorted({str(len(f.get('rounds', [f]))) for f in results.values()})),
+              cpu_rate, latency_rate))
+    print('|---|---:|---:|---:|')
+    for name, figures in results.items():
+        print('| %s | %s%s (%s) | %s | %s |' % (
+            figures['label'], '>= ' if figures.get('at_ladder_top') else '',
+            _fmt(figures['lossless_rate'], '%.0f'),
+            ', '.join(_fmt(r, '%.0f') for r in figures.get('lossless_rates', [])),
+            _fmt(cpu(name), '%.3f'), _fmt(p99(name))))
+    rows: List[tuple] = []
+
+    def add(target: str, value: Optional[float], limit: Optional[float], upper: bool) -> None:
+        met = None if value is None or limit is None else (
+            value <= limit if upper else value >= limit)
+        rows.append((target, value, limit, met, upper))
+
+    raw = 'converter_raw'
+    add('converter_raw lossless / plain relay (SingleThreadedExecutor) lossless',
+        _ratio(lossless(raw), lossless('relay')), 1.0, False)
+    add('converter_raw lossless / raw 3-output relay lossless',
+        _ratio(lossless(raw), lossless('raw_relay3')), 0.95, False)
+    add('converter_raw lossless / plain relay (EventsExecutor) lossless (reported)',
+        _ratio(lossless(raw), lossless('relay_events')), None, False)
+    add('converter_raw CPU / converter CPU @ %g msg/s' % cpu_rate,
+        _ratio(cpu(raw), cpu('converter')), 0.7, True)
+    add('converter_raw CPU / raw 3-output relay CPU @ %g msg/s' % cpu_rate,
+        _ratio(cpu(raw), cpu('raw_relay3')), 1.10, True)
+    add('converter_raw p99 / plain relay (EventsExecutor) p99 @ %g msg/s' % latency_rate,
+        _ratio(p99(raw), p99('relay_events')), 1.0, True)
+    bare = startup.get('bare', {})
+    add('converter_raw "converting" log line / bare node first publish',
+        _ratio(startup.get(raw, {}).get('ready_s'), bare.get('startup_s')), 1.15, True)
+    ceiling = lossless('direct3')
+    print()
+    print('| raw-CDR target | measured | limit | met |')
+    print('|---|---:|---:|---|')
+    for target, value, limit, met, upper in rows:
+        print('| %s | %s | %s | %s |' % (
+            target, _fmt(value), '-' if limit is None else '%s %.2f' % (
+                '<=' if upper else '>=', limit),
+            {True: 'yes', False: 'NO', None: '-' if limit is None else 'not measured'}[met]))
+    if ceiling is not None:
+        capped = [name for name in (raw, 'relay', 'raw_relay3', 'relay_events')
+                  if name in results and (lossless(name) or 0.0) >= ceiling / 1.15]
+        top = results['direct3'].get('at_ladder_top')
+        print()
+        print('harness ceiling (source -> 3 sinks, no SUT): %s%.0f msg/s%s' % (
+            '>= ' if top else '', ceiling,
+            '; within one step of it: %s (those figures measure the harness)' % ', '.join(
+                capped) if capped else ''))
+    return rows
+
+
 def run_startup(bench: Bench, systems: Dict[str, System], repeats: int) -> Dict[str, dict]:
     """Measure start-up times: median over ``repeats`` starts each."""
-    found: Dict[str, List[dict]] = {'bare': [], 'relay': [], 'converter': []}
+    found: Dict[str, List[dict]] = {'bare': [], 'relay': [], 'converter': [],
+                                    'converter_raw': []}
     for _ in range(repeats):
         found['bare'].append(bench.bare_startup())
         found['relay'].append(bench.startup_of(systems['relay']))
         if os.path.exists(CONVERTER):
             found['converter'].append(bench.startup_of(systems['converter']))
+            found['converter_raw'].append(bench.startup_of(systems['converter_raw']))
     summary = {}
     print()
     print('| start-up (spawn -> first output; bare: -> first publish) | median s '
@@ -753,12 +953,21 @@ def main(argv: Optional[List[str]] = None) -> int:
     """Parse the options and run the chosen parts."""
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[1])
     parser.add_argument('--quick', action='store_true',
-                        help='short rungs, fewer systems and repeats (< 3 minutes)')
+                        help='short rungs, the raw-CDR systems only, fewer repeats (~4 min)')
     parser.add_argument('--systems', help='comma-separated subset of the systems')
     parser.add_argument('--rates', help='comma-separated ladder (msg/s)')
     parser.add_argument('--seconds', type=float, help='duration of one rung')
-    parser.add_argument('--refine', type=int, help='bisection steps after the first loss')
-    parser.add_argument('--latency-rate', type=float, default=500.0)
+    parser.add_argument('--refine', type=int,
+                        help='at most this many --step steps up after the first loss')
+    parser.add_argument('--step', type=float, default=1.15,
+                        help='factor of the steps after the first loss (1.15: 15 %%)')
+    parser.add_argument('--rounds', type=int,
+                        help='alternating ladders per system; the best one counts')
+    parser.add_argument('--one-sink', action='store_true',
+                        help='one sink process for every output topic (default: one each)')
+    parser.add_argument('--raw-param', action='append', default=[], metavar='NAME:=VALUE',
+                        help='parameter of converter_raw, on top of CONVERTER_RAW_PARAMETERS')
+    parser.add_argument('--latency-rate', type=float, default=1000.0)
     parser.add_argument('--cpu-rate', type=float, default=1000.0)
     parser.add_argument('--startup-repeats', type=int)
     parser.add_argument('--executor', choices=('single', 'events'),
@@ -780,10 +989,12 @@ def main(argv: Optional[List[str]] = None) -> int:
         return report(args.report)
     quick = args.quick
     args.rates = [float(r) for r in args.rates.split(',')] if args.rates else (
-        [250.0, 500.0, 1000.0, 2000.0, 4000.0] + ([] if quick else [8000.0]))
-    args.seconds = args.seconds or (2.0 if quick else 5.0)
-    args.refine = args.refine if args.refine is not None else (2 if quick else 3)
-    args.startup_repeats = args.startup_repeats or (3 if quick else 10)
+        ([] if quick else [250.0, 500.0]) + [1000.0, 2000.0, 4000.0, 8000.0, 16000.0])
+    args.seconds = args.seconds or (1.0 if quick else 5.0)
+    # 5 steps of 15 % span the doubling between the last lossless and the first lossy rung.
+    args.refine = args.refine if args.refine is not None else (2 if quick else 5)
+    args.rounds = args.rounds or 2
+    args.startup_repeats = args.startup_repeats or (2 if quick else 10)
     if args.latency_repeats is None:
         args.latency_repeats = 0 if quick else 3
     have_converter = os.path.exists(CONVERTER)
@@ -791,11 +1002,12 @@ def main(argv: Optional[List[str]] = None) -> int:
     if args.systems:
         names = args.systems.split(',')
     elif quick:
-        names = ['relay', 'equal_relay', 'equal_relay_events', 'converter',
-                 'converter_all_matrix']
+        names = ['direct3', 'relay', 'relay_events', 'raw_relay3', 'converter',
+                 'converter_raw']
     else:
-        names = ['direct', 'relay', 'relay_events', 'equal_relay', 'equal_relay_events',
-                 'converter', 'converter_single', 'equal_relay_matrix', 'converter_all_matrix']
+        names = ['direct', 'direct3', 'relay', 'relay_events', 'raw_relay3', 'equal_relay',
+                 'equal_relay_events', 'converter', 'converter_raw', 'converter_single',
+                 'equal_relay_matrix', 'converter_all_matrix']
     if not have_converter:
         print('note: %s not built yet; converter systems skipped' % CONVERTER)
         names = [name for name in names if not name.startswith('converter')]
@@ -812,23 +1024,30 @@ def main(argv: Optional[List[str]] = None) -> int:
     bench = Bench(args)
     print('ROS_DOMAIN_ID %d (locked), discovery LOCALHOST, logs in %s' % (
         bench.domain, bench.log_dir))
-    systems = make_systems(args.executor, args.poses)
+    raw_parameters = dict(CONVERTER_RAW_PARAMETERS)
+    raw_parameters.update(item.split(':=', 1) for item in args.raw_param)
+    systems = make_systems(args.executor, args.poses, raw_parameters)
     started = time.monotonic()
     try:
         startup = {} if args.no_startup else run_startup(bench, systems, args.startup_repeats)
-        results = {}
-        for name in names:
-            print('%s:' % systems[name].label, flush=True)
-            results[name] = bench.ladder(systems[name])
-            if results[name].get('scipy_loaded'):
-                print('  WARNING: scipy is mapped into %s' % name)
-        latency = run_latency(bench, systems, [n for n in ('relay', 'converter') if n in names])
+        rounds: Dict[str, List[dict]] = {name: [] for name in names}
+        for index in range(args.rounds):
+            for name in names:     # alternating: the load of the machine moves between rounds
+                print('%s (round %d of %d):' % (systems[name].label, index + 1, args.rounds),
+                      flush=True)
+                rounds[name].append(bench.ladder(systems[name]))
+                if rounds[name][-1].get('scipy_loaded'):
+                    print('  WARNING: scipy is mapped into %s' % name)
+        results = {name: best_of(found) for name, found in rounds.items()}
+        latency = run_latency(bench, systems, [
+            n for n in ('relay', 'converter', 'relay_events', 'converter_raw') if n in names])
         if args.pose_array and have_converter:
             output['pose_array'] = run_pose_array(bench, systems, results)
     finally:
         bench.stop_all()
     print_table(results, args.latency_rate, args.cpu_rate)
     rows = print_ratios(results, startup, latency, args.latency_rate)
+    rows += print_raw_targets(results, startup, latency, args.cpu_rate, args.latency_rate)
     print()
     print('wall time %.0f s; load average %s' % (
         time.monotonic() - started, ' '.join('%.2f' % v for v in os.getloadavg())))
@@ -847,6 +1066,8 @@ def report(path: str) -> int:
         figures.setdefault('at_ladder_top', figures.get('first_lossy_rate') is None)
     print_table(results, args['latency_rate'], args['cpu_rate'])
     print_ratios(results, data.get('startup', {}), data.get('latency', {}), args['latency_rate'])
+    print_raw_targets(results, data.get('startup', {}), data.get('latency', {}),
+                      args['cpu_rate'], args['latency_rate'])
     return 0
 
 
