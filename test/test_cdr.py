@@ -31,8 +31,8 @@ from nav_msgs.msg import Odometry
 import pytest
 from rclpy.serialization import deserialize_message
 from rclpy.serialization import serialize_message
-from rot_convert import adapters
 from rot_convert import cdr
+from rot_convert import messages
 from rot_convert.core.errors import RotationError
 from sensor_msgs.msg import Imu
 from std_msgs.msg import Float64MultiArray
@@ -164,8 +164,8 @@ STAMPED = {
 
 
 def test_readers_cover_every_single_message_input() -> None:
-    assert set(cdr.READERS) == set(adapters.INPUT_TYPES)
-    assert set(STAMPED) | {'matrix'} == set(adapters.INPUT_TYPES)
+    assert set(cdr.READERS) == set(messages.INPUT_TYPES)
+    assert set(STAMPED) | {'matrix'} == set(messages.INPUT_TYPES)
 
 
 @pytest.mark.parametrize('input_type', sorted(STAMPED))
@@ -189,8 +189,8 @@ def test_stamped_reader_reads_rclpy_bytes_exactly(
     else:
         assert reading.covariance0 is None
     # The values are what the typed path takes out of the same message.
-    expected = adapters.INPUTS[input_type].extract(msg)
-    if adapters.INPUTS[input_type].kind == 'quaternion':   # core order w, x, y, z
+    expected = messages.INPUTS[input_type].extract(msg)
+    if messages.INPUTS[input_type].kind == 'quaternion':   # core order w, x, y, z
         expected = expected[1:] + expected[:1]
     assert bits(reading.values) == bits(expected)
 
@@ -220,7 +220,7 @@ def test_matrix_reader_matches_typed_path(values: List[float], offset: int,
     msg.data = values
     data = serialize_message(msg)
     try:
-        expected = adapters.matrix_from_multiarray(msg)
+        expected = messages.matrix_from_multiarray(msg)
     except RotationError as error:
         with pytest.raises(RotationError) as raised:
             cdr.read_float64_multiarray(data)
@@ -304,8 +304,8 @@ def test_matrix_writer_matches_rclpy(values: tuple) -> None:
     ours = cdr.matrix_3x3(rows)
     msg = deserialize_message(ours, Float64MultiArray)
     assert bits(msg.data) == bits(values)
-    assert msg.layout == adapters.matrix_multiarray(rows).layout
-    same_but_padding(ours, serialize_message(adapters.matrix_multiarray(rows)), MATRIX_PADDING)
+    assert msg.layout == messages.matrix_multiarray(rows).layout
+    same_but_padding(ours, serialize_message(messages.matrix_multiarray(rows)), MATRIX_PADDING)
 
 
 def test_header_bytes_rejects_out_of_range_stamps() -> None:
@@ -401,8 +401,8 @@ TYPES = {
 
 def typed_values(input_type: str, msg: Any) -> tuple:
     """Return what the raw reader must give for a typed message (ROS order)."""
-    value = adapters.INPUTS[input_type].extract(msg)
-    kind = adapters.INPUTS[input_type].kind
+    value = messages.INPUTS[input_type].extract(msg)
+    kind = messages.INPUTS[input_type].kind
     if kind == 'quaternion':
         return value[1:] + value[:1]
     if kind == 'matrix':
