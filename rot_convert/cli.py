@@ -28,6 +28,9 @@ from rot_convert.core.euler import parse_sequence
 from rot_convert.core.quaternion import quaternion_from_xyzw
 from rot_convert.core.quaternion import xyzw_from_quaternion
 from rot_convert.core.report import SingularityReport
+from rot_convert.display import fit
+from rot_convert.display import no_negative_zero
+from rot_convert.display import number
 
 USAGE = """\
 usage: rot-convert [--json] [--sequence SEQ] [--degrees] [--quaternion-sign keep|positive_w]
@@ -175,9 +178,14 @@ def as_json(
     report: SingularityReport,
     degrees: bool,
 ) -> dict:
-    """Lay out one conversion as the documented JSON object (quaternion x, y, z, w)."""
+    """
+    Lay out one conversion as the documented JSON object (quaternion x, y, z, w).
+
+    A zero is written ``0.0``, never ``-0.0`` (no value changes, see
+    :func:`rot_convert.display.no_negative_zero`).
+    """
     angles = [math.degrees(a) if degrees else float(a) for a in euler]
-    return {
+    return no_negative_zero({
         'quaternion': [float(c) for c in xyzw_from_quaternion(quaternion)],
         'euler': {'sequence': sequence, 'unit': 'deg' if degrees else 'rad', 'angles': angles},
         'axis_angle': {
@@ -187,7 +195,7 @@ def as_json(
         },
         'matrix': [[float(v) for v in row] for row in matrix],
         'report': report.as_dict(),
-    }
+    })
 
 
 def conversion_json(conversion: Conversion, degrees: bool) -> dict:
@@ -198,35 +206,51 @@ def conversion_json(conversion: Conversion, degrees: bool) -> dict:
         c.report, degrees)
 
 
-def format_table(data: dict) -> str:
-    """Render the JSON layout of one conversion as a short table for a person."""
-    def fmt(values: Sequence[float]) -> str:
-        return '  '.join(f'{v: .12g}' for v in values)
+#: Width of a number in the ``rot-convert`` table: 10 significant digits, sign, exponent.
+NUMBER_WIDTH = 16
 
+
+def format_table(data: dict) -> str:
+    """
+    Render the JSON layout of one conversion as an aligned table for a person.
+
+    Labels are padded to one width and every number is right-aligned in a column of
+    :data:`NUMBER_WIDTH` characters (10 significant digits; ``--json`` has them all), so
+    the columns line up from row to row; a zero is never written ``-0``. The table fits
+    in 100 columns.
+    """
     euler = data['euler']
     aa = data['axis_angle']
     report = data['report']
-    names = {'xyz': '(roll, pitch, yaw)'}.get(euler['sequence'], '(first, second, third)')
-    lines = [
-        f'quaternion (x, y, z, w)   {fmt(data["quaternion"])}',
-        f'euler {euler["sequence"]} {names} [{euler["unit"]}]  {fmt(euler["angles"])}',
-        f'axis                      {fmt(aa["axis"])}',
-        f'angle [rad]               {aa["angle"]:.12g}',
-        f'rotation vector [rad]     {fmt(aa["rotation_vector"])}',
+    rows = [
+        ('quaternion (x, y, z, w)', data['quaternion'], ''),
+        (f'euler {euler["sequence"]} [{euler["unit"]}]', euler['angles'],
+         '(roll, pitch, yaw)' if euler['sequence'] == 'xyz' else ''),
+        ('axis', aa['axis'], ''),
+        ('angle [rad]', [aa['angle']], ''),
+        ('rotation vector [rad]', aa['rotation_vector'], ''),
     ]
-    for k, row in enumerate(data['matrix']):
-        lines.append(f'{"matrix (rows)" if k == 0 else "":26}{fmt(row)}')
-    lines.append(f'report                    {report["level"]}')
-    lines.extend(f'  - {message}' for message in report['messages'])
-    lines.append(
-        f'  gimbal margin {report["gimbal_margin"]:.6g} rad'
-        f'{" (at lock)" if report["at_gimbal_lock"] else ""}, '
-        f'angle margins {report["axis_angle_margin_zero"]:.6g} rad to 0, '
-        f'{report["axis_angle_margin_pi"]:.6g} rad to pi')
-    lines.append(
-        f'  norm error {report["norm_error"]:.3g}, '
-        f'orthonormality error {report["orthonormality_error"]:.3g}, '
-        f'det {report["determinant"]:.12g}')
+    rows.extend((f'matrix row {k + 1}', row, '') for k, row in enumerate(data['matrix']))
+    figures = [
+        ('  gimbal margin [rad]', [report['gimbal_margin']],
+         '(at gimbal lock)' if report['at_gimbal_lock'] else ''),
+        ('  angle margin to 0 [rad]', [report['axis_angle_margin_zero']], ''),
+        ('  angle margin to pi [rad]', [report['axis_angle_margin_pi']], ''),
+        ('  quaternion norm error', [report['norm_error']], ''),
+        ('  orthonormality error', [report['orthonormality_error']], ''),
+        ('  determinant', [report['determinant']], ''),
+    ]
+    width = max(len(label) for label, _, _ in rows + figures) + 2
+
+    def row_text(label: str, values: Sequence[float], note: str) -> str:
+        cells = '  '.join(number(float(v), f'>{NUMBER_WIDTH}.10g') for v in values)
+        return f'{label:<{width}}{cells}{"  " + note if note else ""}'.rstrip()
+
+    lines = [row_text(*row) for row in rows]
+    lines.append(f'{"report":<{width}}{report["level"]:>{NUMBER_WIDTH}}')
+    for message in report['messages']:
+        lines.extend(fit(f'  - {message}', indent=4))
+    lines.extend(row_text(*row) for row in figures)
     return '\n'.join(lines) + '\n'
 
 
@@ -265,18 +289,18 @@ def convert_stream(opts: Options, lines: TextIO, out: TextIO) -> int:
 
     results: List[Optional[dict]] = []
     groups: dict = {}
-    for number, line in enumerate(lines, start=1):
+    for line_number, line in enumerate(lines, start=1):
         text = line.strip()
         if not text or text.startswith('#'):
             continue
         try:
             kind, values = parse_line(text, opts.kind)
         except UsageError as error:
-            results.append({'line': number, 'error': str(error)})
+            results.append({'line': line_number, 'error': str(error)})
             continue
         if kind == 'quaternion':
             values = quaternion_from_xyzw(values)
-        groups.setdefault(kind, []).append((len(results), number, values))
+        groups.setdefault(kind, []).append((len(results), line_number, values))
         results.append(None)
     for kind, rows in groups.items():
         array = np.array([values for _, _, values in rows], dtype=float)
@@ -287,9 +311,9 @@ def convert_stream(opts: Options, lines: TextIO, out: TextIO) -> int:
         result = batch.CONVERTERS[kind](
             array, sequence=opts.sequence, sign=opts.sign, on_error='mask')
         matrices = result.matrix
-        for i, (slot, number, _) in enumerate(rows):
+        for i, (slot, line_number, _) in enumerate(rows):
             if not result.valid[i]:
-                results[slot] = {'line': number, 'error': result.errors[i]}
+                results[slot] = {'line': line_number, 'error': result.errors[i]}
                 continue
             results[slot] = as_json(
                 result.quaternion[i], result.euler[i], opts.sequence, result.axis[i],
