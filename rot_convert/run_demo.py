@@ -7,6 +7,16 @@ in its own process, talking over real DDS, the converter with the installed
 ``STOP_TIMEOUT`` seconds to exit before SIGTERM and then SIGKILL; the demo then exits 0.
 If a child dies on its own, the others are stopped and the demo exits 1.
 
+Everything the children print goes through this process, so that the terminal shows lines
+of at most 100 columns, each event once, with times in seconds since the demo started:
+
+* ``monitor`` gets that start as its ``time_origin``, so its ``t=+12.350 s`` times and those
+  of the log lines count from the same instant;
+* the children log without a time stamp (``RCUTILS_CONSOLE_OUTPUT_FORMAT``); each log line
+  is printed with the time it arrived here and wrapped to 100 columns;
+* the converter's ``input rejected ...`` log lines are not shown: the same rejection comes
+  on ``~/singularity``, and monitor prints it from there.
+
 Usage: ``python -m rot_convert.run_demo [--install-base install] [--input-type quaternion]
 [--rate 20] [--bad-input-every 97]``.
 """
@@ -14,14 +24,31 @@ Usage: ``python -m rot_convert.run_demo [--install-base install] [--input-type q
 import argparse
 import os
 from pathlib import Path
+import re
 import signal
 import subprocess
 import sys
+import threading
 import time
-from typing import List, Optional
+from typing import Callable, IO, List, Optional
+
+from rot_convert.display import fit
+from rot_convert.display import relative_time
 
 #: Seconds a child gets to exit after SIGINT, and again after SIGTERM.
 STOP_TIMEOUT = 3.0
+
+#: How the children log: no time stamp (this process adds the time since the start).
+LOG_FORMAT = '[{severity}] [{name}]: {message}'
+
+#: A log line of a child in :data:`LOG_FORMAT`.
+LOG_LINE = re.compile(r'^\[(DEBUG|INFO|WARN|ERROR|FATAL)\] \[([^\]]*)\]: (.*)$')
+
+#: The converter's node name in the demo.
+CONVERTER = 'rot_convert'
+
+#: Log messages of the converter that monitor prints from ``~/singularity`` already.
+SHOWN_BY_MONITOR = re.compile(r'input rejected', re.IGNORECASE)
 
 
 class _Stop(Exception):
@@ -32,7 +59,8 @@ def _on_signal(signum: int, frame: object) -> None:
     raise _Stop()
 
 
-def commands(install_base: Path, input_type: str, rate: float, bad_every: int) -> List[list]:
+def commands(install_base: Path, input_type: str, rate: float, bad_every: int,
+             time_origin: float = 0.0) -> List[list]:
     """Return the three command lines: converter, demo_source, monitor."""
     lib = install_base / 'rot_convert' / 'lib' / 'rot_convert'
     params = install_base / 'rot_convert' / 'share' / 'rot_convert' / 'config' / 'params.yaml'
@@ -41,8 +69,36 @@ def commands(install_base: Path, input_type: str, rate: float, bad_every: int) -
          '-p', f'input_type:={input_type}'],
         [str(lib / 'demo_source'), '--ros-args', '-p', f'input_type:={input_type}',
          '-p', f'rate:={rate}', '-p', f'bad_input_every:={bad_every}'],
-        [str(lib / 'monitor')],
+        [str(lib / 'monitor'), '--ros-args', '-p', f'time_origin:={time_origin!r}'],
     ]
+
+
+def format_output(line: str, elapsed: float) -> List[str]:
+    """
+    Return the terminal lines for one line a child printed, ``elapsed`` s after the start.
+
+    A log line gets the time and is wrapped to 100 columns; a converter log line that
+    monitor shows from ``~/singularity`` gives no line; anything else (monitor's lines,
+    a traceback) is only wrapped.
+    """
+    line = line.rstrip('\n')
+    match = LOG_LINE.match(line)
+    if match is None:
+        return fit(line)
+    severity, name, message = match.groups()
+    if name == CONVERTER and SHOWN_BY_MONITOR.search(message):
+        return []
+    prefix = f'{relative_time(elapsed)}  {severity:<5}  '
+    return fit(f'{prefix}{name}: {message}', indent=len(prefix))
+
+
+def forward(stream: IO[str], write: Callable[[List[str]], None], start: float) -> None:
+    """Copy the lines of a child's ``stream`` to ``write``, formatted, until it ends."""
+    for line in stream:
+        lines = format_output(line, time.monotonic() - start)
+        if lines:
+            write(lines)
+    stream.close()
 
 
 def stop(children: List[subprocess.Popen], timeout: float = STOP_TIMEOUT) -> None:
@@ -72,8 +128,9 @@ def main(argv: Optional[List[str]] = None) -> int:
     parser.add_argument('--rate', default=20.0, type=float)
     parser.add_argument('--bad-input-every', default=97, type=int)
     options = parser.parse_args(argv)
+    start_wall, start = time.time(), time.monotonic()
     cmds = commands(options.install_base.resolve(), options.input_type, options.rate,
-                    options.bad_input_every)
+                    options.bad_input_every, start_wall)
     for cmd in cmds:
         if not Path(cmd[0]).exists():
             print(f'run_demo: {cmd[0]} not found; build first (make build)', file=sys.stderr)
@@ -86,15 +143,35 @@ def main(argv: Optional[List[str]] = None) -> int:
         p for p in (str(site), env.get('PYTHONPATH', '')) if p)
     env.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
     env.setdefault('PYTHONUNBUFFERED', '1')
-    print(f'run_demo: ROS_DOMAIN_ID={env.get("ROS_DOMAIN_ID", "0")}, discovery '
-          f'{env["ROS_AUTOMATIC_DISCOVERY_RANGE"]}; Ctrl-C to stop', flush=True)
+    env['RCUTILS_CONSOLE_OUTPUT_FORMAT'] = LOG_FORMAT
+    env['RCUTILS_COLORIZED_OUTPUT'] = '0'
+    env['RCUTILS_LOGGING_BUFFERED_STREAM'] = '0'
+    lock = threading.Lock()
+
+    def write(lines: List[str]) -> None:
+        with lock:
+            sys.stdout.write(''.join(line + '\n' for line in lines))
+            sys.stdout.flush()
+
+    write([f'run_demo: ROS_DOMAIN_ID={env.get("ROS_DOMAIN_ID", "0")}, discovery '
+           f'{env["ROS_AUTOMATIC_DISCOVERY_RANGE"]}; Ctrl-C to stop',
+           'run_demo: t = seconds since the start; rejected inputs are shown by monitor'])
     previous = {sig: signal.signal(sig, _on_signal) for sig in (signal.SIGINT, signal.SIGTERM)}
     children: List[subprocess.Popen] = []
+    readers: List[threading.Thread] = []
     status = 0
     try:
         for cmd in cmds:
             # Own session each: Ctrl-C reaches only this process, which forwards it.
-            children.append(subprocess.Popen(cmd, env=env, start_new_session=True))
+            child = subprocess.Popen(
+                cmd, env=env, start_new_session=True, stdin=subprocess.DEVNULL,
+                stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
+                errors='replace', bufsize=1)
+            children.append(child)
+            reader = threading.Thread(
+                target=forward, args=(child.stdout, write, start), daemon=True)
+            reader.start()
+            readers.append(reader)
         while True:
             for child, cmd in zip(children, cmds):
                 if child.poll() is not None:
@@ -109,9 +186,12 @@ def main(argv: Optional[List[str]] = None) -> int:
         for sig in previous:
             signal.signal(sig, signal.SIG_IGN)
         stop(children)
+        deadline = time.monotonic() + STOP_TIMEOUT
+        for reader in readers:
+            reader.join(max(0.0, deadline - time.monotonic()))
         for sig, handler in previous.items():
             signal.signal(sig, handler)
-    print('run_demo: stopped', flush=True)
+    write(['run_demo: stopped'])
     return status
 
 
