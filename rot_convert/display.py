@@ -42,8 +42,10 @@ def no_negative_zero(data: Any) -> Any:
         return data + 0.0
     if isinstance(data, dict):
         return {key: no_negative_zero(value) for key, value in data.items()}
-    if isinstance(data, (list, tuple)):
+    if isinstance(data, list):
         return [no_negative_zero(value) for value in data]
+    if isinstance(data, tuple):
+        return tuple(no_negative_zero(value) for value in data)
     return data
 
 

@@ -1,15 +1,21 @@
 """Tests of the rot-convert command: its JSON contract, --stdin and its error paths."""
 
+import io
 import json
 import math
 import os
 from pathlib import Path
+import re
 import subprocess
 import sys
 
 import numpy as np
 import pytest
+from rot_convert import cli
 from scipy.spatial.transform import Rotation
+from support.ros import executable
+from support.ros import INSTALL_BASE
+from support.ros import python_site_packages
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -169,3 +175,90 @@ def test_stdin_all_good_exits_0_with_kind_argument() -> None:
     rows = [json.loads(line) for line in result.stdout.splitlines()]
     assert np.allclose(rows[0]['euler']['angles'], [10, 20, 30], atol=1e-10)
     assert np.allclose(rows[1]['euler']['angles'], [-5, 0, 5], atol=1e-10)
+
+
+# --- what a person reads: the table, and no negative zero ----------------------------------
+
+#: A negative zero as a person would read it: -0, -0.0, -0.00, ... not followed by digits.
+NEGATIVE_ZERO = re.compile(r'(?<![\w.])-0(\.0*)?(?![\d.eE])')
+
+#: Inputs whose outputs have negative zeros, exponents, long and short numbers.
+TABLE_INPUTS = [
+    ('quaternion', '1', '0', '0', '0'),
+    ('quaternion', '-0', '-0', '-0', '1'),
+    ('--degrees', '--sequence', 'ZYX', 'euler', '-0', '-0', '-0'),
+    ('euler', '0.3', str(math.pi / 2), '0.2'),
+    ('axis_angle', '0', '0', '3.14159'),
+    ('axis_angle', '-1e-3', '-2.5e-4', '1e-3'),
+    ('matrix', '1', '0', '0', '0', '1', '0', '0', '0', '1.0000001'),
+    ('quaternion', '0.1', '-0.2', '0.3', '0.9'),
+]
+
+
+def check_table(text: str) -> None:
+    """Labels have one width, numbers fill fixed-width columns, 100 columns, no -0."""
+    lines = text.splitlines()
+    assert lines[0].startswith('quaternion (x, y, z, w)')
+    n = cli.NUMBER_WIDTH
+    label_width = len(lines[0]) - 4 * n - 3 * 2    # the quaternion row has 4 numbers
+    rows = 0
+    for line in lines:
+        assert len(line) <= 100, line
+        assert not NEGATIVE_ZERO.search(line), line
+        if line.startswith('  - ') or line.startswith('    '):
+            continue    # a message of the report, and its continuation lines
+        rows += 1
+        label, rest = line[:label_width], line[label_width:]
+        assert label.strip() and label.endswith('  '), line
+        cells, note = [], ''
+        while rest:
+            cell, rest = rest[:n], rest[n:]
+            assert cell == cell.rjust(n) and ' ' not in cell.strip(), (line, cell)
+            cells.append(cell.strip())
+            if rest.startswith('  ('):
+                note = rest
+                break
+            assert rest == '' or rest.startswith('  '), line
+            rest = rest[2:]
+        assert cells, line
+        for cell in cells:
+            if cell not in ('OK', 'WARN', 'ERROR'):
+                assert math.isfinite(float(cell)), line
+        assert note == '' or note.endswith(')'), line
+    assert rows == 15
+
+
+@pytest.mark.parametrize('args', TABLE_INPUTS)
+def test_table_aligns_in_process(args: tuple) -> None:
+    out, err = io.StringIO(), io.StringIO()
+    assert cli.run(list(args), io.StringIO(), out, err) == 0, err.getvalue()
+    check_table(out.getvalue())
+
+
+def test_json_has_no_negative_zero_and_same_values() -> None:
+    out = io.StringIO()
+    assert cli.run(['--json', 'quaternion', '-0', '-0', '-0', '1'], io.StringIO(), out,
+                   io.StringIO()) == 0
+    assert not NEGATIVE_ZERO.search(out.getvalue()), out.getvalue()
+    data = json.loads(out.getvalue())
+    assert data['quaternion'] == [0.0, 0.0, 0.0, 1.0]
+    out = io.StringIO()
+    assert cli.run(['--stdin', 'euler'], io.StringIO('-0 -0 -0\n0 0 3.14159\n'), out,
+                   io.StringIO()) == 0
+    assert not NEGATIVE_ZERO.search(out.getvalue()), out.getvalue()
+
+
+def test_installed_rot_convert_table_and_json() -> None:
+    path = executable('rot-convert')
+    if not path.exists():
+        pytest.fail(f'{path} not found: run `make build` first')
+    env = dict(os.environ, PYTHONPATH=str(python_site_packages(INSTALL_BASE)))
+    for args in TABLE_INPUTS[:4]:
+        result = subprocess.run([str(path), *args], capture_output=True, text=True,
+                                timeout=60, env=env)
+        assert result.returncode == 0, result.stderr
+        check_table(result.stdout)
+        result = subprocess.run([str(path), '--json', *args], capture_output=True, text=True,
+                                timeout=60, env=env)
+        assert result.returncode == 0, result.stderr
+        assert not NEGATIVE_ZERO.search(result.stdout), result.stdout
