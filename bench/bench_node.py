@@ -6,7 +6,7 @@ A paced source process publishes reliable (depth 100) input at a ladder of rates
 system under test (SUT), whose outputs a sink process counts and times. Systems:
 
 - ``direct``: no SUT, the sink subscribes to the source (the harness's own ceiling);
-- ``relay``: a plain rclpy relay, one output per input (the ceiling of the issue);
+- ``relay``: a plain rclpy relay, one output per input (the ceiling: republishing alone);
 - ``equal_relay``: a relay publishing the converter's default outputs without converting;
 - ``converter``: the installed ``converter`` with its default outputs;
 - ``equal_relay_matrix`` and ``converter_all_matrix``: matrix input, all four outputs.
@@ -512,7 +512,7 @@ def print_table(results: Dict[str, dict], latency_rate: float, cpu_rate: float) 
 
 def print_ratios(results: Dict[str, dict], startup: Dict[str, dict], latency: Dict[str, dict],
                  latency_rate: float) -> List[tuple]:
-    """Print the target ratios of the issue; return (target, value, limit, met, upper) rows."""
+    """Print the target ratios; return (target, value, limit, met, upper) rows."""
     rows = []
 
     def lossless(name: str) -> Optional[float]:

@@ -5,7 +5,7 @@
 /**:
   ros__parameters:
     # message type of the relative topic `input` (read-only): quaternion, imu, pose,
-    # pose_with_covariance, odometry, transform, euler, axis_angle, matrix
+    # pose_with_covariance, odometry, transform, euler, axis_angle, matrix, pose_array
     input_type: quaternion
     # any of the 24 sequences: lower case extrinsic, upper case intrinsic; rpy = xyz
     euler_sequence: xyz

@@ -37,7 +37,7 @@ from test_node_inprocess import vec
 
 #: Bound on start-up and discovery of a freshly started process.
 START_TIMEOUT = 20.0
-#: Bound on a clean exit after SIGINT or SIGTERM (the issue's figure).
+#: Bound on a clean exit after SIGINT or SIGTERM.
 STOP_TIMEOUT = 2.0
 
 

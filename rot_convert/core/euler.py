@@ -1,7 +1,7 @@
 """
 Euler and fixed angles in all 24 sequences, to and from quaternions and rotation matrices.
 
-Conventions (the contract in ``notes/contract.md``; lecture = "Lecture 2: Rigid Body Rotation",
+Conventions (all of them in ``docs/conventions.md``; lecture = "Lecture 2: Rigid Body Rotation",
 section 2.4). They are exactly those of ``scipy.spatial.transform.Rotation.from_euler`` and
 ``as_euler``, except at and near gimbal lock (see below).
 

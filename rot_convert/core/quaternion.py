@@ -1,7 +1,7 @@
 """
 Unit quaternions: validation, algebra, and conversion to and from rotation matrices.
 
-Conventions (the contract in ``notes/contract.md``; lecture = "Lecture 2: Rigid Body Rotation"):
+Conventions (all of them in ``docs/conventions.md``; lecture = "Lecture 2: Rigid Body Rotation"):
 
 * Hamilton quaternions, ``i*i = j*j = k*k = i*j*k = -1`` and ``i*j = k`` (lecture §2.5,
   eq. 2.11). Scalar first inside the core: :class:`Quaternion` is ``(w, x, y, z)`` with

@@ -1,0 +1,134 @@
+"""
+Tests of the documentation: every reference resolves, and the docs speak to their readers.
+
+The README, BENCHMARKS.md, docs/, config/params.yaml and the module docstrings are checked
+as text (no DDS); the monitor's parameters are read from the node itself, in-process on a
+private rclpy Context.
+"""
+
+import hashlib
+import io
+from pathlib import Path
+import re
+import subprocess
+from typing import Any, Iterator, List, Tuple
+
+import pytest
+from rot_convert.params import ALL_INPUT_TYPES
+
+ROOT = Path(__file__).resolve().parents[1]
+
+#: The Apache License 2.0 as the Apache Software Foundation publishes it.
+APACHE_2_SHA256 = 'cfc7749b96f63bd31c3c42b5c471bf756814053e847c10f3eb003417bc523d30'
+
+#: Paths that exist only after a build, a run or in an installation.
+GENERATED = ('install/', 'build/', 'log/', 'bench/results/', '/tmp/', '.venv/')
+
+#: Parameters every rclpy node has.
+RCLPY_PARAMETERS = ('use_sim_time', 'start_type_description_service')
+
+DOCS = ['README.md', 'BENCHMARKS.md', *(f'docs/{p.name}' for p in (ROOT / 'docs').glob('*.md'))]
+
+
+def tracked_files() -> List[str]:
+    """Return the repository's files (git ls-files), or every file when git is missing."""
+    try:
+        result = subprocess.run(['git', 'ls-files'], cwd=ROOT, capture_output=True, text=True,
+                                timeout=30)
+    except OSError:
+        result = None
+    if result is None or result.returncode != 0 or not result.stdout:
+        return [str(p.relative_to(ROOT)) for p in ROOT.rglob('*') if p.is_file()]
+    files = result.stdout.split()
+    # Files of this change that are not committed yet count too.
+    return files + [str(p.relative_to(ROOT)) for p in (ROOT / 'test').glob('*.py')]
+
+
+def references(path: str) -> Iterator[Tuple[str, str]]:
+    """Yield (reference, path) for each file a document or module names."""
+    text = (ROOT / path).read_text()
+    for match in re.finditer(r'`{1,2}([\w./<>*-]+\.(?:py|md|yaml|txt|xml|json|cfg))`{1,2}',
+                             text):
+        yield match.group(1), path
+    for match in re.finditer(r'\]\(([^)#\s]+)\)', text):
+        if not re.match(r'[a-z]+://', match.group(1)):
+            yield match.group(1), path
+
+
+def resolves(reference: str, doc: str, files: List[str]) -> bool:
+    """Tell whether ``reference``, named in ``doc``, is a file of the repository."""
+    if '<' in reference or '*' in reference or reference.startswith(GENERATED):
+        return True
+    candidates = [reference, str(Path(doc).parent / reference), f'rot_convert/{reference}']
+    if any((ROOT / c).exists() for c in candidates):
+        return True
+    # A bare file name (``bench_node.py``) names the one file of that name.
+    return '/' not in reference and any(f.rsplit('/', 1)[-1] == reference for f in files)
+
+
+def test_every_file_reference_resolves() -> None:
+    files = tracked_files()
+    sources = DOCS + ['config/params.yaml'] + [
+        f for f in files if f.endswith('.py') and f.startswith(('rot_convert/', 'bench/'))]
+    missing = [(ref, doc) for source in sorted(set(sources)) for ref, doc in references(source)
+               if not resolves(ref, doc, files)]
+    assert not missing, missing
+
+
+@pytest.mark.parametrize('doc', DOCS + ['config/params.yaml', 'package.xml'])
+def test_docs_speak_to_users_and_maintainers(doc: str) -> None:
+    text = (ROOT / doc).read_text()
+    for pattern in (r'\bthe issue\b', r"\bissue's\b", r'\(owner:', r'notes/',
+                    r'/tmp/[\w.-]*venv', r'/home/\w', r'probe-venv'):
+        assert not re.search(pattern, text, re.IGNORECASE), (doc, pattern)
+
+
+def test_license_is_the_apache_2_text() -> None:
+    license_text = (ROOT / 'LICENSE').read_bytes()
+    assert hashlib.sha256(license_text).hexdigest() == APACHE_2_SHA256
+    assert '<license>Apache-2.0</license>' in (ROOT / 'package.xml').read_text()
+    assert "license='Apache-2.0'" in (ROOT / 'setup.py').read_text()
+    assert '[LICENSE](LICENSE)' in (ROOT / 'README.md').read_text()
+
+
+def test_params_yaml_names_every_input_type() -> None:
+    lines = (ROOT / 'config' / 'params.yaml').read_text().splitlines()
+    index = next(k for k, line in enumerate(lines) if line.strip().startswith('input_type:'))
+    comment = ''
+    for line in reversed(lines[:index]):
+        if not line.strip().startswith('#'):
+            break
+        comment = line + comment
+    named = set(re.findall(r'\w+', comment))
+    assert set(ALL_INPUT_TYPES) <= named, set(ALL_INPUT_TYPES) - named
+
+
+def test_readme_says_where_colcon_comes_from() -> None:
+    readme = (ROOT / 'README.md').read_text()
+    paragraph = next(p for p in readme.split('\n\n') if 'catkin_pkg' in p)
+    requirements = {
+        name: (ROOT / name).read_text().lower()
+        for name in ('requirements.txt', 'requirements-dev.txt')}
+    for package in ('colcon-common-extensions', 'colcon-ros', 'catkin_pkg'):
+        assert package in paragraph
+        homes = [name for name, text in requirements.items()
+                 if re.search(rf'^{re.escape(package.lower())}\b', text, re.MULTILINE)]
+        assert homes == ['requirements-dev.txt'], (package, homes)
+    assert 'requirements-dev.txt' in paragraph
+
+
+def test_readme_documents_every_monitor_parameter(ros_context: Any) -> None:
+    from rot_convert.monitor import Monitor
+
+    node = Monitor(out=io.StringIO(), context=ros_context)
+    try:
+        parameters = {name: p.value for name, p in node.get_parameters_by_prefix('').items()
+                      if name not in RCLPY_PARAMETERS}
+    finally:
+        node.destroy_node()
+    readme = (ROOT / 'README.md').read_text()
+    assert set(parameters) == {'converter', 'lines_per_second', 'time_origin'}
+    for name, value in parameters.items():
+        row = re.search(rf'^\| `{name}` \| `?([^|`]+)`? \|', readme, re.MULTILINE)
+        assert row, f'monitor parameter {name} is not in the README'
+        assert row.group(1).strip() == str(value), (name, row.group(1), value)
