@@ -19,6 +19,7 @@ from builtin_interfaces.msg import Time
 from diagnostic_msgs.msg import DiagnosticArray
 from diagnostic_msgs.msg import DiagnosticStatus
 from diagnostic_msgs.msg import KeyValue
+from geometry_msgs.msg import QuaternionStamped
 from geometry_msgs.msg import Vector3Stamped
 import pytest
 from rclpy.parameter import Parameter
@@ -39,8 +40,9 @@ from std_msgs.msg import Header
 from support.ros import executable
 from support.ros import Harness
 from support.ros import INSTALL_BASE
-from support.ros import RosProcess
+from support.ros import params_file
 from support.ros import ros_env
+from support.ros import RosProcess
 from support.ros import wait_for
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -327,8 +329,8 @@ def test_run_demo_output(ros_domain: int, tmp_path: Path) -> None:
         process.kill()
     assert text[-1] == 'run_demo: stopped'
     check_lines(text)
-    times = [float(m.group(1)) for m in (re.match(r't=([-+]\d+\.\d{3}) s  ', line)
-                                          for line in text) if m]
+    matches = [re.match(r't=([-+]\d+\.\d{3}) s  ', line) for line in text]
+    times = [float(m.group(1)) for m in matches if m]
     assert times and all(-1.0 < t < 120.0 for t in times), times
     assert not any(re.search(r'\d{10}\.\d', line) for line in text), 'epoch time printed'
     assert any(re.match(r't=\S+ s  INFO   rot_convert: converting', line) for line in text)
@@ -349,3 +351,36 @@ def test_make_run_is_run_demo() -> None:
                             timeout=60)
     assert result.returncode == 0, result.stderr
     assert '-m rot_convert.run_demo' in result.stdout
+
+
+def test_readme_monitor_line_beside_a_renamed_converter(
+        ros_processes: Any, ros_context: Any, ros_executor: Any) -> None:
+    readme = (ROOT / 'README.md').read_text()
+    line = re.search(r'`(install/rot_convert/lib/rot_convert/monitor [^`]+)`', readme).group(1)
+    args = line.split()[1:]
+    assert args == ['--ros-args', '-p', 'converter:=/robot1/imu_conv']
+    ros_processes.start('converter', '--ros-args', '--params-file', str(params_file()),
+                        '-r', '__ns:=/robot1', '-r', '__node:=imu_conv')
+    monitor = ros_processes.start('monitor', *args)
+    harness = Harness(ros_executor, ros_context, timeout=30.0)
+    publisher = harness.publisher(QuaternionStamped, '/robot1/input')
+    k = [0]
+
+    def publish() -> None:
+        k[0] += 1
+        msg = QuaternionStamped(header=Header(stamp=harness.node.get_clock().now().to_msg()))
+        msg.quaternion.z, msg.quaternion.w = math.sin(0.01 * k[0]), math.cos(0.01 * k[0])
+        publisher.publish(msg)
+
+    def shown() -> bool:
+        text = monitor.output()
+        return (re.search(r'^t=\S+ s  euler xyz ', text, re.MULTILINE) is not None
+                and re.search(r'^t=\S+ s  /?(robot1/)?imu_conv: conversion', text,
+                              re.MULTILINE) is not None)
+
+    assert harness.repeat_until(publish, shown, period=0.05, timeout=30.0), monitor.output()
+    monitor.send_signal(signal.SIGINT)
+    assert monitor.wait(10.0) == 0, monitor.output()
+    text = monitor.output().splitlines()
+    check_lines(text)
+    assert text[0].startswith('monitor: /robot1/imu_conv/{euler,axis_angle,singularity}')
