@@ -8,7 +8,7 @@ system under test (SUT), whose outputs a sink process counts and times. Systems:
 - ``direct``: no SUT, the sink subscribes to the source (the harness's own ceiling);
 - ``direct3``: no SUT, three sinks subscribed to the source: the harness's ceiling for
   systems with three outputs;
-- ``relay``: a plain rclpy relay, one output per input (the ceiling of the issue);
+- ``relay``: a plain rclpy relay, one output per input (the ceiling: republishing alone);
 - ``relay_events``: the same relay on the EventsExecutor;
 - ``raw_relay3``: raw subscription, three ``publish(bytes)`` of outputs built from the input
   bytes, EventsExecutor: the limit of any Python node with three outputs;
@@ -601,7 +601,7 @@ def print_table(results: Dict[str, dict], latency_rate: float, cpu_rate: float) 
 
 def print_ratios(results: Dict[str, dict], startup: Dict[str, dict], latency: Dict[str, dict],
                  latency_rate: float) -> List[tuple]:
-    """Print the target ratios of the issue; return (target, value, limit, met, upper) rows."""
+    """Print the target ratios; return (target, value, limit, met, upper) rows."""
     rows = []
 
     def lossless(name: str) -> Optional[float]:
