@@ -239,7 +239,7 @@ def format_table(data: dict) -> str:
         ('  angle margin to pi [rad]', [report['axis_angle_margin_pi']], ''),
         ('  quaternion norm error', [report['norm_error']], ''),
         ('  orthonormality error', [report['orthonormality_error']], ''),
-        ('  determinant', [report['determinant']], ''),
+        ('  det R', [report['determinant']], ''),
     ]
     width = max(len(label) for label, _, _ in rows + figures) + 2
 
