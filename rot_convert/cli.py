@@ -8,6 +8,7 @@ Usage::
     rot-convert [options] axis_angle RX RY RZ
     rot-convert [options] matrix R11 R12 R13 R21 R22 R23 R31 R32 R33
     rot-convert [options] --stdin [KIND]
+    rot-convert bag INPUT OUTPUT [options]    (see rot_convert.bag.command)
 
 Quaternions are written x, y, z, w here, as in ROS messages; the core works with w, x, y, z
 and the reorder happens only in this module. Exit status: 0 on success, 2 for bad
@@ -31,6 +32,7 @@ from rot_convert.core.report import SingularityReport
 USAGE = """\
 usage: rot-convert [--json] [--sequence SEQ] [--degrees] [--quaternion-sign keep|positive_w]
                    KIND NUMBER... | --stdin [KIND]
+       rot-convert bag INPUT OUTPUT [options]   (a rosbag2 bag; see rot-convert bag --help)
 
 Convert an orientation into quaternion, Euler angles, axis-angle and rotation matrix, with a
 singularity report.
@@ -317,6 +319,9 @@ def run(
     stderr: TextIO,
 ) -> int:
     """Run the command with explicit streams; return the exit status."""
+    if list(argv[:1]) == ['bag']:     # rot-convert bag ...: recorded data (rosbags, no ROS)
+        from rot_convert.bag.command import run as run_bag
+        return run_bag(argv[1:], stdout, stderr)
     try:
         opts = parse_arguments(argv)
         if opts is None:

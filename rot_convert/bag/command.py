@@ -1,0 +1,608 @@
+"""
+``rot-convert bag``: convert the orientations of a recorded rosbag2 bag as the node would.
+
+Usage::
+
+    rot-convert bag INPUT OUTPUT [--topic TOPIC[:INPUT_TYPE]]... [--sequence SEQ] [--degrees]
+                    [--quaternion-sign keep|positive_w|continuous] [--unwrap]
+                    [--storage mcap|sqlite3] [--plot DIR] [--csv DIR] [--json] [--force]
+
+Reads INPUT (a bag directory, or one ``.mcap`` or ``.db3`` file) with rosbags and writes
+OUTPUT, a new bag with every input message unchanged plus the node's outputs of every
+converted topic (see :mod:`rot_convert.bag.topics`). The bag is written under a temporary
+name beside OUTPUT and renamed at the end. Exit status: 0, 1 when any orientation or message
+was rejected (everything else is still converted and written), 2 when the input cannot be
+used (one line on stderr).
+
+This command imports rosbags (and, for ``--plot``, matplotlib); neither ROS nor rclpy.
+"""
+
+import csv
+import json
+import os
+from pathlib import Path
+import shutil
+import sqlite3
+import struct
+import sys
+import tempfile
+import time
+from typing import Any, Dict, List, Optional, Sequence, TextIO, Tuple
+
+from rot_convert.bag import topics
+from rot_convert.bag.cdr import Malformed
+from rot_convert.core.errors import RotationError
+from rot_convert.core.euler import parse_sequence
+from rot_convert.core.quaternion import SIGN_POLICIES
+from rot_convert.core.stream import StreamOptions
+
+USAGE = """\
+usage: rot-convert bag INPUT OUTPUT [--topic TOPIC[:INPUT_TYPE]]... [--sequence SEQ]
+                       [--degrees] [--quaternion-sign keep|positive_w|continuous] [--unwrap]
+                       [--storage mcap|sqlite3] [--plot DIR] [--csv DIR] [--json] [--force]
+
+Convert every orientation of a rosbag2 bag as the converter node would, into a new bag.
+
+arguments:
+  INPUT                      a bag directory (with metadata.yaml), or a .mcap or .db3 file
+  OUTPUT                     the bag to write: every input topic unchanged, plus for each
+                             converted topic T: T/quaternion, T/euler, T/axis_angle and
+                             T/singularity (PoseArray: T/quaternions, T/euler_array,
+                             T/axis_angle_array, T/singularity; TFMessage: T/<child frame>/...)
+
+options:
+  --topic TOPIC[:TYPE]       convert only the named topics (repeat it); TYPE is the node's
+                             input_type, needed for Vector3Stamped (euler or axis_angle) and
+                             Float64MultiArray (matrix). Default: every topic of a type the
+                             node accepts, and tf2_msgs/msg/TFMessage
+  --sequence SEQ             Euler sequence (default xyz; lower case extrinsic, upper case
+                             intrinsic, alias rpy)
+  --degrees                  Euler angles in degrees (output and euler input)
+  --quaternion-sign POLICY   keep (default), positive_w or continuous
+  --unwrap                   keep each Euler angle continuous instead of wrapping at +-pi
+  --storage mcap|sqlite3     storage of OUTPUT (default mcap)
+  --plot DIR                 one PNG per converted topic in DIR
+  --csv DIR                  one CSV per converted topic in DIR
+  --json                     print the summary as one JSON object
+  --force                    replace an existing OUTPUT
+  -h, --help                 show this help and exit
+"""
+
+STORAGES = ('mcap', 'sqlite3')
+
+#: Version of the rosbag2 metadata written: 8, what Jazzy's rosbag2 writes.
+BAG_VERSION = 8
+
+
+class BagError(Exception):
+    """Raise for anything that makes the command stop with exit status 2."""
+
+
+class BagOptions:
+    """The parsed command line of ``rot-convert bag``."""
+
+    def __init__(self) -> None:
+        self.input: Optional[Path] = None
+        self.output: Optional[Path] = None
+        self.topics: List[Tuple[str, Optional[str]]] = []
+        self.sequence = 'xyz'
+        self.degrees = False
+        self.sign = 'keep'
+        self.unwrap = False
+        self.storage = 'mcap'
+        self.plot: Optional[Path] = None
+        self.csv: Optional[Path] = None
+        self.json = False
+        self.force = False
+
+    def stream_options(self) -> StreamOptions:
+        """Return the conversion settings, as the node's parameters would give them."""
+        return StreamOptions(sequence=self.sequence, sign=self.sign, unwrap=self.unwrap,
+                             angle_unit='deg' if self.degrees else 'rad')
+
+    def convention(self) -> str:
+        """Describe the settings in one line."""
+        kind = 'extrinsic' if self.sequence.islower() else 'intrinsic'
+        unit = 'deg' if self.degrees else 'rad'
+        unwrap = ', unwrapped' if self.unwrap else ''
+        return f'Euler {self.sequence} ({kind}) in {unit}{unwrap}, quaternion sign {self.sign}'
+
+
+_FLAGS = ('--degrees', '--unwrap', '--json', '--force')
+_VALUED = ('--topic', '--sequence', '--quaternion-sign', '--storage', '--plot', '--csv')
+
+
+def parse_topic(value: str) -> Tuple[str, Optional[str]]:
+    """Return (topic, input_type or None) of a ``--topic`` value."""
+    topic, colon, input_type = value.rpartition(':')
+    if not colon:
+        topic, input_type = value, ''
+    elif input_type not in topics.MESSAGE_TYPES:
+        raise BagError(
+            f'--topic {value}: unknown input type {input_type!r}; expected one of '
+            f'{", ".join(topics.MESSAGE_TYPES)}')
+    if not topic:
+        raise BagError(f'--topic {value!r}: expected a topic name')
+    return topic, input_type or None
+
+
+def parse_arguments(argv: Sequence[str]) -> Optional[BagOptions]:
+    """Parse the arguments after ``bag``; return None after --help."""
+    opts = BagOptions()
+    positional: List[str] = []
+    args = list(argv)
+    i = 0
+    while i < len(args):
+        arg = args[i]
+        i += 1
+        if arg in ('-h', '--help'):
+            sys.stdout.write(USAGE)
+            return None
+        if not arg.startswith('--') or arg == '--':
+            positional.append(arg)
+            continue
+        name, has_value, value = arg.partition('=')
+        if name in _FLAGS:
+            if has_value:
+                raise BagError(f'option {name} takes no value, got {arg!r}')
+            setattr(opts, name[2:], True)
+            continue
+        if name not in _VALUED:
+            raise BagError(f'unknown option {arg!r} (see rot-convert bag --help)')
+        if not has_value:
+            if i >= len(args):
+                raise BagError(f'option {name} needs a value')
+            value = args[i]
+            i += 1
+        if name == '--topic':
+            opts.topics.append(parse_topic(value))
+        elif name == '--sequence':
+            try:
+                opts.sequence = parse_sequence(value).name
+            except RotationError as error:
+                raise BagError(str(error)) from None
+        elif name == '--quaternion-sign':
+            if value not in SIGN_POLICIES:
+                raise BagError(f'--quaternion-sign must be one of {", ".join(SIGN_POLICIES)}, '
+                               f'got {value!r}')
+            opts.sign = value
+        elif name == '--storage':
+            if value not in STORAGES:
+                raise BagError(f'--storage must be mcap or sqlite3, got {value!r}')
+            opts.storage = value
+        else:
+            setattr(opts, name[2:], Path(value))
+    if len(positional) != 2:
+        raise BagError(f'expected INPUT and OUTPUT, got {len(positional)} arguments '
+                       '(see rot-convert bag --help)')
+    opts.input, opts.output = Path(positional[0]), Path(positional[1])
+    return opts
+
+
+# --- reading errors -------------------------------------------------------------------------
+
+def read_errors() -> tuple:
+    """Return the exceptions that a damaged bag makes rosbags and its storages raise."""
+    from rosbags.rosbag2 import ReaderError
+    from rosbags.rosbag2 import WriterError
+    from rosbags.serde import SerdeError
+    errors = [ReaderError, WriterError, SerdeError, OSError, EOFError, struct.error,
+              sqlite3.Error, ValueError, KeyError, IndexError, TypeError, AssertionError]
+    try:
+        import apsw
+        errors.append(apsw.Error)
+    except ImportError:
+        pass
+    try:
+        from lz4.frame import LZ4FrameError
+        errors.append(LZ4FrameError)
+    except ImportError:
+        pass
+    try:
+        from backports.zstd import ZstdError
+        errors.append(ZstdError)
+    except ImportError:
+        pass
+    return tuple(errors)
+
+
+def describe(error: BaseException) -> str:
+    """Return an exception as one line of text."""
+    text = ' '.join(str(error).split()) or type(error).__name__
+    return text if len(text) < 300 else text[:297] + '...'
+
+
+def open_reader(path: Path) -> Any:
+    """Open the bag at ``path`` with rosbags; raise BagError naming the problem."""
+    from rosbags.rosbag2 import Reader
+
+    if not path.exists():
+        raise BagError(f'{path}: no such file or directory')
+    if path.is_dir():
+        if not (path / 'metadata.yaml').exists():
+            raise BagError(f'{path}: not a rosbag2 bag (a directory without metadata.yaml)')
+    elif path.suffix not in ('.mcap', '.db3'):
+        raise BagError(f'{path}: not a rosbag2 bag (expected a directory with metadata.yaml, '
+                       'a .mcap or a .db3 file)')
+    try:
+        reader = Reader(path)
+        reader.open()
+    except read_errors() as error:
+        raise BagError(f'{path}: cannot read the bag: {describe(error)}') from None
+    return reader
+
+
+# --- topic selection --------------------------------------------------------------------------
+
+def select_topics(reader: Any, opts: BagOptions) -> Dict[str, Tuple[str, str]]:
+    """Return {topic: (message type, input_type)} of the topics to convert."""
+    types: Dict[str, str] = {}
+    for connection in reader.connections:
+        types.setdefault(connection.topic, connection.msgtype)
+    chosen: Dict[str, Tuple[str, str]] = {}
+    if not opts.topics:
+        for topic, msgtype in types.items():
+            if msgtype in topics.BY_TYPE:
+                chosen[topic] = (msgtype, topics.BY_TYPE[msgtype])
+        if not chosen:
+            raise BagError(f'{opts.input}: no topic of a type that can be converted '
+                           f'(topics: {", ".join(f"{t} [{m}]" for t, m in types.items())})'
+                           if types else f'{opts.input}: the bag has no topic')
+        return chosen
+    for topic, input_type in opts.topics:
+        if topic not in types:
+            raise BagError(f'--topic {topic}: no such topic in {opts.input}')
+        msgtype = types[topic]
+        if input_type is None:
+            input_type = topics.BY_TYPE.get(msgtype)
+            if input_type is None:
+                named = [k for k, m in topics.MESSAGE_TYPES.items() if m == msgtype]
+                if named:
+                    raise BagError(f'--topic {topic}: {msgtype} needs its input type: '
+                                   + ' or '.join(f'{topic}:{k}' for k in named))
+                raise BagError(f'--topic {topic}: {msgtype} cannot be converted')
+        elif topics.MESSAGE_TYPES[input_type] != msgtype:
+            raise BagError(f'--topic {topic}:{input_type}: the topic is {msgtype}, '
+                           f'{input_type} needs {topics.MESSAGE_TYPES[input_type]}')
+        chosen[topic] = (msgtype, input_type)
+    return chosen
+
+
+# --- sinks ------------------------------------------------------------------------------------
+
+def file_name(topic: str, suffix: str) -> str:
+    """Return the file name of a topic: ``/`` replaced by ``_``."""
+    return topic.replace('/', '_') + suffix
+
+
+class CsvSink:
+    """One CSV file of a stream: a header row, then one row per orientation."""
+
+    def __init__(self, path: Path, sequence: str, degrees: bool, indexed: bool) -> None:
+        self.path = path
+        self._file = open(path, 'w', newline='', encoding='utf-8')
+        self._writer = csv.writer(self._file, lineterminator='\n')
+        self.indexed = indexed
+        unit = 'deg' if degrees else 'rad'
+        euler = [f'euler_{k}_{axis.lower()}_{unit}' for k, axis in enumerate(sequence, 1)]
+        self._writer.writerow(
+            ['log_time_ns', 'stamp', 'frame_id'] + (['index'] if indexed else [])
+            + ['qx', 'qy', 'qz', 'qw'] + euler + ['rx', 'ry', 'rz', 'level', 'message'])
+        self._frames: Dict[bytes, str] = {}
+
+    def row(self, t: int, stamped: Any, index: Optional[int], q: Any, euler: Any, rv: Any,
+            level: str, message: str) -> None:
+        """Write the row of one orientation; ``q`` is (w, x, y, z), None when rejected."""
+        frame = self._frames.get(stamped.frame_id)
+        if frame is None:
+            frame = bytes(stamped.frame_id).decode('utf-8', errors='replace')
+            self._frames[bytes(stamped.frame_id)] = frame
+        head = [t, topics.stamp_text(stamped.sec, stamped.nanosec), frame]
+        if self.indexed:
+            head.append(index)
+        if q is None:
+            numbers = [''] * 10
+        else:
+            numbers = [repr(float(v)) for v in (q[1], q[2], q[3], q[0], *euler, *rv)]
+        self._writer.writerow(head + numbers + [level, message])
+
+    def close(self) -> None:
+        """Close the file."""
+        self._file.close()
+
+
+class Progress:
+    """A one-line progress bar on a terminal: messages done, rate, time left."""
+
+    def __init__(self, total: int, out: TextIO) -> None:
+        self.total = max(total, 1)
+        self.out = out
+        self.start = time.monotonic()
+        self._last = 0.0
+
+    def update(self, done: int, force: bool = False) -> None:
+        """Redraw the bar, at most ten times a second."""
+        now = time.monotonic()
+        if not force and now - self._last < 0.1:
+            return
+        self._last = now
+        elapsed = max(now - self.start, 1e-9)
+        rate = done / elapsed
+        fraction = min(done / self.total, 1.0)
+        left = (self.total - done) / rate if rate > 0 else 0.0
+        bar = '#' * int(30 * fraction)
+        self.out.write(f'\r[{bar:<30}] {done}/{self.total} messages, {rate:,.0f} msg/s, '
+                       f'{int(left) // 60}:{int(left) % 60:02d} left ')
+        self.out.flush()
+
+    def finish(self, done: int) -> None:
+        """Draw the final state and end the line."""
+        self.update(done, force=True)
+        self.out.write('\n')
+        self.out.flush()
+
+
+# --- the conversion ---------------------------------------------------------------------------
+
+class Conversion:
+    """One run of the command: the reader, the writer, the topic converters and the sinks."""
+
+    def __init__(self, opts: BagOptions, reader: Any, chosen: Dict[str, Tuple[str, str]],
+                 bag_path: Path) -> None:
+        from rosbags.rosbag2 import StoragePlugin
+        from rosbags.rosbag2 import Writer
+        from rosbags.typesys import get_typestore
+        from rosbags.typesys import Stores
+
+        self.opts = opts
+        self.reader = reader
+        self.options = opts.stream_options()
+        self.typestore = get_typestore(Stores.ROS2_JAZZY)
+        self.writer = Writer(bag_path, version=BAG_VERSION, storage_plugin={
+            'mcap': StoragePlugin.MCAP, 'sqlite3': StoragePlugin.SQLITE3}[opts.storage])
+        self.writer.open()
+        self.tables: List[CsvSink] = []
+        self.plots: List[Any] = []
+        self.used: Dict[str, str] = {}
+        self.copies: Dict[int, Any] = {}
+        self.input_topics = {c.topic for c in reader.connections}
+        self._copy_connections()
+        self.converters: Dict[str, topics.TopicConverter] = {}
+        for topic, (msgtype, input_type) in chosen.items():
+            self.converters[topic] = topics.TopicConverter(
+                topic, msgtype, input_type, self._make_stream, self._little_endian)
+        self.handlers = {c.id: self.converters[c.topic] for c in reader.connections
+                         if c.topic in self.converters}
+
+    def _copy_connections(self) -> None:
+        """Add one output connection per distinct input connection."""
+        seen: Dict[tuple, Any] = {}
+        for connection in self.reader.connections:
+            ext = connection.ext
+            qos = list(getattr(ext, 'offered_qos_profiles', []))
+            fmt = getattr(ext, 'serialization_format', 'cdr')
+            key = (connection.topic, connection.msgtype, fmt, repr(qos))
+            if key not in seen:
+                msgdef = connection.msgdef.data if connection.msgdef.data else None
+                digest = connection.digest or None
+                if msgdef is None or digest is None:
+                    try:
+                        msgdef, _ = self.typestore.generate_msgdef(
+                            connection.msgtype, ros_version=2)
+                        digest = self.typestore.hash_rihs01(connection.msgtype)
+                    except (KeyError, ValueError, TypeError, LookupError):
+                        msgdef = msgdef or ''
+                        digest = digest or 'RIHS01_' + '0' * 64
+                seen[key] = self.writer.add_connection(
+                    connection.topic, connection.msgtype, msgdef=msgdef, rihs01=digest,
+                    serialization_format=fmt, offered_qos_profiles=qos)
+                self.used[connection.topic] = connection.msgtype
+            self.copies[connection.id] = seen[key]
+
+    def _open_outputs(self, prefix: str, outputs: Sequence[Tuple[str, str]]) -> Dict[str, Any]:
+        connections = {}
+        for suffix, msgtype in outputs:
+            topic = f'{prefix}/{suffix}'
+            if topic in self.used:
+                raise BagError(f'{self.opts.input}: output topic {topic} is already a topic '
+                               'of the input bag')
+            self.used[topic] = msgtype
+            connections[suffix] = self.writer.add_connection(
+                topic, msgtype, typestore=self.typestore)
+        return connections
+
+    def _make_stream(self, prefix: str, input_type: str) -> topics.Stream:
+        opts = self.opts
+        array = input_type == 'pose_array'
+        connections = self._open_outputs(
+            prefix, topics.ARRAY_OUTPUTS if array else topics.SCALAR_OUTPUTS)
+        table = plot = None
+        if opts.csv is not None:
+            table = CsvSink(opts.csv / file_name(prefix, '.csv'), opts.sequence,
+                            opts.degrees, array)
+            self.tables.append(table)
+        if opts.plot is not None:
+            from rot_convert.bag.plot import PlotData
+            plot = PlotData(prefix, input_type, self.reader.start_time,
+                            max(self.reader.end_time - 1, self.reader.start_time),
+                            'deg' if opts.degrees else 'rad', opts.sequence,
+                            opts.convention())
+            self.plots.append(plot)
+        return topics.Stream(prefix, input_type, connections, self.writer.write,
+                             self.options, table, plot)
+
+    def _little_endian(self, data: bytes, msgtype: str) -> bytes:
+        """Return ``data`` (CDR of another encoding) as little-endian CDR, via rosbags."""
+        from rosbags.serde import SerdeError
+        try:
+            message = self.typestore.deserialize_cdr(data, msgtype)
+            return bytes(self.typestore.serialize_cdr(message, msgtype, little_endian=True))
+        except (SerdeError, struct.error, ValueError, IndexError, KeyError, TypeError,
+                UnicodeDecodeError, AssertionError) as error:
+            raise Malformed(f'cannot be deserialized: {describe(error)}') from None
+
+    def run(self, progress: Optional[Progress]) -> int:
+        """Copy and convert every message; return the number of messages read."""
+        write = self.writer.write
+        copies = self.copies
+        handlers = self.handlers
+        done = 0
+        for connection, t, data in self.reader.messages():
+            if type(data) is not bytes:
+                data = bytes(data)
+            cid = connection.id
+            write(copies[cid], t, data)
+            handler = handlers.get(cid)
+            if handler is not None:
+                handler(t, data)
+            done += 1
+            if progress is not None and not done & 255:
+                progress.update(done)
+        return done
+
+    def close(self) -> None:
+        """Close the writer and the CSV files."""
+        self.writer.close()
+        for table in self.tables:
+            table.close()
+
+    def draw(self) -> None:
+        """Write the PNGs."""
+        from rot_convert.bag import plot
+        for data in self.plots:
+            plot.save(data, self.opts.plot / file_name(data.name, '.png'))
+
+    def summary(self) -> Dict[str, Any]:
+        """Return the summary of every converted topic."""
+        counts = self.writer.counts
+        outputs_by_prefix: Dict[str, Dict[str, int]] = {}
+        for connection in self.writer.connections:
+            if connection.topic not in self.input_topics:
+                prefix = connection.topic.rpartition('/')[0]
+                outputs_by_prefix.setdefault(prefix, {})[connection.topic] = (
+                    counts[connection.id])
+        result: Dict[str, Any] = {}
+        for topic, converter in self.converters.items():
+            entry = {'type': converter.msgtype, 'input_type': converter.input_type}
+            entry.update(converter.total().as_dict())
+            if converter.input_type == 'tf':
+                entry['frames'] = {}
+                for child, stream in converter.frames.items():
+                    frame = stream.counts.as_dict()
+                    frame['outputs'] = outputs_by_prefix.get(stream.name, {})
+                    entry['frames'][child.decode('utf-8', errors='replace')] = frame
+            else:
+                entry['outputs'] = outputs_by_prefix.get(topic, {})
+            result[topic] = entry
+        return result
+
+
+def format_counts(counts: Dict[str, Any]) -> str:
+    """Return the counts of one topic or frame as one line."""
+    rejected = counts['rejected']
+    parts = [f'{counts["messages"]} messages', f'{counts["converted"]} converted']
+    total = sum(rejected.values())
+    parts.append(f'{total} rejected' + (
+        ' (' + ', '.join(f'{r} {n}' for r, n in rejected.items()) + ')' if total else ''))
+    parts.append(f'{counts["skipped"]} skipped')
+    return (', '.join(parts) + f'; normalised {counts["normalised"]}, '
+            f'projected {counts["projected"]}, near gimbal lock {counts["near_gimbal_lock"]} '
+            f'(at {counts["at_gimbal_lock"]}), axis-angle near 0 {counts["near_zero"]}, '
+            f'near pi {counts["near_pi"]}')
+
+
+def format_summary(result: Dict[str, Any]) -> str:
+    """Return the summary for a person."""
+    lines = [f'{result["output"]}: {result["messages"]} messages copied, '
+             f'{result["written"]} outputs written; {result["convention"]}']
+    for topic, entry in result['topics'].items():
+        lines.append(f'{topic} [{entry["type"]} as {entry["input_type"]}]: '
+                     + format_counts(entry))
+        for child, frame in entry.get('frames', {}).items():
+            lines.append(f'  frame {child}: ' + format_counts(frame))
+    return '\n'.join(lines) + '\n'
+
+
+def remove(path: Path) -> None:
+    """Remove a file or a directory tree."""
+    if path.is_dir() and not path.is_symlink():
+        shutil.rmtree(path)
+    else:
+        path.unlink()
+
+
+def convert_bag(opts: BagOptions, stdout: TextIO, stderr: TextIO) -> int:
+    """Run the command with parsed options; return the exit status."""
+    output = opts.output
+    if os.path.lexists(output) and not opts.force:
+        raise BagError(f'{output}: exists already (use --force to replace it)')
+    if output.resolve() == opts.input.resolve():
+        raise BagError(f'{output}: OUTPUT is the INPUT bag')
+    reader = open_reader(opts.input)
+    errors = read_errors()
+    partial = None
+    try:
+        chosen = select_topics(reader, opts)
+        for directory in (opts.csv, opts.plot):
+            if directory is not None:
+                try:
+                    directory.mkdir(parents=True, exist_ok=True)
+                except OSError as error:
+                    raise BagError(f'{directory}: {describe(error)}') from None
+        try:
+            parent = output.absolute().parent
+            parent.mkdir(parents=True, exist_ok=True)
+            partial = Path(tempfile.mkdtemp(prefix=f'.{output.name}.', suffix='.partial',
+                                            dir=parent))
+        except OSError as error:
+            raise BagError(f'{output}: {describe(error)}') from None
+        progress = Progress(reader.message_count, stderr) if stderr.isatty() else None
+        try:
+            conversion = Conversion(opts, reader, chosen, partial / output.name)
+            done = conversion.run(progress)
+            conversion.close()
+        except errors as error:
+            raise BagError(f'{opts.input}: {describe(error)}') from None
+        if progress is not None:
+            progress.finish(done)
+        if opts.plot is not None:
+            conversion.draw()
+        if os.path.lexists(output):
+            os.rename(output, partial / '.replaced')
+        os.rename(partial / output.name, output)
+    finally:
+        reader.close()
+        if partial is not None:
+            shutil.rmtree(partial, ignore_errors=True)
+    per_topic = conversion.summary()
+    rejected = sum(sum(entry['rejected'].values()) for entry in per_topic.values())
+    status = 1 if rejected else 0
+    copied = sum(conversion.writer.counts[cid]
+                 for cid in {c.id for c in conversion.copies.values()})
+    result = {
+        'input': str(opts.input), 'output': str(output), 'storage': opts.storage,
+        'convention': opts.convention(), 'sequence': opts.sequence,
+        'angle_unit': 'deg' if opts.degrees else 'rad', 'quaternion_sign': opts.sign,
+        'unwrap': opts.unwrap, 'messages': copied,
+        'written': sum(conversion.writer.counts.values()) - copied,
+        'exit_status': status, 'topics': per_topic,
+    }
+    stdout.write(json.dumps(result) + '\n' if opts.json else format_summary(result))
+    return status
+
+
+def run(argv: Sequence[str], stdout: TextIO, stderr: TextIO) -> int:
+    """Run ``rot-convert bag`` with explicit streams; return the exit status."""
+    try:
+        opts = parse_arguments(argv)
+        if opts is None:
+            return 0
+        return convert_bag(opts, stdout, stderr)
+    except BagError as error:
+        stderr.write('rot-convert: error: ' + ' '.join(str(error).split()) + '\n')
+        return 2
+    except KeyboardInterrupt:
+        stderr.write('\nrot-convert: error: interrupted; no output bag written\n')
+        return 130
+    except BrokenPipeError:
+        return 0
