@@ -187,7 +187,8 @@ def read_errors() -> tuple:
     from rosbags.rosbag2 import WriterError
     from rosbags.serde import SerdeError
     errors = [ReaderError, WriterError, SerdeError, OSError, EOFError, struct.error,
-              sqlite3.Error, ValueError, KeyError, IndexError, TypeError, AssertionError]
+              sqlite3.Error, ValueError, KeyError, IndexError, TypeError, AssertionError,
+              MemoryError, OverflowError]
     try:
         import apsw
         errors.append(apsw.Error)

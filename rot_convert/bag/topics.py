@@ -20,7 +20,7 @@ A message whose bytes do not fit its type is counted as rejected for the reason
 converted as usual. Nothing here imports ROS or matplotlib.
 """
 
-import math
+import dataclasses
 import struct
 from typing import Any, Callable, Dict, List, Optional, Sequence, Tuple
 
@@ -220,6 +220,8 @@ class Stream:
         self.counts = Counts()
         self.table = table
         self.plot = plot
+        self._previous_array: Any = None
+        self._keep_sign = dataclasses.replace(options, sign='keep')
         c = connections
         self._singularity = c['singularity']
         if input_type == 'pose_array':
@@ -286,7 +288,19 @@ class Stream:
 
         o = view.poses[:, 3:7]
         q = np.column_stack((o[:, 3], o[:, 0], o[:, 1], o[:, 2]))
-        conversion = self.stream.convert_array(q, self.options)
+        if self.options.sign == 'continuous':
+            # As the node's pose_array path: element i follows element i of the previous
+            # message when that had the same length (the batch's own ``continuous`` runs
+            # along the rows of one array instead), then the batch keeps the signs.
+            previous = self._previous_array
+            if previous is not None and previous.shape == q.shape:
+                flip = np.einsum('ij,ij->i', q, previous) < 0.0
+                if flip.any():
+                    q[flip] *= -1.0
+            conversion = self.stream.convert_array(q, self._keep_sign)
+            self._previous_array = conversion.quaternion
+        else:
+            conversion = self.stream.convert_array(q, self.options)
         valid = conversion.valid
         all_valid = bool(valid.all())
 
@@ -468,7 +482,6 @@ class TopicConverter:
 
     def _handle_pose_array(self, t: int, data: bytes) -> None:
         view = cdr.read_pose_array(data)
-        self.counts.messages += 0
         self.stream.convert_array(t, view)
 
     def _handle_tf(self, t: int, data: bytes) -> None:
@@ -507,7 +520,3 @@ class TopicConverter:
             total.add(stream.counts)
         return total
 
-
-def finite_or_none(value: float) -> Optional[float]:
-    """Return ``value``, or None for NaN (JSON has no NaN)."""
-    return None if math.isnan(value) else value
