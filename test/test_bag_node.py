@@ -1,0 +1,172 @@
+"""
+Hold ``rot-convert bag`` to the live ``converter`` node: same messages, same settings, same values.
+
+The messages of a bag made here are published, in order, to the installed ``converter``
+executable over DDS (reliable QoS, loopback, a locked domain); its outputs are collected and
+compared with the bag's outputs field by field, every float bit for bit. The link is warmed
+up by repeating the first message, which leaves the node's stream state (continuous sign,
+unwrap) exactly as one copy of it would.
+"""
+
+from pathlib import Path
+import struct
+from typing import Any, List
+
+from bag_support import HARD_XYZW
+from bag_support import header
+from bag_support import multiarray
+from bag_support import pose
+from bag_support import random_xyzw
+from bag_support import read_bag
+from bag_support import rotation_matrix
+from bag_support import run_bag
+from bag_support import T
+from bag_support import transform
+from bag_support import TYPESTORE
+from bag_support import write_bag
+from conftest import Harness
+from conftest import params_file
+from conftest import ProcessLauncher
+import pytest
+
+rclpy_serialization = pytest.importorskip('rclpy.serialization')
+
+from diagnostic_msgs.msg import DiagnosticArray  # noqa: E402, I100
+from geometry_msgs.msg import PoseArray  # noqa: E402
+from geometry_msgs.msg import QuaternionStamped  # noqa: E402
+from geometry_msgs.msg import TransformStamped  # noqa: E402
+from geometry_msgs.msg import Vector3Stamped  # noqa: E402
+from rclpy.qos import QoSProfile  # noqa: E402
+from rclpy.qos import ReliabilityPolicy  # noqa: E402
+from sensor_msgs.msg import Imu  # noqa: E402
+from std_msgs.msg import Float64MultiArray  # noqa: E402
+
+START_TIMEOUT = 20.0
+QOS_DEPTH = 1000
+
+SCALAR_OUTPUTS = {'quaternion': QuaternionStamped, 'euler': Vector3Stamped,
+                  'axis_angle': Vector3Stamped, 'singularity': DiagnosticArray}
+ARRAY_OUTPUTS = {'quaternions': PoseArray, 'euler_array': Float64MultiArray,
+                 'axis_angle_array': Float64MultiArray, 'singularity': DiagnosticArray}
+
+
+def imu_messages() -> List[Any]:
+    from bag_support import imu
+    qs = random_xyzw(25, seed=5)
+    return [imu(k, q, no_orientation=k % 9 == 4) for k, q in enumerate(qs)]
+
+
+def pose_array_messages() -> List[Any]:
+    qs = random_xyzw(30, seed=9)
+    return [T['geometry_msgs/msg/PoseArray'](header=header(k, 'map'), poses=[
+        pose(qs[(3 * k + i) % len(qs)], i) for i in range(4 if k % 5 else 3)])
+        for k in range(12)]
+
+
+def matrix_messages() -> List[Any]:
+    qs = random_xyzw(15, seed=3)[:15] + HARD_XYZW[:5]
+    return ([multiarray(rotation_matrix(q)) for q in qs]
+            + [multiarray([7.0] + rotation_matrix(qs[1]), offset=1), multiarray([1.0, 2.0]),
+               multiarray([1.00001, 0, 0, 0, 1.0, 0, 0, 0, 1.0])])
+
+
+def transform_messages() -> List[Any]:
+    return [transform(k, 'odom', 'base_link', q)
+            for k, q in enumerate(random_xyzw(20, seed=4))]
+
+
+CASES = {
+    # name: (bag topic type, input_type, rclpy type, messages, bag args, node parameters)
+    'imu': ('sensor_msgs/msg/Imu', 'imu', Imu, imu_messages,
+            ['--degrees', '--unwrap', '--quaternion-sign', 'continuous', '--sequence', 'ZYX'],
+            ['angle_unit:=deg', 'unwrap_euler:=true', 'quaternion_sign:=continuous',
+             'euler_sequence:=ZYX']),
+    'pose_array': ('geometry_msgs/msg/PoseArray', 'pose_array', PoseArray,
+                   pose_array_messages, ['--quaternion-sign', 'continuous', '--degrees'],
+                   ['quaternion_sign:=continuous', 'angle_unit:=deg']),
+    'matrix': ('std_msgs/msg/Float64MultiArray', 'matrix', Float64MultiArray,
+               matrix_messages, ['--topic', '/input:matrix'], []),
+    'tf': ('tf2_msgs/msg/TFMessage', 'transform', TransformStamped, transform_messages,
+           ['--quaternion-sign', 'positive_w', '--sequence', 'zyz'],
+           ['quaternion_sign:=positive_w', 'euler_sequence:=zyz']),
+}
+
+
+def floats_bits(message: Any) -> Any:
+    """Return a message's fields as nested tuples, floats as their bytes (-0.0 != 0.0)."""
+    if isinstance(message, float):
+        return struct.pack('<d', message)
+    if isinstance(message, (list, tuple)) or type(message).__name__ == 'array':
+        return tuple(floats_bits(v) for v in message)
+    if hasattr(message, 'get_fields_and_field_types'):
+        return tuple((name, floats_bits(getattr(message, name)))
+                     for name in message.get_fields_and_field_types())
+    return message
+
+
+def without_stamp(message: Any) -> Any:
+    message.header.stamp.sec = 0
+    message.header.stamp.nanosec = 0
+    return message
+
+
+@pytest.mark.parametrize('case', list(CASES))
+def test_bag_outputs_equal_the_live_node(ros_processes: ProcessLauncher, ros_context: Any,
+                                         ros_executor: Any, tmp_path: Path, case: str) -> None:
+    msgtype, input_type, rcl_type, make, bag_args, node_params = CASES[case]
+    messages = make()
+    if case == 'tf':
+        bag_messages = [T['tf2_msgs/msg/TFMessage'](transforms=[m]) for m in messages]
+        wire_type = 'geometry_msgs/msg/TransformStamped'
+    else:
+        bag_messages, wire_type = messages, msgtype
+    bag = write_bag(tmp_path / 'in', {'/input': (msgtype, bag_messages)})
+    status, _, err = run_bag(bag, tmp_path / 'out', *bag_args)
+    assert status in (0, 1), err
+    out = read_bag(tmp_path / 'out')
+    prefix = '/input/base_link' if case == 'tf' else '/input'
+    outputs = ARRAY_OUTPUTS if case == 'pose_array' else SCALAR_OUTPUTS
+    from_bag = {suffix: [rclpy_serialization.deserialize_message(data, outputs[suffix])
+                         for _, data in out[f'{prefix}/{suffix}'][1]]
+                for suffix in outputs}
+
+    args = ['-p', f'input_type:={input_type}', '-p', 'input_qos:=reliable',
+            '-p', f'input_qos_depth:={QOS_DEPTH}', '-p', f'output_qos_depth:={QOS_DEPTH}']
+    for parameter in node_params:
+        args += ['-p', parameter]
+    process = ros_processes.start('converter', '--ros-args', '--params-file',
+                                  str(params_file()), *args)
+    harness = Harness(ros_executor, ros_context, timeout=START_TIMEOUT)
+    qos = QoSProfile(depth=QOS_DEPTH, reliability=ReliabilityPolicy.RELIABLE)
+    publisher = harness.publisher(rcl_type, '/input', qos)
+    received = {suffix: harness.collect(msg_type, f'/rot_convert/{suffix}', qos)
+                for suffix, msg_type in outputs.items()}
+    harness.wait_matched()
+    assert process.wait_for_output(f'converting {input_type} ', 10.0), process.output()
+    wire = [rclpy_serialization.deserialize_message(
+        bytes(TYPESTORE.serialize_cdr(m, wire_type)), rcl_type) for m in messages]
+    first = next(iter(outputs))
+    assert harness.repeat_until(lambda: publisher.publish(wire[0]),
+                                lambda: len(received[first]) > 0), process.output()
+    harness.spin_until(lambda: False, 0.5)
+    for collected in received.values():
+        collected.clear()
+    for message in wire:
+        publisher.publish(message)
+        harness.spin_until(lambda: False, 0.002)
+    assert harness.spin_until(lambda: all(
+        len(received[s]) >= len(from_bag[s]) for s in outputs), 15.0), (
+        {s: (len(received[s]), len(from_bag[s])) for s in outputs}, process.output())
+    harness.spin_until(lambda: False, 0.3)
+    for suffix in outputs:
+        got, want = received[suffix], from_bag[suffix]
+        assert len(got) == len(want), suffix
+        if case == 'matrix':        # the node stamps matrix outputs with its clock
+            got = [without_stamp(m) for m in got]
+            want = [without_stamp(m) for m in want]
+        assert [floats_bits(m) for m in got] == [floats_bits(m) for m in want], suffix
+    assert any(from_bag['singularity']), 'the case should exercise ~/singularity'
+    lengths = {s: len(v) for s, v in from_bag.items()}
+    assert min(lengths.values()) > 0, lengths
+    if case == 'imu':
+        assert len(from_bag['quaternion']) < len(messages)      # skipped and rejected
