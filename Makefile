@@ -3,6 +3,7 @@
 #   make test   create the venv, build with colcon, run every test and linter
 #   make test-long   the long variants (soak, sweeps) that CI does not run
 #   make bench  the core benchmark against scipy; make bench-node the node benchmark
+#   make bench-bag  rot-convert bag against a rosbags copy (BAG_N messages, default 10^6)
 SHELL := /bin/bash
 PYTHON ?= python3
 VENV ?= .venv
@@ -13,7 +14,7 @@ export ROS_AUTOMATIC_DISCOVERY_RANGE := LOCALHOST
 RUN_DOMAIN ?= $(shell echo $$(( $$$$ % 90 + 5 )))
 PYTEST_ARGS ?=
 
-.PHONY: venv build run test test-long lint bench bench-node clean
+.PHONY: venv build run test test-long lint bench bench-node bench-bag clean
 
 venv: $(STAMP)
 
@@ -47,6 +48,10 @@ bench: build
 
 bench-node: build
 	$(VPY) bench/bench_node.py
+
+BAG_N ?= 1000000
+bench-bag: venv
+	$(VPY) bench/bench_bag.py $(BAG_N)
 
 clean:
 	rm -rf build install log $(VENV)
