@@ -4,7 +4,7 @@ Write a rosbag2 bag of a tumbling body for ``rot-convert bag`` (the README's exa
 
 Usage::
 
-    python bench/make_bag.py OUTPUT [--count N] [--storage mcap|sqlite3] [--imu-only]
+    python bench/make_bag.py OUTPUT [--count N] [--storage mcap|sqlite3] [--imu-only] [--force]
 
 The body turns about a slowly precessing axis so that, within every 2000 messages at 100 Hz,
 its pitch passes +-90 degrees (gimbal lock of xyz) and its rotation angle passes pi. Topics:
@@ -24,6 +24,7 @@ Messages are serialized with rosbags; nothing here needs ROS.
 import argparse
 import math
 from pathlib import Path
+import shutil
 import sys
 from typing import Any, Tuple
 
@@ -158,10 +159,14 @@ def main() -> int:
     parser.add_argument('--count', type=int, default=3000, help='Imu messages (default 3000)')
     parser.add_argument('--storage', choices=('mcap', 'sqlite3'), default='mcap')
     parser.add_argument('--imu-only', action='store_true', help='write /imu only')
+    parser.add_argument('--force', action='store_true', help='replace an existing OUTPUT')
     args = parser.parse_args()
     if args.output.exists():
-        print(f'make_bag.py: error: {args.output} exists already', file=sys.stderr)
-        return 2
+        if not args.force:
+            print(f'make_bag.py: error: {args.output} exists already (use --force)',
+                  file=sys.stderr)
+            return 2
+        shutil.rmtree(args.output)
     write_bag(args.output, args.count, args.storage, args.imu_only)
     print(f'{args.output}: {args.count} Imu messages ({args.storage})')
     return 0
