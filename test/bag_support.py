@@ -70,7 +70,8 @@ def vector3(x: float, y: float, z: float) -> Any:
 def pose(xyzw: Sequence[float], k: float = 0.0) -> Any:
     """Return a geometry_msgs/msg/Pose."""
     return T['geometry_msgs/msg/Pose'](
-        position=T['geometry_msgs/msg/Point'](x=k, y=2.0 * k, z=-1.0), orientation=quaternion(xyzw))
+        position=T['geometry_msgs/msg/Point'](x=k, y=2.0 * k, z=-1.0),
+        orientation=quaternion(xyzw))
 
 
 def imu(k: int, xyzw: Sequence[float], no_orientation: bool = False) -> Any:

@@ -76,7 +76,8 @@ def core_value(input_type: str, msg: Any) -> Any:
         d = d[offset:]
         return (tuple(d[0:3]), tuple(d[3:6]), tuple(d[6:9]))
     o = {'quaternion': lambda m: m.quaternion, 'imu': lambda m: m.orientation,
-         'pose': lambda m: m.pose.orientation, 'pose_with_covariance': lambda m: m.pose.pose.orientation,
+         'pose': lambda m: m.pose.orientation,
+         'pose_with_covariance': lambda m: m.pose.pose.orientation,
          'odometry': lambda m: m.pose.pose.orientation,
          'transform': lambda m: m.transform.rotation}[input_type](msg)
     return (o.w, o.x, o.y, o.z)
@@ -448,7 +449,7 @@ def test_cdr_readers_raise_malformed_on_short_bytes(samples: Any, cut: int) -> N
             reader(data[:cut])
 
 
-# --- errors ---------------------------------------------------------------------------------------
+# --- errors --------------------------------------------------------------------------------
 
 def assert_one_line_error(status: int, err: str, *words: str) -> None:
     assert status == 2, err
@@ -557,7 +558,7 @@ def test_truncated_bag_in_a_subprocess_one_line(tmp_path: Path, samples: Any) ->
 
 # --- no ROS -------------------------------------------------------------------------------------
 
-BLOCK_ROS = '''
+BLOCK_ROS = """
 import importlib.abc, sys
 BLOCKED = ('rclpy', 'rosidl', 'rcl_interfaces', 'geometry_msgs', 'sensor_msgs', 'std_msgs',
            'nav_msgs', 'diagnostic_msgs', 'tf2_msgs')
@@ -572,7 +573,7 @@ try:
     main()
 finally:
     assert not [m for m in sys.modules if m.split('.')[0] in BLOCKED]
-'''
+"""
 
 
 def test_runs_with_rclpy_unimportable(tmp_path: Path, samples: Any) -> None:

@@ -45,8 +45,8 @@ def test_figure_data_keeps_extremes_spans_and_rejects() -> None:
         t = k * 10 ** 6
         spike = 170.0 if k == 503 else 0.0
         locked = 600 <= k < 605
-        data.add(t, (k * 0.1, spike, -k * 0.1), 0.5, report(0.0 if locked else 1.0, locked,
-                                                             0.5))
+        data.add(t, (k * 0.1, spike, -k * 0.1), 0.5,
+                 report(0.0 if locked else 1.0, locked, 0.5))
     data.reject(200 * 10 ** 6)
     fig = plot.figure(data)
     euler_ax, angle_ax = fig.axes

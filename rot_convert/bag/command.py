@@ -567,7 +567,10 @@ def convert_bag(opts: BagOptions, stdout: TextIO, stderr: TextIO) -> int:
         if progress is not None:
             progress.finish(done)
         if opts.plot is not None:
-            conversion.draw()
+            try:
+                conversion.draw()
+            except (OSError, ValueError, RuntimeError) as error:
+                raise BagError(f'{opts.plot}: cannot draw the plots: {describe(error)}') from None
         if os.path.lexists(output):
             os.rename(output, partial / '.replaced')
         os.rename(partial / output.name, output)

@@ -519,4 +519,3 @@ class TopicConverter:
         for stream in self.frames.values():
             total.add(stream.counts)
         return total
-
