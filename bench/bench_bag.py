@@ -17,6 +17,9 @@ from ``wait4``):
   within that of M + 50 MiB);
 * convert --plot: the same as convert, with ``--plot`` (the difference is the plot's cost).
 
+The four runs are repeated ``--repeat`` times (default 2), interleaved; the table shows the
+fastest wall time and the highest peak RSS of each.
+
 Prints one Markdown table. The targets: convert / baseline <= 1.5; RSS(N) <= RSS(M) + 50 MiB.
 """
 
@@ -73,6 +76,8 @@ def main() -> int:
     parser.add_argument('--small', type=int, default=None)
     parser.add_argument('--storage', choices=('mcap', 'sqlite3'), default='mcap')
     parser.add_argument('--work', type=Path, default=None)
+    parser.add_argument('--repeat', type=int, default=2,
+                        help='rounds of the four runs; the table has the fastest of each')
     parser.add_argument('--baseline', nargs=2, type=Path, help=argparse.SUPPRESS)
     args = parser.parse_args()
     if args.baseline:
@@ -105,16 +110,20 @@ def main() -> int:
          lambda out: command + [str(bags[args.count]), str(out), '--plot',
                                 str(work / 'plots')]),
     ]
-    results = []
-    for name, n, make_args in runs:
-        out = work / 'out'
-        shutil.rmtree(out, ignore_errors=True)
-        wall, rss, status = measure(make_args(out))
-        if status not in (0, 1):
-            print(f'{name}: exit status {status}', file=sys.stderr)
-            return 1
-        results.append((name, n, wall, rss))
-        shutil.rmtree(out, ignore_errors=True)
+    best = {}
+    for _ in range(args.repeat):            # interleaved, so that load hits every run alike
+        for name, n, make_args in runs:
+            out = work / 'out'
+            shutil.rmtree(out, ignore_errors=True)
+            wall, rss, status = measure(make_args(out))
+            if status not in (0, 1):
+                print(f'{name}: exit status {status}', file=sys.stderr)
+                return 1
+            old = best.get(name)
+            best[name] = (name, n, min(wall, old[2]) if old else wall,
+                          max(rss, old[3]) if old else rss)
+            shutil.rmtree(out, ignore_errors=True)
+    results = [best[name] for name, _, _ in runs]
     base = results[0][2]
     print(f'machine: {platform.processor() or platform.machine()}, {os.cpu_count()} CPUs, '
           f'python {platform.python_version()}, load average '

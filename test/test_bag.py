@@ -628,3 +628,25 @@ def test_input_types_table_matches_the_node() -> None:
     for input_type, spec in adapters.INPUTS.items():
         module, name = spec.msg_type.__module__.split('.')[0], spec.msg_type.__name__
         assert MESSAGE_TYPES[input_type] == f'{module}/msg/{name}'
+
+
+def test_lean_writer_writes_the_bytes_rosbags_writes(tmp_path: Path, samples: Any) -> None:
+    from rosbags.rosbag2 import StoragePlugin
+    from rosbags.rosbag2 import Writer
+    from rot_convert.bag.writer import BagWriter
+
+    entries = [(k * 1000 + 7 * (k % 3), serialize(m, 'sensor_msgs/msg/Imu'))
+               for k, m in enumerate(samples['/imu'][1] * 200)]
+    files = []
+    for name, writer_type in (('plain', Writer), ('lean', BagWriter)):
+        writer = writer_type(tmp_path / name / 'bag', version=8,
+                             storage_plugin=StoragePlugin.MCAP)
+        writer.open()
+        connections = [writer.add_connection(topic, 'sensor_msgs/msg/Imu', typestore=TYPESTORE)
+                       for topic in ('/a', '/b')]
+        for k, (t, data) in enumerate(entries):
+            writer.write(connections[k % 2], t, data)
+        writer.close()
+        files.append(((tmp_path / name / 'bag' / 'bag.mcap').read_bytes(),
+                      (tmp_path / name / 'bag' / 'metadata.yaml').read_text()))
+    assert files[0] == files[1]

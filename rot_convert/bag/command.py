@@ -351,15 +351,16 @@ class Conversion:
     def __init__(self, opts: BagOptions, reader: Any, chosen: Dict[str, Tuple[str, str]],
                  bag_path: Path) -> None:
         from rosbags.rosbag2 import StoragePlugin
-        from rosbags.rosbag2 import Writer
         from rosbags.typesys import get_typestore
         from rosbags.typesys import Stores
+
+        from rot_convert.bag.writer import BagWriter
 
         self.opts = opts
         self.reader = reader
         self.options = opts.stream_options()
         self.typestore = get_typestore(Stores.ROS2_JAZZY)
-        self.writer = Writer(bag_path, version=BAG_VERSION, storage_plugin={
+        self.writer = BagWriter(bag_path, version=BAG_VERSION, storage_plugin={
             'mcap': StoragePlugin.MCAP, 'sqlite3': StoragePlugin.SQLITE3}[opts.storage])
         self.writer.open()
         self.tables: List[CsvSink] = []
