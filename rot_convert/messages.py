@@ -58,7 +58,7 @@ from rot_convert.core.report import SingularityReport
 from rot_convert.core.stream import DEFAULT_OPTIONS
 from rot_convert.core.stream import OrientationStream
 from rot_convert.core.stream import StreamOptions
-from rot_convert.status import in_ros_order
+from rot_convert.status import element_statuses
 from rot_convert.status import rejection_fields
 from rot_convert.status import singularity_fields
 from rot_convert.status import StatusFields
@@ -394,38 +394,15 @@ def array_statuses(
     """
     Return one ``~/singularity`` status per element whose report is not OK, in index order.
 
-    ``hardware_id`` is ``<frame_id>[<index>]`` and the first key/value is ``index``. With
-    ``counters`` (a :class:`rot_convert.diagnostics.ConversionCounters`), also count every
-    element: rejected by reason, or converted with its report's figures. Only the elements
-    that have report messages cost Python work; the others are counted at once. With the
-    (N, 4) ``inputs_wxyz``, a rejected element's message gives its quaternion x, y, z, w.
+    ``hardware_id`` is ``<frame_id>[<index>]`` and the first key/value is ``index``; the
+    counting and the texts are :func:`rot_convert.status.element_statuses`'.
     """
-    import numpy as np
-    thresholds = conversion.thresholds
-    valid = conversion.valid
-    noted = (conversion.level != int(Level.OK)) | (
-        valid & (conversion.angle < thresholds.axis_angle_warn_margin))
     found = []
-    for index in np.flatnonzero(noted).tolist():
-        hardware_id = f'{frame_id}[{index}]'
-        if not valid[index]:
-            error = RotationError(str(conversion.errors[index]), str(conversion.reasons[index]))
-            if inputs_wxyz is not None:
-                error = in_ros_order(error, inputs_wxyz[index])
-            if counters is not None:
-                counters.reject(error.reason)
-            status = rejected_status(name, hardware_id, error, input_type)
-        else:
-            report = conversion.report(index)
-            if counters is not None:
-                counters.record(report)
-            if report.level == Level.OK:
-                continue
-            status = singularity_status(name, hardware_id, report, input_type)
-        status.values.insert(0, KeyValue(key='index', value=str(index)))
-        found.append(status)
-    if counters is not None:
-        counters.converted += int(np.count_nonzero(valid & ~noted))
+    for element in element_statuses(conversion, input_type, counters, inputs_wxyz):
+        if element.fields is not None:
+            status = status_msg(name, f'{frame_id}[{element.index}]', element.fields)
+            status.values.insert(0, KeyValue(key='index', value=str(element.index)))
+            found.append(status)
     return found
 
 

@@ -6,7 +6,7 @@ The ``converter`` node wraps these in diagnostic_msgs/DiagnosticStatus on ``~/si
 statuses, so a live topic and its recording report the same words and figures.
 """
 
-from typing import List, NamedTuple, Sequence, Tuple
+from typing import Any, List, NamedTuple, Optional, Sequence, Tuple
 
 from rot_convert.core.errors import RotationError
 from rot_convert.core.report import Level
@@ -74,3 +74,47 @@ def in_ros_order(error: RotationError, q_wxyz: Sequence[float]) -> RotationError
     if '(x, y, z, w)' not in text:
         text = text.replace('quaternion', 'quaternion (x, y, z, w)', 1)
     return RotationError(text, error.reason)
+
+
+class ElementStatus(NamedTuple):
+    """What one element of an array conversion reports, when it reports anything."""
+
+    index: int
+    fields: Optional[StatusFields]    # None: its report is OK (it notes an angle near 0)
+    message: str                      # the report's messages, or the rejection text
+
+
+def element_statuses(
+    conversion: Any, input_type: str, counters: Any = None, inputs_wxyz: Any = None,
+) -> List[ElementStatus]:
+    """
+    Return what each element of a batch conversion reports, in index order.
+
+    Only the elements whose level is not OK or whose angle is near 0 cost Python work. With
+    ``counters`` (anything with ``reject(reason)``, ``record(report)`` and ``converted``),
+    every element is counted: rejected by reason, or converted with its report's figures.
+    With the (N, 4) ``inputs_wxyz``, a rejected quaternion is written x, y, z, w.
+    """
+    import numpy as np
+    valid = conversion.valid
+    noted = (conversion.level != int(Level.OK)) | (
+        valid & (conversion.angle < conversion.thresholds.axis_angle_warn_margin))
+    found = []
+    for index in np.flatnonzero(noted).tolist():
+        if not valid[index]:
+            error = RotationError(str(conversion.errors[index]), str(conversion.reasons[index]))
+            if inputs_wxyz is not None:
+                error = in_ros_order(error, inputs_wxyz[index])
+            if counters is not None:
+                counters.reject(error.reason)
+            fields = rejection_fields(error, input_type)
+            found.append(ElementStatus(index, fields, fields.message))
+            continue
+        report = conversion.report(index)
+        if counters is not None:
+            counters.record(report)
+        fields = singularity_fields(report, input_type) if report.level != Level.OK else None
+        found.append(ElementStatus(index, fields, '; '.join(report.messages)))
+    if counters is not None:
+        counters.converted += int(np.count_nonzero(valid & ~noted))
+    return found

@@ -14,14 +14,6 @@ import subprocess
 import sys
 from typing import Any, Dict, List, Tuple
 
-from bag_support import deserialize
-from bag_support import header
-from bag_support import read_bag
-from bag_support import run_bag
-from bag_support import sample_messages
-from bag_support import T
-from bag_support import TYPESTORE
-from bag_support import write_bag
 import numpy as np
 import pytest
 from rot_convert.bag import cdr
@@ -32,14 +24,23 @@ from rot_convert.core.report import Level
 from rot_convert.core.stream import euler_in_unit
 from rot_convert.core.stream import OrientationStream
 from rot_convert.core.stream import StreamOptions
+from rot_convert.status import in_ros_order
 from rot_convert.status import rejection_fields
 from rot_convert.status import singularity_fields
 from scipy.spatial.transform import Rotation
+from support.bag import deserialize
+from support.bag import header
+from support.bag import read_bag
+from support.bag import run_bag
+from support.bag import sample_messages
+from support.bag import T
+from support.bag import TYPESTORE
+from support.bag import write_bag
 
 ROOT = Path(__file__).resolve().parents[1]
 ALL_NAMED = ['/rpy:euler', '/rv:axis_angle', '/R:matrix', '/quat', '/imu', '/pose',
              '/pose_cov', '/odom', '/transform', '/tf', '/markers', '/empty']
-STATUS_NAME = 'rot_convert: singularity'
+STATUS_NAME = '/rot_convert: singularity'
 
 
 @pytest.fixture(scope='module')
@@ -111,9 +112,13 @@ def expected_scalar(input_type: str, messages: List[Tuple[int, Any]], options: S
                 sec=t // 10 ** 9, nanosec=t % 10 ** 9), frame_id='')
         else:
             head = msg.header
+        value = None
         try:
-            conversion = stream.convert(core_value(input_type, msg), options)
+            value = core_value(input_type, msg)
+            conversion = stream.convert(value, options)
         except RotationError as error:
+            if stream.kind == 'quaternion':     # the texts give quaternions x, y, z, w
+                error = in_ros_order(error, value)
             out['singularity'].append((t, serialize(T['diagnostic_msgs/msg/DiagnosticArray'](
                 header=head, status=[status_msg(rejection_fields(error, status_type),
                                                 head.frame_id)]),
@@ -207,8 +212,8 @@ def test_pose_array_outputs_as_the_node_batch_path(converted: Any) -> None:
         found = []
         for i in range(len(q)):
             if not valid[i]:
-                found.append(status_msg(rejection_fields(RotationError(
-                    conversion.errors[i], conversion.reasons[i]), 'pose_array'),
+                found.append(status_msg(rejection_fields(in_ros_order(RotationError(
+                    conversion.errors[i], conversion.reasons[i]), q[i]), 'pose_array'),
                     f'{msg.header.frame_id}[{i}]', i))
             elif conversion.report(i).level != Level.OK:
                 found.append(status_msg(singularity_fields(conversion.report(i), 'pose_array'),
@@ -624,10 +629,9 @@ def test_progress_bar_only_on_a_terminal(small_bag: Path, tmp_path: Path) -> Non
 
 
 def test_input_types_table_matches_the_node() -> None:
-    adapters = pytest.importorskip('rot_convert.adapters')
-    for input_type, spec in adapters.INPUTS.items():
-        module, name = spec.msg_type.__module__.split('.')[0], spec.msg_type.__name__
-        assert MESSAGE_TYPES[input_type] == f'{module}/msg/{name}'
+    messages = pytest.importorskip('rot_convert.messages')
+    for input_type, spec in messages.INPUTS.items():
+        assert MESSAGE_TYPES[input_type] == messages.ros_type_name(spec.msg_type)
 
 
 def test_lean_writer_writes_the_bytes_rosbags_writes(tmp_path: Path, samples: Any) -> None:

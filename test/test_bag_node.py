@@ -12,22 +12,23 @@ from pathlib import Path
 import struct
 from typing import Any, List
 
-from bag_support import HARD_XYZW
-from bag_support import header
-from bag_support import multiarray
-from bag_support import pose
-from bag_support import random_xyzw
-from bag_support import read_bag
-from bag_support import rotation_matrix
-from bag_support import run_bag
-from bag_support import T
-from bag_support import transform
-from bag_support import TYPESTORE
-from bag_support import write_bag
-from conftest import Harness
-from conftest import params_file
-from conftest import ProcessLauncher
 import pytest
+from support.bag import HARD_XYZW
+from support.bag import header
+from support.bag import imu
+from support.bag import multiarray
+from support.bag import pose
+from support.bag import random_xyzw
+from support.bag import read_bag
+from support.bag import rotation_matrix
+from support.bag import run_bag
+from support.bag import T
+from support.bag import transform
+from support.bag import TYPESTORE
+from support.bag import write_bag
+from support.ros import Harness
+from support.ros import params_file
+from support.ros import ProcessLauncher
 
 rclpy_serialization = pytest.importorskip('rclpy.serialization')
 
@@ -51,7 +52,6 @@ ARRAY_OUTPUTS = {'quaternions': PoseArray, 'euler_array': Float64MultiArray,
 
 
 def imu_messages() -> List[Any]:
-    from bag_support import imu
     qs = random_xyzw(25, seed=5)
     return [imu(k, q, no_orientation=k % 9 == 4) for k, q in enumerate(qs)]
 

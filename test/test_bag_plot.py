@@ -6,14 +6,14 @@ from pathlib import Path
 import time
 from typing import Any
 
-from bag_support import run_bag
-from bag_support import sample_messages
-from bag_support import write_bag
 import numpy as np
 import pytest
 from rot_convert.bag import plot
 from rot_convert.core.report import DEFAULT_THRESHOLDS
 from rot_convert.core.report import make_report
+from support.bag import run_bag
+from support.bag import sample_messages
+from support.bag import write_bag
 
 
 def test_one_png_per_converted_stream_read_back(tmp_path: Path) -> None:

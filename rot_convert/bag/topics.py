@@ -20,7 +20,6 @@ A message whose bytes do not fit its type is counted as rejected for the reason
 converted as usual. Nothing here imports ROS or matplotlib.
 """
 
-import dataclasses
 import struct
 from typing import Any, Callable, Dict, List, Optional, Sequence, Tuple
 
@@ -32,11 +31,13 @@ from rot_convert.core.report import SingularityReport
 from rot_convert.core.stream import euler_in_unit
 from rot_convert.core.stream import OrientationStream
 from rot_convert.core.stream import StreamOptions
+from rot_convert.status import element_statuses
+from rot_convert.status import in_ros_order
 from rot_convert.status import rejection_fields
 from rot_convert.status import singularity_fields
 
-#: The node's default name: its statuses are called ``<node name>: singularity``.
-NODE_NAME = 'rot_convert'
+#: The node's default fully qualified name: its statuses are ``<name>: singularity``.
+NODE_NAME = '/rot_convert'
 
 #: The reason of a message whose bytes do not fit its type.
 MALFORMED = 'malformed'
@@ -220,8 +221,6 @@ class Stream:
         self.counts = Counts()
         self.table = table
         self.plot = plot
-        self._previous_array: Any = None
-        self._keep_sign = dataclasses.replace(options, sign='keep')
         c = connections
         self._singularity = c['singularity']
         if input_type == 'pose_array':
@@ -238,6 +237,8 @@ class Stream:
         try:
             conversion = self.stream.convert(value, self.options)
         except RotationError as error:
+            if self.stream.kind == 'quaternion':
+                error = in_ros_order(error, value)
             self.reject(t, stamped, error)
             return
         report = conversion.report
@@ -288,19 +289,7 @@ class Stream:
 
         o = view.poses[:, 3:7]
         q = np.column_stack((o[:, 3], o[:, 0], o[:, 1], o[:, 2]))
-        if self.options.sign == 'continuous':
-            # As the node's pose_array path: element i follows element i of the previous
-            # message when that had the same length (the batch's own ``continuous`` runs
-            # along the rows of one array instead), then the batch keeps the signs.
-            previous = self._previous_array
-            if previous is not None and previous.shape == q.shape:
-                flip = np.einsum('ij,ij->i', q, previous) < 0.0
-                if flip.any():
-                    q[flip] *= -1.0
-            conversion = self.stream.convert_array(q, self._keep_sign)
-            self._previous_array = conversion.quaternion
-        else:
-            conversion = self.stream.convert_array(q, self.options)
+        conversion = self.stream.convert_array(q, self.options)
         valid = conversion.valid
         all_valid = bool(valid.all())
 
@@ -318,7 +307,7 @@ class Stream:
         write(self._quaternions, t, cdr.pose_array_bytes(view, xyzw))
         write(self._euler, t, cdr.multiarray_n_by_3(voided(euler)))
         write(self._axis_angle, t, cdr.multiarray_n_by_3(voided(conversion.rotation_vector)))
-        statuses, levels, messages = self._array_statuses(view.stamped, conversion)
+        statuses, levels, messages = self._array_statuses(view.stamped, conversion, q)
         if statuses:
             write(self._singularity, t, cdr.diagnostic_array(view.stamped.header, statuses))
         if self.table is not None:
@@ -332,44 +321,24 @@ class Stream:
         if self.plot is not None:
             self.plot.add_array(t, euler, conversion, self.counts)
 
-    def _array_statuses(self, stamped: cdr.Stamped, conversion: Any) -> tuple:
+    def _array_statuses(self, stamped: cdr.Stamped, conversion: Any, inputs: Any) -> tuple:
         """
         Return the statuses of the elements whose report is not OK, and count every element.
 
-        As :func:`rot_convert.pose_array.statuses`: only elements whose level is not OK or
-        whose angle is near 0 cost Python work; ``hardware_id`` is ``<frame_id>[<index>]``
-        and the first key/value ``index``. Also returns the level names and messages of
-        those elements by index (for the CSV).
+        As the node's (:func:`rot_convert.status.element_statuses`), with ``hardware_id``
+        ``<frame_id>[<index>]`` and the first key/value ``index``. Also returns the level
+        names and messages of the elements that note anything, by index (for the CSV).
         """
-        import numpy as np
-
-        thresholds = conversion.thresholds
-        valid = conversion.valid
-        noted = (conversion.level != int(_OK)) | (
-            valid & (conversion.angle < thresholds.axis_angle_warn_margin))
         found = []
         levels: Dict[int, str] = {}
         messages: Dict[int, str] = {}
-        counts = self.counts
-        frame_id = stamped.frame_id
-        for index in np.flatnonzero(noted).tolist():
-            hardware_id = frame_id + f'[{index}]'.encode()
-            if not valid[index]:
-                error = RotationError(str(conversion.errors[index]),
-                                      str(conversion.reasons[index]))
-                counts.reject(error.reason)
-                fields = rejection_fields(error, self.status_type)
-            else:
-                report = conversion.report(index)
-                counts.record(report)
-                if report.level == _OK:
-                    messages[index] = '; '.join(report.messages)
-                    continue
-                fields = singularity_fields(report, self.status_type)
-            levels[index] = fields.level.name
-            messages[index] = fields.message
-            found.append(status_of(fields, hardware_id, index))
-        counts.converted += int(np.count_nonzero(valid & ~noted))
+        for element in element_statuses(conversion, self.status_type, self.counts, inputs):
+            messages[element.index] = element.message
+            if element.fields is not None:
+                levels[element.index] = element.fields.level.name
+                found.append(status_of(
+                    element.fields, stamped.frame_id + f'[{element.index}]'.encode(),
+                    element.index))
         return found, levels, messages
 
     # --- bad bytes --------------------------------------------------------------------
