@@ -473,8 +473,12 @@ def test_batch_rows_agree_with_the_scalar_path(case) -> None:
         assert rotation_distance(Rotation.from_rotvec(result.rotation_vector[i]),
                                  ref) <= 1e-12
         if c.report.gimbal_margin > 1e-6:
-            assert np.allclose(result.euler[i], c.euler, atol=1e-11, rtol=0) or np.allclose(
-                np.abs(np.abs(result.euler[i]) - np.abs(c.euler)), 0.0, atol=1e-11), row
+            # Near lock the first and third angles amplify a difference of the inputs by
+            # about 1 / margin; a projected matrix differs by ~1e-15 between the two paths
+            # (SVD and Newton), so the angles agree to ~1e-15 / margin there.
+            tol = 1e-11 if not c.report.projected else max(1e-11, 1e-14 / c.report.gimbal_margin)
+            assert np.allclose(result.euler[i], c.euler, atol=tol, rtol=0) or np.allclose(
+                np.abs(np.abs(result.euler[i]) - np.abs(c.euler)), 0.0, atol=tol), row
         report = result.report(i)
         assert report.level == c.report.level, (row, report, c.report)
         assert report.at_gimbal_lock == c.report.at_gimbal_lock, row
