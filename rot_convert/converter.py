@@ -87,7 +87,7 @@ class ConverterNode(Node):
         self._suppressed: Dict[str, int] = {}
         self._status_name = f'{self.get_fully_qualified_name()}: singularity'
         self._create_topics()
-        self._graph = GraphWatch(self, self._subscription, self._publishers_by_topic())
+        self._graph = GraphWatch(self, self._subscription, self._outputs)
 
         self._rate = RateMeter(self.get_clock())
         self._updater = Updater(self, self._settings.diagnostics_period,
@@ -127,8 +127,12 @@ class ConverterNode(Node):
             self.get_parameter('output_qos_depth').value)
         events = PublisherEventCallbacks(incompatible_qos=self.on_output_incompatible_qos)
 
+        self._outputs: List[Any] = []
+
         def publisher(msg_type: type, topic: str) -> Any:
-            return self.create_publisher(msg_type, topic, output_qos, event_callbacks=events)
+            created = self.create_publisher(msg_type, topic, output_qos, event_callbacks=events)
+            self._outputs.append(created)
+            return created
 
         # Every output of the mode is created up front, so that the topic graph does not
         # change when ``outputs`` changes; the other mode's outputs are never advertised.
@@ -148,12 +152,6 @@ class ConverterNode(Node):
             self.on_pose_array if self._batch else self.on_input, input_qos,
             event_callbacks=SubscriptionEventCallbacks(
                 incompatible_qos=self.on_input_incompatible_qos), raw=self._batch)
-
-    def _publishers_by_topic(self) -> Dict[str, Any]:
-        """Return the output publishers by their resolved topic names."""
-        return {p.topic_name: p for p in self.publishers if p.topic_name != '/rosout'
-                and not p.topic_name.endswith('/parameter_events')
-                and p.topic_name != '/diagnostics'}
 
     # --- parameters ---------------------------------------------------------------------
 

@@ -9,7 +9,7 @@ endpoint type it finds on the input topic or an output topic, and adds what it f
 the node's ``/diagnostics`` status, with the ``input_type`` that would fit.
 """
 
-from typing import Any, Dict, Tuple
+from typing import Any, Dict, Sequence, Tuple
 
 from rclpy.clock import Clock
 from rclpy.clock import ClockType
@@ -25,11 +25,11 @@ PERIOD = 1.0
 class GraphWatch:
     """Find publishers of the input topic and subscribers of the outputs of another type."""
 
-    def __init__(self, node: Node, subscription: Any, publishers: Dict[str, Any]) -> None:
+    def __init__(self, node: Node, subscription: Any, publishers: Sequence[Any]) -> None:
         self._node = node
         self._input_topic = subscription.topic_name
         self._input_type = ros_type_name(subscription.msg_type)
-        self._outputs = {topic: ros_type_name(p.msg_type) for topic, p in publishers.items()}
+        self._outputs = {p.topic_name: ros_type_name(p.msg_type) for p in publishers}
         self.mismatches: Dict[Tuple[str, str], str] = {}   # (topic, found type): key text
         self._timer = node.create_timer(
             PERIOD, self.check, clock=Clock(clock_type=ClockType.STEADY_TIME))
