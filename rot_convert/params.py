@@ -429,26 +429,23 @@ def check_command_line(argv: Sequence[str], node_name: str = 'rot_convert'
     :raises ConfigurationError: for the first bad value.
     """
     warnings = []
-    explicit: Dict[str, ParameterSource] = {}
+    explicit: Dict[str, Tuple[ParameterSource, Any]] = {}   # the last -p of each name
     final: Dict[str, Any] = {}
     for source in parameter_sources(argv, node_name):
         if source.name not in PARAMETERS:
-            if source.name not in ('use_sim_time', 'qos_overrides') and not (
-                    source.name.startswith('qos_overrides.')):
+            if source.name != 'use_sim_time' and not source.name.startswith('qos_overrides'):
                 warnings.append(
                     f'{source.name} ({source.where}) is not a parameter of this node; '
                     'it has no effect')
             continue
         value = check_value(source.name, source.value, source.where)
-        earlier = explicit.get(source.name)
-        if (not source.where.startswith('-p') and earlier is not None
-                and value != check_value(earlier.name, earlier.value)):
-            warnings.append(
-                f'{source.name}: {earlier.where} is overridden by the later {source.where} '
-                f'({_show(value)}); ROS applies parameter sources in command-line order and '
-                'the later one wins')
         if source.where.startswith('-p'):
-            explicit[source.name] = source
+            explicit[source.name] = (source, value)
+        elif source.name in explicit and explicit[source.name][1] != value:
+            warnings.append(
+                f'{source.name}: {explicit[source.name][0].where} is overridden by the later '
+                f'{source.where} ({_show(value)}); ROS applies parameter sources in '
+                'command-line order and the later one wins')
         final[source.name] = value
     check_start_up(final)
     return warnings
