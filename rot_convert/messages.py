@@ -430,3 +430,69 @@ def first_invalid(conversion: Any) -> Optional[int]:
     import numpy as np
     invalid = np.flatnonzero(~conversion.valid)
     return int(invalid[0]) if invalid.size else None
+
+
+# --- Float64MultiArray (matrix input) as CDR bytes --------------------------------------
+
+#: Encapsulation header of big-endian plain CDR (XCDR1).
+CDR_BE = b'\x00\x00'
+
+
+def matrix_from_cdr(data: bytes) -> tuple:
+    """
+    Return the 9 row-major values of a serialized Float64MultiArray as three rows.
+
+    The same values and the same ``shape`` rejection as :func:`matrix_from_multiarray`,
+    but the length is read from the CDR bytes first, so an array of any other length is
+    rejected without building a Python object of its values. Layout (XCDR1): ``dim``, a
+    sequence of MultiArrayDimension {string label, uint32 size, uint32 stride}, then
+    uint32 ``data_offset``, then uint32 count and the doubles (8-aligned).
+
+    :raises RotationError: reason ``shape`` for anything but 9 values after
+        ``data_offset``, or for bytes that are not a serialized Float64MultiArray.
+    """
+    encapsulation = bytes(data[:2])
+    if encapsulation not in (CDR_LE, CDR_BE):
+        from rclpy.serialization import deserialize_message
+        return matrix_from_multiarray(deserialize_message(data, Float64MultiArray))
+    order = '<' if encapsulation == CDR_LE else '>'
+    body = memoryview(data)[4:]
+    size = len(body)
+    try:
+        (dims,) = struct.unpack_from(order + 'I', body, 0)
+        at = 4
+        for _ in range(dims):
+            (length,) = struct.unpack_from(order + 'I', body, at)
+            at = _align(at + 4 + length, 4) + 8      # label, size, stride
+            if at > size:
+                raise struct.error('truncated dim')
+        data_offset, count = struct.unpack_from(order + 'II', body, at)
+    except struct.error:
+        raise RotationError('unreadable Float64MultiArray (truncated bytes)', 'shape') from None
+    values = count - data_offset
+    if values != 9:
+        raise RotationError(
+            f'expected a 3x3 matrix as 9 row-major values, got {max(values, 0)} values',
+            'shape')
+    start = _align(at + 8, 8) + 8 * data_offset
+    if start + 72 > size:
+        raise RotationError(
+            f'unreadable Float64MultiArray (bytes too short for {count} values)', 'shape')
+    d = struct.unpack_from(order + '9d', body, start)
+    return ((d[0], d[1], d[2]), (d[3], d[4], d[5]), (d[6], d[7], d[8]))
+
+
+def pose_array_length(data: bytes) -> Optional[int]:
+    """
+    Return the number of poses of a serialized little-endian PoseArray, or None.
+
+    Reads only the header and the sequence length, so the node can refuse an oversized
+    message before any numpy work; None for another encoding or unreadable bytes.
+    """
+    if bytes(data[:2]) != CDR_LE or len(data) < 16:
+        return None
+    (length,) = struct.unpack_from('<I', data, 12)
+    count_at = 4 + _align(12 + length, 4)
+    if count_at + 4 > len(data):
+        return None
+    return struct.unpack_from('<I', data, count_at)[0]
