@@ -25,6 +25,11 @@ from rot_convert.core.report import Level
 from rot_convert.core.report import SingularityReport
 from rot_convert.messages import LEVEL_BYTES
 
+#: Reasons the node itself rejects a message for, before the core sees it.
+NODE_REASONS = (
+    'too_large',        # a PoseArray of more than max_batch_size poses
+)
+
 
 class TaskStatus:
     """
@@ -139,19 +144,21 @@ class ConversionCounters:
     """
     Counts of the ``converter`` node since start, and the worst level of the period.
 
-    ``rejected`` has one key per :data:`rot_convert.core.errors.REASONS` entry.
-    ``near_gimbal_lock`` includes the messages ``at_gimbal_lock``.
+    ``rejected`` has one key per :data:`rot_convert.core.errors.REASONS` entry and per
+    :data:`NODE_REASONS` entry. ``near_gimbal_lock`` includes the messages
+    ``at_gimbal_lock``. ``lost`` counts the input messages that the middleware reported
+    lost (the ``message_lost`` event); a period with losses is WARN.
     """
 
     __slots__ = ('received', 'converted', 'skipped_no_orientation', 'rejected', 'normalised',
                  'projected', 'near_gimbal_lock', 'at_gimbal_lock', 'near_zero', 'near_pi',
-                 'qos_incompatible', 'worst', 'period_events')
+                 'qos_incompatible', 'worst', 'period_events', 'lost')
 
     def __init__(self) -> None:
         self.received = 0
         self.converted = 0
         self.skipped_no_orientation = 0
-        self.rejected: Dict[str, int] = dict.fromkeys(REASONS, 0)
+        self.rejected: Dict[str, int] = dict.fromkeys(REASONS + NODE_REASONS, 0)
         self.normalised = 0
         self.projected = 0
         self.near_gimbal_lock = 0
@@ -161,6 +168,7 @@ class ConversionCounters:
         self.qos_incompatible = 0
         self.worst = 0
         self.period_events: Dict[str, int] = {}
+        self.lost = 0
 
     def record(self, report: SingularityReport) -> None:
         """Count one converted message and its report."""
@@ -199,6 +207,16 @@ class ConversionCounters:
             self.worst = int(Level.WARN)
         self._event('incompatible QoS')
 
+    def lost_event(self, count: int) -> None:
+        """Count ``count`` input messages that the middleware reported lost."""
+        if count <= 0:
+            return
+        self.lost += count
+        if self.worst < Level.WARN:
+            self.worst = int(Level.WARN)
+        self.period_events['input messages lost'] = (
+            self.period_events.get('input messages lost', 0) + count)
+
     def _event(self, what: str) -> None:
         self.period_events[what] = self.period_events.get(what, 0) + 1
 
@@ -235,3 +253,4 @@ class ConversionCounters:
         status.add('axis-angle near pi', self.near_pi)
         status.add('incompatible QoS events', self.qos_incompatible)
         status.add('input rate (Hz)', 'unknown' if rate is None else f'{rate:.3f}')
+        status.add('input messages lost', self.lost)
