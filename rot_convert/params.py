@@ -192,6 +192,10 @@ PARAMETERS = {
         'executor the node spins in: events (rclpy.experimental.EventsExecutor, least CPU per '
         'message) or single (SingleThreadedExecutor)', _STRING, read_only=True,
         constraints=', '.join(EXECUTORS))),
+    'max_batch_size': (100000, _descriptor(
+        'largest PoseArray (poses) converted; a larger one is rejected as too_large '
+        'unconverted (pose_array input; about 550 bytes of memory per pose)', _INTEGER,
+        read_only=True, integer_range=[IntegerRange(from_value=1, to_value=10000000, step=1)])),
 }
 
 #: The parameters that the settings object is built from (all but the read-only ones).
