@@ -28,6 +28,7 @@ from geometry_msgs.msg import QuaternionStamped
 from geometry_msgs.msg import Vector3Stamped
 from rcl_interfaces.msg import SetParametersResult
 from rclpy.event_handler import PublisherEventCallbacks
+from rclpy.event_handler import QoSMessageLostInfo
 from rclpy.event_handler import QoSOfferedIncompatibleQoSInfo
 from rclpy.event_handler import QoSRequestedIncompatibleQoSInfo
 from rclpy.event_handler import SubscriptionEventCallbacks
@@ -51,6 +52,7 @@ from rot_convert.params import PARAMETERS
 from rot_convert.params import RUNTIME_PARAMETERS
 from rot_convert.params import settings_from_values
 from rot_convert.runtime import qos_profile
+from rot_convert.runtime import security_mode
 from rot_convert.runtime import spin_node
 from std_msgs.msg import Float64MultiArray
 from std_msgs.msg import Header
@@ -73,6 +75,13 @@ class ConverterNode(Node):
         self._batch = self._input_type in BATCH_INPUT_TYPES
         self._spec = None if self._batch else messages.INPUTS[self._input_type]
         self._stream = OrientationStream('quaternion' if self._batch else self._spec.kind)
+        # Input limits: matrix input is read from its CDR bytes, so that an array of the
+        # wrong length is refused before its values become a Python object.
+        self._max_batch_size = self.get_parameter('max_batch_size').value
+        self._raw_matrix = self._input_type == 'matrix'
+        if self._raw_matrix:
+            self._spec = self._spec._replace(extract=messages.matrix_from_cdr)
+        self._security = security_mode()
         self._counters = ConversionCounters()
         self._last_reject_log: Dict[str, float] = {}
         self._suppressed: Dict[str, int] = {}
@@ -88,6 +97,9 @@ class ConverterNode(Node):
             f'converting {self._input_type} ({self._subscription.msg_type.__name__}) on '
             f'{self._subscription.topic_name} with {self.get_parameter("input_qos").value} '
             f'QoS; {self._settings.convention()}')
+        log = (self.get_logger().warning if self._security.mode == 'permissive'
+               and self._security.secure_root is None else self.get_logger().info)
+        log(f'DDS security {self._security.describe()}')
 
     def _create_topics(self) -> None:
         """Create the subscription and every output publisher, enabled or not."""
@@ -116,7 +128,9 @@ class ConverterNode(Node):
             PoseArray if self._batch else self._spec.msg_type, 'input',
             self.on_pose_array if self._batch else self.on_input, input_qos,
             event_callbacks=SubscriptionEventCallbacks(
-                incompatible_qos=self.on_input_incompatible_qos), raw=self._batch)
+                incompatible_qos=self.on_input_incompatible_qos,
+                message_lost=self.on_input_message_lost),
+            raw=self._batch or self._raw_matrix)
 
     # --- parameters ---------------------------------------------------------------------
 
@@ -149,6 +163,10 @@ class ConverterNode(Node):
             f'input {self._subscription.topic_name}: a publisher offers incompatible QoS '
             f'({qos_policy_name_from_kind(event.last_policy_kind)}); '
             f'{event.total_count} so far')
+
+    def on_input_message_lost(self, event: QoSMessageLostInfo) -> None:
+        """Count input messages that the middleware reports lost before we took them."""
+        self._counters.lost_event(event.total_count_change)
 
     def on_output_incompatible_qos(self, event: QoSOfferedIncompatibleQoSInfo) -> None:
         """Count and log a subscriber of an output whose QoS does not match ours."""
@@ -200,6 +218,10 @@ class ConverterNode(Node):
         """Convert the N orientations of one serialized PoseArray in one batch call."""
         settings = self._settings
         counters = self._counters
+        length = messages.pose_array_length(data)
+        if length is not None and length > self._max_batch_size:
+            self._reject_too_large(data, length)
+            return
         try:
             view = messages.read_pose_array(data)
         except ValueError as error:
@@ -207,6 +229,10 @@ class ConverterNode(Node):
             self._reject(Header(), '', RotationError(f'unreadable PoseArray: {error}', 'shape'))
             return
         counters.received += len(view.poses)
+        if len(view.poses) > self._max_batch_size:    # another CDR encoding
+            counters.received -= len(view.poses)
+            self._reject_too_large(data, len(view.poses))
+            return
         try:
             conversion = self._stream.convert_array(view.quaternions(), settings.stream)
         except RotationError as error:   # a bad option; rows are masked, never raised
@@ -229,6 +255,18 @@ class ConverterNode(Node):
             if index is not None:
                 self._log_reject(RotationError(
                     f'pose {index}: {conversion.errors[index]}', str(conversion.reasons[index])))
+
+    def _reject_too_large(self, data: bytes, length: int) -> None:
+        """Refuse a PoseArray above ``max_batch_size`` unconverted; count its poses."""
+        self._counters.received += length
+        self._counters.rejected['too_large'] += length - 1
+        try:
+            header = messages.read_pose_array(data).header()   # a view: no copy of the poses
+        except ValueError:
+            header = Header()
+        self._reject(header, header.frame_id, RotationError(
+            f'PoseArray of {length} poses ({len(data)} bytes) exceeds max_batch_size '
+            f'({self._max_batch_size}); not converted', 'too_large'))
 
     def _reject(self, header: Header, hardware_id: str, error: RotationError) -> None:
         """Count, report on ``~/singularity`` and log an input that cannot be converted."""
@@ -266,6 +304,7 @@ class ConverterNode(Node):
         status.add('unwrap euler', stream.unwrap)
         status.add('outputs', ','.join(n for n in OUTPUT_NAMES if n in settings.outputs))
         status.add('convention', settings.convention())
+        status.add('security', self._security.describe())
 
     def destroy_node(self) -> None:
         """Destroy the diagnostics updater, then the node."""
