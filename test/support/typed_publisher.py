@@ -1,0 +1,105 @@
+"""
+Publish a numbered stream of any input type of the converter at a fixed rate (a test helper).
+
+Message ``i`` holds the rotation :func:`reliability_publisher.quaternion_of` ``(i)`` in the
+representation of ``--input-type`` (:func:`support.limits.typed_message`), with ``i`` in
+``header.frame_id`` where the type has a header. Usage::
+
+    python typed_publisher.py --input-type euler --topic /soak/input --rate 1000 \\
+        --duration 60 [--start 0] [--qos reliable|best_effort] [--keep-all] [--depth N]
+
+It waits (bounded) for a subscriber, prints ``publishing`` and at the end ``sent N``;
+SIGINT and SIGTERM end it early, still printing ``sent N``. With ``--phases R:S,R:S`` it
+publishes at rate R for S seconds, phase after phase (``--rate`` and ``--duration`` are
+then ignored), and prints ``phase K sent N`` after each. ``--stamp-now`` stamps each
+message with the wall clock instead of its index, for latency measurements.
+"""
+
+import argparse
+from pathlib import Path
+import signal
+import sys
+import time
+from typing import List, Tuple
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+
+
+def parse_phases(text: str) -> List[Tuple[float, float]]:
+    """Return [(rate, seconds), ...] of a ``R:S,R:S`` string."""
+    return [(float(r), float(s)) for r, s in (part.split(':') for part in text.split(','))]
+
+
+def main() -> int:
+    """Run the publisher; return the exit status."""
+    parser = argparse.ArgumentParser()
+    parser.add_argument('--input-type', default='quaternion')
+    parser.add_argument('--topic', required=True)
+    parser.add_argument('--rate', type=float, default=1000.0)
+    parser.add_argument('--duration', type=float, default=10.0)
+    parser.add_argument('--phases', default='')
+    parser.add_argument('--start', type=int, default=0, help='index of the first message')
+    parser.add_argument('--qos', default='reliable', choices=('reliable', 'best_effort'))
+    parser.add_argument('--depth', type=int, default=1000)
+    parser.add_argument('--keep-all', action='store_true')
+    parser.add_argument('--match-timeout', type=float, default=30.0)
+    parser.add_argument('--stamp-now', action='store_true',
+                        help='stamp each message with the wall clock (for latency)')
+    args = parser.parse_args()
+    phases = parse_phases(args.phases) if args.phases else [(args.rate, args.duration)]
+
+    import rclpy
+    from rclpy.qos import HistoryPolicy
+    from rclpy.qos import QoSProfile
+    from rclpy.qos import ReliabilityPolicy
+    from rclpy.signals import SignalHandlerOptions
+    from support.limits import typed_message
+
+    stop = []
+    signal.signal(signal.SIGTERM, lambda *_: stop.append(True))
+    signal.signal(signal.SIGINT, lambda *_: stop.append(True))
+    rclpy.init(signal_handler_options=SignalHandlerOptions.NO)
+    node = rclpy.create_node('typed_publisher')
+    qos = QoSProfile(
+        depth=args.depth,
+        history=HistoryPolicy.KEEP_ALL if args.keep_all else HistoryPolicy.KEEP_LAST,
+        reliability=(ReliabilityPolicy.RELIABLE if args.qos == 'reliable'
+                     else ReliabilityPolicy.BEST_EFFORT))
+    publisher = node.create_publisher(type(typed_message(args.input_type, 0)), args.topic, qos)
+    sent = 0
+    try:
+        deadline = time.monotonic() + args.match_timeout
+        while publisher.get_subscription_count() == 0 and not stop:
+            if time.monotonic() > deadline:
+                print('no subscriber', flush=True)
+                return 3
+            time.sleep(0.01)
+        time.sleep(0.2)   # let the subscriber's side of discovery finish as well
+        print('publishing', flush=True)
+        for number, (rate, seconds) in enumerate(phases):
+            period = 1.0 / rate
+            total = int(round(rate * seconds))
+            start = time.monotonic()
+            for k in range(total):
+                if stop:
+                    break
+                delay = start + k * period - time.monotonic()
+                if delay > 0.0:
+                    time.sleep(delay)
+                msg = typed_message(args.input_type, args.start + sent)
+                if args.stamp_now:
+                    now = time.time_ns()
+                    msg.header.stamp.sec, msg.header.stamp.nanosec = divmod(now, 10 ** 9)
+                publisher.publish(msg)
+                sent += 1
+            print(f'phase {number} sent {sent} in {time.monotonic() - start:.3f}', flush=True)
+        time.sleep(0.5)   # let reliable delivery of the tail finish
+    finally:
+        print(f'sent {sent}', flush=True)
+        node.destroy_node()
+        rclpy.try_shutdown()
+    return 0
+
+
+if __name__ == '__main__':
+    sys.exit(main())

@@ -1,0 +1,661 @@
+"""
+Test the ``converter`` node at its limits: loss, overload, oversized input, DDS security.
+
+* loss the middleware reports (``message_lost``) is counted on ``/diagnostics`` with WARN;
+* a best-effort source at twice the node's measured capacity: the node stays responsive,
+  its latency and memory stay bounded and it is lossless again soon after;
+* a PoseArray above ``max_batch_size`` and a matrix of the wrong length are refused
+  unconverted, with bounded memory, between normal messages that still convert;
+* with ``ROS_SECURITY_ENABLE=true`` on a middleware without DDS security every executable
+  ends with one line on stderr and exit status 2; the permissive fallback is reported;
+* the 1 kHz reliable soak for every input type.
+
+Process tests run the installed executables (``make build``) on a private domain, with
+bounded waits. Long variants are marked ``long``. Figures go to ``log/reliability/``.
+"""
+
+import json
+import math
+import os
+from pathlib import Path
+import random
+import statistics
+import struct
+import subprocess
+import sys
+import time
+from typing import Dict, List
+
+import numpy as np
+import pytest
+from rot_convert import messages
+from rot_convert.core.errors import RotationError
+from rot_convert.runtime import enclave_from_args
+from rot_convert.runtime import security_error_line
+from rot_convert.runtime import security_mode
+from support.limits import converter_args
+from support.limits import identity_poses
+from support.limits import memory_kib
+from support.limits import multiarray_cdr
+from support.limits import pose_array_cdr
+from support.limits import typed_message
+from support.reliability import conversion_statuses
+from support.reliability import counts
+from support.reliability import kill_group
+from support.reliability import python_script
+from support.reliability import status_values
+from support.reliability import wait_for_line
+from support.reliability_publisher import quaternion_of
+from support.ros import executable
+from support.ros import Harness
+from support.ros import reliable_qos
+from support.ros import ros_env
+
+ROOT = Path(__file__).resolve().parents[1]
+FIGURES = ROOT / 'log' / 'reliability'
+NODE_UP = 'converting'
+ALL_TYPES = ('quaternion', 'imu', 'pose', 'pose_with_covariance', 'odometry', 'transform',
+             'euler', 'axis_angle', 'matrix', 'pose_array')
+
+
+def write_figures(name: str, figures: dict) -> None:
+    """Write the figures of one run to ``log/reliability/<name>.json`` and print them."""
+    FIGURES.mkdir(parents=True, exist_ok=True)
+    (FIGURES / f'{name}.json').write_text(json.dumps(figures, indent=2) + '\n')
+    print(f'{name}: {json.dumps(figures)}')
+
+
+def best_effort_qos(depth: int = 10) -> object:
+    """Return a best-effort keep-last profile."""
+    from rclpy.qos import QoSProfile
+    from rclpy.qos import ReliabilityPolicy
+    return QoSProfile(depth=depth, reliability=ReliabilityPolicy.BEST_EFFORT)
+
+
+def newest_status(harness: Harness, diagnostics: list, node: str, predicate,
+                  timeout: float = 20.0):
+    """Spin until a ``<node>: conversion`` status satisfies ``predicate``; return it."""
+    def found():
+        matching = [s for s in conversion_statuses(diagnostics, node) if predicate(s)]
+        return matching[-1] if matching else None
+
+    harness.spin_until(lambda: found() is not None, timeout)
+    status = found()
+    statuses = conversion_statuses(diagnostics, node)
+    assert status is not None, (
+        f'{node}: {status_values(statuses[-1]) if statuses else "no status"}')
+    return status
+
+
+# -- the message boundary: raw CDR readers -------------------------------------------------
+
+def test_matrix_from_cdr_matches_the_typed_path() -> None:
+    """Same values bit for bit and the same shape error as the typed Float64MultiArray."""
+    from rclpy.serialization import serialize_message
+    from std_msgs.msg import Float64MultiArray
+    from std_msgs.msg import MultiArrayDimension
+    from std_msgs.msg import MultiArrayLayout
+
+    rng = random.Random(7)
+    converted = 0
+    for _ in range(2000):
+        dims = [MultiArrayDimension(label='d' * rng.randrange(9), size=rng.randrange(9),
+                                    stride=rng.randrange(99)) for _ in range(rng.randrange(4))]
+        offset = rng.choice((0, 0, 0, 1, 3, 20))
+        length = rng.choice((9 + offset, 9 + offset, 0, 1, 8, 10, offset, 9))
+        values = [struct.unpack('<d', struct.pack('<Q', rng.getrandbits(64)))[0]
+                  if rng.random() < 0.3 else rng.uniform(-1, 1) for _ in range(length)]
+        msg = Float64MultiArray(layout=MultiArrayLayout(dim=dims, data_offset=offset),
+                                data=values)
+        outcomes = []
+        for read in (lambda: messages.matrix_from_multiarray(msg),
+                     lambda: messages.matrix_from_cdr(serialize_message(msg))):
+            try:
+                rows = read()
+                outcomes.append(struct.pack('<9d', *[v for row in rows for v in row]))
+            except RotationError as error:
+                outcomes.append((str(error), error.reason))
+        assert outcomes[0] == outcomes[1]
+        converted += isinstance(outcomes[0], bytes)
+    assert converted > 500
+    big = multiarray_cdr(np.zeros(10 ** 6))
+    with pytest.raises(RotationError, match='got 1000000 values') as error:
+        messages.matrix_from_cdr(big)
+    assert error.value.reason == 'shape'
+    good = multiarray_cdr(np.arange(9.0))
+    for cut in (0, 2, 5, 8, 12, len(good) - 1):
+        with pytest.raises(RotationError) as error:
+            messages.matrix_from_cdr(good[:cut] if cut else b'\x00\x01\x00\x00')
+        assert error.value.reason == 'shape'
+
+
+def test_pose_array_length_reads_the_header_only() -> None:
+    from rclpy.serialization import serialize_message
+    from geometry_msgs.msg import Pose
+    from geometry_msgs.msg import PoseArray
+
+    for count, frame in ((0, ''), (1, 'a'), (5, 'abc'), (3, 'x' * 37)):
+        msg = PoseArray(poses=[Pose() for _ in range(count)])
+        msg.header.frame_id = frame
+        assert messages.pose_array_length(serialize_message(msg)) == count
+    data = pose_array_cdr(identity_poses(10 ** 6))
+    assert messages.pose_array_length(data[:64]) == 10 ** 6
+    assert messages.pose_array_length(b'\x00\x00\x00\x00' + data[4:64]) is None
+    assert messages.pose_array_length(b'\x00\x01') is None
+
+
+# -- DDS security --------------------------------------------------------------------------
+
+def test_security_mode_follows_rcl(tmp_path: Path) -> None:
+    (tmp_path / 'enclaves' / 'rot_convert').mkdir(parents=True)
+    args = ['x', '--ros-args', '--enclave', '/rot_convert']
+    assert enclave_from_args(args) == '/rot_convert'
+    assert enclave_from_args(['x', '--enclave', '/no']) is None
+    assert enclave_from_args(['x', '--ros-args', '-e', '/a', '--', '-e', '/b']) == '/a'
+    assert security_mode(args, {}).mode == 'off'
+    assert security_mode(args, {'ROS_SECURITY_ENABLE': 'false'}).mode == 'off'
+    unsecured = security_mode(args, {'ROS_SECURITY_ENABLE': 'true'})
+    assert unsecured.mode == 'permissive' and unsecured.secure_root is None
+    assert 'UNSECURED' in unsecured.describe()
+    found = security_mode(args, {'ROS_SECURITY_ENABLE': 'true',
+                                 'ROS_SECURITY_KEYSTORE': str(tmp_path)})
+    assert found.secure_root == tmp_path / 'enclaves' / 'rot_convert'
+    enforce = security_mode(['x'], {'ROS_SECURITY_ENABLE': 'true',
+                                    'ROS_SECURITY_STRATEGY': 'Enforce'})
+    assert enforce.mode == 'enforce' and enforce.enclave == '/'
+
+
+def test_security_error_line_only_when_security_was_requested(
+        monkeypatch: pytest.MonkeyPatch) -> None:
+    error = RuntimeError("error creating node: This Fast DDS version doesn't have the "
+                         'security libraries\nPlease compile Fast DDS')
+    monkeypatch.delenv('ROS_SECURITY_ENABLE', raising=False)
+    assert security_error_line(error, ['converter'], 'converter') is None
+    monkeypatch.setenv('ROS_SECURITY_ENABLE', 'true')
+    line = security_error_line(error, ['converter'], 'converter')
+    assert line.startswith('rot_convert converter: error: ROS_SECURITY_ENABLE=true')
+    assert '\n' not in line
+
+
+def _fake_keystore(tmp_path: Path) -> Path:
+    """Return a keystore with an (empty) enclave ``/rot_convert``: rcl finds it."""
+    keystore = tmp_path / 'keystore'
+    (keystore / 'enclaves' / 'rot_convert').mkdir(parents=True)
+    return keystore
+
+
+@pytest.mark.parametrize('name', ['converter', 'demo_source', 'monitor'])
+def test_security_unavailable_ends_with_one_line(ros_domain: int, tmp_path: Path,
+                                                 name: str) -> None:
+    """ROS_SECURITY_ENABLE=true, an enclave, no DDS security: one stderr line, exit 2."""
+    cases = {'enclave found': {'ROS_SECURITY_KEYSTORE': str(_fake_keystore(tmp_path))}}
+    if name == 'converter':
+        cases['Enforce without keystore'] = {'ROS_SECURITY_STRATEGY': 'Enforce'}
+    for case, extra in cases.items():
+        env = ros_env(ros_domain, extra={'ROS_SECURITY_ENABLE': 'true', **extra})
+        result = subprocess.run(
+            [str(executable(name)), '--ros-args', '--enclave', '/rot_convert'], env=env,
+            capture_output=True, text=True, timeout=60)
+        lines = result.stderr.strip().splitlines()
+        assert result.returncode == 2, (case, result.stderr)
+        assert 'Traceback' not in result.stderr + result.stdout, (case, result.stderr)
+        assert lines and lines[-1].startswith(f'rot_convert {name}: error: '), lines
+        assert 'ROS_SECURITY' in lines[-1] and 'sros2' in lines[-1], lines[-1]
+        # Nothing but rcl's own log lines before it.
+        assert all(line.startswith('[') for line in lines[:-1]), lines
+    # The ROS-free command does not care.
+    result = subprocess.run([str(executable('rot-convert')), '--json', 'quaternion', '0', '0',
+                             '0', '1'], env=env, capture_output=True, text=True, timeout=60)
+    assert result.returncode == 0 and json.loads(result.stdout)['quaternion'] == [0, 0, 0, 1]
+
+
+def test_permissive_security_is_logged_and_reported(ros_processes, ros_executor,
+                                                    ros_context) -> None:
+    """Permissive without an enclave runs unsecured: said at start and on /diagnostics."""
+    from diagnostic_msgs.msg import DiagnosticArray
+
+    node = ros_processes.start(
+        'converter', *converter_args('sec', '/sec/input', diagnostics_period=0.2),
+        extra_env={'ROS_SECURITY_ENABLE': 'true', 'ROS_SECURITY_STRATEGY': 'Permissive'})
+    harness = Harness(ros_executor, ros_context, timeout=30.0)
+    diagnostics = harness.collect(DiagnosticArray, '/diagnostics', reliable_qos(100))
+    assert node.wait_for_output('DDS security', 30.0), node.output()
+    line = [x for x in node.output().splitlines() if 'DDS security' in x][0]
+    assert line.startswith('[WARN]') and 'permissive' in line and 'UNSECURED' in line, line
+    status = newest_status(harness, diagnostics, 'sec', lambda s: 'security' in status_values(s))
+    assert status_values(status)['security'].startswith('permissive: no enclave /')
+    plain = ros_processes.start('converter', *converter_args('plain', '/plain/input'))
+    assert plain.wait_for_output('DDS security', 30.0), plain.output()
+    assert 'DDS security off' in plain.output()
+
+
+# -- loss the middleware reports -----------------------------------------------------------
+
+def test_message_lost_is_counted(ros_processes, ros_executor, ros_context) -> None:
+    """A best-effort burst that overruns shared memory: losses counted, level WARN."""
+    from diagnostic_msgs.msg import DiagnosticArray
+    from diagnostic_msgs.msg import DiagnosticStatus
+    from geometry_msgs.msg import QuaternionStamped
+
+    node = ros_processes.start('converter', *converter_args(
+        'lost', '/lost/input', diagnostics_period=0.5))
+    harness = Harness(ros_executor, ros_context, timeout=30.0)
+    publisher = harness.publisher(QuaternionStamped, '/lost/input', best_effort_qos(10))
+    outputs = harness.collect(QuaternionStamped, '/lost/quaternion', reliable_qos(1000))
+    diagnostics = harness.collect(DiagnosticArray, '/diagnostics', reliable_qos(100))
+    assert node.wait_for_output(NODE_UP, 30.0), node.output()
+    harness.wait_matched(30.0)
+    msg = typed_message('quaternion', 0)
+    warm = 0
+
+    def warm_up() -> None:
+        nonlocal warm
+        publisher.publish(msg)
+        warm += 1
+
+    assert harness.repeat_until(warm_up, lambda: bool(outputs), timeout=30.0)
+    first = newest_status(harness, diagnostics, 'lost', lambda s: counts(s)['received'] >= 1)
+    assert counts(first)['input messages lost'] == 0
+    sent = warm
+    bursts = 0
+    while bursts < 5:       # each burst of 20 000 loses thousands here; up to 5 tries
+        for _ in range(20000):
+            publisher.publish(msg)
+        sent += 20000
+        bursts += 1
+        status = newest_status(harness, diagnostics, 'lost', lambda s: True, 5.0)
+        harness.spin_until(lambda: False, 1.5)
+        status = conversion_statuses(diagnostics, 'lost')[-1]
+        if counts(status)['input messages lost'] > 0:
+            break
+    c = counts(status)
+    lossy = [s for s in conversion_statuses(diagnostics, 'lost')
+             if 'input messages lost' in s.message]
+    figures = {'sent': sent, 'bursts': bursts, 'received': c['received'],
+               'lost_reported': c['input messages lost'],
+               'not_observable': sent - c['received'] - c['input messages lost']}
+    write_figures('message_lost', figures)
+    assert c['input messages lost'] > 0, figures
+    assert lossy and all(s.level == DiagnosticStatus.WARN for s in lossy), figures
+    assert c['received'] + c['input messages lost'] <= sent, figures
+    assert node.popen.poll() is None and 'Traceback' not in node.output()
+
+
+# -- oversized input -----------------------------------------------------------------------
+
+#: Oversized messages sent to each node, one after the other.
+BIG_MESSAGES = 4
+
+
+def test_oversized_input_is_refused(ros_processes, ros_executor, ros_context) -> None:
+    """10⁶ poses and 10⁷ numbers: refused unconverted, counted, peak memory bounded."""
+    from diagnostic_msgs.msg import DiagnosticArray
+    from geometry_msgs.msg import PoseArray
+    from geometry_msgs.msg import QuaternionStamped
+    from std_msgs.msg import Float64MultiArray
+
+    nodes = {
+        'pose_array': ros_processes.start('converter', *converter_args(
+            'big_pa', '/big_pa/input', input_type='pose_array', input_qos='reliable',
+            diagnostics_period=0.25)),
+        'matrix': ros_processes.start('converter', *converter_args(
+            'big_mx', '/big_mx/input', input_type='matrix', input_qos='reliable',
+            diagnostics_period=0.25)),
+    }
+    harness = Harness(ros_executor, ros_context, timeout=60.0)
+    publishers = {'pose_array': harness.publisher(PoseArray, '/big_pa/input', reliable_qos(4)),
+                  'matrix': harness.publisher(Float64MultiArray, '/big_mx/input',
+                                              reliable_qos(4))}
+    outputs = {'pose_array': harness.collect(PoseArray, '/big_pa/quaternions'),
+               'matrix': harness.collect(QuaternionStamped, '/big_mx/quaternion')}
+    errors = {'pose_array': harness.collect(DiagnosticArray, '/big_pa/singularity'),
+              'matrix': harness.collect(DiagnosticArray, '/big_mx/singularity')}
+    diagnostics = harness.collect(DiagnosticArray, '/diagnostics', reliable_qos(200))
+    for node in nodes.values():
+        assert node.wait_for_output(NODE_UP, 30.0), node.output()
+    harness.wait_matched(30.0)
+    small = {'pose_array': pose_array_cdr(identity_poses(3), 'small'),
+             'matrix': multiarray_cdr(np.eye(3).ravel())}
+    warm = dict.fromkeys(nodes, 0)
+
+    def warm_up() -> None:
+        for kind, publisher in publishers.items():
+            publisher.publish(small[kind])
+            warm[kind] += 1
+
+    assert harness.repeat_until(warm_up, lambda: all(outputs.values()), timeout=30.0)
+    harness.spin_until(lambda: False, 1.0)
+    payloads = {'pose_array': lambda: pose_array_cdr(identity_poses(10 ** 6), 'big'),
+                'matrix': lambda: multiarray_cdr(np.zeros(10 ** 7))}
+    figures = {}
+    for kind, node in nodes.items():
+        before = memory_kib(node.pid)
+        done = len(outputs[kind])
+        peaks = []
+        for _ in range(BIG_MESSAGES):
+            payload = payloads[kind]()
+            size_kib = len(payload) / 1024
+            publishers[kind].publish(payload)
+            del payload
+            publishers[kind].publish(small[kind])
+            assert harness.spin_until(lambda: len(outputs[kind]) >= done + 1, 60.0), kind
+            done = len(outputs[kind])
+            harness.spin_until(lambda: False, 0.3)
+            peaks.append(memory_kib(node.pid)['peak'])
+        after = memory_kib(node.pid)
+        refused = [s for a in errors[kind] for s in a.status
+                   if status_values(s).get('reason') in ('too_large', 'shape')]
+        assert len(refused) == BIG_MESSAGES, [s.message for a in errors[kind] for s in a.status]
+        figures[kind] = {
+            'payload_mib': round(size_kib / 1024, 1), 'rss_before_kib': before['rss'],
+            'peak_after_each_kib': peaks, 'rss_after_kib': after['rss'],
+            'first_peak_growth_over_payload': round((peaks[0] - before['rss']) / size_kib, 2),
+            'peak_growth_over_payload': round((peaks[-1] - before['rss']) / size_kib, 2),
+            'message': refused[0].message}
+        # The middleware holds the sample while it reassembles it, rmw copies it out and
+        # rclpy copies it into Python bytes: three copies, the node adds none. The
+        # middleware then keeps two sample buffers for reuse, so the peak grows once more
+        # with the second message and stays there.
+        assert peaks[0] - before['rss'] < 3.5 * size_kib, figures
+        assert peaks[-1] - peaks[1] < 0.25 * size_kib, figures
+        assert nodes[kind].popen.poll() is None, nodes[kind].output()
+    pa = figures['pose_array']['message']
+    assert 'too_large' in pa and '1000000 poses' in pa, pa
+    assert 'got 10000000 values' in figures['matrix']['message']
+    status = newest_status(harness, diagnostics, 'big_pa',
+                           lambda s: counts(s)['rejected too_large'] == BIG_MESSAGES * 10 ** 6)
+    assert counts(status)['converted'] == 3 * (warm['pose_array'] + BIG_MESSAGES)
+    status = newest_status(harness, diagnostics, 'big_mx',
+                           lambda s: counts(s)['rejected shape'] == BIG_MESSAGES)
+    assert counts(status)['converted'] == warm['matrix'] + BIG_MESSAGES
+    write_figures('oversized_input', figures)
+    for node in nodes.values():
+        assert 'Traceback' not in node.output()
+
+
+# -- overload ------------------------------------------------------------------------------
+
+class Script:
+    """A helper script of ``test/support`` in its own process group, output to a file."""
+
+    def __init__(self, domain: int, log: Path, name: str, *args: str) -> None:
+        self.log = log
+        self._out = open(log, 'w')
+        self.popen = subprocess.Popen(
+            python_script(name) + list(args), env=ros_env(domain), stdout=self._out,
+            stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL, start_new_session=True)
+
+    def output(self) -> str:
+        """Return what it printed."""
+        return self.log.read_text(errors='replace') if self.log.exists() else ''
+
+    def line(self, prefix: str) -> str:
+        """Return the first printed line that starts with ``prefix``, or fail."""
+        for line in self.output().splitlines():
+            if line.startswith(prefix):
+                return line
+        raise AssertionError(f'no {prefix!r} line: {self.output()[-2000:]}')
+
+    def wait(self, text: str, timeout: float) -> None:
+        """Wait until ``text`` is printed, or fail."""
+        assert wait_for_line(self.log, text, timeout, self.popen), self.output()[-2000:]
+
+    def kill(self) -> None:
+        """Signal the group and reap it."""
+        kill_group(self.popen)
+        self._out.close()
+
+
+def _parameter_latency(harness: Harness, client) -> float:
+    """Return the seconds a get_parameters call to the node takes (inf: no answer in 5 s)."""
+    from rcl_interfaces.srv import GetParameters
+    started = time.monotonic()
+    future = client.call_async(GetParameters.Request(names=['euler_sequence']))
+    if not harness.spin_until(future.done, 5.0):
+        client.remove_pending_request(future)
+        return math.inf
+    return time.monotonic() - started
+
+
+def _overload(ros_processes, ros_executor, ros_context, tmp_path: Path, burst: float,
+              calm: float, name: str) -> None:
+    from diagnostic_msgs.msg import DiagnosticArray
+    from rcl_interfaces.srv import GetParameters
+
+    node = ros_processes.start('converter', *converter_args(
+        'ov', '/ov/input', input_qos='sensor_data', outputs='[quaternion]'))
+    harness = Harness(ros_executor, ros_context, timeout=30.0)
+    diagnostics = harness.collect(DiagnosticArray, '/diagnostics', reliable_qos(100))
+    client = harness.node.create_client(GetParameters, '/ov/get_parameters')
+    assert node.wait_for_output(NODE_UP, 30.0), node.output()
+    assert client.wait_for_service(timeout_sec=30.0)
+    domain = ros_processes.domain_id
+    total = 5.0 + burst + calm + 20.0
+    sink = Script(domain, tmp_path / 'sink.log', 'overload_sink.py', '--topic',
+                  '/ov/quaternion', '--seconds', str(total + 30.0))
+    scripts = [sink]
+    try:
+        sink.wait('subscribed', 30.0)
+        # Capacity: what the node converts while offered far more than it can take.
+        probe = Script(domain, tmp_path / 'probe.log', 'typed_publisher.py', '--topic',
+                       '/ov/input', '--qos', 'best_effort', '--rate', '20000', '--duration',
+                       '4', '--stamp-now')
+        scripts.append(probe)
+        probe.wait('sent ', 60.0)
+        harness.spin_until(lambda: False, 1.5)
+        status = conversion_statuses(diagnostics, 'ov')[-1]
+        capacity_status = float(status_values(status)['input rate (Hz)'])
+        probe_sent = int(probe.line('sent ').split()[1])
+        probe_seconds = float(probe.line('phase 0').split()[-1])
+        capacity = counts(status)['received'] / probe_seconds
+        received_before = counts(status)['received']
+        lost_before = counts(status)['input messages lost']
+        rate_high, rate_low = 2.0 * capacity, 0.5 * capacity
+        publisher = Script(domain, tmp_path / 'pub.log', 'typed_publisher.py', '--topic',
+                           '/ov/input', '--qos', 'best_effort', '--stamp-now', '--start',
+                           str(probe_sent), '--phases',
+                           f'{rate_high:.0f}:{burst},{rate_low:.0f}:{calm}')
+        scripts.append(publisher)
+        publisher.wait('publishing', 30.0)
+        started = time.monotonic()
+        memory, params = [], []
+        while publisher.popen.poll() is None and time.monotonic() < started + total + 60:
+            memory.append((time.monotonic() - started, memory_kib(node.pid)['rss']))
+            params.append((time.monotonic() - started, _parameter_latency(harness, client)))
+            harness.spin_until(lambda: False, max(0.0, 0.5 - params[-1][1]))
+        assert publisher.popen.wait(30) == 0, publisher.output()[-2000:]
+        sent = int(publisher.line('sent ').split()[1])
+        burst_sent = int(publisher.line('phase 0').split()[3])
+        burst_seconds = float(publisher.line('phase 0').split()[-1])
+        harness.spin_until(lambda: False, 2.0)
+        status = conversion_statuses(diagnostics, 'ov')[-1]
+        sink.popen.send_signal(2)
+        sink.popen.wait(30)
+        result = json.loads(sink.line('result ')[len('result '):])
+    finally:
+        for script in scripts:
+            script.kill()
+    c = counts(status)
+    received = c['received'] - received_before
+    lost = c['input messages lost'] - lost_before
+    # Reception (and latency) during the calm phase, by index: the calm phase starts at
+    # message burst_sent; lossless again means no gap after the first 2 s of it.
+    indices = [i for i in result['indices'] if i >= probe_sent]
+    got = set(i - probe_sent for i in indices)
+    calm_start = burst_sent
+    settle = calm_start + int(2.0 * rate_low)
+    calm_missing = [i for i in range(settle, sent) if i not in got]
+    latencies = [v for v in result['seconds'].values()]
+    worst_latency = max(v[2] for v in latencies)
+    slow_params = max(v for _, v in params)
+    base = statistics.median(r for t, r in memory if t < 5.0)
+    end = statistics.median(r for t, r in memory[-5:])
+    figures = {
+        'capacity_hz': round(capacity, 1), 'capacity_reported_hz': capacity_status,
+        'burst_hz_asked': round(rate_high), 'burst_hz_achieved':
+            round(burst_sent / burst_seconds, 1), 'burst_s': burst, 'calm_hz': round(rate_low),
+        'calm_s': calm, 'sent': sent, 'received': received, 'lost_reported': lost,
+        'not_observable': sent - received - lost, 'outputs_at_sink': len(got),
+        'calm_missing_after_2s': len(calm_missing),
+        'latency_worst_s': worst_latency,
+        'latency_median_worst_second_s': max(v[1] for v in latencies),
+        'parameter_call_worst_s': round(slow_params, 3),
+        'parameter_calls': len(params),
+        'rss_kib_start': base, 'rss_kib_end': end, 'rss_growth_kib': end - base,
+        'rss_max_kib': max(r for _, r in memory)}
+    write_figures(name, figures)
+    assert node.popen.poll() is None and 'Traceback' not in node.output()
+    assert received + lost <= sent, figures
+    assert received < burst_sent, figures        # the burst really overloaded the node
+    assert c['converted'] == c['received'], figures
+    assert len(got) <= received, figures
+    assert slow_params < 1.0, figures
+    assert worst_latency < 1.0, figures
+    assert end - base < 5 * 1024, figures
+    assert not calm_missing, figures
+
+
+def test_overload(ros_processes, ros_executor, ros_context, tmp_path) -> None:
+    """Twice the node's capacity for 30 s, then half of it: responsive, bounded, lossless."""
+    _overload(ros_processes, ros_executor, ros_context, tmp_path, 30.0, 20.0, 'overload')
+
+
+@pytest.mark.long
+def test_overload_long(ros_processes, ros_executor, ros_context, tmp_path) -> None:
+    """The same with a 5-minute burst (``make test-long``)."""
+    burst = float(os.environ.get('ROT_CONVERT_LONG_OVERLOAD_SECONDS', '300'))
+    _overload(ros_processes, ros_executor, ros_context, tmp_path, burst, 60.0,
+              'overload_long')
+
+
+# -- the soak for every input type ---------------------------------------------------------
+
+class OrderSink:
+    """Check a converter's quaternion outputs in order against the numbered stream."""
+
+    def __init__(self, harness: Harness, node: str, input_type: str) -> None:
+        from geometry_msgs.msg import PoseArray
+        from geometry_msgs.msg import QuaternionStamped
+        self.input_type = input_type
+        self.count = 0
+        self.bad: List[int] = []
+        if input_type == 'pose_array':
+            harness.node.create_subscription(
+                PoseArray, f'/{node}/quaternions', self._on_array, reliable_qos(10000))
+        else:
+            harness.node.create_subscription(
+                QuaternionStamped, f'/{node}/quaternion', self._on, reliable_qos(10000))
+
+    def _check(self, frame_id: str, q) -> None:
+        index = self.count
+        self.count += 1
+        if self.input_type != 'matrix' and frame_id != str(index):
+            self.bad.append(index)
+        elif index % 7 == 0:
+            x, y, z, w = quaternion_of(index)
+            if not abs(q.x * x + q.y * y + q.z * z + q.w * w) > 1.0 - 1e-9:
+                self.bad.append(index)
+
+    def _on(self, msg) -> None:
+        self._check(msg.header.frame_id, msg.quaternion)
+
+    def _on_array(self, msg) -> None:
+        self._check(msg.header.frame_id, msg.poses[-1].orientation)
+
+
+def _soak(ros_processes, ros_executor, ros_context, tmp_path: Path, types: tuple,
+          seconds: float, name: str) -> Dict[str, dict]:
+    from diagnostic_msgs.msg import DiagnosticArray
+
+    rate = 1000.0
+    nodes = {t: ros_processes.start('converter', *converter_args(
+        f'soak_{t}', f'/soak_{t}/input', input_type=t, input_qos='reliable',
+        input_qos_depth=1000, output_qos_depth=1000)) for t in types}
+    harness = Harness(ros_executor, ros_context, timeout=30.0)
+    sinks = {t: OrderSink(harness, f'soak_{t}', t) for t in types}
+    diagnostics = harness.collect(DiagnosticArray, '/diagnostics', reliable_qos(100))
+    for node in nodes.values():
+        assert node.wait_for_output(NODE_UP, 30.0), node.output()
+    publishers = {t: Script(ros_processes.domain_id, tmp_path / f'pub-{t}.log',
+                            'typed_publisher.py', '--input-type', t, '--topic',
+                            f'/soak_{t}/input', '--rate', str(rate), '--duration',
+                            str(seconds), '--keep-all') for t in types}
+    samples: Dict[str, list] = {t: [] for t in types}
+    try:
+        for publisher in publishers.values():
+            publisher.wait('publishing', 60.0)
+        started = time.monotonic()
+        next_sample = started
+        while any(p.popen.poll() is None for p in publishers.values()) and (
+                time.monotonic() < started + seconds + 120):
+            harness.spin_until(lambda: False, 0.05)
+            if time.monotonic() >= next_sample:
+                for t in types:
+                    samples[t].append((time.monotonic() - started,
+                                       memory_kib(nodes[t].pid)['rss']))
+                next_sample += 1.0
+        sent = {}
+        for t, publisher in publishers.items():
+            assert publisher.popen.wait(30) == 0, publisher.output()[-2000:]
+            sent[t] = int(publisher.line('sent ').split()[1])
+        harness.spin_until(lambda: all(sinks[t].count >= sent[t] for t in types), 60.0)
+        for t in types:
+            samples[t].append((time.monotonic() - started, memory_kib(nodes[t].pid)['rss']))
+        statuses = {t: newest_status(harness, diagnostics, f'soak_{t}', lambda s, t=t: counts(
+            s)['converted'] >= sent[t] * (4 if t == 'pose_array' else 1), 30.0) for t in types}
+    finally:
+        for publisher in publishers.values():
+            publisher.kill()
+    figures = {}
+    warm = min(15.0, 0.25 * seconds)
+    for t in types:
+        after = [r for s, r in samples[t] if s >= warm]
+        base, end = statistics.median(after[:5]), statistics.median(after[-5:])
+        c = counts(statuses[t])
+        figures[t] = {'sent': sent[t], 'received_by_sink': sinks[t].count,
+                      'bad': len(sinks[t].bad), 'converted': c['converted'],
+                      'rejected': c['rejected'], 'lost_reported': c['input messages lost'],
+                      'rss_kib_after_warmup': base, 'rss_growth_kib': end - base}
+    write_figures(name, {'seconds': seconds, 'rate_hz': rate, 'types': figures})
+    for t in types:
+        f = figures[t]
+        assert f['sent'] == int(rate * seconds), (t, f)
+        assert f['received_by_sink'] == f['sent'] and f['bad'] == 0, (t, f)
+        assert f['rejected'] == 0 and f['lost_reported'] == 0, (t, f)
+        assert f['rss_growth_kib'] < 2048, (t, f)
+        assert nodes[t].popen.poll() is None and 'Traceback' not in nodes[t].output()
+    return figures
+
+
+#: The input types of the soak, in groups that run side by side (quaternion input is the
+#: sustained-load test of test_reliability_node.py).
+SOAK_GROUPS = (('imu', 'pose', 'pose_with_covariance'), ('odometry', 'transform', 'euler'),
+               ('axis_angle', 'matrix', 'pose_array'))
+
+
+@pytest.mark.parametrize('types', SOAK_GROUPS, ids=['-'.join(g) for g in SOAK_GROUPS])
+def test_soak_every_input_type(ros_processes, ros_executor, ros_context, tmp_path,
+                               types) -> None:
+    """Reliable 1 kHz for 60 s for each input type: zero loss, RSS growth < 2 MiB."""
+    seconds = float(os.environ.get('ROT_CONVERT_LOAD_SECONDS', '60'))
+    _soak(ros_processes, ros_executor, ros_context, tmp_path, types, seconds,
+          'soak_' + '_'.join(types))
+
+
+@pytest.mark.long
+@pytest.mark.parametrize('types', SOAK_GROUPS, ids=['-'.join(g) for g in SOAK_GROUPS])
+def test_soak_every_input_type_long(ros_processes, ros_executor, ros_context, tmp_path,
+                                    types) -> None:
+    """The same for 10 minutes (``make test-long``)."""
+    seconds = float(os.environ.get('ROT_CONVERT_LONG_LOAD_SECONDS', '600'))
+    _soak(ros_processes, ros_executor, ros_context, tmp_path, types, seconds,
+          'soak_long_' + '_'.join(types))
+
+
+def test_helpers_make_every_input_type() -> None:
+    """The numbered stream exists for every input type (held to the node's table)."""
+    from rot_convert.params import ALL_INPUT_TYPES
+    assert set(ALL_TYPES) == set(ALL_INPUT_TYPES)
+    for t in ALL_TYPES:
+        assert typed_message(t, 3) is not None
+    assert sys.version_info >= (3, 8)
