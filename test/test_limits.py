@@ -406,6 +406,51 @@ class Script:
         self._out.close()
 
 
+#: Input depth of the overload test, sized as the README says: it rides out a 0.4 s
+#: scheduling stall at the calm rate (the machine is shared) and bounds the queueing
+#: latency to depth / lossless rate (about 0.2 s).
+OVERLOAD_INPUT_DEPTH = 1000
+
+
+#: The steps of the lossless-rate ladder (Hz), each LADDER_STEP_S long, with pauses.
+LADDER = (1000, 2000, 3000, 4000, 5000, 6500, 8000, 10000)
+LADDER_STEP_S = 2.0
+LADDER_PAUSE_S = 0.6
+
+#: /diagnostics period of the overloaded node.
+DIAGNOSTICS_PERIOD = 0.2
+
+
+def _ladder_steps(output: str, arrays: list, node: str) -> list:
+    """
+    Return [(rate, sent, received by the node)] of each ladder step.
+
+    The publisher's first step and pause are a warm-up (discovery). The node's
+    ``received`` count is read at the last status stamped before the end of the pause
+    after a step (the node's clock and the publisher's are the same wall clock).
+    """
+    ends = []
+    for line in output.splitlines():
+        if line.startswith('phase '):
+            words = line.split()
+            ends.append((int(words[3]), float(words[-1])))
+    stamped = [(a.header.stamp.sec + a.header.stamp.nanosec * 1e-9, counts(s)['received'])
+               for a in arrays for s in a.status if s.name == f'{node}: conversion']
+
+    def received_at(wall: float) -> int:
+        inside = [r for t, r in stamped if t <= wall - 0.05]
+        return inside[-1] if inside else 0
+
+    steps = []
+    previous_sent, previous_received = ends[1][0], received_at(ends[1][1])
+    for k, rate in enumerate(LADDER):
+        sent_k = ends[2 + 2 * k][0]
+        received = received_at(ends[3 + 2 * k][1])
+        steps.append((rate, sent_k - previous_sent, received - previous_received))
+        previous_sent, previous_received = sent_k, received
+    return steps
+
+
 def _parameter_latency(harness: Harness, client) -> float:
     """Return the seconds a get_parameters call to the node takes (inf: no answer in 5 s)."""
     from rcl_interfaces.srv import GetParameters
@@ -423,9 +468,11 @@ def _overload(ros_processes, ros_executor, ros_context, tmp_path: Path, burst: f
     from rcl_interfaces.srv import GetParameters
 
     node = ros_processes.start('converter', *converter_args(
-        'ov', '/ov/input', input_qos='sensor_data', outputs='[quaternion]'))
+        'ov', '/ov/input', input_qos='sensor_data', input_qos_depth=OVERLOAD_INPUT_DEPTH,
+        outputs='[quaternion]', diagnostics_period=DIAGNOSTICS_PERIOD,
+        executor=os.environ.get('ROT_CONVERT_OVERLOAD_EXECUTOR', 'events')))
     harness = Harness(ros_executor, ros_context, timeout=30.0)
-    diagnostics = harness.collect(DiagnosticArray, '/diagnostics', reliable_qos(100))
+    diagnostics = harness.collect(DiagnosticArray, '/diagnostics', reliable_qos(10000))
     client = harness.node.create_client(GetParameters, '/ov/get_parameters')
     assert node.wait_for_output(NODE_UP, 30.0), node.output()
     assert client.wait_for_service(timeout_sec=30.0)
@@ -436,28 +483,36 @@ def _overload(ros_processes, ros_executor, ros_context, tmp_path: Path, burst: f
     scripts = [sink]
     try:
         sink.wait('subscribed', 30.0)
-        # Capacity: what the node converts while offered far more than it can take.
+        # The lossless rate: a ladder of short steps with pauses between them; a step is
+        # lossless when the node's received count grew by exactly what was sent in it.
+        ladder = ','.join(f'{rate}:{LADDER_STEP_S},0:{LADDER_PAUSE_S}' for rate in (
+            200,) + LADDER)
         probe = Script(domain, tmp_path / 'probe.log', 'typed_publisher.py', '--topic',
-                       '/ov/input', '--qos', 'best_effort', '--rate', '20000', '--duration',
-                       '4', '--stamp-now')
+                       '/ov/input', '--qos', 'best_effort', '--stamp-now', '--phases', ladder)
         scripts.append(probe)
-        probe.wait('sent ', 60.0)
-        harness.spin_until(lambda: False, 1.5)
-        status = conversion_statuses(diagnostics, 'ov')[-1]
-        capacity_status = float(status_values(status)['input rate (Hz)'])
+        probe.wait('\nsent ', 120.0)
+        harness.spin_until(lambda: False, 1.0)
         probe_sent = int(probe.line('sent ').split()[1])
-        probe_seconds = float(probe.line('phase 0').split()[-1])
-        capacity = counts(status)['received'] / probe_seconds
+        steps = _ladder_steps(probe.output(), diagnostics, 'ov')
+        lossless = [rate for rate, sent_k, received_k in steps if received_k == sent_k]
+        assert lossless and lossless[0] == LADDER[0], steps
+        rate_lossless = max(r for r in lossless if all(
+            x in lossless for x in LADDER if x <= r))
+        assert rate_lossless < LADDER[-1], steps   # the ladder found the limit
+        status = conversion_statuses(diagnostics, 'ov')[-1]
         received_before = counts(status)['received']
         lost_before = counts(status)['input messages lost']
-        rate_high, rate_low = 2.0 * capacity, 0.5 * capacity
+        capacity_status = float(status_values(status)['input rate (Hz)'])
+        capacity = rate_lossless
+        # Twice the lossless rate, then half of the lossless rate.
+        rate_high, rate_low = 2.0 * rate_lossless, 0.5 * rate_lossless
         publisher = Script(domain, tmp_path / 'pub.log', 'typed_publisher.py', '--topic',
                            '/ov/input', '--qos', 'best_effort', '--stamp-now', '--start',
                            str(probe_sent), '--phases',
                            f'{rate_high:.0f}:{burst},{rate_low:.0f}:{calm}')
         scripts.append(publisher)
         publisher.wait('publishing', 30.0)
-        started = time.monotonic()
+        started, publish_wall = time.monotonic(), time.time()
         memory, params = [], []
         while publisher.popen.poll() is None and time.monotonic() < started + total + 60:
             memory.append((time.monotonic() - started, memory_kib(node.pid)['rss']))
@@ -466,7 +521,9 @@ def _overload(ros_processes, ros_executor, ros_context, tmp_path: Path, burst: f
         assert publisher.popen.wait(30) == 0, publisher.output()[-2000:]
         sent = int(publisher.line('sent ').split()[1])
         burst_sent = int(publisher.line('phase 0').split()[3])
-        burst_seconds = float(publisher.line('phase 0').split()[-1])
+        burst_seconds = float(publisher.line('phase 0').split()[5])
+        calm_wall = float(publisher.line('phase 0').split()[-1])
+        end_wall = float(publisher.line('phase 1').split()[-1])
         harness.spin_until(lambda: False, 2.0)
         status = conversion_statuses(diagnostics, 'ov')[-1]
         sink.popen.send_signal(2)
@@ -485,21 +542,37 @@ def _overload(ros_processes, ros_executor, ros_context, tmp_path: Path, burst: f
     calm_start = burst_sent
     settle = calm_start + int(2.0 * rate_low)
     calm_missing = [i for i in range(settle, sent) if i not in got]
+    # The node's own input rate (over 5 diagnostics periods) in the calm phase, for the
+    # figures.
+    calm_rate = (sent - burst_sent) / calm
+    calm_windows = [(t, float(status_values(s)['input rate (Hz)'])) for t, s in (
+        (a.header.stamp.sec + a.header.stamp.nanosec * 1e-9, s) for a in diagnostics
+        for s in a.status if s.name == 'ov: conversion')
+        if calm_wall + 2.0 + 5 * DIAGNOSTICS_PERIOD <= t <= end_wall]
+    calm_rates = [r for _, r in calm_windows]
     latencies = [v for v in result['seconds'].values()]
     worst_latency = max(v[2] for v in latencies)
     slow_params = max(v for _, v in params)
     base = statistics.median(r for t, r in memory if t < 5.0)
     end = statistics.median(r for t, r in memory[-5:])
     figures = {
-        'capacity_hz': round(capacity, 1), 'capacity_reported_hz': capacity_status,
+        'lossless_hz': round(capacity, 1), 'ladder': steps,
+        'rate_reported_after_ladder_hz': capacity_status,
         'burst_hz_asked': round(rate_high), 'burst_hz_achieved':
             round(burst_sent / burst_seconds, 1), 'burst_s': burst, 'calm_hz': round(rate_low),
         'calm_s': calm, 'sent': sent, 'received': received, 'lost_reported': lost,
         'not_observable': sent - received - lost, 'outputs_at_sink': len(got),
-        'calm_missing_after_2s': len(calm_missing),
+        'calm_missing_at_sink_after_2s': len(calm_missing),
+        'calm_rate_sent_hz': round(calm_rate, 1),
+        'calm_rates_received_hz': [round(r, 1) for r in calm_rates],
         'latency_worst_s': worst_latency,
         'latency_median_worst_second_s': max(v[1] for v in latencies),
         'parameter_call_worst_s': round(slow_params, 3),
+        'parameter_calls_over_0_2s': [(round(t, 1), round(v, 3)) for t, v in params
+                                      if v > 0.2],
+        'burst_ended_at_s': round(calm_wall - publish_wall, 1),
+        'calm_dips': [(round(t - publish_wall, 1), round(r, 1)) for t, r in calm_windows
+                      if r < 0.99 * calm_rate],
         'parameter_calls': len(params),
         'rss_kib_start': base, 'rss_kib_end': end, 'rss_growth_kib': end - base,
         'rss_max_kib': max(r for _, r in memory)}
@@ -512,6 +585,9 @@ def _overload(ros_processes, ros_executor, ros_context, tmp_path: Path, burst: f
     assert slow_params < 1.0, figures
     assert worst_latency < 1.0, figures
     assert end - base < 5 * 1024, figures
+    # Lossless again: every message sent from 2 s after the burst on came out. (The node's
+    # input rate over short windows is not a measure of loss with a deep input queue: it
+    # follows the processing, which stalls and catches up on a shared machine.)
     assert not calm_missing, figures
 
 

@@ -7,7 +7,9 @@ Usage::
 
 It prints ``subscribed``, then after ``--seconds`` (or SIGINT / SIGTERM) one line
 ``result {json}``: the indices received (from ``header.frame_id``) and, per second of
-reception, the count and the median and largest latency (reception minus the stamp).
+reception, the count and the median and largest latency (reception minus the stamp). Its
+history is shallow (100), so a sink that falls behind drops outputs rather than adding its
+own queueing to the latency it measures.
 """
 
 import argparse
@@ -41,21 +43,24 @@ def main() -> int:
     latencies: Dict[int, List[float]] = {}
     start = time.time()
 
+    received = []
+
     def on_message(msg: QuaternionStamped) -> None:
-        now = time.time()
-        indices.append(int(msg.header.frame_id))
-        stamp = msg.header.stamp.sec + msg.header.stamp.nanosec * 1e-9
-        latencies.setdefault(int(now - start), []).append(now - stamp)
+        received.append((time.time(), msg.header.frame_id, msg.header.stamp.sec,
+                         msg.header.stamp.nanosec))
 
     node.create_subscription(
         QuaternionStamped, args.topic, on_message,
-        QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE))
+        QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE))
     print('subscribed', flush=True)
     deadline = time.monotonic() + args.seconds
     try:
         while time.monotonic() < deadline and not stop:
             rclpy.spin_once(node, timeout_sec=0.1)
     finally:
+        for now, frame_id, sec, nanosec in received:
+            indices.append(int(frame_id))
+            latencies.setdefault(int(now - start), []).append(now - sec - nanosec * 1e-9)
         seconds = {str(t): [len(v), round(statistics.median(v), 4), round(max(v), 4)]
                    for t, v in sorted(latencies.items())}
         print('result ' + json.dumps({'start': start, 'indices': indices,

@@ -11,7 +11,7 @@ representation of ``--input-type`` (:func:`support.limits.typed_message`), with 
 It waits (bounded) for a subscriber, prints ``publishing`` and at the end ``sent N``;
 SIGINT and SIGTERM end it early, still printing ``sent N``. With ``--phases R:S,R:S`` it
 publishes at rate R for S seconds, phase after phase (``--rate`` and ``--duration`` are
-then ignored), and prints ``phase K sent N`` after each. ``--stamp-now`` stamps each
+then ignored; rate 0 is a pause), and prints ``phase K sent N in T s, ended at WALL`` after each. ``--stamp-now`` stamps each
 message with the wall clock instead of its index, for latency measurements.
 """
 
@@ -77,6 +77,11 @@ def main() -> int:
         time.sleep(0.2)   # let the subscriber's side of discovery finish as well
         print('publishing', flush=True)
         for number, (rate, seconds) in enumerate(phases):
+            if rate <= 0.0:     # a pause
+                time.sleep(seconds)
+                print(f'phase {number} sent {sent} in {seconds:.3f} s, ended at '
+                      f'{time.time():.3f}', flush=True)
+                continue
             period = 1.0 / rate
             total = int(round(rate * seconds))
             start = time.monotonic()
@@ -92,7 +97,8 @@ def main() -> int:
                     msg.header.stamp.sec, msg.header.stamp.nanosec = divmod(now, 10 ** 9)
                 publisher.publish(msg)
                 sent += 1
-            print(f'phase {number} sent {sent} in {time.monotonic() - start:.3f}', flush=True)
+            print(f'phase {number} sent {sent} in {time.monotonic() - start:.3f} s, ended at '
+                  f'{time.time():.3f}', flush=True)
         time.sleep(0.5)   # let reliable delivery of the tail finish
     finally:
         print(f'sent {sent}', flush=True)
