@@ -647,7 +647,11 @@ def _soak(ros_processes, ros_executor, ros_context, tmp_path: Path, types: tuple
     nodes = {t: ros_processes.start('converter', *converter_args(
         f'soak_{t}', f'/soak_{t}/input', input_type=t, input_qos='reliable',
         input_qos_depth=1000, output_qos_depth=1000)) for t in types}
-    harness = Harness(ros_executor, ros_context, timeout=30.0)
+    # The EventsExecutor: the SingleThreadedExecutor rebuilds its wait set for every
+    # message and cannot take 3 kHz on a shared 2-core machine.
+    from rclpy.experimental import EventsExecutor
+    executor = EventsExecutor(context=ros_context)
+    harness = Harness(executor, ros_context, name='soak_sink', timeout=30.0)
     sinks = {t: OrderSink(harness, f'soak_{t}', t) for t in types}
     diagnostics = harness.collect(DiagnosticArray, '/diagnostics', reliable_qos(100))
     for node in nodes.values():
@@ -682,6 +686,9 @@ def _soak(ros_processes, ros_executor, ros_context, tmp_path: Path, types: tuple
     finally:
         for publisher in publishers.values():
             publisher.kill()
+        executor.remove_node(harness.node)
+        harness.node.destroy_node()
+        executor.shutdown()
     figures = {}
     warm = min(15.0, 0.25 * seconds)
     for t in types:
