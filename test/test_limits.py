@@ -538,7 +538,7 @@ def _overload(ros_processes, ros_executor, ros_context, tmp_path: Path, burst: f
     # Reception (and latency) during the calm phase, by index: the calm phase starts at
     # message burst_sent; lossless again means no gap after the first 2 s of it.
     indices = [i for i in result['indices'] if i >= probe_sent]
-    got = set(i - probe_sent for i in indices)
+    got = {i - probe_sent for i in indices}
     calm_start = burst_sent
     settle = calm_start + int(2.0 * rate_low)
     calm_missing = [i for i in range(settle, sent) if i not in got]
@@ -550,7 +550,7 @@ def _overload(ros_processes, ros_executor, ros_context, tmp_path: Path, burst: f
         for s in a.status if s.name == 'ov: conversion')
         if calm_wall + 2.0 + 5 * DIAGNOSTICS_PERIOD <= t <= end_wall]
     calm_rates = [r for _, r in calm_windows]
-    latencies = [v for v in result['seconds'].values()]
+    latencies = list(result['seconds'].values())
     worst_latency = max(v[2] for v in latencies)
     slow_params = max(v for _, v in params)
     base = statistics.median(r for t, r in memory if t < 5.0)

@@ -5,14 +5,15 @@ Message ``i`` holds the rotation :func:`reliability_publisher.quaternion_of` ``(
 representation of ``--input-type`` (:func:`support.limits.typed_message`), with ``i`` in
 ``header.frame_id`` where the type has a header. Usage::
 
-    python typed_publisher.py --input-type euler --topic /soak/input --rate 1000 \\
+    python typed_publisher.py --input-type euler --topic /soak/input --rate 1000
         --duration 60 [--start 0] [--qos reliable|best_effort] [--keep-all] [--depth N]
 
 It waits (bounded) for a subscriber, prints ``publishing`` and at the end ``sent N``;
 SIGINT and SIGTERM end it early, still printing ``sent N``. With ``--phases R:S,R:S`` it
 publishes at rate R for S seconds, phase after phase (``--rate`` and ``--duration`` are
-then ignored; rate 0 is a pause), and prints ``phase K sent N in T s, ended at WALL`` after each. ``--stamp-now`` stamps each
-message with the wall clock instead of its index, for latency measurements.
+then ignored; rate 0 is a pause), and prints ``phase K sent N in T s, ended at WALL``
+after each. ``--stamp-now`` stamps each message with the wall clock instead of its index,
+for latency measurements.
 """
 
 import argparse
