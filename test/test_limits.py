@@ -579,7 +579,7 @@ def _overload(ros_processes, ros_executor, ros_context, tmp_path: Path, burst: f
     write_figures(name, figures)
     assert node.popen.poll() is None and 'Traceback' not in node.output()
     assert received + lost <= sent, figures
-    assert received < burst_sent, figures        # the burst really overloaded the node
+    assert received + lost < sent, figures       # the burst really overloaded the node
     assert c['converted'] == c['received'], figures
     assert len(got) <= received, figures
     assert slow_params < 1.0, figures
@@ -616,10 +616,10 @@ class OrderSink:
         self.count = 0
         self.bad: List[int] = []
         if input_type == 'pose_array':
-            harness.node.create_subscription(
+            self.subscription = harness.node.create_subscription(
                 PoseArray, f'/{node}/quaternions', self._on_array, reliable_qos(10000))
         else:
-            harness.node.create_subscription(
+            self.subscription = harness.node.create_subscription(
                 QuaternionStamped, f'/{node}/quaternion', self._on, reliable_qos(10000))
 
     def _check(self, frame_id: str, q) -> None:
@@ -639,6 +639,12 @@ class OrderSink:
         self._check(msg.header.frame_id, msg.poses[-1].orientation)
 
 
+#: Input and output depth of the soak. A reliable keep-last reader that falls more than its
+#: depth behind drops the oldest samples without a word (see the README); three converters
+#: at 1 kHz on a 2-core machine shared with other runs fall behind by more than 1 s (1000).
+SOAK_DEPTH = 5000
+
+
 def _soak(ros_processes, ros_executor, ros_context, tmp_path: Path, types: tuple,
           seconds: float, name: str) -> Dict[str, dict]:
     from diagnostic_msgs.msg import DiagnosticArray
@@ -646,7 +652,7 @@ def _soak(ros_processes, ros_executor, ros_context, tmp_path: Path, types: tuple
     rate = 1000.0
     nodes = {t: ros_processes.start('converter', *converter_args(
         f'soak_{t}', f'/soak_{t}/input', input_type=t, input_qos='reliable',
-        input_qos_depth=1000, output_qos_depth=1000)) for t in types}
+        input_qos_depth=SOAK_DEPTH, output_qos_depth=SOAK_DEPTH)) for t in types}
     # The EventsExecutor: the SingleThreadedExecutor rebuilds its wait set for every
     # message and cannot take 3 kHz on a shared 2-core machine.
     from rclpy.experimental import EventsExecutor
@@ -656,6 +662,10 @@ def _soak(ros_processes, ros_executor, ros_context, tmp_path: Path, types: tuple
     diagnostics = harness.collect(DiagnosticArray, '/diagnostics', reliable_qos(100))
     for node in nodes.values():
         assert node.wait_for_output(NODE_UP, 30.0), node.output()
+    # Outputs are volatile: the sinks must be matched before the first message.
+    assert harness.spin_until(lambda: all(
+        sink.subscription.get_publisher_count() > 0 for sink in sinks.values()), 30.0)
+    harness.spin_until(lambda: False, 0.5)
     publishers = {t: Script(ros_processes.domain_id, tmp_path / f'pub-{t}.log',
                             'typed_publisher.py', '--input-type', t, '--topic',
                             f'/soak_{t}/input', '--rate', str(rate), '--duration',
