@@ -38,6 +38,8 @@ BAD_VALUES = [
     ('output_qos_depth', 'ten', 'a whole number from 1 to 10000'),
     ('diagnostics_period', '0.0', 'a number from 0.01 to 3600'),
     ('diagnostics_period', 'x', 'a number from 0.01 to 3600'),
+    ('max_batch_size', '0', 'a whole number from 1 to 10000000'),
+    ('max_batch_size', '1e5', 'a whole number from 1 to 10000000'),
     ('executor', 'multi', 'one of events, single'),
     ('executor', '1', 'one of events, single'),
 ]
