@@ -435,7 +435,7 @@ def _ladder_steps(output: str, arrays: list, node: str) -> list:
             words = line.split()
             ends.append((int(words[3]), float(words[-1])))
     stamped = [(a.header.stamp.sec + a.header.stamp.nanosec * 1e-9, counts(s)['received'])
-               for a in arrays for s in a.status if s.name == f'{node}: conversion']
+               for a in arrays for s in a.status if s.name == f'/{node}: conversion']
 
     def received_at(wall: float) -> int:
         inside = [r for t, r in stamped if t <= wall - 0.05]
@@ -547,7 +547,7 @@ def _overload(ros_processes, ros_executor, ros_context, tmp_path: Path, burst: f
     calm_rate = (sent - burst_sent) / calm
     calm_windows = [(t, float(status_values(s)['input rate (Hz)'])) for t, s in (
         (a.header.stamp.sec + a.header.stamp.nanosec * 1e-9, s) for a in diagnostics
-        for s in a.status if s.name == 'ov: conversion')
+        for s in a.status if s.name == '/ov: conversion')
         if calm_wall + 2.0 + 5 * DIAGNOSTICS_PERIOD <= t <= end_wall]
     calm_rates = [r for _, r in calm_windows]
     latencies = list(result['seconds'].values())
