@@ -17,6 +17,7 @@ REASONS = (
     'orthonormality',   # matrix too far from orthonormal to be projected
     'sequence',         # unknown Euler sequence
     'option',           # unknown option value (sign policy, unit, ...)
+    'malformed',        # bytes that are no serialized message of the input type
 )
 
 
