@@ -34,21 +34,17 @@ rows of ``~/euler_array`` and ``~/axis_angle_array`` are 0, 0, 0, so no output c
 """
 
 from array import array
+import importlib
 import struct
 from typing import Any, Callable, List, NamedTuple, Optional, Sequence, Tuple
 
 from diagnostic_msgs.msg import DiagnosticArray
 from diagnostic_msgs.msg import DiagnosticStatus
 from diagnostic_msgs.msg import KeyValue
-from geometry_msgs.msg import PoseArray
-from geometry_msgs.msg import PoseStamped
-from geometry_msgs.msg import PoseWithCovarianceStamped
 from geometry_msgs.msg import Quaternion as QuaternionMsg
 from geometry_msgs.msg import QuaternionStamped
-from geometry_msgs.msg import TransformStamped
 from geometry_msgs.msg import Vector3
 from geometry_msgs.msg import Vector3Stamped
-from nav_msgs.msg import Odometry
 from rot_convert.core.convert import Conversion
 from rot_convert.core.errors import RotationError
 from rot_convert.core.quaternion import quaternion_from_xyzw
@@ -62,7 +58,6 @@ from rot_convert.status import in_ros_order
 from rot_convert.status import rejection_fields
 from rot_convert.status import singularity_fields
 from rot_convert.status import StatusFields
-from sensor_msgs.msg import Imu
 from std_msgs.msg import Float64MultiArray
 from std_msgs.msg import Header
 from std_msgs.msg import MultiArrayDimension
@@ -103,7 +98,7 @@ def quaternion_to_msg(q: Sequence[float]) -> QuaternionMsg:
     return QuaternionMsg(x=x, y=y, z=z, w=w)
 
 
-def imu_has_orientation(msg: Imu) -> bool:
+def imu_has_orientation(msg: Any) -> bool:
     """Return False when an Imu message says it has no orientation (REP 145)."""
     return msg.orientation_covariance[0] != -1.0
 
@@ -127,34 +122,54 @@ def matrix_from_multiarray(msg: Float64MultiArray) -> tuple:
 
 
 class InputSpec(NamedTuple):
-    """How one ``input_type`` is read: message class, core kind and value extractor."""
+    """
+    How one ``input_type`` is read: message type, core kind and value extractor.
 
-    msg_type: type
+    The message class is imported when :attr:`msg_type` is first asked for, so that the
+    node imports the message package of its own input type only.
+    """
+
+    type_name: str          # the ROS type, e.g. sensor_msgs/msg/Imu
     kind: str               # a key of rot_convert.core.convert.CONVERTERS
     extract: Callable[[Any], Any]
     has_header: bool
 
+    @property
+    def msg_type(self) -> type:
+        """Return the message class (imported on first use)."""
+        package, _, name = self.type_name.split('/')
+        return getattr(importlib.import_module(package + '.msg'), name)
+
 
 INPUTS = {
     'quaternion': InputSpec(
-        QuaternionStamped, 'quaternion', lambda m: quaternion_from_msg(m.quaternion), True),
-    'imu': InputSpec(Imu, 'quaternion', lambda m: quaternion_from_msg(m.orientation), True),
+        'geometry_msgs/msg/QuaternionStamped', 'quaternion',
+        lambda m: quaternion_from_msg(m.quaternion), True),
+    'imu': InputSpec(
+        'sensor_msgs/msg/Imu', 'quaternion', lambda m: quaternion_from_msg(m.orientation), True),
     'pose': InputSpec(
-        PoseStamped, 'quaternion', lambda m: quaternion_from_msg(m.pose.orientation), True),
+        'geometry_msgs/msg/PoseStamped', 'quaternion',
+        lambda m: quaternion_from_msg(m.pose.orientation), True),
     'pose_with_covariance': InputSpec(
-        PoseWithCovarianceStamped, 'quaternion',
+        'geometry_msgs/msg/PoseWithCovarianceStamped', 'quaternion',
         lambda m: quaternion_from_msg(m.pose.pose.orientation), True),
     'odometry': InputSpec(
-        Odometry, 'quaternion', lambda m: quaternion_from_msg(m.pose.pose.orientation), True),
+        'nav_msgs/msg/Odometry', 'quaternion',
+        lambda m: quaternion_from_msg(m.pose.pose.orientation), True),
     'transform': InputSpec(
-        TransformStamped, 'quaternion', lambda m: quaternion_from_msg(m.transform.rotation),
-        True),
-    'euler': InputSpec(Vector3Stamped, 'euler', lambda m: (m.vector.x, m.vector.y, m.vector.z),
-                       True),
+        'geometry_msgs/msg/TransformStamped', 'quaternion',
+        lambda m: quaternion_from_msg(m.transform.rotation), True),
+    'euler': InputSpec('geometry_msgs/msg/Vector3Stamped', 'euler',
+                       lambda m: (m.vector.x, m.vector.y, m.vector.z), True),
     'axis_angle': InputSpec(
-        Vector3Stamped, 'axis_angle', lambda m: (m.vector.x, m.vector.y, m.vector.z), True),
-    'matrix': InputSpec(Float64MultiArray, 'matrix', matrix_from_multiarray, False),
+        'geometry_msgs/msg/Vector3Stamped', 'axis_angle',
+        lambda m: (m.vector.x, m.vector.y, m.vector.z), True),
+    'matrix': InputSpec('std_msgs/msg/Float64MultiArray', 'matrix', matrix_from_multiarray,
+                        False),
 }
+
+#: The ROS type of ``input_type: pose_array``.
+POSE_ARRAY_TYPE = 'geometry_msgs/msg/PoseArray'
 
 #: The input types read one orientation per message.
 INPUT_TYPES = tuple(INPUTS)
@@ -312,6 +327,7 @@ def read_pose_array(data: bytes) -> PoseArrayView:
     import numpy as np
     if data[:2] != CDR_LE:
         # Another encoding (big endian): let rclpy read it and write it the way we read.
+        from geometry_msgs.msg import PoseArray
         from rclpy.serialization import deserialize_message
         from rclpy.serialization import serialize_message
         data = serialize_message(deserialize_message(data, PoseArray))
@@ -445,7 +461,7 @@ def ros_type_name(msg_type: type) -> str:
 
 def input_types_for(type_name: str) -> List[str]:
     """Return the ``input_type`` values that subscribe to messages of ROS type ``type_name``."""
-    fitting = [name for name, spec in INPUTS.items() if ros_type_name(spec.msg_type) == type_name]
-    if type_name == ros_type_name(PoseArray):
+    fitting = [name for name, spec in INPUTS.items() if spec.type_name == type_name]
+    if type_name == POSE_ARRAY_TYPE:
         fitting.append('pose_array')
     return fitting
