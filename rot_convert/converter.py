@@ -9,9 +9,18 @@ Subscribes to the relative topic ``input`` (type chosen by the read-only paramet
 message in one batch call and publishes ``~/quaternions``, ``~/euler_array`` and
 ``~/axis_angle_array``.
 
-Each message goes boundary -> stream -> boundary: :mod:`rot_convert.messages` reads the
-orientation out of the message, :class:`rot_convert.core.stream.OrientationStream` converts
-it with the state between messages, and :mod:`rot_convert.messages` fills the outputs.
+Each message goes boundary -> stream -> boundary. The subscription is raw: the orientation
+and the header are read straight out of the serialized bytes (:mod:`rot_convert.cdr`),
+:class:`rot_convert.core.stream.OrientationStream` converts them with the state between
+messages, and each output is written as bytes from a template with the input's header bytes
+copied (:meth:`ConverterNode.handle_bytes`). A payload in another encoding than
+little-endian plain CDR is deserialized by rclpy and takes the typed path
+(:meth:`ConverterNode.handle_message`: :mod:`rot_convert.messages` reads the message object
+and fills output messages); ``/diagnostics`` counts the messages of each path. Bytes that are
+no serialized message of the input type are rejected with reason ``malformed``. Both
+handlers return what they would publish, so tests drive them without DDS;
+``ConverterNode(typed=True)`` subscribes to message objects and takes the typed path for
+every message (for tests and the benchmark's side-by-side figures; no parameter selects it).
 Parameters (:mod:`rot_convert.params`) are validated in an on-set callback and applied in
 a post-set callback that swaps one immutable settings object; spinning and QoS are in
 :mod:`rot_convert.runtime`.
@@ -21,7 +30,9 @@ import copy
 import sys
 import textwrap
 import time
-from typing import Any, Dict, List, Optional, Sequence
+from typing import Any, Dict, List, Optional, Sequence, Tuple
+
+from builtin_interfaces.msg import Time
 
 from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import PoseArray
@@ -35,8 +46,10 @@ from rclpy.event_handler import SubscriptionEventCallbacks
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.qos import qos_policy_name_from_kind
+from rot_convert import cdr
 from rot_convert import messages
 from rot_convert.core.errors import RotationError
+from rot_convert.core.quaternion import quaternion_from_xyzw
 from rot_convert.core.report import Level
 from rot_convert.core.stream import euler_in_unit
 from rot_convert.core.stream import OrientationStream
@@ -65,13 +78,25 @@ from std_msgs.msg import Header
 #: Seconds between two log lines of the same reject reason.
 REJECT_LOG_PERIOD = 1.0
 
+#: What a handler returns: (publisher, serialized bytes or message) in publishing order.
+Published = List[Tuple[Any, Any]]
+
 
 class ConverterNode(Node):
-    """Convert every orientation on ``input`` into the typed outputs, with diagnostics."""
+    """
+    Convert every orientation on ``input`` into the typed outputs, with diagnostics.
+
+    :param typed: subscribe to message objects and take the typed path for every message,
+        not the raw-CDR path (tests and benchmarks only; the outputs are the same).
+    """
 
     def __init__(self, node_name: str = 'rot_convert', *,
-                 start_up_warnings: Sequence[str] = (), **kwargs: Any) -> None:
+                 start_up_warnings: Sequence[str] = (), typed: bool = False,
+                 **kwargs: Any) -> None:
         super().__init__(node_name, **kwargs)
+        self._typed = typed
+        self._raw_messages = 0
+        self._typed_messages = 0
         self._declare_parameters()
         for warning in start_up_warnings:
             self.get_logger().warning(warning)
@@ -81,7 +106,9 @@ class ConverterNode(Node):
         self._settings = settings_from_values(self._values)
         self._batch = self._input_type in BATCH_INPUT_TYPES
         self._spec = None if self._batch else messages.INPUTS[self._input_type]
-        self._stream = OrientationStream('quaternion' if self._batch else self._spec.kind)
+        self._kind = 'quaternion' if self._batch else self._spec.kind
+        self._read = None if self._batch else cdr.READERS[self._input_type]
+        self._stream = OrientationStream(self._kind)
         self._counters = ConversionCounters()
         self._last_reject_log: Dict[str, float] = {}
         self._suppressed: Dict[str, int] = {}
@@ -143,11 +170,14 @@ class ConverterNode(Node):
             self._pub_matrix = publisher(Float64MultiArray, '~/matrix')
             self._out = messages.OutputMessages()
         self._pub_singularity = publisher(DiagnosticArray, '~/singularity')
+        if self._batch:
+            callback = self.on_pose_array
+        else:
+            callback = self.on_input if self._typed else self.on_raw
         self._subscription = self.create_subscription(
-            PoseArray if self._batch else self._spec.msg_type, 'input',
-            self.on_pose_array if self._batch else self.on_input, input_qos,
+            PoseArray if self._batch else self._spec.msg_type, 'input', callback, input_qos,
             event_callbacks=SubscriptionEventCallbacks(
-                incompatible_qos=self.on_input_incompatible_qos), raw=self._batch)
+                incompatible_qos=self.on_input_incompatible_qos), raw=not self._typed)
 
     def _publishers_by_topic(self) -> Dict[str, Any]:
         """Return the output publishers by their resolved topic names."""
@@ -210,15 +240,99 @@ class ConverterNode(Node):
 
     # --- per message --------------------------------------------------------------------
 
+    def on_raw(self, data: bytes) -> None:
+        """Convert one serialized input message and publish its outputs."""
+        for publisher, payload in self.handle_bytes(data):
+            publisher.publish(payload)
+
     def on_input(self, msg: Any) -> None:
-        """Convert one input message and publish its outputs."""
+        """Convert one input message object (typed path) and publish its outputs."""
+        for publisher, payload in self.handle_message(msg):
+            publisher.publish(payload)
+
+    def handle_bytes(self, data: bytes) -> Published:
+        """
+        Convert one serialized input message; return what it publishes, in order.
+
+        Little-endian plain CDR is read and written as bytes (the outputs copy the input's
+        header bytes); any other encoding is deserialized by rclpy and goes to
+        :meth:`handle_message`. Bytes that are no serialized message of the input type are
+        rejected with reason ``malformed``.
+        """
+        counters = self._counters
+        try:
+            reading = self._read(data)
+        except RotationError as error:      # malformed, or matrix input without 9 values
+            counters.received += 1
+            self._raw_messages += 1
+            return [self._rejection(self._no_header(), error)]
+        if reading is None:
+            try:
+                msg = cdr.deserialize(data, self._spec.msg_type)
+            except RotationError as error:
+                counters.received += 1
+                self._typed_messages += 1
+                return [self._rejection(self._no_header(), error)]
+            return self.handle_message(msg)
+        counters.received += 1
+        self._raw_messages += 1
+        if reading.covariance0 == -1.0:     # an Imu without orientation (REP 145)
+            counters.skipped_no_orientation += 1
+            return []
+        settings = self._settings
+        kind = self._kind
+        values = reading.values
+        if kind == 'quaternion':
+            value = quaternion_from_xyzw(values)
+        elif kind == 'matrix':
+            value = (values[0:3], values[3:6], values[6:9])
+        else:
+            value = values
+        header = reading.header
+        if header is None:                  # matrix input: the node's stamp and frame_id
+            sec, nanosec = self.get_clock().now().seconds_nanoseconds()
+            header = cdr.header_bytes(sec, nanosec, settings.frame_id)
+        try:
+            conversion = self._stream.convert(value, settings.stream)
+        except RotationError as error:
+            if kind == 'quaternion':
+                error = in_ros_order(error, value)
+            return [self._rejection(_header_msg(header), error)]
+        report = conversion.report
+        counters.record(report)
+        outputs = settings.outputs
+        prefix = cdr.stamped_prefix(header)
+        published = []
+        if 'quaternion' in outputs:
+            q = conversion.quaternion
+            published.append((self._pub_quaternion,
+                              cdr.quaternion_stamped(prefix, q[1], q[2], q[3], q[0])))
+        if 'euler' in outputs:
+            e = euler_in_unit(conversion.euler, settings.stream.angle_unit)
+            published.append((self._pub_euler, cdr.vector3_stamped(prefix, e[0], e[1], e[2])))
+        if 'axis_angle' in outputs:
+            r = conversion.rotation_vector
+            published.append((self._pub_axis_angle,
+                              cdr.vector3_stamped(prefix, r[0], r[1], r[2])))
+        if 'matrix' in outputs:
+            published.append((self._pub_matrix, cdr.matrix_3x3(conversion.matrix)))
+        if report.level != Level.OK:
+            header_msg = _header_msg(header)
+            published.append((self._pub_singularity, messages.diagnostic_array(
+                header_msg, messages.singularity_status(
+                    self._status_name, header_msg.frame_id, report, self._input_type))))
+        return published
+
+    def handle_message(self, msg: Any) -> Published:
+        """Convert one input message object (the typed path); return what it publishes."""
         settings = self._settings
         counters = self._counters
         counters.received += 1
+        self._typed_messages += 1
         spec = self._spec
         if self._input_type == 'imu' and not messages.imu_has_orientation(msg):
             counters.skipped_no_orientation += 1
-            return
+            return []
         if spec.has_header:
             header = msg.header
         else:
@@ -230,30 +344,42 @@ class ConverterNode(Node):
         except RotationError as error:
             if spec.kind == 'quaternion':
                 error = in_ros_order(error, value)
-            self._reject(header, header.frame_id, error)
-            return
+            return [self._rejection(header, error)]
         report = conversion.report
         counters.record(report)
         outputs = settings.outputs
         out = self._out
+        published = []
         if 'quaternion' in outputs:
-            self._pub_quaternion.publish(out.quaternion(header, conversion.quaternion))
+            published.append((self._pub_quaternion, out.quaternion(header, conversion.quaternion)))
         if 'euler' in outputs:
-            self._pub_euler.publish(out.euler(
-                header, euler_in_unit(conversion.euler, settings.stream.angle_unit)))
+            published.append((self._pub_euler, out.euler(
+                header, euler_in_unit(conversion.euler, settings.stream.angle_unit))))
         if 'axis_angle' in outputs:
-            self._pub_axis_angle.publish(out.axis_angle(header, conversion.rotation_vector))
+            published.append((self._pub_axis_angle,
+                              out.axis_angle(header, conversion.rotation_vector)))
         if 'matrix' in outputs:
-            self._pub_matrix.publish(messages.matrix_multiarray(conversion.matrix))
+            published.append((self._pub_matrix, messages.matrix_multiarray(conversion.matrix)))
         if report.level != Level.OK:
-            self._pub_singularity.publish(messages.diagnostic_array(
+            published.append((self._pub_singularity, messages.diagnostic_array(
                 header, messages.singularity_status(
-                    self._status_name, header.frame_id, report, self._input_type)))
+                    self._status_name, header.frame_id, report, self._input_type))))
+        return published
+
+    def _no_header(self) -> Header:
+        """Return the header of an input whose own cannot be read: the node's, for matrix."""
+        if self._spec.has_header:
+            return Header()
+        return Header(stamp=self.get_clock().now().to_msg(), frame_id=self._settings.frame_id)
 
     def on_pose_array(self, data: bytes) -> None:
         """Convert the N orientations of one serialized PoseArray in one batch call."""
         settings = self._settings
         counters = self._counters
+        if data[:2] == cdr.CDR_LE:
+            self._raw_messages += 1
+        else:
+            self._typed_messages += 1
         try:
             view = messages.read_pose_array(data)
         except ValueError as error:
@@ -294,6 +420,14 @@ class ConverterNode(Node):
             self._status_name, hardware_id, error, self._input_type)))
         self._log_reject(error)
 
+    def _rejection(self, header: Header, error: RotationError) -> Tuple[Any, Any]:
+        """Count and log a rejected input; return its ``~/singularity`` publication."""
+        self._counters.reject(error.reason)
+        self._log_reject(error)
+        return (self._pub_singularity, messages.diagnostic_array(
+            header, messages.rejected_status(
+                self._status_name, header.frame_id, error, self._input_type)))
+
     def _log_reject(self, error: RotationError) -> None:
         """Log a rejected input, at most once per REJECT_LOG_PERIOD per reason."""
         now = time.monotonic()
@@ -314,6 +448,8 @@ class ConverterNode(Node):
         settings = self._settings
         stream = settings.stream
         self._counters.fill(status, self._rate.sample(self._counters.received))
+        status.add('raw CDR messages', self._raw_messages)
+        status.add('typed messages', self._typed_messages)
         self._graph.fill(status)
         status.add('input type', self._input_type)
         status.add('input topic', self._subscription.topic_name)
@@ -330,6 +466,13 @@ class ConverterNode(Node):
         self._updater.destroy()
         self._graph.destroy()
         super().destroy_node()
+
+
+def _header_msg(header: bytes) -> Header:
+    """Return a serialized Header (as the raw path copies it) as a message."""
+    reading = cdr.Reading(header, (), None)
+    sec, nanosec = reading.stamp
+    return Header(stamp=Time(sec=sec, nanosec=nanosec), frame_id=reading.frame_id)
 
 
 def usage() -> str:
