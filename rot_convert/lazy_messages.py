@@ -10,12 +10,11 @@ QuaternionStamped and Vector3Stamped imports those two modules and their members
 
 ``from geometry_msgs.msg import X``, ``geometry_msgs.msg.X``, ``dir()`` and ``import *``
 give what the generated package gives. A package already imported is left as it is.
-Nothing is imported by :func:`install` itself.
+Nothing is imported by :func:`install` itself (not even ``importlib.abc``, whose
+``importlib.resources`` costs 20 ms: the finder and the loader follow the protocols).
 """
 
 import importlib
-from importlib.abc import Loader
-from importlib.abc import MetaPathFinder
 from importlib.machinery import ModuleSpec
 from importlib.machinery import PathFinder
 import re
@@ -38,10 +37,10 @@ def _names(source: str, package: str) -> Optional[Dict[str, str]]:
     return found if found and len(found) == len(lines) else None
 
 
-class _LazyLoader(Loader):
+class _LazyLoader:
     """Create the package module and bind names to their submodules on first access."""
 
-    def __init__(self, loader: Loader, names: Dict[str, str]) -> None:
+    def __init__(self, loader: Any, names: Dict[str, str]) -> None:
         self._loader = loader
         self._names = names
 
@@ -70,7 +69,7 @@ class _LazyLoader(Loader):
         module.__all__ = sorted(names)
 
 
-class _LazyFinder(MetaPathFinder):
+class _LazyFinder:
     """Find the packages of :data:`PACKAGES` with a :class:`_LazyLoader`."""
 
     def __init__(self, packages: Sequence[str]) -> None:
