@@ -42,7 +42,7 @@ from support.raw_path import valid_payload
 from support.raw_path import VALUES
 
 ALL_OUTPUTS = ['quaternion', 'euler', 'axis_angle', 'matrix']
-SETTINGS = settings(max_examples=200, deadline=None, derandomize=True,
+SETTINGS = settings(max_examples=500, deadline=None, derandomize=True,
                     suppress_health_check=[HealthCheck.too_slow])
 options = st.fixed_dictionaries({
     'euler_sequence': st.sampled_from(SEQUENCES),
@@ -93,6 +93,7 @@ def typed_result(node: ConverterNode, data: bytes) -> list:
 def test_raw_path_equals_typed_path(input_type: str, pair: Tuple[Any, Any]) -> None:
     raw, typed = pair
     header_copied = messages.INPUTS[input_type].has_header
+    examples = []
 
     @SETTINGS
     @given(values=VALUES[input_type], sec=secs, nanosec=nanosecs, frame_id=frame_ids,
@@ -100,6 +101,7 @@ def test_raw_path_equals_typed_path(input_type: str, pair: Tuple[Any, Any]) -> N
            chosen=options)
     def check(values: Any, sec: int, nanosec: int, frame_id: str, child: str,
               covariance0: float, chosen: dict) -> None:
+        examples.append(values)
         changes = [Parameter(key, value=value) for key, value in chosen.items()]
         for node in (raw, typed):
             assert all(r.successful for r in node.set_parameters(changes))
@@ -115,6 +117,7 @@ def test_raw_path_equals_typed_path(input_type: str, pair: Tuple[Any, Any]) -> N
                     assert payload[4:4 + len(header)] == header
 
     check()
+    assert len(examples) >= 500
     assert typed._raw_messages == 0 and raw._typed_messages == 0
     assert raw._raw_messages == typed._typed_messages == raw._counters.received > 0
 
