@@ -13,9 +13,10 @@ system under test (SUT), whose outputs a sink process counts and times. Systems:
 - ``raw_relay3``: raw subscription, three ``publish(bytes)`` of outputs built from the input
   bytes, EventsExecutor: the limit of any Python node with three outputs;
 - ``equal_relay``: a relay publishing the converter's default outputs without converting;
-- ``converter``: the installed ``converter`` with its default outputs;
-- ``converter_raw``: the converter with :data:`CONVERTER_RAW_PARAMETERS` (the raw-CDR path;
-  the same node as ``converter`` until the node has that path) and ``--raw-param``;
+- ``converter``: the converter on its typed path (``bench/typed_converter.py``:
+  ``ConverterNode(typed=True)``, message objects in and out): the previous converter;
+- ``converter_raw``: the installed ``converter`` (raw-CDR path) with its default outputs,
+  :data:`CONVERTER_RAW_PARAMETERS` and ``--raw-param``;
 - ``equal_relay_matrix`` and ``converter_all_matrix``: matrix input, all four outputs.
 
 Each system runs ``--rounds`` ladders, the systems alternating, and keeps its best. One sink
@@ -61,9 +62,10 @@ DEFAULT_OUTPUTS = ('quaternion', 'euler', 'axis_angle')
 #: A start slower than this waited for a periodic discovery announcement (3 s in Fast DDS).
 SLOW_DISCOVERY_S = 2.0
 ALL_OUTPUTS = ('quaternion', 'euler', 'axis_angle', 'matrix')
-#: Parameters that turn the converter's raw-CDR path on, for ``converter_raw``. Empty until
-#: the node has that path: then ``converter_raw`` is the same node as ``converter``.
+#: Extra parameters of ``converter_raw`` (the installed converter, whose path is raw CDR).
 CONVERTER_RAW_PARAMETERS: Dict[str, str] = {}
+#: The converter on its typed path (the previous converter), for ``converter``.
+TYPED_CONVERTER = [sys.executable, os.path.join(HERE, 'typed_converter.py')]
 
 
 class Child:
@@ -204,9 +206,10 @@ class System:
 
 
 def _converter_argv(input_type: str, outputs: tuple, executor: Optional[str],
-                    extra: Optional[Dict[str, str]] = None) -> List[str]:
+                    extra: Optional[Dict[str, str]] = None,
+                    program: Optional[List[str]] = None) -> List[str]:
     """Return the command line of the installed converter under the benchmark's QoS."""
-    argv = [CONVERTER, '--ros-args']
+    argv = list(program or [CONVERTER]) + ['--ros-args']
     if os.path.exists(PARAMS):
         argv += ['--params-file', PARAMS]
     overrides = {
@@ -255,8 +258,8 @@ def make_systems(executor: Optional[str], poses: int,
             relay + ['--mode', 'equal'], 'equal-output relay (3 outputs)'),
         'converter': System(
             'converter', 'quaternion', stamped('/rot_convert', DEFAULT_OUTPUTS),
-            _converter_argv('quaternion', DEFAULT_OUTPUTS, executor),
-            'converter, default outputs'),
+            _converter_argv('quaternion', DEFAULT_OUTPUTS, executor, program=TYPED_CONVERTER),
+            'converter, typed path (the previous converter), default outputs'),
         'converter_raw': System(
             'converter_raw', 'quaternion', stamped('/rot_convert', DEFAULT_OUTPUTS),
             _converter_argv('quaternion', DEFAULT_OUTPUTS, executor, raw_parameters),
@@ -264,7 +267,7 @@ def make_systems(executor: Optional[str], poses: int,
         'converter_single': System(
             'converter_single', 'quaternion', stamped('/rot_convert', DEFAULT_OUTPUTS),
             _converter_argv('quaternion', DEFAULT_OUTPUTS, 'single'),
-            'converter, default outputs, executor single'),
+            'converter (raw-CDR path), default outputs, executor single'),
         'equal_relay_matrix': System(
             'equal_relay_matrix', 'matrix', stamped('/bench_relay', ALL_OUTPUTS),
             relay + ['--mode', 'equal', '--input-type', 'matrix', '--outputs',
