@@ -1,7 +1,8 @@
 """
 The message boundary: ROS messages in, core values out, and back; no node involved.
 
-This is the one place that knows ROS message layouts: where each input type carries its
+This is the one place that knows ROS message objects (their serialized layouts are in
+:mod:`rot_convert.cdr`, the node's raw path): where each input type carries its
 orientation, how each output message is filled, and the ROS quaternion order (x, y, z, w)
 against the core's (w, x, y, z). Everything here is a plain function of its arguments (or a
 small object holding reused messages), so it is tested without DDS; it is on the
