@@ -28,6 +28,7 @@ from typing import Dict, List
 
 import numpy as np
 import pytest
+from rot_convert import cdr
 from rot_convert import messages
 from rot_convert.core.errors import RotationError
 from rot_convert.runtime import enclave_from_args
@@ -89,7 +90,7 @@ def newest_status(harness: Harness, diagnostics: list, node: str, predicate,
 
 # -- the message boundary: raw CDR readers -------------------------------------------------
 
-def test_matrix_from_cdr_matches_the_typed_path() -> None:
+def test_matrix_input_read_from_bytes_matches_the_typed_path() -> None:
     """Same values bit for bit and the same shape error as the typed Float64MultiArray."""
     from rclpy.serialization import serialize_message
     from std_msgs.msg import Float64MultiArray
@@ -108,11 +109,10 @@ def test_matrix_from_cdr_matches_the_typed_path() -> None:
         msg = Float64MultiArray(layout=MultiArrayLayout(dim=dims, data_offset=offset),
                                 data=values)
         outcomes = []
-        for read in (lambda: messages.matrix_from_multiarray(msg),
-                     lambda: messages.matrix_from_cdr(serialize_message(msg))):
+        for read in (lambda: [v for row in messages.matrix_from_multiarray(msg) for v in row],
+                     lambda: cdr.read_float64_multiarray(serialize_message(msg)).values):
             try:
-                rows = read()
-                outcomes.append(struct.pack('<9d', *[v for row in rows for v in row]))
+                outcomes.append(struct.pack('<9d', *read()))
             except RotationError as error:
                 outcomes.append((str(error), error.reason))
         assert outcomes[0] == outcomes[1]
@@ -120,13 +120,13 @@ def test_matrix_from_cdr_matches_the_typed_path() -> None:
     assert converted > 500
     big = multiarray_cdr(np.zeros(10 ** 6))
     with pytest.raises(RotationError, match='got 1000000 values') as error:
-        messages.matrix_from_cdr(big)
+        cdr.read_float64_multiarray(big)
     assert error.value.reason == 'shape'
     good = multiarray_cdr(np.arange(9.0))
     for cut in (0, 2, 5, 8, 12, len(good) - 1):
         with pytest.raises(RotationError) as error:
-            messages.matrix_from_cdr(good[:cut] if cut else b'\x00\x01\x00\x00')
-        assert error.value.reason == 'shape'
+            cdr.read_float64_multiarray(good[:cut] if cut else b'\x00\x01\x00\x00')
+        assert error.value.reason == 'malformed'
 
 
 def test_pose_array_length_reads_the_header_only() -> None:
