@@ -1,7 +1,7 @@
 """
 Import each message class of a ROS message package on first use, not the whole package.
 
-A generated ``<package>/msg/__init__.py`` imports every message module of the package: for
+The generated ``__init__`` of a message package imports every message module of it: for
 ``geometry_msgs.msg`` that is 30 modules, and the three with covariance arrays import numpy,
 which costs more than rclpy itself at start-up. :func:`install` puts a finder in
 ``sys.meta_path`` that gives those packages a module whose names resolve on first access
@@ -30,7 +30,7 @@ _LINE = re.compile(r'^from (?P<package>[\w.]+)\.(?P<module>_\w+) import (?P<name
 
 
 def _names(source: str, package: str) -> Optional[Dict[str, str]]:
-    """Return {class name: submodule} of a generated ``msg/__init__.py``, None if not one."""
+    """Return {class name: submodule} of a generated package ``__init__``, None if not one."""
     found = {m['name']: m['module'] for m in _LINE.finditer(source)
              if m['package'] == package}
     lines = [line for line in source.splitlines() if line.strip()]

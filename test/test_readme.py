@@ -49,16 +49,21 @@ def inline_make_targets(text: str) -> List[str]:
 
 
 LINES = bash_lines(README.read_text())
-ROS2_RUN = [line for line in LINES if line.startswith('ros2 run ')]
-OTHER = [line for line in LINES
-         if not line.startswith(('make ', 'colcon ', 'source ', 'ros2 '))]
+#: The Security section's lines: sros2 (not on PyPI) makes the keystore; the node under it.
+SECURITY = [line for line in LINES if 'ROS_SECURITY' in line or 'security' in line.split()[:2]
+            or '--enclave' in line]
+ROS2_RUN = [line for line in LINES if line.startswith('ros2 run ') and line not in SECURITY]
+OTHER = [line for line in LINES if line not in SECURITY
+         and not line.startswith(('make ', 'colcon ', 'source ', 'ros2 '))]
 
 
 def test_the_readme_has_the_lines_this_test_knows() -> None:
     assert LINES[:2] == ['make run', 'make test']
     assert ROS2_RUN, 'the README has no ros2 run line'
     assert all(line.startswith(('make ', 'colcon ', 'source ', 'ros2 run ', '.venv/bin/'))
-               for line in LINES), LINES
+               for line in LINES if line not in SECURITY), LINES
+    assert [line.split()[:2] for line in SECURITY[:2]] == [['ros2', 'security']] * 2
+    assert SECURITY[2].startswith('export ') and SECURITY[3].startswith('ros2 run ')
 
 
 @pytest.mark.parametrize('target', sorted(set(
@@ -128,3 +133,23 @@ def test_other_lines_run_as_written(line: str) -> None:
     assert 'Traceback' not in result.stderr, result.stderr[-2000:]
     if ' bag ' in line:
         assert result.returncode == 1 and 'rejected' in result.stdout
+
+
+def test_the_security_lines_end_in_one_line_without_security(ros_domain: int,
+                                                             tmp_path: Path) -> None:
+    # The keystore comes from sros2, which a ROS 2 installation with security has and the
+    # PyPI wheels do not; what the README's node line does here is what its Security section
+    # says: one line on stderr and exit status 2, since this middleware has no DDS security.
+    keystore = tmp_path / 'keystore'
+    (keystore / 'enclaves' / 'rot_convert').mkdir(parents=True)
+    exports = dict(word.split('=', 1) for word in shlex.split(SECURITY[2])[1:])
+    exports['ROS_SECURITY_KEYSTORE'] = str(keystore)
+    words = shlex.split(SECURITY[3])
+    assert words[:4] == ['ros2', 'run', 'rot_convert', 'converter']
+    result = subprocess.run(
+        ['install/rot_convert/lib/rot_convert/converter', *words[4:]], cwd=ROOT,
+        env=ros_env(ros_domain, extra=exports), capture_output=True, text=True, timeout=60)
+    errors = [line for line in result.stderr.splitlines() if 'error' in line]
+    assert result.returncode == 2, result.stderr
+    assert len(errors) == 1 and 'security' in errors[0], result.stderr
+    assert 'Traceback' not in result.stderr
