@@ -190,10 +190,11 @@ PARAMETERS = {
     'diagnostics_period': (1.0, _descriptor(
         'seconds between two /diagnostics messages (REP 107: about 1)', _DOUBLE,
         floating_point_range=_float_range(0.01, 3600.0))),
-    'executor': ('events', _descriptor(
-        'executor the node spins in: events (rclpy.experimental.EventsExecutor, least CPU per '
-        'message) or single (SingleThreadedExecutor)', _STRING, read_only=True,
-        constraints=', '.join(EXECUTORS))),
+    'executor': ('single', _descriptor(
+        'executor the node spins in: single (SingleThreadedExecutor: stays responsive and '
+        'bounded under overload) or events (rclpy.experimental.EventsExecutor: less CPU per '
+        'message, but its event queue grows under sustained overload)', _STRING,
+        read_only=True, constraints=', '.join(EXECUTORS))),
     'max_batch_size': (100000, _descriptor(
         'largest PoseArray (poses) converted; a larger one is rejected as too_large '
         'unconverted (pose_array input; about 550 bytes of memory per pose)', _INTEGER,

@@ -469,8 +469,14 @@ def _overload(ros_processes, ros_executor, ros_context, tmp_path: Path, burst: f
 
     node = ros_processes.start('converter', *converter_args(
         'ov', '/ov/input', input_qos='sensor_data', input_qos_depth=OVERLOAD_INPUT_DEPTH,
-        outputs='[quaternion]', diagnostics_period=DIAGNOSTICS_PERIOD,
-        executor=os.environ.get('ROT_CONVERT_OVERLOAD_EXECUTOR', 'events')))
+        # A deep reliable output history: the test's sink, on the same two cores, lags
+        # behind the node after the burst and must still get every calm-phase output.
+        output_qos_depth=5000,
+        # Every output: the most work per message, so that twice the node's lossless rate
+        # stays within what the test's publisher can send.
+        outputs='[quaternion, euler, axis_angle, matrix]', diagnostics_period=DIAGNOSTICS_PERIOD,
+        **({'executor': os.environ['ROT_CONVERT_OVERLOAD_EXECUTOR']}
+           if 'ROT_CONVERT_OVERLOAD_EXECUTOR' in os.environ else {})))
     harness = Harness(ros_executor, ros_context, timeout=30.0)
     diagnostics = harness.collect(DiagnosticArray, '/diagnostics', reliable_qos(10000))
     client = harness.node.create_client(GetParameters, '/ov/get_parameters')
