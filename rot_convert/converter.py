@@ -51,6 +51,7 @@ from rot_convert import cdr
 from rot_convert import messages
 from rot_convert.core.errors import RotationError
 from rot_convert.core.quaternion import quaternion_from_xyzw
+from rot_convert.core.quaternion import xyzw_from_quaternion
 from rot_convert.core.report import Level
 from rot_convert.core.stream import euler_in_unit
 from rot_convert.core.stream import OrientationStream
@@ -315,9 +316,8 @@ class ConverterNode(Node):
         prefix = cdr.stamped_prefix(header)
         published = []
         if 'quaternion' in outputs:
-            q = conversion.quaternion
-            published.append((self._pub_quaternion,
-                              cdr.quaternion_stamped(prefix, q[1], q[2], q[3], q[0])))
+            published.append((self._pub_quaternion, cdr.quaternion_stamped(
+                prefix, *xyzw_from_quaternion(conversion.quaternion))))
         if 'euler' in outputs:
             e = euler_in_unit(conversion.euler, settings.stream.angle_unit)
             published.append((self._pub_euler, cdr.vector3_stamped(prefix, e[0], e[1], e[2])))
