@@ -656,9 +656,13 @@ def _soak(ros_processes, ros_executor, ros_context, tmp_path: Path, types: tuple
     from diagnostic_msgs.msg import DiagnosticArray
 
     rate = 1000.0
+    # Three converters at 1 kHz at once on two shared cores: each on the EventsExecutor, the
+    # one that takes the most messages a second (the soak holds loss and memory of every
+    # input type over time; overload is test_overload's, on the default executor).
     nodes = {t: ros_processes.start('converter', *converter_args(
         f'soak_{t}', f'/soak_{t}/input', input_type=t, input_qos='reliable',
-        input_qos_depth=SOAK_DEPTH, output_qos_depth=SOAK_DEPTH)) for t in types}
+        input_qos_depth=SOAK_DEPTH, output_qos_depth=SOAK_DEPTH, executor='events'))
+        for t in types}
     # The EventsExecutor: the SingleThreadedExecutor rebuilds its wait set for every
     # message and cannot take 3 kHz on a shared 2-core machine.
     from rclpy.experimental import EventsExecutor
