@@ -67,6 +67,7 @@ import struct
 from typing import Any, Callable, Dict, NamedTuple, Optional, Sequence, Tuple
 
 from rot_convert.core.errors import RotationError
+from rot_convert.core.matrix import row_major_count_error
 
 #: First two bytes of the encapsulation header of little-endian plain CDR (XCDR1).
 CDR_LE = b'\x00\x01'
@@ -265,9 +266,7 @@ def read_float64_multiarray(data: bytes) -> Optional[Reading]:
             raise MalformedMessage(
                 f'serialized {_MULTIARRAY} with {count} values in a {n - 4}-byte body')
     if count - offset != 9:
-        raise RotationError(
-            'expected a 3x3 matrix as 9 row-major values, '
-            f'got {max(count - offset, 0)} values', 'shape')
+        raise row_major_count_error(count - offset)
     return _new(Reading, (None, _D9.unpack_from(data, at + 8 * offset), None))
 
 

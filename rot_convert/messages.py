@@ -48,6 +48,7 @@ from geometry_msgs.msg import Vector3
 from geometry_msgs.msg import Vector3Stamped
 from rot_convert.core.convert import Conversion
 from rot_convert.core.errors import RotationError
+from rot_convert.core.matrix import matrix_from_row_major
 from rot_convert.core.quaternion import quaternion_from_xyzw
 from rot_convert.core.quaternion import xyzw_from_quaternion
 from rot_convert.core.report import Level
@@ -111,15 +112,7 @@ def matrix_from_multiarray(msg: Float64MultiArray) -> tuple:
     ``layout.data_offset`` is honoured; anything but exactly 9 values after it is rejected
     with a :class:`RotationError` of reason ``shape``.
     """
-    data = msg.data
-    offset = msg.layout.data_offset
-    count = len(data) - offset
-    if count != 9:
-        raise RotationError(
-            f'expected a 3x3 matrix as 9 row-major values, got {max(count, 0)} values',
-            'shape')
-    d = data[offset:offset + 9]
-    return ((d[0], d[1], d[2]), (d[3], d[4], d[5]), (d[6], d[7], d[8]))
+    return matrix_from_row_major(msg.data, msg.layout.data_offset)
 
 
 class InputSpec(NamedTuple):

@@ -26,6 +26,7 @@ from typing import Any, Callable, Dict, List, Optional, Sequence, Tuple
 from rot_convert.bag import cdr
 from rot_convert.core.errors import REASONS
 from rot_convert.core.errors import RotationError
+from rot_convert.core.matrix import matrix_from_row_major
 from rot_convert.core.report import Level
 from rot_convert.core.report import SingularityReport
 from rot_convert.core.stream import euler_in_unit
@@ -363,13 +364,7 @@ def matrix_rows(offset: int, values: Sequence[float]) -> tuple:
 
     :raises RotationError: reason ``shape`` for anything but exactly 9 values.
     """
-    count = len(values) - offset
-    if count != 9:
-        raise RotationError(
-            f'expected a 3x3 matrix as 9 row-major values, got {max(count, 0)} values',
-            'shape')
-    d = values[offset:offset + 9]
-    return ((d[0], d[1], d[2]), (d[3], d[4], d[5]), (d[6], d[7], d[8]))
+    return matrix_from_row_major(values, offset)
 
 
 def safe_frame_name(child: bytes) -> str:

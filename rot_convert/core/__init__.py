@@ -40,6 +40,7 @@ from rot_convert.core.euler import unwrap_euler
 from rot_convert.core.matrix import check_matrix
 from rot_convert.core.matrix import determinant
 from rot_convert.core.matrix import hat
+from rot_convert.core.matrix import matrix_from_row_major
 from rot_convert.core.matrix import nearest_rotation
 from rot_convert.core.matrix import orthonormality_error
 from rot_convert.core.matrix import vee
@@ -71,8 +72,8 @@ __all__ = [
     'determinant', 'euler_from_matrix', 'euler_from_matrix_with_margin',
     'euler_from_quaternion', 'euler_from_quaternion_with_margin', 'hat',
     'left_compound_matrix', 'matrix_from_axis_angle', 'matrix_from_euler',
-    'matrix_from_quaternion', 'matrix_from_rotation_vector', 'nearest_rotation',
-    'orthonormality_error', 'parse_sequence', 'quaternion_conjugate',
+    'matrix_from_quaternion', 'matrix_from_rotation_vector', 'matrix_from_row_major',
+    'nearest_rotation', 'orthonormality_error', 'parse_sequence', 'quaternion_conjugate',
     'quaternion_from_axis_angle', 'quaternion_from_euler', 'quaternion_from_matrix',
     'quaternion_from_rotation_vector', 'quaternion_inverse', 'quaternion_multiply',
     'quaternion_norm', 'right_compound_matrix', 'rotate_vector', 'rotation_vector_from_matrix',

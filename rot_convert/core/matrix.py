@@ -243,7 +243,30 @@ def _check_matrix_slow(R, orthonormality_tolerance: float,
     return M, err, det
 
 
+def row_major_count_error(count: int) -> RotationError:
+    """Return the ``shape`` error of ``count`` values given for a 3x3 matrix."""
+    return RotationError(
+        f'expected a 3x3 matrix as 9 row-major values, got {max(count, 0)} values', 'shape')
+
+
+def matrix_from_row_major(values, offset: int = 0) -> tuple:
+    """
+    Return the 9 values after ``offset`` of a flat row-major array as three rows.
+
+    This is how a matrix arrives in a ROS Float64MultiArray (``layout.data_offset``, then
+    the data); the rows are not checked here (:func:`check_matrix` does that).
+
+    :raises RotationError: ``'shape'`` for anything but exactly 9 values after ``offset``.
+    """
+    count = len(values) - offset
+    if count != 9:
+        raise row_major_count_error(count)
+    d = values[offset:offset + 9]
+    return ((d[0], d[1], d[2]), (d[3], d[4], d[5]), (d[6], d[7], d[8]))
+
+
 __all__ = [
-    'check_matrix', 'determinant', 'hat', 'matrix_multiply', 'matrix_transpose',
-    'nearest_rotation', 'orthonormality_error', 'vee',
+    'check_matrix', 'determinant', 'hat', 'matrix_from_row_major', 'matrix_multiply',
+    'matrix_transpose', 'nearest_rotation', 'orthonormality_error', 'row_major_count_error',
+    'vee',
 ]
