@@ -33,6 +33,7 @@ from rclpy.qos import HistoryPolicy
 from rclpy.qos import qos_profile_sensor_data
 from rclpy.qos import QoSProfile
 from rclpy.qos import ReliabilityPolicy
+from rot_convert.executor import WaitSetExecutor
 from rot_convert.params import ConfigurationError
 from rot_convert.params import QOS_NAMES
 
@@ -87,11 +88,15 @@ def spin(node: Node, kind: str = 'single') -> None:
     """
     Spin ``node`` in the executor ``kind`` names until the context shuts down.
 
-    ``single`` is rclpy's SingleThreadedExecutor (what ``rclpy.spin`` runs, here on the
-    node's own context); ``events`` is rclpy.experimental.EventsExecutor, spun with
-    ``spin_once`` in a loop (see the module docstring). Shutting the context down wakes it.
+    ``wait_set`` is :class:`rot_convert.executor.WaitSetExecutor`, the package's own
+    single-threaded loop; ``single`` is rclpy's SingleThreadedExecutor (what ``rclpy.spin``
+    runs, here on the node's own context); ``events`` is rclpy.experimental.EventsExecutor,
+    spun with ``spin_once`` in a loop (see the module docstring). Shutting the context down
+    wakes each of them.
     """
-    if kind == 'events':
+    if kind == 'wait_set':
+        executor = WaitSetExecutor(context=node.context)
+    elif kind == 'events':
         from rclpy.experimental import EventsExecutor
         version = rclpy_version()
         if version != VERIFIED_RCLPY:
@@ -104,6 +109,8 @@ def spin(node: Node, kind: str = 'single') -> None:
         executor = SingleThreadedExecutor(context=node.context)
     try:
         executor.add_node(node)
+        if kind == 'wait_set':
+            executor.spin()
         while node.context.ok():
             executor.spin_once(timeout_sec=0.5)
     finally:

@@ -254,7 +254,7 @@ def test_bad_executor_is_a_configuration_error(ros_context: Any) -> None:
             Parameter('executor', value='threads')])
 
 
-@pytest.mark.parametrize('kind', ['events', 'single'])
+@pytest.mark.parametrize('kind', ['wait_set', 'events', 'single'])
 def test_spin_delivers_messages_and_ends_on_shutdown(ros_context: Any, kind: str) -> None:
     """Spin in the main thread, publish from another, shut the context down: bounded."""
     import threading
