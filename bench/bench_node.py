@@ -244,6 +244,10 @@ def make_systems(executor: Optional[str], poses: int,
             'raw_relay3', 'quaternion', stamped('/bench_relay', DEFAULT_OUTPUTS),
             relay + ['--mode', 'raw3', '--executor', 'events'],
             'raw 3-output relay, EventsExecutor'),
+        'raw_relay3_wait_set': System(
+            'raw_relay3_wait_set', 'quaternion', stamped('/bench_relay', DEFAULT_OUTPUTS),
+            relay + ['--mode', 'raw3', '--executor', 'wait_set'],
+            "raw 3-output relay, the converter's WaitSetExecutor"),
         'relay': System('relay', 'quaternion', ['/bench_relay/out:stamped'],
                         relay + ['--mode', 'plain'], 'plain relay (1 output)'),
         'relay_events': System('relay_events', 'quaternion', ['/bench_relay/out:stamped'],
@@ -973,7 +977,7 @@ def main(argv: Optional[List[str]] = None) -> int:
     parser.add_argument('--latency-rate', type=float, default=1000.0)
     parser.add_argument('--cpu-rate', type=float, default=1000.0)
     parser.add_argument('--startup-repeats', type=int)
-    parser.add_argument('--executor', choices=('single', 'events'),
+    parser.add_argument('--executor', choices=('wait_set', 'single', 'events'),
                         help="converter's executor parameter (default: its own default)")
     parser.add_argument('--sink-executor', choices=('single', 'events'), default='events',
                         help='the sink is faster with the EventsExecutor (spin_once loop)')

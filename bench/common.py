@@ -169,7 +169,11 @@ def now_ns() -> int:
 
 
 def make_executor(kind: str) -> 'object':
-    """Return a SingleThreadedExecutor (``single``) or an EventsExecutor (``events``)."""
+    """Return a SingleThreadedExecutor (``single``), EventsExecutor or WaitSetExecutor."""
+    if kind == 'wait_set':
+        import rclpy
+        from rot_convert.executor import WaitSetExecutor
+        return WaitSetExecutor(context=rclpy.get_default_context())
     if kind == 'events':
         from rclpy.experimental import EventsExecutor
         return EventsExecutor()

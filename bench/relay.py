@@ -102,7 +102,8 @@ def main() -> None:
     parser.add_argument('--mode', choices=('plain', 'equal', 'raw3'), default='plain')
     parser.add_argument('--input-type', choices=('quaternion', 'matrix'), default='quaternion')
     parser.add_argument('--outputs', default='quaternion,euler,axis_angle')
-    parser.add_argument('--executor', choices=('single', 'events'), default='single')
+    parser.add_argument('--executor', choices=('single', 'events', 'wait_set'),
+                        default='single')
     parser.add_argument('--name', default='bench_relay')
     parser.add_argument('--input-qos', choices=('reliable', 'best_effort'), default='reliable')
     args, _ = parser.parse_known_args()
