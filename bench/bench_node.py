@@ -264,6 +264,10 @@ def make_systems(executor: Optional[str], poses: int,
             'converter', 'quaternion', stamped('/rot_convert', DEFAULT_OUTPUTS),
             _converter_argv('quaternion', DEFAULT_OUTPUTS, executor, program=TYPED_CONVERTER),
             'converter, typed path (the previous converter), default outputs'),
+        'converter_previous': System(
+            'converter_previous', 'quaternion', stamped('/rot_convert', DEFAULT_OUTPUTS),
+            _converter_argv('quaternion', DEFAULT_OUTPUTS, 'events', program=TYPED_CONVERTER),
+            'converter, typed path on the EventsExecutor (the converter before the raw path)'),
         'converter_raw': System(
             'converter_raw', 'quaternion', stamped('/rot_convert', DEFAULT_OUTPUTS),
             _converter_argv('quaternion', DEFAULT_OUTPUTS, executor, raw_parameters),
@@ -756,8 +760,10 @@ def print_raw_targets(results: Dict[str, dict], startup: Dict[str, dict],
         _ratio(lossless(raw), lossless('raw_relay3')), 0.95, False)
     add('converter_raw lossless / plain relay (EventsExecutor) lossless (reported)',
         _ratio(lossless(raw), lossless('relay_events')), None, False)
-    add('converter_raw CPU / converter CPU @ %g msg/s' % cpu_rate,
+    add('converter_raw CPU / converter CPU @ %g msg/s (typed path, same executor)' % cpu_rate,
         _ratio(cpu(raw), cpu('converter')), 0.7, True)
+    add('converter_raw CPU / previous converter CPU @ %g msg/s (typed path, EventsExecutor)'
+        % cpu_rate, _ratio(cpu(raw), cpu('converter_previous')), 0.7, True)
     add('converter_raw CPU / raw 3-output relay CPU @ %g msg/s' % cpu_rate,
         _ratio(cpu(raw), cpu('raw_relay3')), 1.10, True)
     add('converter_raw p99 / plain relay (EventsExecutor) p99 @ %g msg/s' % latency_rate,
@@ -1012,8 +1018,9 @@ def main(argv: Optional[List[str]] = None) -> int:
         names = ['direct3', 'relay', 'relay_events', 'raw_relay3', 'converter',
                  'converter_raw']
     else:
-        names = ['direct', 'direct3', 'relay', 'relay_events', 'raw_relay3', 'equal_relay',
-                 'equal_relay_events', 'converter', 'converter_raw', 'converter_single',
+        names = ['direct', 'direct3', 'relay', 'relay_events', 'raw_relay3',
+                 'raw_relay3_wait_set', 'equal_relay', 'equal_relay_events', 'converter',
+                 'converter_previous', 'converter_raw', 'converter_single',
                  'equal_relay_matrix', 'converter_all_matrix']
     if not have_converter:
         print('note: %s not built yet; converter systems skipped' % CONVERTER)

@@ -253,9 +253,19 @@ class ConverterNode(Node):
     # --- per message --------------------------------------------------------------------
 
     def on_raw(self, data: bytes) -> None:
-        """Convert one serialized input message and publish its outputs."""
+        """
+        Convert one serialized input message and publish its outputs.
+
+        The payloads are bytes (or, for ``~/singularity``, a message object), so each goes
+        straight to the publisher's handle: ``Publisher.publish`` would only check the type
+        again and guard against a concurrent ``destroy``, which cannot happen while the
+        node's single executor thread is in this callback.
+        """
         for publisher, payload in self.handle_bytes(data):
-            publisher.publish(payload)
+            if type(payload) is bytes:
+                publisher.handle.publish_raw(payload)
+            else:
+                publisher.publish(payload)
 
     def on_input(self, msg: Any) -> None:
         """Convert one input message object (typed path) and publish its outputs."""
