@@ -20,12 +20,10 @@ setup(
     description='Orientation conversions with singularity diagnostics for ROS 2.',
     license='Apache-2.0',
     tests_require=['pytest'],
-    entry_points={
-        'console_scripts': [
-            'converter = rot_convert.converter:main',
-            'demo_source = rot_convert.demo_source:main',
-            'monitor = rot_convert.monitor:main',
-            'rot-convert = rot_convert.cli:main',
-        ],
-    },
+    # Plain scripts, not console_scripts entry points: the wrapper setuptools writes for an
+    # entry point imports importlib.metadata and scans the installed distributions on every
+    # start, about 35 ms of a node's quarter-second start-up. Installed to lib/rot_convert
+    # (setup.cfg), where ``ros2 run`` finds them.
+    scripts=['scripts/converter', 'scripts/demo_source', 'scripts/monitor',
+             'scripts/rot-convert'],
 )

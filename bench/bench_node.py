@@ -40,6 +40,7 @@ Usage (from the repository root, after ``colcon build``)::
 """
 
 import argparse
+import contextlib
 import json
 import os
 import queue
@@ -49,7 +50,7 @@ import subprocess
 import sys
 import threading
 import time
-from typing import Callable, Dict, List, Optional
+from typing import Callable, Dict, Iterator, List, Optional, Tuple
 
 import common
 
@@ -263,7 +264,7 @@ def make_systems(executor: Optional[str], poses: int,
         'converter': System(
             'converter', 'quaternion', stamped('/rot_convert', DEFAULT_OUTPUTS),
             _converter_argv('quaternion', DEFAULT_OUTPUTS, executor, program=TYPED_CONVERTER),
-            'converter, typed path (the previous converter), default outputs'),
+            'converter, typed path (message objects in and out), default outputs'),
         'converter_previous': System(
             'converter_previous', 'quaternion', stamped('/rot_convert', DEFAULT_OUTPUTS),
             _converter_argv('quaternion', DEFAULT_OUTPUTS, 'events', program=TYPED_CONVERTER),
@@ -353,6 +354,19 @@ class Bench:
         sink.line(30)
         source.line(30)
         return source, sink
+
+    @contextlib.contextmanager
+    def running(self, system: System) -> Iterator[Tuple[Child, 'SinkGroup', Child]]:
+        """Start the harness and a fresh system, wait until connected; stop all after."""
+        source, sink = self.harness(system)
+        sut = self.spawn(system.name, system.argv, commands=False)
+        try:
+            self.wait_connected(source, sink, sut)
+            yield source, sink, sut
+        finally:
+            self.stop(sut)
+            self.stop(source)
+            self.stop(sink)
 
     def wait_connected(self, source: Child, sink: Child, sut: Optional[Child],
                        timeout: float = 30.0) -> None:
@@ -837,20 +851,12 @@ def run_latency(bench: Bench, systems: Dict[str, System], names: List[str]) -> D
     runs: Dict[str, List[dict]] = {name: [] for name in names}
     for _ in range(args.latency_repeats):
         for name in names:
-            system = systems[name]
-            source, sink = bench.harness(system)
-            sut = bench.spawn(system.name, system.argv, commands=False)
-            try:
-                bench.wait_connected(source, sink, sut)
+            with bench.running(systems[name]) as (source, sink, sut):
                 time.sleep(0.5)
                 result = bench.rung(source, sink, sut, args.latency_rate, args.seconds)
-                _print_rung(name + ' (latency)', result)
-                if not result['lost'] and result['latency_ms']:
-                    runs[name].append(result['latency_ms'])
-            finally:
-                bench.stop(sut)
-                bench.stop(source)
-                bench.stop(sink)
+            _print_rung(name + ' (latency)', result)
+            if not result['lost'] and result['latency_ms']:
+                runs[name].append(result['latency_ms'])
     summary = {}
     if any(runs.values()):
         print()

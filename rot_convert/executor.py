@@ -24,8 +24,10 @@ the wait itself needs:
   costs more than the rest of a wake together (seven parameter services and seventeen QoS
   events in the converter), so they are in the wait set of a wake at least
   :data:`RARE_PERIOD` after the last wake that had them, and of every wake of an idle node.
-  A request or an event is therefore handled at worst that late, and never lost: both wait
-  in the middleware until they are taken.
+  Once a request has been answered, the services are in every wake for
+  :data:`SERVICE_HOLD` seconds: a client that asks once usually asks again (``ros2 param``,
+  a tuning tool). A request or an event is therefore handled at worst ``RARE_PERIOD`` late,
+  and never lost: both wait in the middleware until they are taken.
 
 It serves nodes made of subscriptions whose callbacks take the message only, timers,
 services and QoS event handlers, all with plain (not ``async``) callbacks: what
@@ -50,6 +52,9 @@ DRAIN_LIMIT = 100
 
 #: Seconds between two wakes whose wait set holds the services and QoS events, at most.
 RARE_PERIOD = 0.05
+
+#: Seconds the services stay in every wake's wait set after a request was answered.
+SERVICE_HOLD = 1.0
 
 
 def _is_plain(callback: Any) -> bool:
@@ -103,6 +108,7 @@ class WaitSetExecutor:
         self._wake = GuardCondition(None, None, context=context)
         self._sigint = SignalHandlerGuardCondition(context=context)
         self._rare_due = 0.0
+        self._services_until = 0.0
         self._signature: Tuple[int, ...] = ()
         self._wait_set: Any = None
         context.on_shutdown(self.wake)
@@ -201,6 +207,7 @@ class WaitSetExecutor:
             else:
                 until_rare = int((self._rare_due - now) * 1e9) + 1
                 timeout = until_rare if timeout_ns < 0 else min(timeout_ns, until_rare)
+            with_services = rare or now < self._services_until
             clear()
             for sub in subscriptions:
                 add_subscription(sub[1])
@@ -208,9 +215,10 @@ class WaitSetExecutor:
                 add_timer(handle)
             add_guard(guards[0])
             add_guard(guards[1])
-            if rare:
+            if with_services:
                 for service in services:
                     add_service(service.handle)
+            if rare:
                 for waitable in events:
                     waitable.add_to_wait_set(wait_set)
             wait(timeout)
@@ -227,10 +235,12 @@ class WaitSetExecutor:
                         if taken is None:
                             break
                         callback(taken[0])
-            if rare:
+            if with_services:
                 for index, service in enumerate(services):
                     if is_ready('service', index):
                         _run_service(service)
+                        self._services_until = monotonic() + SERVICE_HOLD
+            if rare:
                 for waitable in events:
                     if waitable.is_ready(wait_set):
                         _run(waitable.execute(waitable.take_data()))

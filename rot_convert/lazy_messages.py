@@ -22,8 +22,9 @@ import sys
 from types import ModuleType
 from typing import Any, Dict, List, Optional, Sequence
 
-#: The message packages made lazy by :func:`install` (the ones the node's inputs use).
-PACKAGES = ('geometry_msgs.msg', 'sensor_msgs.msg', 'nav_msgs.msg')
+#: The message packages made lazy by :func:`install`: those of the node's inputs and outputs.
+PACKAGES = ('geometry_msgs.msg', 'sensor_msgs.msg', 'nav_msgs.msg', 'std_msgs.msg',
+            'diagnostic_msgs.msg')
 
 _LINE = re.compile(r'^from (?P<package>[\w.]+)\.(?P<module>_\w+) import (?P<name>\w+)\b',
                    re.MULTILINE)

@@ -2,7 +2,8 @@
 What every executable of the package shares at run time: QoS profiles and how to spin.
 
 * :func:`qos_profile`: the QoS profiles named by the ``*_qos`` parameters;
-* :func:`spin`: spin a node in the executor its ``executor`` parameter names;
+* :func:`spin`: spin a node in the executor its ``executor`` parameter names (the
+  converter's default is :class:`rot_convert.executor.WaitSetExecutor`);
 * :func:`spin_node`: initialise rclpy, spin until SIGINT or SIGTERM, clean up, exit 0;
 * :func:`security_mode`: whether DDS security is off, enforced or permissive, as ROS
   reads it from the environment and the ``--enclave`` argument; :func:`spin_node` ends
@@ -16,7 +17,6 @@ and SIGTERM, so :func:`spin` calls that in a loop. On another rclpy version the 
 is still used, and the node says so once in its log.
 """
 
-from importlib import metadata
 import os
 from pathlib import Path
 import signal
@@ -70,6 +70,7 @@ def qos_profile(name: str, depth: int) -> QoSProfile:
 
 def rclpy_version() -> Optional[str]:
     """Return the installed rclpy release (PyPI wheels or a distribution), or None."""
+    from importlib import metadata      # 20 ms of imports, only for the EventsExecutor
     for distribution in ('ros-jazzy-rclpy', 'rclpy'):
         try:
             return metadata.version(distribution)

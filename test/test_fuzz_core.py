@@ -14,7 +14,9 @@ file takes a few seconds; ``pytest -m long`` or ``ROT_CONVERT_FUZZ_EXAMPLES=N`` 
 
 import math
 import os
+from typing import Any
 
+from hypothesis import example
 from hypothesis import given
 from hypothesis import HealthCheck
 from hypothesis import settings
@@ -430,8 +432,24 @@ def batch_cases(draw) -> tuple:
     return kind, rows, sequence, sign, previous
 
 
+def _at_zero_norm(kind: str, row: Any, batch_reason: str, scalar_reason: str) -> bool:
+    """
+    Return True for a quaternion whose norm is within 2 ulp of ZERO_NORM.
+
+    The backends compute the norm 1 ulp apart (core/batch.py says so), so at that boundary
+    one may say ``zero_norm`` and the other ``norm_error``: both reject the row.
+    """
+    from rot_convert.core.quaternion import ZERO_NORM
+    reasons = {batch_reason, scalar_reason}
+    norm = math.sqrt(sum(v * v for v in row))
+    return (kind == 'quaternion' and reasons == {'zero_norm', 'norm_error'}
+            and abs(norm - ZERO_NORM) <= 2 * math.ulp(ZERO_NORM))
+
+
 @FUZZ
 @given(batch_cases())
+@example(('quaternion', [[1.0205697226874797e-15, 0.0, 9.820981737176275e-13,
+                          1.883670237009169e-13]], 'xyz', 'keep', None))
 def test_batch_rows_agree_with_the_scalar_path(case) -> None:
     from rot_convert.core import batch
     kind, rows, sequence, sign, previous = case
@@ -450,7 +468,9 @@ def test_batch_rows_agree_with_the_scalar_path(case) -> None:
                        previous=None if previous is None else previous[i])
         except RotationError as error:
             assert not result.valid[i], (i, row, 'valid in batch, rejected by the scalar path')
-            assert result.reasons[i] == error.reason, (row, result.reasons[i], error.reason)
+            assert result.reasons[i] == error.reason or _at_zero_norm(
+                kind, row, result.reasons[i], error.reason), (row, result.reasons[i],
+                                                              error.reason)
             assert isinstance(result.errors[i], str) and result.errors[i]
             assert result.level[i] == Level.ERROR
             assert np.isnan(result.quaternion[i]).all() and np.isnan(result.euler[i]).all()

@@ -413,7 +413,7 @@ OVERLOAD_INPUT_DEPTH = 1000
 
 
 #: The steps of the lossless-rate ladder (Hz), each LADDER_STEP_S long, with pauses.
-LADDER = (1000, 2000, 3000, 4000, 5000, 6500, 8000, 10000)
+LADDER = (1000, 2000, 3000, 4000, 5000, 6500, 8000, 10000, 13000, 16000, 20000, 25000)
 LADDER_STEP_S = 2.0
 LADDER_PAUSE_S = 0.6
 
@@ -467,6 +467,10 @@ def _overload(ros_processes, ros_executor, ros_context, tmp_path: Path, burst: f
     from diagnostic_msgs.msg import DiagnosticArray
     from rcl_interfaces.srv import GetParameters
 
+    # The node runs at nice 19: on two shared cores the test's publisher and sink then always
+    # get the CPU they need, so the node is what is overloaded and the sink keeps up with
+    # whatever the node converts (at normal priority the node's default executor outran the
+    # sink, whose lag then showed as the node's latency).
     node = ros_processes.start('converter', *converter_args(
         'ov', '/ov/input', input_qos='sensor_data', input_qos_depth=OVERLOAD_INPUT_DEPTH,
         # A deep reliable output history: the test's sink, on the same two cores, lags
@@ -476,7 +480,8 @@ def _overload(ros_processes, ros_executor, ros_context, tmp_path: Path, burst: f
         # stays within what the test's publisher can send.
         outputs='[quaternion, euler, axis_angle, matrix]', diagnostics_period=DIAGNOSTICS_PERIOD,
         **({'executor': os.environ['ROT_CONVERT_OVERLOAD_EXECUTOR']}
-           if 'ROT_CONVERT_OVERLOAD_EXECUTOR' in os.environ else {})))
+           if 'ROT_CONVERT_OVERLOAD_EXECUTOR' in os.environ else {})),
+        prefix=('nice', '-n', '19'))
     harness = Harness(ros_executor, ros_context, timeout=30.0)
     diagnostics = harness.collect(DiagnosticArray, '/diagnostics', reliable_qos(10000))
     client = harness.node.create_client(GetParameters, '/ov/get_parameters')
@@ -494,7 +499,8 @@ def _overload(ros_processes, ros_executor, ros_context, tmp_path: Path, burst: f
         ladder = ','.join(f'{rate}:{LADDER_STEP_S},0:{LADDER_PAUSE_S}' for rate in (
             200,) + LADDER)
         probe = Script(domain, tmp_path / 'probe.log', 'typed_publisher.py', '--topic',
-                       '/ov/input', '--qos', 'best_effort', '--stamp-now', '--phases', ladder)
+                       '/ov/input', '--qos', 'best_effort', '--stamp-now', '--raw',
+                       '--phases', ladder)
         scripts.append(probe)
         probe.wait('\nsent ', 120.0)
         harness.spin_until(lambda: False, 1.0)
@@ -513,7 +519,8 @@ def _overload(ros_processes, ros_executor, ros_context, tmp_path: Path, burst: f
         # Twice the lossless rate, then half of the lossless rate.
         rate_high, rate_low = 2.0 * rate_lossless, 0.5 * rate_lossless
         publisher = Script(domain, tmp_path / 'pub.log', 'typed_publisher.py', '--topic',
-                           '/ov/input', '--qos', 'best_effort', '--stamp-now', '--start',
+                           '/ov/input', '--qos', 'best_effort', '--stamp-now', '--raw',
+                           '--start',
                            str(probe_sent), '--phases',
                            f'{rate_high:.0f}:{burst},{rate_low:.0f}:{calm}')
         scripts.append(publisher)
@@ -656,12 +663,12 @@ def _soak(ros_processes, ros_executor, ros_context, tmp_path: Path, types: tuple
     from diagnostic_msgs.msg import DiagnosticArray
 
     rate = 1000.0
-    # Three converters at 1 kHz at once on two shared cores: each on the EventsExecutor, the
-    # one that takes the most messages a second (the soak holds loss and memory of every
-    # input type over time; overload is test_overload's, on the default executor).
+    # Three converters at 1 kHz at once on two shared cores, on the default executor (the
+    # soak holds loss and memory of every input type over time; overload is
+    # test_overload's).
     nodes = {t: ros_processes.start('converter', *converter_args(
         f'soak_{t}', f'/soak_{t}/input', input_type=t, input_qos='reliable',
-        input_qos_depth=SOAK_DEPTH, output_qos_depth=SOAK_DEPTH, executor='events'))
+        input_qos_depth=SOAK_DEPTH, output_qos_depth=SOAK_DEPTH))
         for t in types}
     # The EventsExecutor: the SingleThreadedExecutor rebuilds its wait set for every
     # message and cannot take 3 kHz on a shared 2-core machine.

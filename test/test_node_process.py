@@ -123,9 +123,11 @@ def test_installed_converter_end_to_end(ros_processes: ProcessLauncher, ros_cont
     stop_cleanly(process, sig)
 
 
+@pytest.mark.parametrize('executor', ['wait_set', 'single', 'events'])
 @pytest.mark.parametrize('sig', [signal.SIGINT, signal.SIGTERM], ids=['SIGINT', 'SIGTERM'])
-def test_idle_converter_exits_cleanly(ros_processes: ProcessLauncher, sig: int) -> None:
-    process = start_converter(ros_processes)
+def test_idle_converter_exits_cleanly(ros_processes: ProcessLauncher, sig: int,
+                                      executor: str) -> None:
+    process = start_converter(ros_processes, '-p', f'executor:={executor}')
     assert process.wait_for_output('converting quaternion ', START_TIMEOUT), process.output()
     # The venv's .pth hook re-executes Python in place (execve, same pid): the pid Popen
     # gave is the node itself, so the signal goes to the pid alone, not to the group.

@@ -220,6 +220,8 @@ def test_the_node_imports_only_the_message_modules_it_uses() -> None:
         'assert not loaded("sensor_msgs") and not loaded("nav_msgs"), sys.modules\n'
         'assert loaded("geometry_msgs.msg.") == ["geometry_msgs.msg._" + m for m in (\n'
         '    "pose_array", "quaternion", "quaternion_stamped", "vector3", "vector3_stamped")]\n'
+        'assert loaded("std_msgs.msg.") == ["std_msgs.msg._" + m for m in (\n'
+        '    "float64_multi_array", "header", "multi_array_dimension", "multi_array_layout")]\n'
         'assert messages.INPUTS["imu"].msg_type.__name__ == "Imu"\n'
         'assert loaded("sensor_msgs.msg.") == ["sensor_msgs.msg._imu"]\n'
         'import geometry_msgs.msg as g\n'

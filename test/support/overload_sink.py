@@ -8,14 +8,18 @@ Usage::
 It prints ``subscribed``, then after ``--seconds`` (or SIGINT / SIGTERM) one line
 ``result {json}``: the indices received (from ``header.frame_id``) and, per second of
 reception, the count and the median and largest latency (reception minus the stamp). Its
-history is shallow (100), so a sink that falls behind drops outputs rather than adding its
-own queueing to the latency it measures.
+history (2000: a quarter of a second at the calm rate) rides out a scheduling stall of this
+process without dropping outputs, and adds at most that to the latency it measures. It has
+to keep up with the converter at its lossless rate (up to 16,000 outputs a second here): the
+subscription is raw, a message costs one append of its bytes and its reception time (the
+header is read after the run), and the node is spun by the converter's WaitSetExecutor.
 """
 
 import argparse
 import json
 import signal
 import statistics
+import struct
 import sys
 import time
 from typing import Dict, List
@@ -33,6 +37,7 @@ def main() -> int:
     from rclpy.qos import QoSProfile
     from rclpy.qos import ReliabilityPolicy
     from rclpy.signals import SignalHandlerOptions
+    from rot_convert.executor import WaitSetExecutor
 
     stop = []
     signal.signal(signal.SIGTERM, lambda *_: stop.append(True))
@@ -44,21 +49,27 @@ def main() -> int:
     start = time.time()
 
     received = []
+    clock = time.time
 
-    def on_message(msg: QuaternionStamped) -> None:
-        received.append((time.time(), msg.header.frame_id, msg.header.stamp.sec,
-                         msg.header.stamp.nanosec))
+    def on_message(data: bytes) -> None:
+        received.append((clock(), data))
 
     node.create_subscription(
         QuaternionStamped, args.topic, on_message,
-        QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE))
+        QoSProfile(depth=2000, reliability=ReliabilityPolicy.RELIABLE), raw=True)
+    executor = WaitSetExecutor(context=node.context)
+    executor.add_node(node)
     print('subscribed', flush=True)
     deadline = time.monotonic() + args.seconds
+    head = struct.Struct('<iII').unpack_from       # stamp sec, nanosec; frame_id length
     try:
         while time.monotonic() < deadline and not stop:
-            rclpy.spin_once(node, timeout_sec=0.1)
+            executor.spin_once(timeout_sec=0.1)
     finally:
-        for now, frame_id, sec, nanosec in received:
+        executor.shutdown()
+        for now, data in received:
+            sec, nanosec, length = head(data, 4)
+            frame_id = data[16:16 + length - 1].decode()
             indices.append(int(frame_id))
             latencies.setdefault(int(now - start), []).append(now - sec - nanosec * 1e-9)
         seconds = {str(t): [len(v), round(statistics.median(v), 4), round(max(v), 4)]

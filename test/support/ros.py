@@ -20,7 +20,7 @@ import signal
 import subprocess
 import sys
 import time
-from typing import Callable, Dict, List, Optional
+from typing import Callable, Dict, List, Optional, Sequence
 
 import pytest
 
@@ -233,14 +233,19 @@ class ProcessLauncher:
         self.processes: List[RosProcess] = []
 
     def start(self, name: str, *args: str, extra_env: Optional[Dict[str, str]] = None,
-              install_base: Optional[Path] = None) -> RosProcess:
-        """Start ``lib/rot_convert/<name>`` with ``args`` (e.g. ``--ros-args ...``)."""
+              install_base: Optional[Path] = None, prefix: Sequence[str] = ()) -> RosProcess:
+        """
+        Start ``lib/rot_convert/<name>`` with ``args`` (e.g. ``--ros-args ...``).
+
+        ``prefix`` goes before the executable, e.g. ``('nice', '-n', '19')``: a command
+        that execs it, so that the pid is still the node's.
+        """
         base = install_base or self.install_base
         path = executable(name, base)
         if not path.exists():
             pytest.fail(f'{path} not found: run `make build` (colcon build) first')
         log_path = self.log_dir / f'{name}-{len(self.processes)}.log'
-        process = RosProcess([str(path), *args], ros_env(self.domain_id, base, extra_env),
+        process = RosProcess([*prefix, str(path), *args], ros_env(self.domain_id, base, extra_env),
                              log_path)
         self.processes.append(process)
         return process

@@ -13,12 +13,16 @@ SIGINT and SIGTERM end it early, still printing ``sent N``. With ``--phases R:S,
 publishes at rate R for S seconds, phase after phase (``--rate`` and ``--duration`` are
 then ignored; rate 0 is a pause), and prints ``phase K sent N in T s, ended at WALL``
 after each. ``--stamp-now`` stamps each message with the wall clock instead of its index,
-for latency measurements.
+for latency measurements. ``--raw`` (QuaternionStamped only) publishes serialized bytes
+built per message from the index and the stamp, with the rotation of message 0 in every
+message: about ten times the rate of message objects, for a publisher that has to outrun
+the converter.
 """
 
 import argparse
 from pathlib import Path
 import signal
+import struct
 import sys
 import time
 from typing import List, Tuple
@@ -46,6 +50,8 @@ def main() -> int:
     parser.add_argument('--match-timeout', type=float, default=30.0)
     parser.add_argument('--stamp-now', action='store_true',
                         help='stamp each message with the wall clock (for latency)')
+    parser.add_argument('--raw', action='store_true',
+                        help='QuaternionStamped as bytes, the rotation of message 0 in each')
     args = parser.parse_args()
     phases = parse_phases(args.phases) if args.phases else [(args.rate, args.duration)]
 
@@ -67,6 +73,18 @@ def main() -> int:
         reliability=(ReliabilityPolicy.RELIABLE if args.qos == 'reliable'
                      else ReliabilityPolicy.BEST_EFFORT))
     publisher = node.create_publisher(type(typed_message(args.input_type, 0)), args.topic, qos)
+    if args.raw and args.input_type != 'quaternion':
+        parser.error('--raw publishes QuaternionStamped (input type quaternion) only')
+    first = typed_message(args.input_type, 0).quaternion
+    body = struct.pack('<4d', first.x, first.y, first.z, first.w)
+    head = struct.Struct('<4siII').pack
+
+    def serialized(index: int, sec: int, nanosec: int) -> bytes:
+        """Return QuaternionStamped ``index`` as CDR: header, padding, the 4 doubles."""
+        text = str(index).encode() + b'\x00'
+        end = 16 + len(text)
+        return (head(b'\x00\x01\x00\x00', sec, nanosec, len(text)) + text
+                + b'\x00' * ((4 - end) & 7) + body)
     sent = 0
     try:
         deadline = time.monotonic() + args.match_timeout
@@ -92,7 +110,14 @@ def main() -> int:
                 delay = start + k * period - time.monotonic()
                 if delay > 0.0:
                     time.sleep(delay)
-                msg = typed_message(args.input_type, args.start + sent)
+                index = args.start + sent
+                if args.raw:
+                    sec, nanosec = (divmod(time.time_ns(), 10 ** 9) if args.stamp_now
+                                    else (index // 1000, (index % 1000) * 1_000_000))
+                    publisher.publish(serialized(index, sec, nanosec))
+                    sent += 1
+                    continue
+                msg = typed_message(args.input_type, index)
                 if args.stamp_now:
                     now = time.time_ns()
                     msg.header.stamp.sec, msg.header.stamp.nanosec = divmod(now, 10 ** 9)
