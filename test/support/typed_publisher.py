@@ -75,8 +75,9 @@ def main() -> int:
     publisher = node.create_publisher(type(typed_message(args.input_type, 0)), args.topic, qos)
     if args.raw and args.input_type != 'quaternion':
         parser.error('--raw publishes QuaternionStamped (input type quaternion) only')
-    first = typed_message(args.input_type, 0).quaternion
-    body = struct.pack('<4d', first.x, first.y, first.z, first.w)
+    if args.raw:
+        first = typed_message(args.input_type, 0).quaternion
+        body = struct.pack('<4d', first.x, first.y, first.z, first.w)
     head = struct.Struct('<4siII').pack
 
     def serialized(index: int, sec: int, nanosec: int) -> bytes:
