@@ -17,7 +17,6 @@ header is read after the run), and the node is spun by the converter's WaitSetEx
 
 import argparse
 import json
-import signal
 import statistics
 import struct
 import sys
@@ -33,17 +32,12 @@ def main() -> int:
     args = parser.parse_args()
 
     import rclpy
+    from helper_node import qos
+    from helper_node import start_node
     from geometry_msgs.msg import QuaternionStamped
-    from rclpy.qos import QoSProfile
-    from rclpy.qos import ReliabilityPolicy
-    from rclpy.signals import SignalHandlerOptions
     from rot_convert.executor import WaitSetExecutor
 
-    stop = []
-    signal.signal(signal.SIGTERM, lambda *_: stop.append(True))
-    signal.signal(signal.SIGINT, lambda *_: stop.append(True))
-    rclpy.init(signal_handler_options=SignalHandlerOptions.NO)
-    node = rclpy.create_node('overload_sink')
+    node, stop = start_node('overload_sink')
     indices: List[int] = []
     latencies: Dict[int, List[float]] = {}
     start = time.time()
@@ -56,7 +50,7 @@ def main() -> int:
 
     node.create_subscription(
         QuaternionStamped, args.topic, on_message,
-        QoSProfile(depth=2000, reliability=ReliabilityPolicy.RELIABLE), raw=True)
+        qos(2000), raw=True)
     executor = WaitSetExecutor(context=node.context)
     executor.add_node(node)
     print('subscribed', flush=True)

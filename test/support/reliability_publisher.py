@@ -14,7 +14,6 @@ is :func:`quaternion_of` ``(i)``, so a sink can check every value.
 
 import argparse
 import math
-import signal
 import sys
 import time
 
@@ -43,23 +42,13 @@ def main() -> int:
     args = parser.parse_args()
 
     import rclpy
+    from helper_node import qos
+    from helper_node import start_node
     from geometry_msgs.msg import QuaternionStamped
-    from rclpy.qos import HistoryPolicy
-    from rclpy.qos import QoSProfile
-    from rclpy.qos import ReliabilityPolicy
-    from rclpy.signals import SignalHandlerOptions
 
-    stop = []
-    signal.signal(signal.SIGTERM, lambda *_: stop.append(True))
-    signal.signal(signal.SIGINT, lambda *_: stop.append(True))
-    rclpy.init(signal_handler_options=SignalHandlerOptions.NO)
-    node = rclpy.create_node('reliability_publisher')
-    qos = QoSProfile(
-        depth=args.depth,
-        history=HistoryPolicy.KEEP_ALL if args.keep_all else HistoryPolicy.KEEP_LAST,
-        reliability=(ReliabilityPolicy.RELIABLE if args.qos == 'reliable'
-                     else ReliabilityPolicy.BEST_EFFORT))
-    publisher = node.create_publisher(QuaternionStamped, args.topic, qos)
+    node, stop = start_node('reliability_publisher')
+    publisher = node.create_publisher(QuaternionStamped, args.topic, qos(
+        args.depth, args.qos == 'reliable', args.keep_all))
     sent = 0
     try:
         deadline = time.monotonic() + args.match_timeout

@@ -14,7 +14,6 @@ same line.
 
 import argparse
 import json
-import signal
 import sys
 import time
 
@@ -30,16 +29,11 @@ def main() -> int:
     args = parser.parse_args()
 
     import rclpy
+    from helper_node import qos
+    from helper_node import start_node
     from geometry_msgs.msg import QuaternionStamped
-    from rclpy.qos import QoSProfile
-    from rclpy.qos import ReliabilityPolicy
-    from rclpy.signals import SignalHandlerOptions
 
-    stop = []
-    signal.signal(signal.SIGTERM, lambda *_: stop.append(True))
-    signal.signal(signal.SIGINT, lambda *_: stop.append(True))
-    rclpy.init(signal_handler_options=SignalHandlerOptions.NO)
-    node = rclpy.create_node('reliability_sink')
+    node, stop = start_node('reliability_sink')
     indices = []
     bad = []
 
@@ -53,7 +47,7 @@ def main() -> int:
 
     node.create_subscription(
         QuaternionStamped, args.topic, on_message,
-        QoSProfile(depth=10000, reliability=ReliabilityPolicy.RELIABLE))
+        qos(10000))
     print('subscribed', flush=True)
     deadline = time.monotonic() + args.timeout
     try:

@@ -21,11 +21,11 @@ the converter.
 
 import argparse
 from pathlib import Path
-import signal
 import struct
 import sys
 import time
 from typing import List, Tuple
+
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
@@ -56,23 +56,13 @@ def main() -> int:
     phases = parse_phases(args.phases) if args.phases else [(args.rate, args.duration)]
 
     import rclpy
-    from rclpy.qos import HistoryPolicy
-    from rclpy.qos import QoSProfile
-    from rclpy.qos import ReliabilityPolicy
-    from rclpy.signals import SignalHandlerOptions
+    from helper_node import qos
+    from helper_node import start_node
     from support.limits import typed_message
 
-    stop = []
-    signal.signal(signal.SIGTERM, lambda *_: stop.append(True))
-    signal.signal(signal.SIGINT, lambda *_: stop.append(True))
-    rclpy.init(signal_handler_options=SignalHandlerOptions.NO)
-    node = rclpy.create_node('typed_publisher')
-    qos = QoSProfile(
-        depth=args.depth,
-        history=HistoryPolicy.KEEP_ALL if args.keep_all else HistoryPolicy.KEEP_LAST,
-        reliability=(ReliabilityPolicy.RELIABLE if args.qos == 'reliable'
-                     else ReliabilityPolicy.BEST_EFFORT))
-    publisher = node.create_publisher(type(typed_message(args.input_type, 0)), args.topic, qos)
+    node, stop = start_node('typed_publisher')
+    publisher = node.create_publisher(type(typed_message(args.input_type, 0)), args.topic, qos(
+        args.depth, args.qos == 'reliable', args.keep_all))
     if args.raw and args.input_type != 'quaternion':
         parser.error('--raw publishes QuaternionStamped (input type quaternion) only')
     if args.raw:
