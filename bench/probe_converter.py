@@ -16,10 +16,11 @@ line per step on stderr: median and 90th percentile in microseconds.
 
 import os
 import statistics
-import struct
 import sys
 from time import perf_counter_ns
 from typing import List, Tuple
+
+from relay import raw3_callback
 
 from rot_convert import cdr
 from rot_convert.converter import ConverterNode
@@ -32,11 +33,6 @@ MODE = os.environ.get('PROBE', 'steps')
 COUNT = int(os.environ.get('PROBE_COUNT', '9000'))
 STEPS = ('read', 'convert', 'count', 'write', 'publish', 'hot handle_bytes')
 
-_LENGTH = struct.Struct('<I').unpack_from
-_UNPACK4 = struct.Struct('<4d').unpack_from
-_PACK4 = struct.Struct('<4d').pack
-_PACK3 = struct.Struct('<3d').pack
-
 
 class ProbeConverter(ConverterNode):
     """The converter, quaternion input, with its raw-path callback timed or replaced."""
@@ -44,17 +40,12 @@ class ProbeConverter(ConverterNode):
     def __init__(self) -> None:
         super().__init__()
         self._times: List[Tuple[int, ...]] = []
+        self._relay = raw3_callback(self._pub_quaternion, self._pub_euler, self._pub_axis_angle)
 
     def on_raw(self, data: bytes) -> None:
         """Time the steps (``steps``) or relay the input (``relay``)."""
         if MODE == 'relay':
-            end = 16 + _LENGTH(data, 12)[0]
-            at = end + ((4 - end) & 7)
-            x, y, z, w = _UNPACK4(data, at)
-            prefix = data[:at]
-            self._pub_quaternion.publish(prefix + _PACK4(-x, -y, -z, -w))
-            self._pub_euler.publish(prefix + _PACK3(x, y, z))
-            self._pub_axis_angle.publish(prefix + _PACK3(w, x, y))
+            self._relay(data)
             return
         t0 = perf_counter_ns()
         reading = self._read(data)

@@ -77,9 +77,14 @@ def _equal(node: object, matrix_input: bool, outputs: List[str]) -> Callable:
 def _raw3(node: object) -> Callable:
     """Return the callback of the raw three-output relay (input: serialized bytes)."""
     qos = common.reliable_qos()
-    pub_q = node.create_publisher(QuaternionStamped, '~/quaternion', qos).publish
-    pub_e = node.create_publisher(Vector3Stamped, '~/euler', qos).publish
-    pub_a = node.create_publisher(Vector3Stamped, '~/axis_angle', qos).publish
+    return raw3_callback(node.create_publisher(QuaternionStamped, '~/quaternion', qos),
+                         node.create_publisher(Vector3Stamped, '~/euler', qos),
+                         node.create_publisher(Vector3Stamped, '~/axis_angle', qos))
+
+
+def raw3_callback(quaternion: object, euler: object, axis_angle: object) -> Callable:
+    """Return the raw three-output relay's callback over these three publishers."""
+    pub_q, pub_e, pub_a = quaternion.publish, euler.publish, axis_angle.publish
     length_of = struct.Struct('<I').unpack_from
     unpack4 = struct.Struct('<4d').unpack_from
     pack4 = struct.Struct('<4d').pack

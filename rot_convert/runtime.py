@@ -111,9 +111,10 @@ def spin(node: Node, kind: str = 'single') -> None:
     try:
         executor.add_node(node)
         if kind == 'wait_set':
-            executor.spin()
-        while node.context.ok():
-            executor.spin_once(timeout_sec=0.5)
+            executor.spin()     # returns by ExternalShutdownException only
+        else:
+            while node.context.ok():
+                executor.spin_once(timeout_sec=0.5)
     finally:
         executor.shutdown()
 
