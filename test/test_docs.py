@@ -132,3 +132,33 @@ def test_readme_documents_every_monitor_parameter(ros_context: Any) -> None:
         row = re.search(rf'^\| `{name}` \| `?([^|`]+)`? \|', readme, re.MULTILINE)
         assert row, f'monitor parameter {name} is not in the README'
         assert row.group(1).strip() == str(value), (name, row.group(1), value)
+
+
+def table_rows(text: str, heading: str) -> List[Tuple[str, ...]]:
+    """Return the rows of the first Markdown table after ``heading``, as tuples of cells."""
+    section = text[text.index(heading):]
+    rows: List[Tuple[str, ...]] = []
+    for line in section.splitlines()[1:]:
+        if line.startswith('|'):
+            rows.append(tuple(cell.strip() for cell in line.strip('|').split('|')))
+        elif rows:
+            break
+    return rows[2:]      # past the header and the alignment row
+
+
+def test_readme_figures_are_benchmarks_figures_of_today() -> None:
+    readme = table_rows((ROOT / 'README.md').read_text(), '## Performance')
+    today = {row[0]: row[1] for row in
+             table_rows((ROOT / 'BENCHMARKS.md').read_text(), "## Today's figures")}
+    assert readme and today
+    for figure, value in readme:
+        assert figure in today, f'README figure {figure!r} is not in BENCHMARKS.md'
+        assert today[figure] == value, (figure, value, today[figure])
+
+
+def test_benchmarks_opens_with_todays_figures() -> None:
+    text = (ROOT / 'BENCHMARKS.md').read_text()
+    headings = re.findall(r'^## (.+)$', text, re.MULTILINE)
+    assert headings[0] == "Today's figures", headings
+    rows = table_rows(text, "## Today's figures")
+    assert all(len(row) == 4 and row[2] and row[3] for row in rows), rows

@@ -9,6 +9,10 @@ Run every command line of the README's ``bash`` blocks as written, or check it i
   with the same arguments (the ``ros2`` command is not on PyPI; ``ros2 run`` executes that
   file). The node must convert the input type the line asks for, on the topic it remaps.
 * Every other line runs as written from the repository root with a bounded time.
+
+The command lines of the pages in ``docs/`` are held the same way: a ``make`` target must
+exist (``make -n``), a pytest line must select tests (the same line with ``--collect-only``),
+and any other line runs as written.
 """
 
 import os
@@ -49,6 +53,9 @@ def inline_make_targets(text: str) -> List[str]:
 
 
 LINES = bash_lines(README.read_text())
+#: (page, line) for every command line of the pages in docs/.
+DOC_LINES = [(page.name, line) for page in sorted((ROOT / 'docs').glob('*.md'))
+             for line in bash_lines(page.read_text())]
 #: The Security section's lines: sros2 (not on PyPI) makes the keystore; the node under it.
 SECURITY = [line for line in LINES if 'ROS_SECURITY' in line or 'security' in line.split()[:2]
             or '--enclave' in line]
@@ -153,3 +160,25 @@ def test_the_security_lines_end_in_one_line_without_security(ros_domain: int,
     assert result.returncode == 2, result.stderr
     assert len(errors) == 1 and 'security' in errors[0], result.stderr
     assert 'Traceback' not in result.stderr
+
+
+@pytest.mark.parametrize('page,line', DOC_LINES)
+def test_docs_command_lines_work(page: str, line: str) -> None:
+    if line.startswith('make '):
+        command = ['make', '-n', *shlex.split(line)[1:]]
+        result = subprocess.run(command, cwd=ROOT, capture_output=True, text=True, timeout=60)
+        assert result.returncode == 0, (page, result.stderr)
+        return
+    if ' -m pytest ' in f' {line} ':
+        # Running the test suite from inside it would recurse: the line must select tests.
+        result = subprocess.run(['bash', '-c', line + ' --collect-only -q'], cwd=ROOT,
+                                capture_output=True, text=True, timeout=300)
+        collected = re.search(r'^(\d+)(?:/\d+)? tests? (?:collected|selected)', result.stdout,
+                              re.MULTILINE)
+        assert result.returncode == 0 and collected and int(collected.group(1)) > 0, (
+            page, line, result.stdout[-2000:], result.stderr[-2000:])
+        return
+    result = subprocess.run(['bash', '-c', line], cwd=ROOT, capture_output=True, text=True,
+                            timeout=300)
+    assert result.returncode == 0, (page, line, result.stderr[-2000:])
+    assert 'Traceback' not in result.stderr, result.stderr[-2000:]
