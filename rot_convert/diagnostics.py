@@ -91,12 +91,17 @@ class Updater:
         self._tasks.append((name, task))
 
     def set_period(self, period: float) -> None:
-        """Change the publishing period; the next update comes one new period from now."""
+        """
+        Change the publishing period; the next update comes one new period from now.
+
+        The timer is kept and re-timed, not re-created: a parameter change then changes no
+        entity of the node under its executor.
+        """
         if period == self._period:
             return
-        self._node.destroy_timer(self._timer)
         self._period = period
-        self._timer = self._node.create_timer(period, self.update)
+        self._timer.timer_period_ns = int(round(period * 1e9))
+        self._timer.reset()
 
     def update(self) -> None:
         """Run every task and publish their statuses now."""

@@ -4,8 +4,8 @@ The converter's own single-threaded executor: one wait set, filled from cached h
 rclpy's SingleThreadedExecutor rebuilds its wait set in Python on every wake (an
 ``ExitStack`` over every entity, a new ``rcl`` wait set, every QoS event added through its
 ``Waitable``), wraps each callback in a ``Task`` and wakes a second time when that task has
-run. For a node whose work is one busy subscription that is most of the cost of a message:
-about 0.3 ms of the converter's 0.5 ms at 1,000 msg/s on the project's machine.
+run. For a node whose work is one busy subscription that is most of the cost of a message
+(BENCHMARKS.md has the figures).
 
 :class:`WaitSetExecutor` keeps what the node relies on from it: one thread runs every
 callback; the input is taken from the middleware's history, so that a node offered more than
@@ -13,8 +13,8 @@ it converts keeps a bounded backlog (the history's depth) and its parameter serv
 answering; SIGINT, SIGTERM and a shut-down context end the spin. Per wake it spends only what
 the wait itself needs:
 
-* one ``rcl`` wait set, sized once for the node's subscriptions, timers, services and QoS
-  events, refilled before each wait from handles gathered when the executor was made;
+* one ``rcl`` wait set, sized for the node's subscriptions, timers, services and QoS
+  events, refilled before each wait from handles gathered when the entities last changed;
 * a ready subscription is drained: up to :data:`DRAIN_LIMIT` messages (at most its history
   depth) per wake, each passed straight to the callback;
 * timers, services (the parameter services) and QoS events are run as rclpy's executor runs
@@ -29,23 +29,35 @@ the wait itself needs:
   a tuning tool). A request or an event is therefore handled at worst ``RARE_PERIOD`` late,
   and never lost: both wait in the middleware until they are taken.
 
+Entities are created and destroyed while the node spins (a callback may do either, as a
+parameter change may re-create a timer). The executor is the node's ``executor``, so every
+``create_*`` and ``destroy_*`` of the node wakes it and marks its handles stale: it stops
+the wake at once, after the callback that made the change, gathers the node's entities
+again (those still valid) and goes on. An entity destroyed by its own ``destroy()``, past
+the node, is found when the wait set is next filled, and dropped the same way.
+
 It serves nodes made of subscriptions whose callbacks take the message only, timers,
 services and QoS event handlers, all with plain (not ``async``) callbacks: what
-:func:`unsupported` checks. Entities created after the executor are picked up within
-:data:`RARE_PERIOD`.
+:func:`unsupported` checks. It calls internals of rclpy (:data:`INTERNALS`) verified on
+rclpy :data:`VERIFIED_RCLPY`; :func:`unverified` says when this rclpy may differ, and the
+node then spins in rclpy's SingleThreadedExecutor instead.
 """
 
 import inspect
+import os
+from pathlib import Path
+import re
 import time
-from typing import Any, Optional, Tuple
+from typing import Any, List, Optional, Sequence, Tuple
 
+import rclpy
 from rclpy.event_handler import EventHandler
 from rclpy.exceptions import InvalidHandle
 from rclpy.executors import ExternalShutdownException
 from rclpy.guard_condition import GuardCondition
 from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy
 from rclpy.node import Node
-from rclpy.signals import SignalHandlerGuardCondition
+import rclpy.signals
 
 #: Messages taken from one ready subscription per wake, at most (and at most its depth).
 DRAIN_LIMIT = 100
@@ -55,6 +67,67 @@ RARE_PERIOD = 0.05
 
 #: Seconds the services stay in every wake's wait set after a request was answered.
 SERVICE_HOLD = 1.0
+
+#: The rclpy release whose internals this module (and the converter's raw publish) use.
+VERIFIED_RCLPY = '7.1.6'
+
+#: The internals of rclpy that :class:`WaitSetExecutor` calls: ``_rclpy`` is rclpy's C
+#: extension; ``Node._wake_executor`` is how a node tells its executor of a new or
+#: destroyed entity.
+INTERNALS = (
+    '_rclpy.WaitSet.clear_entities', '_rclpy.WaitSet.add_subscription',
+    '_rclpy.WaitSet.add_timer', '_rclpy.WaitSet.add_service',
+    '_rclpy.WaitSet.add_guard_condition', '_rclpy.WaitSet.add_event', '_rclpy.WaitSet.wait',
+    '_rclpy.WaitSet.is_ready', '_rclpy.Subscription.take_message',
+    '_rclpy.Timer.is_timer_ready', '_rclpy.Timer.call_timer',
+    '_rclpy.Service.service_take_request', 'signals.SignalHandlerGuardCondition',
+    'Node._wake_executor')
+
+#: The internal the converter publishes its serialized outputs with.
+RAW_PUBLISH = ('_rclpy.Publisher.publish_raw',)
+
+_ROOTS = {'_rclpy': _rclpy, 'signals': rclpy.signals, 'Node': Node}
+
+
+def rclpy_version() -> Optional[str]:
+    """
+    Return the installed rclpy release, or None if it cannot be told.
+
+    The PyPI wheels are told by the name of their ``dist-info`` directory beside the
+    ``rclpy`` package (what ``importlib.metadata`` reads, without its imports at every
+    start-up); a ROS distribution by the ``package.xml`` of rclpy in ``AMENT_PREFIX_PATH``.
+    """
+    site = Path(rclpy.__file__).resolve().parent.parent
+    for distribution in ('ros_jazzy_rclpy', 'rclpy'):
+        for found in sorted(site.glob(f'{distribution}-*.dist-info')):
+            return found.name[len(distribution) + 1:-len('.dist-info')]
+    for prefix in os.environ.get('AMENT_PREFIX_PATH', '').split(os.pathsep):
+        package = Path(prefix) / 'share' / 'rclpy' / 'package.xml'
+        if prefix and package.is_file():
+            match = re.search(r'<version>\s*([^<\s]+)\s*</version>', package.read_text())
+            return match.group(1) if match else None
+    return None
+
+
+def unverified(internals: Sequence[str] = INTERNALS) -> Optional[str]:
+    """
+    Return why ``internals`` may not behave as verified here, or None if they will.
+
+    They were verified on rclpy :data:`VERIFIED_RCLPY`: another release (or one whose
+    version cannot be told) may change them without notice, and one may be missing.
+    """
+    version = rclpy_version()
+    if version != VERIFIED_RCLPY:
+        return (f'rclpy {version or "of unknown version"} is not the verified '
+                f'{VERIFIED_RCLPY}')
+    for dotted in internals:
+        root, *path = dotted.split('.')
+        found: Any = _ROOTS[root]
+        for name in path:
+            found = getattr(found, name, None)
+            if found is None:
+                return f'rclpy has no {dotted}'
+    return None
 
 
 def _is_plain(callback: Any) -> bool:
@@ -83,6 +156,20 @@ def unsupported(node: Node) -> Optional[str]:
     return None
 
 
+def _valid(handle: Any) -> bool:
+    """Return False if ``handle`` (or a QoS event handler's event) was destroyed."""
+    try:
+        with handle:
+            return True
+    except InvalidHandle:
+        return False
+
+
+def _alive(entity: Any) -> bool:
+    """Return False if ``entity`` (or, for a QoS event handler, its event) was destroyed."""
+    return _valid(entity if isinstance(entity, EventHandler) else entity.handle)
+
+
 def _run(coroutine: Any) -> None:
     """Run a coroutine that never suspends (a Waitable's execute of a plain callback)."""
     try:
@@ -98,41 +185,66 @@ class WaitSetExecutor:
     Spin one node in the calling thread with one reused wait set (see the module docstring).
 
     The interface is the part of rclpy's Executor that :func:`rot_convert.runtime.spin`
-    uses (``add_node``, ``spin_once``, ``shutdown``) and ``spin``, which returns when the
-    context shuts down.
+    and the node use (``add_node``, ``remove_node``, ``wake``, ``spin_once``, ``shutdown``)
+    and ``spin``, which returns when the context shuts down.
     """
 
     def __init__(self, *, context: Any) -> None:
         self._context = context
         self._node: Optional[Node] = None
         self._wake = GuardCondition(None, None, context=context)
-        self._sigint = SignalHandlerGuardCondition(context=context)
+        self._sigint = rclpy.signals.SignalHandlerGuardCondition(context=context)
         self._rare_due = 0.0
         self._services_until = 0.0
         self._signature: Tuple[int, ...] = ()
         self._wait_set: Any = None
+        self._stale = True
         context.on_shutdown(self.wake)
 
     def add_node(self, node: Node) -> bool:
-        """Spin ``node``, which :func:`unsupported` must accept; return True."""
-        if self._node is not None and self._node is not node:
+        """
+        Spin ``node``, which :func:`unsupported` must accept; return False if it was added.
+
+        The executor becomes the node's ``executor``: the node then wakes it on every entity
+        it creates or destroys.
+        """
+        if self._node is node:
+            return False
+        if self._node is not None:
             raise ValueError('WaitSetExecutor spins one node')
         reason = unsupported(node)
         if reason is not None:
             raise ValueError(f'WaitSetExecutor cannot spin {node.get_name()}: {reason}')
         self._node = node
         self._gather()
+        node.executor = self        # calls add_node again, which returns False
         return True
 
+    def remove_node(self, node: Node) -> None:
+        """Stop spinning ``node`` (rclpy calls this when the node moves to another executor)."""
+        if self._node is node:
+            self._node = None
+            self._wait_set = None
+
     def wake(self) -> None:
-        """Wake the executor from its wait (rclpy calls this when the context shuts down)."""
+        """
+        Wake the executor from its wait, its handles stale.
+
+        The node calls this for each entity it creates or destroys, rclpy when the context
+        shuts down.
+        """
+        self._stale = True
         try:
             self._wake.trigger()
         except InvalidHandle:
             pass
 
     def shutdown(self, timeout_sec: Optional[float] = None) -> bool:
-        """Release the wait set and the guard conditions; the node is left as it is."""
+        """Release the wait set and the guard conditions; detach from the node."""
+        node = self._node
+        if node is not None and node.executor is self:
+            node.executor = None        # calls remove_node
+        self._node = None
         self._wait_set = None
         for condition in (self._sigint, self._wake):
             try:
@@ -147,20 +259,27 @@ class WaitSetExecutor:
             node.subscriptions, node.timers, node.services, node.waitables) for entity in group)
 
     def _gather(self) -> None:
-        """Cache the node's entities and size the wait set for them."""
+        """Cache the node's valid entities and size the wait set for them."""
+        self._stale = False         # first: a change while gathering makes them stale again
         node = self._node
         self._subscriptions = [
             (sub.handle, sub.msg_type, sub.raw, sub.callback,
              max(1, min(DRAIN_LIMIT, sub.qos_profile.depth or DRAIN_LIMIT)))
-            for sub in node.subscriptions]
-        self._timers = list(node.timers)
-        self._services = list(node.services)
-        self._events = [waitable for waitable in node.waitables if waitable.callback]
+            for sub in node.subscriptions if _alive(sub)]
+        self._timers = [timer for timer in node.timers if _alive(timer)]
+        self._services = [service for service in node.services if _alive(service)]
+        self._events = [waitable for waitable in node.waitables
+                        if waitable.callback and _alive(waitable)]
         events = sum(waitable.get_num_entities().num_events for waitable in self._events)
         self._wait_set = _rclpy.WaitSet(
             len(self._subscriptions), 2, len(self._timers), 0, len(self._services), events,
             self._context.handle)
         self._signature = self._entity_signature()
+
+    def _gathered(self) -> List[Any]:
+        """Return the handles (and QoS event handlers) gathered last."""
+        return ([sub[0] for sub in self._subscriptions] + [t.handle for t in self._timers]
+                + [s.handle for s in self._services] + list(self._events))
 
     def spin(self) -> None:
         """Run callbacks until the context shuts down (then ExternalShutdownException)."""
@@ -173,13 +292,22 @@ class WaitSetExecutor:
                    once=True)
 
     def _spin(self, timeout_ns: int, once: bool) -> None:
-        """
-        Wake after wake, until ``once`` or the node's entities change; see the module docs.
-
-        Everything the loop touches is bound to a local first: this is the per-message path.
-        """
+        """Wake after wake (one if ``once``), gathering the entities again when stale."""
         if self._node is None:
             raise RuntimeError('WaitSetExecutor spins after add_node only')
+        while not self._wakes(timeout_ns, once):
+            if self._node is None:
+                return
+            self._gather()
+
+    def _wakes(self, timeout_ns: int, once: bool) -> bool:
+        """
+        Wake after wake; return True after one if ``once``, False when the handles are stale.
+
+        A callback that creates or destroys an entity makes them stale (:meth:`wake`): what
+        else the wake found ready is left in the middleware for the next one. Everything
+        the loop touches is bound to a local first: this is the per-message path.
+        """
         context_ok = self._context.ok
         monotonic = time.monotonic
         wait_set = self._wait_set
@@ -196,31 +324,38 @@ class WaitSetExecutor:
         events = self._events
         guards = (self._wake.handle, self._sigint.handle)
         while True:
+            if self._stale:
+                return False
             now = monotonic()
             rare = now >= self._rare_due
             if rare:
                 if self._entity_signature() != self._signature:
-                    self._gather()
-                    return          # the caller comes back with the new entities
+                    return False
                 self._rare_due = now + RARE_PERIOD
                 timeout = timeout_ns
             else:
                 until_rare = int((self._rare_due - now) * 1e9) + 1
                 timeout = until_rare if timeout_ns < 0 else min(timeout_ns, until_rare)
             with_services = rare or now < self._services_until
-            clear()
-            for sub in subscriptions:
-                add_subscription(sub[1])
-            for _, handle in timers:
-                add_timer(handle)
-            add_guard(guards[0])
-            add_guard(guards[1])
-            if with_services:
-                for service in services:
-                    add_service(service.handle)
-            if rare:
-                for waitable in events:
-                    waitable.add_to_wait_set(wait_set)
+            try:
+                clear()
+                for sub in subscriptions:
+                    add_subscription(sub[1])
+                for _, handle in timers:
+                    add_timer(handle)
+                add_guard(guards[0])
+                add_guard(guards[1])
+                if with_services:
+                    for service in services:
+                        add_service(service.handle)
+                if rare:
+                    for waitable in events:
+                        waitable.add_to_wait_set(wait_set)
+            except (InvalidHandle, _rclpy.RCLError):
+                # An entity destroyed past the node (its own destroy()): gather again.
+                if all(_valid(handle) for handle in self._gathered()):
+                    raise
+                return False
             wait(timeout)
             if not context_ok():
                 raise ExternalShutdownException()
@@ -228,6 +363,8 @@ class WaitSetExecutor:
                 if is_ready('timer', index) and handle.is_timer_ready():
                     handle.call_timer()
                     timer.callback()
+                    if self._stale:
+                        return False
             for index, (take, _, msg_type, raw, callback, limit) in enumerate(subscriptions):
                 if is_ready('subscription', index):
                     for _ in range(limit):
@@ -235,17 +372,23 @@ class WaitSetExecutor:
                         if taken is None:
                             break
                         callback(taken[0])
+                        if self._stale:
+                            return False
             if with_services:
                 for index, service in enumerate(services):
                     if is_ready('service', index):
                         _run_service(service)
                         self._services_until = monotonic() + SERVICE_HOLD
+                        if self._stale:
+                            return False
             if rare:
                 for waitable in events:
                     if waitable.is_ready(wait_set):
                         _run(waitable.execute(waitable.take_data()))
+                        if self._stale:
+                            return False
             if once:
-                return
+                return True
 
 
 def _run_service(service: Any) -> None:
@@ -256,4 +399,8 @@ def _run_service(service: Any) -> None:
     request, header = taken
     if header is None:
         return
-    service.send_response(service.callback(request, service.srv_type.Response()), header)
+    response = service.callback(request, service.srv_type.Response())
+    try:
+        service.send_response(response, header)
+    except InvalidHandle:
+        pass        # the callback destroyed its own service: nothing left to answer through

@@ -36,11 +36,15 @@ from support.ros import Harness
 TIMEOUT = 10.0
 
 
-class Alternating:
-    """The converter on a WaitSetExecutor, every other node on a SingleThreadedExecutor."""
+#: Each choice of the ``executor`` parameter and the executor it names.
+EXECUTOR_CLASSES = {'wait_set': WaitSetExecutor, 'single': SingleThreadedExecutor}
 
-    def __init__(self, context: Any, converter: ConverterNode) -> None:
-        self.converter = WaitSetExecutor(context=context)
+
+class Alternating:
+    """The node under test on its executor, every other node on a SingleThreadedExecutor."""
+
+    def __init__(self, context: Any, converter: Node, kind: str = 'wait_set') -> None:
+        self.converter = EXECUTOR_CLASSES[kind](context=context)
         self.converter.add_node(converter)
         self.others = SingleThreadedExecutor(context=context)
 
@@ -231,3 +235,269 @@ def test_unsupported_nodes_are_refused(ros_context: Any) -> None:
         assert 'not a plain one-argument one' in unsupported(node)
     finally:
         node.destroy_node()
+
+
+# --- entities destroyed and created while spinning ------------------------------------------
+
+def test_every_executor_choice_is_covered() -> None:
+    from rot_convert.params import EXECUTORS
+    assert sorted(EXECUTOR_CLASSES) == sorted(EXECUTORS)
+
+
+class InThread:
+    """The node under test spun by the executor ``kind`` names, in a thread of its own."""
+
+    def __init__(self, context: Any, node: Node, kind: str) -> None:
+        self.executor = EXECUTOR_CLASSES[kind](context=context)
+        self.executor.add_node(node)
+        self.error: Optional[BaseException] = None
+        self._stop = False
+        self._thread = threading.Thread(target=self._run, daemon=True)
+        self._thread.start()
+
+    def _run(self) -> None:
+        try:
+            while not self._stop:
+                self.executor.spin_once(timeout_sec=0.05)
+        except BaseException as error:      # reported by stop(), in the test's thread
+            self.error = error
+
+    def alive(self) -> bool:
+        """Return True while the executor spins (it has raised nothing)."""
+        return self._thread.is_alive()
+
+    def stop(self) -> None:
+        """Stop spinning (bounded); raise what the executor raised, if anything."""
+        self._stop = True
+        self._thread.join(TIMEOUT)
+        assert not self._thread.is_alive(), 'the executor did not return from spin_once'
+        self.executor.shutdown()
+        if self.error is not None:
+            raise self.error
+
+
+def set_and_wait(harness: Harness, spinner: InThread, client: AsyncParameterClient,
+                 parameters: List[Parameter], busy: Callable[[], None]) -> None:
+    """Set ``parameters``, keeping the input busy, until the reply came (bounded)."""
+    future = client.set_parameters(parameters)
+    asked = time.monotonic()
+    while not future.done() and time.monotonic() - asked < TIMEOUT and spinner.alive():
+        busy()
+        harness.executor.spin_once(timeout_sec=0.005)
+    assert spinner.alive(), 'the executor raised'
+    assert future.done(), f'no reply to {[p.name for p in parameters]} in {TIMEOUT} s'
+    assert all(r.successful for r in future.result().results), future.result()
+
+
+@pytest.mark.parametrize('kind', sorted(EXECUTOR_CLASSES))
+def test_diagnostics_period_changes_while_messages_flow(
+        ros_context: Any, ros_executor: Any, kind: str) -> None:
+    """Each change re-times the /diagnostics timer; no message or reply is lost to it."""
+    node = ConverterNode(context=ros_context, namespace='/dp', parameter_overrides=[
+        Parameter('input_qos', value='reliable'), Parameter('input_qos_depth', value=5000),
+        Parameter('diagnostics_period', value=0.02)])
+    spinner = InThread(ros_context, node, kind)
+    harness = Harness(ros_executor, ros_context, name='peer', timeout=TIMEOUT)
+    try:
+        publisher = harness.publisher(QuaternionStamped, '/dp/input', QoSProfile(
+            depth=5000, reliability=ReliabilityPolicy.RELIABLE))
+        arrays = harness.collect(DiagnosticArray, '/diagnostics')
+        client = AsyncParameterClient(harness.node, '/dp/rot_convert')
+        harness.wait_matched()
+        assert harness.spin_until(lambda: client.services_are_ready())
+        sent = 0
+
+        def busy() -> None:
+            nonlocal sent
+            for _ in range(5):
+                publisher.publish(quaternion_msg(sent))
+                sent += 1
+
+        for round_ in range(40):
+            busy()
+            period = (0.02, 0.05, 0.01, 0.5)[round_ % 4]
+            set_and_wait(harness, spinner, client,
+                         [Parameter('diagnostics_period', value=period)], busy)
+            assert node._updater.period == period
+        assert harness.spin_until(lambda: node._counters.converted == sent), (
+            node._counters.converted, sent)
+        # The last period is the one in force: an hour, then 20 ms.
+        set_and_wait(harness, spinner, client,
+                     [Parameter('diagnostics_period', value=3600.0)], lambda: None)
+        answered = node.get_clock().now().nanoseconds
+        harness.spin_until(lambda: False, 1.0)
+        assert not [a for a in arrays if a.header.stamp.sec * 10**9 + a.header.stamp.nanosec
+                    > answered]
+        set_and_wait(harness, spinner, client,
+                     [Parameter('diagnostics_period', value=0.02)], lambda: None)
+        assert harness.spin_until(lambda: len(arrays) >= 3)
+        assert spinner.alive(), 'the executor raised'
+    finally:
+        spinner.stop()
+        node.destroy_node()
+
+
+class Churn:
+    """
+    A node whose callbacks destroy and re-create its own entities, every kind of them.
+
+    A timer re-creates itself and another timer on every tick and, every other tick, the
+    subscription, a publisher with its QoS event handlers and the service. The
+    subscription's callback destroys and re-creates the subscription being drained now and
+    then, the service's callback the timers and the subscription. Every entity the executor
+    held is so destroyed under it, inside the callback of another one or of itself.
+    """
+
+    def __init__(self, context: Any) -> None:
+        self.node = rclpy.create_node('churn', context=context)
+        self.ticks = 0
+        self.received = 0
+        self.answered = 0
+        self.churning = True
+        self.timer = self.node.create_timer(0.005, self.on_timer)
+        self.other_timer = self.node.create_timer(0.005, lambda: None)
+        self._make_subscription()
+        self._make_publisher()
+        self._make_service()
+
+    def _make_subscription(self) -> None:
+        self.subscription = self.node.create_subscription(
+            QuaternionStamped, '/churn/in', self.on_message,
+            QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE))
+
+    def _make_publisher(self) -> None:
+        from rclpy.event_handler import PublisherEventCallbacks
+        self.publisher = self.node.create_publisher(
+            QuaternionStamped, '/churn/out', 10,
+            event_callbacks=PublisherEventCallbacks(incompatible_qos=lambda _: None))
+
+    def _make_service(self) -> None:
+        self.service = self.node.create_service(GetParameters, '/churn/get', self.on_request)
+
+    def _remake_timers(self) -> None:
+        node = self.node
+        node.destroy_timer(self.timer)
+        node.destroy_timer(self.other_timer)        # ready in the same wake, maybe
+        self.timer = node.create_timer(0.005, self.on_timer)
+        self.other_timer = node.create_timer(0.005, lambda: None)
+
+    def on_timer(self) -> None:
+        if not self.churning:
+            return
+        self.ticks += 1
+        self._remake_timers()
+        if self.ticks % 2 == 0:
+            node = self.node
+            node.destroy_subscription(self.subscription)
+            self._make_subscription()
+            node.destroy_publisher(self.publisher)
+            self._make_publisher()
+            node.destroy_service(self.service)
+            self._make_service()
+
+    def on_message(self, msg: QuaternionStamped) -> None:
+        self.received += 1
+        self.publisher.publish(msg)
+        if self.received % 7 == 0:      # the subscription being drained goes away
+            self.node.destroy_subscription(self.subscription)
+            self._make_subscription()
+
+    def on_request(self, request: Any, response: Any) -> Any:
+        self.answered += 1
+        self._remake_timers()
+        self.node.destroy_subscription(self.subscription)
+        self._make_subscription()
+        return response
+
+
+@pytest.mark.parametrize('kind', sorted(EXECUTOR_CLASSES))
+def test_entities_changed_inside_callbacks(
+        ros_context: Any, ros_executor: Any, kind: str) -> None:
+    """Timers, subscriptions, publishers (QoS events) and services churn; all keep working."""
+    churn = Churn(ros_context)
+    spinner = InThread(ros_context, churn.node, kind)
+    harness = Harness(ros_executor, ros_context, name='peer', timeout=TIMEOUT)
+    try:
+        publisher = harness.publisher(QuaternionStamped, '/churn/in', QoSProfile(
+            depth=100, reliability=ReliabilityPolicy.RELIABLE))
+        client = harness.node.create_client(GetParameters, '/churn/get')
+        sent = 0
+        requests = []
+        deadline = time.monotonic() + 3 * TIMEOUT
+        while (churn.ticks < 200 or churn.received < 50) and time.monotonic() < deadline \
+                and spinner.alive():
+            for _ in range(5):
+                publisher.publish(quaternion_msg(sent))
+                sent += 1
+            if client.service_is_ready() and len(requests) < 20 and sent % 50 == 0:
+                requests.append(client.call_async(GetParameters.Request()))
+            harness.executor.spin_once(timeout_sec=0.005)
+        assert spinner.alive(), 'the executor raised'
+        assert churn.ticks >= 200 and churn.received >= 50, (churn.ticks, churn.received)
+        # Still served after the churn (a request sent to a service that is destroyed before
+        # it is taken is lost with it): a fresh request and fresh messages.
+        churn.churning = False
+        assert harness.spin_until(lambda: client.service_is_ready())
+        future = client.call_async(GetParameters.Request())
+        assert harness.spin_until(future.done)
+        received = churn.received
+        assert harness.repeat_until(lambda: publisher.publish(quaternion_msg(0)),
+                                    lambda: churn.received > received)
+        assert spinner.alive(), 'the executor raised'
+    finally:
+        spinner.stop()
+        churn.node.destroy_node()
+
+
+# --- an rclpy whose internals cannot be relied on ---------------------------------------------
+
+@pytest.mark.parametrize('case', ['version', 'executor internal', 'publish_raw'])
+def test_unverified_rclpy_falls_back(ros_context: Any, ros_executor: Any,
+                                     monkeypatch: pytest.MonkeyPatch, capfd: Any,
+                                     case: str) -> None:
+    """One WARN line; then rclpy's SingleThreadedExecutor or Publisher.publish, converting."""
+    import rot_convert.executor as executor_module
+    import rot_convert.runtime as runtime
+
+    if case == 'version':
+        monkeypatch.setattr(executor_module, 'rclpy_version', lambda: '7.2.0')
+    elif case == 'executor internal':
+        monkeypatch.setattr(runtime, 'INTERNALS', (*runtime.INTERNALS, '_rclpy.WaitSet.gone'))
+    else:
+        monkeypatch.setattr(runtime, 'RAW_PUBLISH', ('_rclpy.Publisher.gone',))
+    capfd.readouterr()
+    node = ConverterNode(context=ros_context, namespace='/old', parameter_overrides=[
+        Parameter('input_qos', value='reliable')])
+    warnings = [line for line in capfd.readouterr().err.splitlines() if '[WARN]' in line]
+    assert len(warnings) == 1, warnings
+    if case == 'version':
+        assert 'rclpy 7.2.0 is not the verified 7.1.6' in warnings[0]
+    else:
+        assert 'rclpy has no _rclpy.' in warnings[0] and '.gone' in warnings[0]
+    assert ('publishing through Publisher.publish' in warnings[0]) == (case != 'executor '
+                                                                       'internal')
+    assert node._raw_publish == (case == 'executor internal')
+    assert node.executor_kind == ('wait_set' if case == 'publish_raw' else 'single')
+    spinner = InThread(ros_context, node, node.executor_kind)
+    harness = Harness(ros_executor, ros_context, name='peer', timeout=TIMEOUT)
+    try:
+        publisher = harness.publisher(QuaternionStamped, '/old/input')
+        quaternions = harness.collect(QuaternionStamped, '/old/rot_convert/quaternion')
+        harness.wait_matched()
+        for i in range(5):
+            publisher.publish(quaternion_msg(i))
+        assert harness.spin_until(lambda: len(quaternions) >= 5)
+        assert [m.header.frame_id for m in quaternions] == [f'f{i}' for i in range(5)]
+        assert all(m.quaternion.w == 1.0 for m in quaternions)
+    finally:
+        spinner.stop()
+        node.destroy_node()
+
+
+def test_rclpy_version_is_the_installed_one() -> None:
+    from importlib import metadata
+
+    from rot_convert.executor import rclpy_version
+    from rot_convert.executor import unverified
+    assert rclpy_version() == metadata.version('ros-jazzy-rclpy')
+    assert unverified() is None     # this environment is the verified one
