@@ -69,6 +69,7 @@ from rot_convert.params import OUTPUT_NAMES
 from rot_convert.params import PARAMETERS
 from rot_convert.params import RUNTIME_PARAMETERS
 from rot_convert.params import settings_from_values
+from rot_convert.runtime import check_rclpy
 from rot_convert.runtime import print_help
 from rot_convert.runtime import qos_profile
 from rot_convert.runtime import security_mode
@@ -104,7 +105,8 @@ class ConverterNode(Node):
         for warning in start_up_warnings:
             self.get_logger().warning(warning)
         self._input_type = self.get_parameter('input_type').value
-        self.executor_kind = self.get_parameter('executor').value
+        self.executor_kind, self._raw_publish = check_rclpy(
+            self, self.get_parameter('executor').value, raw_publish=True)
         self._values = self._runtime_values()
         self._settings = settings_from_values(self._values)
         self._batch = self._input_type in BATCH_INPUT_TYPES
@@ -259,10 +261,13 @@ class ConverterNode(Node):
         The payloads are bytes (or, for ``~/singularity``, a message object), so each goes
         straight to the publisher's handle: ``Publisher.publish`` would only check the type
         again and guard against a concurrent ``destroy``, which cannot happen while the
-        node's single executor thread is in this callback.
+        node's single executor thread is in this callback. Where that internal cannot be
+        relied on (:func:`rot_convert.runtime.check_rclpy`), ``Publisher.publish`` sends
+        the same bytes.
         """
+        raw_publish = self._raw_publish
         for publisher, payload in self.handle_bytes(data):
-            if type(payload) is bytes:
+            if raw_publish and type(payload) is bytes:
                 publisher.handle.publish_raw(payload)
             else:
                 publisher.publish(payload)

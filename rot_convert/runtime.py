@@ -10,18 +10,16 @@ What every executable of the package shares at run time: QoS profiles and how to
   with one line on stderr and exit status 2 when security was requested and the
   middleware cannot provide it (the Fast DDS of the PyPI wheels is built without it).
 
-The EventsExecutor of the rclpy 7.1.6 wheels (:data:`VERIFIED_RCLPY`) needs a workaround:
-its ``spin()`` never returns (it busy-loops with the GIL held, runs no callback and ignores
-SIGINT), while ``spin_once`` with a timeout delivers messages and timers and ends on SIGINT
-and SIGTERM, so :func:`spin` calls that in a loop. On another rclpy version the workaround
-is still used, and the node says so once in its log.
+The default executor, :class:`rot_convert.executor.WaitSetExecutor`, calls internals of
+rclpy; on an rclpy it was not verified on, :func:`check_rclpy` says so in one WARN line and
+the node spins in rclpy's SingleThreadedExecutor instead.
 """
 
 import os
 from pathlib import Path
 import signal
 import sys
-from typing import Callable, List, Mapping, NamedTuple, Optional
+from typing import Callable, List, Mapping, NamedTuple, Optional, Tuple
 import warnings
 
 import rclpy
@@ -33,14 +31,14 @@ from rclpy.qos import HistoryPolicy
 from rclpy.qos import qos_profile_sensor_data
 from rclpy.qos import QoSProfile
 from rclpy.qos import ReliabilityPolicy
+from rot_convert.executor import INTERNALS
+from rot_convert.executor import RAW_PUBLISH
+from rot_convert.executor import unverified
 from rot_convert.executor import WaitSetExecutor
 from rot_convert.params import ConfigurationError
 from rot_convert.params import QOS_NAMES
 
 RCLError = rclpy_implementation.RCLError
-
-#: The rclpy release whose EventsExecutor behaviour :func:`spin` was verified on.
-VERIFIED_RCLPY = '7.1.6'
 
 
 def qos_profile(name: str, depth: int) -> QoSProfile:
@@ -68,15 +66,30 @@ def qos_profile(name: str, depth: int) -> QoSProfile:
     return profile
 
 
-def rclpy_version() -> Optional[str]:
-    """Return the installed rclpy release (PyPI wheels or a distribution), or None."""
-    from importlib import metadata      # 20 ms of imports, only for the EventsExecutor
-    for distribution in ('ros-jazzy-rclpy', 'rclpy'):
-        try:
-            return metadata.version(distribution)
-        except metadata.PackageNotFoundError:
-            continue
-    return None
+def check_rclpy(node: Node, kind: str, raw_publish: bool = False) -> Tuple[str, bool]:
+    """
+    Return the executor to spin ``node`` in and whether it may publish bytes with the handle.
+
+    ``kind`` is the executor asked for; ``raw_publish`` whether the node would publish
+    serialized messages straight to the publisher's handle (``publish_raw``). Both rely on
+    internals of rclpy (:func:`rot_convert.executor.unverified`); where this rclpy may not
+    have them as verified, ``wait_set`` becomes ``single`` and the node is to publish with
+    ``Publisher.publish``, and one WARN line in the node's log says so.
+    """
+    executor_reason = unverified(INTERNALS) if kind == 'wait_set' else None
+    raw_reason = unverified(RAW_PUBLISH) if raw_publish else None
+    fallbacks = []
+    if executor_reason is not None:
+        kind = 'single'
+        fallbacks.append('spinning in executor single (rclpy SingleThreadedExecutor)')
+    if raw_reason is not None:
+        raw_publish = False
+        fallbacks.append('publishing through Publisher.publish')
+    if fallbacks:
+        reasons = dict.fromkeys(r for r in (executor_reason, raw_reason) if r is not None)
+        node.get_logger().warning(
+            f'{"; ".join(reasons)}: {" and ".join(fallbacks)} instead')
+    return kind, raw_publish
 
 
 def _ignore_signals() -> None:
@@ -90,22 +103,13 @@ def spin(node: Node, kind: str = 'single') -> None:
     Spin ``node`` in the executor ``kind`` names until the context shuts down.
 
     ``wait_set`` is :class:`rot_convert.executor.WaitSetExecutor`, the package's own
-    single-threaded loop; ``single`` is rclpy's SingleThreadedExecutor (what ``rclpy.spin``
-    runs, here on the node's own context); ``events`` is rclpy.experimental.EventsExecutor,
-    spun with ``spin_once`` in a loop (see the module docstring). Shutting the context down
-    wakes each of them.
+    single-threaded loop (``single`` where :func:`check_rclpy` says it cannot be relied
+    on); ``single`` is rclpy's SingleThreadedExecutor (what ``rclpy.spin`` runs, here on the
+    node's own context). Shutting the context down wakes each of them.
     """
+    kind, _ = check_rclpy(node, kind)
     if kind == 'wait_set':
         executor = WaitSetExecutor(context=node.context)
-    elif kind == 'events':
-        from rclpy.experimental import EventsExecutor
-        version = rclpy_version()
-        if version != VERIFIED_RCLPY:
-            node.get_logger().info(
-                f'rclpy {version}: the EventsExecutor is spun with spin_once in a loop, a '
-                f'workaround verified on rclpy {VERIFIED_RCLPY}; set executor:=single if '
-                'this node stops delivering messages')
-        executor = EventsExecutor(context=node.context)
     else:
         executor = SingleThreadedExecutor(context=node.context)
     try:
