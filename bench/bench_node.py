@@ -989,7 +989,7 @@ def main(argv: Optional[List[str]] = None) -> int:
     parser.add_argument('--latency-rate', type=float, default=1000.0)
     parser.add_argument('--cpu-rate', type=float, default=1000.0)
     parser.add_argument('--startup-repeats', type=int)
-    parser.add_argument('--executor', choices=('wait_set', 'single', 'events'),
+    parser.add_argument('--executor', choices=('wait_set', 'single'),
                         help="converter's executor parameter (default: its own default)")
     parser.add_argument('--sink-executor', choices=('single', 'events'), default='events',
                         help='the sink is faster with the EventsExecutor (spin_once loop)')

@@ -44,7 +44,7 @@ ALL_INPUT_TYPES = SINGLE_INPUT_TYPES + BATCH_INPUT_TYPES
 OUTPUT_NAMES = ('quaternion', 'euler', 'axis_angle', 'matrix')
 
 #: Executors accepted by the ``executor`` parameter.
-EXECUTORS = ('wait_set', 'single', 'events')
+EXECUTORS = ('wait_set', 'single')
 
 #: QoS names accepted by ``input_qos`` and ``output_qos``.
 QOS_NAMES = ('sensor_data', 'reliable', 'system_default')
@@ -192,10 +192,8 @@ PARAMETERS = {
         floating_point_range=_float_range(0.01, 3600.0))),
     'executor': ('wait_set', _descriptor(
         "executor the node spins in: wait_set (the package's own single-threaded loop over "
-        'one reused wait set: least CPU per message, bounded under overload), single '
-        '(SingleThreadedExecutor: the same behaviour, more CPU per message) or events '
-        '(rclpy.experimental.EventsExecutor: its event queue grows under sustained '
-        'overload)', _STRING,
+        'one reused wait set: least CPU per message, bounded under overload) or single '
+        '(SingleThreadedExecutor: the same behaviour, more CPU per message)', _STRING,
         read_only=True, constraints=', '.join(EXECUTORS))),
     'max_batch_size': (100000, _descriptor(
         'largest PoseArray (poses) converted; a larger one is rejected as too_large '

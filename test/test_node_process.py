@@ -20,6 +20,7 @@ from geometry_msgs.msg import Vector3Stamped
 import numpy as np
 import pytest
 from rot_convert import messages
+from rot_convert.params import EXECUTORS
 from scipy.spatial.transform import Rotation
 from std_msgs.msg import Float64MultiArray
 from std_msgs.msg import Header
@@ -123,7 +124,7 @@ def test_installed_converter_end_to_end(ros_processes: ProcessLauncher, ros_cont
     stop_cleanly(process, sig)
 
 
-@pytest.mark.parametrize('executor', ['wait_set', 'single', 'events'])
+@pytest.mark.parametrize('executor', EXECUTORS)
 @pytest.mark.parametrize('sig', [signal.SIGINT, signal.SIGTERM], ids=['SIGINT', 'SIGTERM'])
 def test_idle_converter_exits_cleanly(ros_processes: ProcessLauncher, sig: int,
                                       executor: str) -> None:

@@ -27,6 +27,7 @@ from rot_convert.core.report import Level
 from rot_convert.core.stream import OrientationStream
 from rot_convert.core.stream import StreamOptions
 from rot_convert.diagnostics import ConversionCounters
+from rot_convert.params import EXECUTORS
 from std_msgs.msg import Float64MultiArray
 
 
@@ -254,7 +255,7 @@ def test_bad_executor_is_a_configuration_error(ros_context: Any) -> None:
             Parameter('executor', value='threads')])
 
 
-@pytest.mark.parametrize('kind', ['wait_set', 'events', 'single'])
+@pytest.mark.parametrize('kind', EXECUTORS)
 def test_spin_delivers_messages_and_ends_on_shutdown(ros_context: Any, kind: str) -> None:
     """Spin in the main thread, publish from another, shut the context down: bounded."""
     import threading
@@ -286,7 +287,7 @@ def test_spin_delivers_messages_and_ends_on_shutdown(ros_context: Any, kind: str
     try:
         spin(node, kind)
     except ExternalShutdownException:
-        pass    # what both executors raise once the context is shut down (spin_node's case)
+        pass    # what every executor raises once the context is shut down (spin_node's case)
     finally:
         thread.join(5.0)
         node.destroy_node()

@@ -40,6 +40,7 @@ BAD_VALUES = [
     ('diagnostics_period', 'x', 'a number from 0.01 to 3600'),
     ('max_batch_size', '0', 'a whole number from 1 to 10000000'),
     ('max_batch_size', '1e5', 'a whole number from 1 to 10000000'),
-    ('executor', 'multi', 'one of wait_set, single, events'),
-    ('executor', '1', 'one of wait_set, single, events'),
+    ('executor', 'multi', 'one of wait_set, single'),
+    ('executor', '1', 'one of wait_set, single'),
+    ('executor', 'events', 'one of wait_set, single'),
 ]
