@@ -1,11 +1,12 @@
 """
 Hold the scalar and the batch path to the same accept / reject decision on odd element types.
 
-The rule (``docs/conventions.md``, :mod:`rot_convert.core.validation`): ints, floats and
-numpy integer and floating scalars are numbers; bools (``numpy.bool_`` too), strings (numeric
-or not), None, complex numbers and sequences where a number belongs are a ``'shape'`` error,
-checked before any value. For one row, the scalar converter and the batch converter on an
-array of that one row accept it or reject it with the same reason code.
+The rule (``docs/conventions.md``, :mod:`rot_convert.core.validation`): ints, floats, numpy
+integer and floating scalars and 0-d arrays of those dtypes are numbers; bools (``numpy.bool_``
+too), strings (numeric or not), None, complex numbers, 0-d arrays of other dtypes and sequences
+where a number belongs are a ``'shape'`` error, checked before any value. For one row, the
+scalar converter and the batch converter on an array of that one row accept it or reject it
+with the same reason code.
 """
 
 import math
@@ -54,6 +55,12 @@ FORMS = {
     'nested': lambda v: [v],
     'None': lambda v: None,
     'complex': complex,
+    '0-d float': np.array,
+    '0-d int': lambda v: np.array(int(v)) if _integral(v) else np.array(v),
+    '0-d bool': lambda v: np.array(bool(v)),
+    '0-d complex': lambda v: np.array(complex(v)),
+    '0-d str': lambda v: np.array(repr(v)),
+    '0-d object': lambda v: np.array(v, dtype=object),
 }
 forms = st.sampled_from(sorted(FORMS))
 #: Plain floats most of the time, so that rows are accepted too.
@@ -103,7 +110,8 @@ def test_scalar_and_batch_decide_alike_on_element_types(case) -> None:
     expected = scalar_outcome(kind, row)
     assert batch_outcome(kind, [row]) == expected, (kind, row)
     assert batch_outcome(kind, np.array([row], dtype=object)) == expected, (kind, row)
-    wrong = set(chosen) & {'bool', 'numeric string', 'np.bool_', 'nested', 'None', 'complex'}
+    wrong = set(chosen) & {'bool', 'numeric string', 'np.bool_', 'nested', 'None', 'complex',
+                           '0-d bool', '0-d complex', '0-d str', '0-d object'}
     if wrong:
         assert expected == 'shape', (kind, row)
 

@@ -38,11 +38,12 @@ Formulas:
   representation singularity of the lecture's remark 3 after eq. 2.8), while the quaternion
   path stays accurate to rounding up to exactly pi.
 
-The conversions assume valid input (check it with :func:`check_rotation_vector`,
+The conversions from quaternions and matrices assume valid input (check it with
 :func:`~rot_convert.core.quaternion.check_quaternion`,
-:func:`~rot_convert.core.matrix.check_matrix`). Axis-angle inputs are checked here: the axis is
-normalised, and an axis of norm below ``ZERO_NORM`` (1e-12) is rejected as ``'zero_norm'``
-unless the angle is 0.
+:func:`~rot_convert.core.matrix.check_matrix`). Rotation vectors and axis-angle inputs are
+checked here (:func:`check_rotation_vector`, as Euler angles are by the conversions from
+them): the axis is normalised, and an axis of norm below ``ZERO_NORM`` (1e-12) is rejected as
+``'zero_norm'`` unless the angle is 0.
 """
 
 from math import atan2, cos, hypot, sin, sqrt
@@ -163,9 +164,10 @@ def quaternion_from_rotation_vector(rv) -> Quaternion:
 
     ``w < 0`` for rotation vectors longer than ``pi``; apply a sign policy if that matters.
 
-    :raises RotationError: ``'non_finite'`` if ``||r||`` overflows to infinity.
+    :raises RotationError: as :func:`check_rotation_vector`, or ``'non_finite'`` if ``||r||``
+        overflows to infinity.
     """
-    x, y, z = rv
+    x, y, z = check_rotation_vector(rv)
     t2 = x * x + y * y + z * z
     if t2 < SMALL_SQUARE:
         s = 0.5 - t2 * (1.0 / 48.0 - t2 * (1.0 / 3840.0 - t2 * (1.0 / 645120.0)))
@@ -193,9 +195,10 @@ def matrix_from_rotation_vector(rv) -> tuple:
     ``A = sin(t)/t`` and ``B = (1 - cos t)/t^2``; above: ``I + sin(t) hat(u) + 2 sin^2(t/2)
     hat(u)^2`` with ``u = r / t``.
 
-    :raises RotationError: ``'non_finite'`` if ``||r||`` overflows to infinity.
+    :raises RotationError: as :func:`check_rotation_vector`, or ``'non_finite'`` if ``||r||``
+        overflows to infinity.
     """
-    x, y, z = rv
+    x, y, z = check_rotation_vector(rv)
     t2 = x * x + y * y + z * z
     if t2 < SMALL_SQUARE:
         a = 1.0 - t2 * (1.0 / 6.0 - t2 * (1.0 / 120.0 - t2 * (1.0 / 5040.0)))

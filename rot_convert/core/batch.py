@@ -80,6 +80,7 @@ from rot_convert.core.report import SingularityReport
 from rot_convert.core.report import Thresholds
 from rot_convert.core.report import warn_rules
 from rot_convert.core.validation import describe
+from rot_convert.core.validation import is_real
 from rot_convert.core.validation import is_real_type
 from rot_convert.core.validation import type_name
 
@@ -113,17 +114,21 @@ def _as_rows(values, tail: tuple, what: str) -> np.ndarray:
     wrong shape does.
     """
     form = f'an array of shape (N, {", ".join(map(str, tail))}) of {what}'
-    if isinstance(values, np.ndarray) and values.dtype.kind in 'fiu':
-        array = np.asarray(values, dtype=np.float64)
-    elif isinstance(values, np.ndarray) and values.dtype.kind != 'O':
-        raise RotationError(
-            f'expected {form}, got values that are not numbers: an array of dtype '
-            f'{values.dtype}', 'shape')
-    else:
-        array = _real_array(values, form)
+    array = _as_reals(values, form)
     if array.ndim != 1 + len(tail) or array.shape[1:] != tail:
         raise RotationError(f'expected {form}, got shape {array.shape}', 'shape')
     return array
+
+
+def _as_reals(values, form: str) -> np.ndarray:
+    """Return ``values`` as a float64 array of any shape, or raise 'shape' (see _as_rows)."""
+    if isinstance(values, np.ndarray) and values.dtype.kind in 'fiu':
+        return np.asarray(values, dtype=np.float64)
+    if isinstance(values, np.ndarray) and values.dtype.kind != 'O':
+        raise RotationError(
+            f'expected {form}, got values that are not numbers: an array of dtype '
+            f'{values.dtype}', 'shape')
+    return _real_array(values, form)
 
 
 def _real_array(values, form: str) -> np.ndarray:
@@ -134,10 +139,12 @@ def _real_array(values, form: str) -> np.ndarray:
         raise RotationError(
             f'expected {form}, got values that are not numbers ({error})', 'shape') from None
     flat = objects.reshape(-1)
-    # One Python call per element (type), then one check per distinct type.
-    bad = {kind for kind in set(map(type, flat)) if not is_real_type(kind)}
+    # One Python call per element (type), then one check per distinct type; elements of
+    # another type (a 0-d array is accepted by its dtype) are checked one by one.
+    odd = {kind for kind in set(map(type, flat)) if not is_real_type(kind)}
+    bad = [item for item in flat if type(item) in odd and not is_real(item)] if odd else ()
     if bad:
-        item = next(item for item in flat if type(item) in bad)
+        item = bad[0]
         raise RotationError(
             f'expected {form}, got values that are not numbers: element {describe(item)} '
             f'is {type_name(item)}, not a real number', 'shape')
@@ -403,12 +410,7 @@ def apply_sign_policy(quaternions, policy: str, previous=None) -> np.ndarray:
         return out
     if previous is None:
         return q
-    try:
-        p = np.asarray(previous, dtype=np.float64)
-    except (TypeError, ValueError):
-        raise RotationError(
-            'expected a previous array of quaternions (N, 4) (w, x, y, z), '
-            f'got {previous!r}', 'shape') from None
+    p = _as_reals(previous, 'a previous array of quaternions (N, 4) (w, x, y, z)')
     if p.shape != q.shape:
         return q
     # dot(row i, previous[i]) summed in the scalar path's order.

@@ -23,11 +23,11 @@ from convergence), which converges quadratically for every non-singular ``X``.
 """
 
 from math import sqrt
-from numbers import Real
 
 from rot_convert.core.errors import RotationError
 from rot_convert.core.validation import describe
 from rot_convert.core.validation import floats
+from rot_convert.core.validation import is_real
 from rot_convert.core.validation import NOT_SEQUENCES
 from rot_convert.core.validation import type_name
 
@@ -169,7 +169,7 @@ def _matrix_floats(R) -> tuple:
         raise RotationError(
             f'expected {_MATRIX_FORM}, got {type_name(R)} {describe(R)}', 'shape') from None
     if len(rows) != 3:
-        if len(rows) == 9 and all(isinstance(r, Real) for r in rows):
+        if len(rows) == 9 and all(map(is_real, rows)):
             got = f'a flat sequence of 9 numbers {describe(R)} (nest it as 3 rows of 3)'
         else:
             got = f'{len(rows)} rows {describe(R)}'

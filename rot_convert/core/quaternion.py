@@ -71,6 +71,7 @@ _ZERO_NORM2 = ZERO_NORM * ZERO_NORM
 _INF = float('inf')
 _new = tuple.__new__
 _QUATERNION_FORM = 'a quaternion of 4 finite numbers (w, x, y, z)'
+_PREVIOUS_FORM = 'a previous quaternion of 4 numbers (w, x, y, z)'
 
 
 # -- validation --------------------------------------------------------------------------------
@@ -323,11 +324,11 @@ def apply_sign_policy(q, policy: str, previous=None) -> Quaternion:
         if previous is not None:
             try:
                 pw, px, py, pz = previous
-                flip = w * pw + x * px + y * py + z * pz < 0.0
             except (TypeError, ValueError):
-                raise length_error(
-                    previous, 'a previous quaternion of 4 numbers (w, x, y, z)', 4) from None
-            if flip:
+                raise length_error(previous, _PREVIOUS_FORM, 4) from None
+            if not (pw.__class__ is px.__class__ is py.__class__ is pz.__class__ is float):
+                pw, px, py, pz = reals(previous, 4, _PREVIOUS_FORM, finite=False)
+            if w * pw + x * px + y * py + z * pz < 0.0:
                 w, x, y, z = -w, -x, -y, -z
     else:
         raise RotationError(

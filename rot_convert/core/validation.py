@@ -5,11 +5,14 @@ The scalar checks (:func:`~rot_convert.core.quaternion.check_quaternion`,
 :func:`~rot_convert.core.euler.check_euler`,
 :func:`~rot_convert.core.axis_angle.check_rotation_vector`,
 :func:`~rot_convert.core.matrix.check_matrix`) accept and reject elements with these
-helpers. A real number is an instance of :class:`numbers.Real` that is not a bool: ints,
-floats, numpy integer and floating scalars, fractions. Strings (numeric or not), bytes, None,
-bools (``numpy.bool_`` included), complex numbers and nested sequences are not: they are a
-``'shape'`` error. The element types are checked before the values, so an input with an
-element of the wrong type is a ``'shape'`` error even if another element is NaN.
+helpers, and so do the batch path's arrays of objects and the other entry points that take
+numbers. A real number is an instance of :class:`numbers.Real` that is not a bool (ints,
+floats, numpy integer and floating scalars, fractions) or a 0-d numpy array of integer or
+floating dtype (what ``np.squeeze`` and ``a[..., 0]`` return). Strings (numeric or not),
+bytes, None, bools (``numpy.bool_`` included), complex numbers, 0-d arrays of any other dtype
+(bool, complex, str, object) and nested sequences are not: they are a ``'shape'`` error.
+The element types are checked before the values, so an input with an element of the wrong
+type is a ``'shape'`` error even if another element is NaN.
 """
 
 from math import isfinite
@@ -18,8 +21,8 @@ from numbers import Real
 from rot_convert.core.errors import RotationError
 
 __all__ = [
-    'NOT_SEQUENCES', 'describe', 'floats', 'is_real', 'is_real_type', 'length_error', 'real',
-    'reals', 'type_name',
+    'NOT_SEQUENCES', 'any_floats', 'describe', 'floats', 'is_real', 'is_real_type',
+    'length_error', 'real', 'reals', 'type_name',
 ]
 
 #: Containers that are never a sequence of numbers, though iterable.
@@ -53,13 +56,26 @@ def type_name(value) -> str:
 
 
 def is_real_type(kind: type) -> bool:
-    """Return True for the type of an accepted element: a :class:`numbers.Real`, not bool."""
+    """
+    Return True for a type all of whose instances are accepted: a :class:`numbers.Real`.
+
+    Bools are not; neither is ``numpy.ndarray``, whose 0-d instances are accepted or not by
+    their dtype: check values of another type one by one with :func:`is_real`.
+    """
     return issubclass(kind, Real) and not issubclass(kind, bool)
 
 
+def _is_real_array(value) -> bool:
+    """Return True for a 0-d array of integer or floating dtype (numpy is never imported)."""
+    try:
+        return value.ndim == 0 and value.dtype.kind in 'iuf' and value.shape == ()
+    except AttributeError:
+        return False
+
+
 def is_real(value) -> bool:
-    """Return True for an accepted element: a :class:`numbers.Real` that is not a bool."""
-    return value.__class__ is float or is_real_type(type(value))
+    """Return True for an accepted element (see the module docstring)."""
+    return value.__class__ is float or is_real_type(type(value)) or _is_real_array(value)
 
 
 def _type_error(value, form: str, whole) -> RotationError:
@@ -118,8 +134,29 @@ def floats(items, form: str, whole) -> tuple:
     return tuple([real(item, form, whole) for item in items])
 
 
-def reals(value, count: int, form: str) -> tuple:
-    """Convert a sequence of exactly ``count`` real numbers to a tuple of finite floats."""
+def any_floats(items, form: str, whole) -> tuple:
+    """
+    Convert real numbers to a tuple of floats, NaN and infinities included, or raise 'shape'.
+
+    For the inputs that a non-finite value does not make invalid (a previous quaternion,
+    whose NaN dot keeps the sign).
+    """
+    for item in items:
+        if not is_real(item):
+            raise _type_error(item, form, whole)
+    try:
+        return tuple([float(item) for item in items])
+    except (TypeError, ValueError, OverflowError):
+        raise RotationError(
+            f'expected {form}, got {describe(whole)}: not convertible to float', 'shape') from None
+
+
+def reals(value, count: int, form: str, finite: bool = True) -> tuple:
+    """
+    Convert a sequence of exactly ``count`` real numbers to a tuple of floats.
+
+    With ``finite`` (the default) NaN or an infinity is a ``'non_finite'`` error.
+    """
     if isinstance(value, NOT_SEQUENCES):
         raise length_error(value, form, count)
     try:
@@ -128,4 +165,4 @@ def reals(value, count: int, form: str) -> tuple:
         raise length_error(value, form, count) from None
     if len(items) != count:
         raise length_error(value, form, count)
-    return floats(items, form, value)
+    return floats(items, form, value) if finite else any_floats(items, form, value)
