@@ -26,7 +26,7 @@ import math
 from pathlib import Path
 import shutil
 import sys
-from typing import Any, Tuple
+from typing import Any, Dict, Tuple
 
 import numpy as np
 from rosbags.rosbag2 import StoragePlugin
@@ -105,14 +105,17 @@ def transform(k: int, parent: str, child: str, q: Tuple[float, float, float, flo
             translation=vector3(0.1, 0.0, 0.2), rotation=quaternion(*q)))
 
 
-def write_bag(path: Path, count: int, storage: str, imu_only: bool) -> None:
-    """Write the bag."""
+def write_bag(path: Path, count: int, storage: str, imu_only: bool) -> Dict[str, int]:
+    """Write the bag; return the number of messages written on each topic."""
     writer = Writer(path, version=8, storage_plugin={
         'mcap': StoragePlugin.MCAP, 'sqlite3': StoragePlugin.SQLITE3}[storage])
     writer.open()
     serialize = TYPESTORE.serialize_cdr
 
+    written: Dict[str, int] = {}
+
     def connection(topic: str, msgtype: str) -> Tuple[Any, str]:
+        written[topic] = 0
         return writer.add_connection(topic, msgtype, typestore=TYPESTORE), msgtype
 
     imu_c = connection('/imu', 'sensor_msgs/msg/Imu')
@@ -125,6 +128,7 @@ def write_bag(path: Path, count: int, storage: str, imu_only: bool) -> None:
 
     def put(c: Tuple[Any, str], k: int, message: Any) -> None:
         writer.write(c[0], START_NS + k * PERIOD_NS, serialize(message, c[1]))
+        written[c[0].topic] += 1
 
     for k in range(count):
         put(imu_c, k, imu(k))
@@ -150,6 +154,7 @@ def write_bag(path: Path, count: int, storage: str, imu_only: bool) -> None:
                 header=header(k, 'map'), poses=poses))
             put(chatter_c, k, T['std_msgs/msg/String'](data=f'message {k}'))
     writer.close()
+    return written
 
 
 def main() -> int:
@@ -167,8 +172,11 @@ def main() -> int:
                   file=sys.stderr)
             return 2
         shutil.rmtree(args.output)
-    write_bag(args.output, args.count, args.storage, args.imu_only)
-    print(f'{args.output}: {args.count} Imu messages ({args.storage})')
+    written = write_bag(args.output, args.count, args.storage, args.imu_only)
+    topics = ', '.join(f'{topic} {n}' for topic, n in written.items())
+    noun = 'topic' if len(written) == 1 else 'topics'
+    print(f'{args.output}: {sum(written.values())} messages on {len(written)} {noun} '
+          f'({args.storage}): {topics}')
     return 0
 
 

@@ -61,6 +61,7 @@ options:
                              lines starting with # are skipped; prints one JSON line each
   -h, --help                 show this help and exit
   --version                  show the version and exit
+  --                         end of the options: every later argument is KIND or a NUMBER
 """
 
 #: How many numbers each kind takes.
@@ -105,6 +106,9 @@ def parse_arguments(argv: Sequence[str]) -> Optional[Options]:
         if arg == '--version':
             print(f'rot-convert {__version__}')
             return None
+        if arg == '--':     # the end of the options, as in every POSIX command
+            positional.extend(args[i:])
+            break
         if not arg.startswith('--'):
             positional.append(arg)
             continue
@@ -219,8 +223,9 @@ def format_table(data: dict) -> str:
 
     Labels are padded to one width and every number is right-aligned in a column of
     :data:`NUMBER_WIDTH` characters (10 significant digits; ``--json`` has them all), so
-    the columns line up from row to row; a zero is never written ``-0``. The table fits
-    in 100 columns.
+    the columns line up from row to row; a zero is never written ``-0``. The rotation angle
+    is in the unit of the Euler angles (the JSON's is in radians). The table fits in 100
+    columns.
     """
     euler = data['euler']
     aa = data['axis_angle']
@@ -230,7 +235,8 @@ def format_table(data: dict) -> str:
         (f'euler {euler["sequence"]} [{euler["unit"]}]', euler['angles'],
          '(roll, pitch, yaw)' if euler['sequence'] == 'xyz' else ''),
         ('axis', aa['axis'], ''),
-        ('angle [rad]', [aa['angle']], ''),
+        (f'angle [{euler["unit"]}]',
+         [math.degrees(aa['angle']) if euler['unit'] == 'deg' else aa['angle']], ''),
         ('rotation vector [rad]', aa['rotation_vector'], ''),
     ]
     rows.extend((f'matrix row {k + 1}', row, '') for k, row in enumerate(data['matrix']))

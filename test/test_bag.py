@@ -654,3 +654,16 @@ def test_lean_writer_writes_the_bytes_rosbags_writes(tmp_path: Path, samples: An
         files.append(((tmp_path / name / 'bag' / 'bag.mcap').read_bytes(),
                       (tmp_path / name / 'bag' / 'metadata.yaml').read_text()))
     assert files[0] == files[1]
+
+
+def test_make_bag_prints_what_it_wrote(tmp_path: Path) -> None:
+    result = subprocess.run(
+        [sys.executable, str(ROOT / 'bench' / 'make_bag.py'), str(tmp_path / 'tumble'),
+         '--count', '200'], capture_output=True, text=True, timeout=120, cwd=ROOT)
+    assert result.returncode == 0, result.stderr
+    written = {topic: len(entries) for topic, (_, entries) in
+               read_bag(tmp_path / 'tumble').items()}
+    counts = ', '.join(f'{topic} {n}' for topic, n in written.items())
+    assert result.stdout == (f'{tmp_path / "tumble"}: {sum(written.values())} messages on '
+                             f'{len(written)} topics (mcap): {counts}\n')
+    assert written['/imu'] == 200 and sum(written.values()) == 200 + 3 * 20 + 2 * 2

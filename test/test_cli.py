@@ -135,6 +135,32 @@ def test_negative_exponent_numbers_are_not_options() -> None:
                        rtol=1e-14, atol=0)
 
 
+def test_double_dash_ends_the_options() -> None:
+    result = rot_convert('--json', '--', 'quaternion', '-0.5', '0.5', '0.5', '0.5')
+    assert result.returncode == 0, result.stderr
+    assert json.loads(result.stdout)['quaternion'] == [-0.5, 0.5, 0.5, 0.5]
+    table = rot_convert('quaternion', '--', '-0.5', '0.5', '0.5', '0.5')
+    assert table.returncode == 0, table.stderr
+    assert table.stdout == rot_convert('quaternion', '-0.5', '0.5', '0.5', '0.5').stdout
+    after = rot_convert('quaternion', '--', '--json', '0', '0', '1')
+    assert after.returncode == 2
+    assert after.stderr.strip() == "rot-convert: error: not a number: '--json'"
+
+
+def test_table_angle_in_the_unit_of_the_euler_angles() -> None:
+    rows = {line[:30].strip(): line[30:].split()
+            for line in rot_convert('--degrees', 'euler', '0', '0', '90').stdout.splitlines()}
+    assert 'angle [rad]' not in rows
+    assert float(rows['angle [deg]'][0]) == pytest.approx(90.0, abs=1e-9)
+    assert float(rows['euler xyz [deg]'][2]) == pytest.approx(90.0, abs=1e-9)
+    assert float(rows['rotation vector [rad]'][2]) == pytest.approx(math.pi / 2, abs=1e-9)
+    data = json.loads(rot_convert('--json', '--degrees', 'euler', '0', '0', '90').stdout)
+    assert data['axis_angle']['angle'] == pytest.approx(math.pi / 2, abs=1e-12)
+    rows = {line[:30].strip(): line[30:].split()
+            for line in rot_convert('euler', '0', '0', '1').stdout.splitlines()}
+    assert float(rows['angle [rad]'][0]) == pytest.approx(1.0, abs=1e-9)
+
+
 def test_stdin_batch_matches_scalar_and_reports_bad_lines() -> None:
     text = '\n'.join([
         '# a comment',

@@ -66,6 +66,7 @@ options:
   --json                     print the summary as one JSON object
   --force                    replace an existing OUTPUT
   -h, --help                 show this help and exit
+  --                         end of the options: every later argument is INPUT or OUTPUT
 """
 
 STORAGES = ('mcap', 'sqlite3')
@@ -138,7 +139,10 @@ def parse_arguments(argv: Sequence[str]) -> Optional[BagOptions]:
         if arg in ('-h', '--help'):
             sys.stdout.write(USAGE)
             return None
-        if not arg.startswith('--') or arg == '--':
+        if arg == '--':     # the end of the options: a path may then start with --
+            positional.extend(args[i:])
+            break
+        if not arg.startswith('--'):
             positional.append(arg)
             continue
         name, has_value, value = arg.partition('=')
