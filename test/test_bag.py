@@ -6,6 +6,7 @@ deserializer, :class:`OrientationStream`, rosbags' serializer: the bytes must be
 the values to scipy. The CDR writers are also held to rclpy's ``serialize_message``.
 """
 
+import csv
 import json
 import math
 import os
@@ -30,6 +31,7 @@ from rot_convert.status import singularity_fields
 from scipy.spatial.transform import Rotation
 from support.bag import deserialize
 from support.bag import header
+from support.bag import imu
 from support.bag import read_bag
 from support.bag import run_bag
 from support.bag import sample_messages
@@ -286,6 +288,36 @@ def test_csv_one_file_per_stream_one_row_per_orientation(converted: Any) -> None
     assert marker_rows[0].split(',')[3] == 'index'
     assert len(marker_rows) - 1 == sum(len(m.poses) for _, m in deserialized(
         converted['input'], '/markers'))
+
+
+def test_no_negative_zero_in_the_csv_or_summary_at_a_lock_sample(tmp_path: Path) -> None:
+    half = math.sqrt(0.5)
+    # Pitch +90 degrees: the lock rule sets the first angle to -0.0, the signed zeros of
+    # the input go through to the quaternion and the rotation vector.
+    messages = [imu(0, (-0.0, half, -0.0, half)), imu(1, (0.0, half, 0.0, half)),
+                imu(2, (0.0, 0.0, 0.6, 0.8))]
+    bag = write_bag(tmp_path / 'in', {'/imu': ('sensor_msgs/msg/Imu', messages)})
+    for degrees in ((), ('--degrees',)):
+        status, out, err = run_bag(bag, tmp_path / 'out', '--csv', tmp_path / 'csv', '--json',
+                                   '--force', *degrees)
+        assert status == 0, err
+        assert '-0.0' not in out and '-0,' not in out
+        with open(tmp_path / 'csv' / '_imu.csv', newline='', encoding='utf-8') as table:
+            cells = list(csv.reader(table))[1:]
+        assert [row[-2] for row in cells] == ['WARN', 'WARN', 'OK']
+        assert [row[7] for row in cells[:2]] == ['0.0', '0.0']    # euler_1_x, at lock
+        numbers = [cell for row in cells for cell in row[3:13]]
+        assert all(not cell.startswith('-0') or float(cell) != 0.0 for cell in numbers)
+        assert '-0.0' not in ','.join(numbers)
+        status, out, err = run_bag(bag, tmp_path / 'out', '--force', *degrees)
+        assert status == 0 and '-0' not in out, out
+
+
+def test_double_dash_ends_the_bag_options(tmp_path: Path) -> None:
+    opts = command.parse_arguments(['--degrees', '--', '--in', '--out'])
+    assert (opts.input, opts.output, opts.degrees) == (Path('--in'), Path('--out'), True)
+    with pytest.raises(command.BagError, match='expected INPUT and OUTPUT, got 3'):
+        command.parse_arguments(['in', '--', '--force', 'out'])
 
 
 def test_default_topics_skip_ambiguous_types_and_options_apply(tmp_path: Path,

@@ -35,6 +35,7 @@ from rot_convert.core.errors import RotationError
 from rot_convert.core.euler import parse_sequence
 from rot_convert.core.quaternion import SIGN_POLICIES
 from rot_convert.core.stream import StreamOptions
+from rot_convert.display import no_negative_zero
 
 USAGE = """\
 usage: rot-convert bag INPUT OUTPUT [--topic TOPIC[:INPUT_TYPE]]... [--sequence SEQ]
@@ -281,7 +282,12 @@ def file_name(topic: str, suffix: str) -> str:
 
 
 class CsvSink:
-    """One CSV file of a stream: a header row, then one row per orientation."""
+    """
+    One CSV file of a stream: a header row, then one row per orientation.
+
+    Numbers are written with every digit (``repr``) and a zero never as ``-0.0``, as in the
+    ``rot-convert`` table and JSON (:func:`rot_convert.display.no_negative_zero`).
+    """
 
     def __init__(self, path: Path, sequence: str, degrees: bool, indexed: bool) -> None:
         self.path = path
@@ -308,7 +314,8 @@ class CsvSink:
         if q is None:
             numbers = [''] * 10
         else:
-            numbers = [repr(float(v)) for v in (q[1], q[2], q[3], q[0], *euler, *rv)]
+            numbers = [repr(v) for v in no_negative_zero(
+                [float(v) for v in (q[1], q[2], q[3], q[0], *euler, *rv)])]
         self._writer.writerow(head + numbers + [level, message])
 
     def close(self) -> None:
@@ -596,6 +603,7 @@ def convert_bag(opts: BagOptions, stdout: TextIO, stderr: TextIO) -> int:
         'written': sum(conversion.writer.counts.values()) - copied,
         'exit_status': status, 'topics': per_topic,
     }
+    result = no_negative_zero(result)
     stdout.write(json.dumps(result) + '\n' if opts.json else format_summary(result))
     return status
 
