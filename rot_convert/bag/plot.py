@@ -9,7 +9,8 @@ summary is computed from every message) and it keeps extremes: a single spike st
 
 :func:`figure` draws it with matplotlib's Agg backend (imported only there): the Euler
 angles in the chosen unit on top, the rotation angle below with pi marked, spans near
-gimbal lock shaded orange and at gimbal lock red, rejected samples as red crosses, the
+gimbal lock shaded orange and at gimbal lock red (each at least :data:`MIN_SPAN` of the time
+axis wide, so that one sample shows at any rate), rejected samples as red crosses, the
 convention in the title.
 """
 
@@ -19,6 +20,8 @@ from typing import Any, List, Optional, Sequence, Tuple
 
 #: Bins across the time span of the bag.
 BINS = 2000
+#: The narrowest shaded span, as a fraction of the time axis: a few pixels of a 12-inch figure.
+MIN_SPAN = 0.004
 
 _INF = math.inf
 
@@ -141,20 +144,36 @@ class PlotData:
                     values.append(high[i])
         return times, values
 
-    def spans(self, flags: Sequence[bool], min_bins: int = 1) -> List[Tuple[float, float]]:
-        """Return the (start, end) seconds of each run of flagged bins, ``min_bins`` wide."""
-        runs = []
-        width = (self.seconds(1) - self.seconds(0) if self._scale else 1.0) * min_bins
+    def duration(self) -> float:
+        """Return the seconds that the bins cover (1.0 for a bag of one instant)."""
+        return self.bins / self._scale * 1e-9 if self._scale else 1.0
+
+    def spans(self, flags: Sequence[bool], min_width: float = 0.0) -> List[Tuple[float, float]]:
+        """
+        Return the (start, end) seconds of each run of flagged bins.
+
+        A run is one bin wide per bin, and at least ``min_width`` seconds (centred on it),
+        so that one flagged sample shows whatever the rate; runs that the widening makes
+        overlap are merged, so that no time is shaded twice.
+        """
+        bin_width = self.duration() / self.bins
+        runs: List[Tuple[float, float]] = []
         i = 0
         while i < self.bins:
-            if flags[i]:
-                j = i
-                while j + 1 < self.bins and flags[j + 1]:
-                    j += 1
-                runs.append((self.seconds(i) - width / 2, self.seconds(j) + width / 2))
-                i = j + 1
-            else:
+            if not flags[i]:
                 i += 1
+                continue
+            j = i
+            while j + 1 < self.bins and flags[j + 1]:
+                j += 1
+            x0, x1 = self.seconds(i) - bin_width / 2, self.seconds(j) + bin_width / 2
+            if x1 - x0 < min_width:
+                middle = (x0 + x1) / 2
+                x0, x1 = middle - min_width / 2, middle + min_width / 2
+            if runs and x0 <= runs[-1][1]:
+                x0 = runs.pop()[0]
+            runs.append((x0, x1))
+            i = j + 1
         return runs
 
     def rejected_times(self) -> List[float]:
@@ -186,16 +205,19 @@ def figure(data: PlotData) -> Any:
                            'axis sign ambiguous')
     angle_ax.set_ylim(-0.03 * pi, 1.08 * pi)
     handles = []
-    # Spans at gimbal lock are drawn at least 5 bins wide so that a single message shows.
-    for flags, colour, alpha, what, count, min_bins in (
-            (data.near, 'orange', 0.25, 'near gimbal lock', data.near_total - data.at_total, 1),
-            (data.at, 'red', 0.45, 'at gimbal lock', data.at_total, 5)):
-        runs = data.spans(flags, min_bins)
+    # Every flagged bin is shaded at least MIN_SPAN of the time axis wide, so that a single
+    # message shows at any rate. "Near" counts the samples at lock too (as the summary and
+    # the report's near_gimbal_lock do); the red spans of those are drawn over the orange.
+    min_width = MIN_SPAN * data.duration()
+    for flags, colour, alpha, label in (
+            (data.near, 'orange', 0.35, f'near gimbal lock ({data.near_total}, at included)'),
+            (data.at, 'red', 0.5, f'at gimbal lock ({data.at_total})')):
+        runs = data.spans(flags, min_width)
         for ax in (euler_ax, angle_ax):
             for x0, x1 in runs:
                 ax.axvspan(x0, x1, color=colour, alpha=alpha, linewidth=0)
         if runs:
-            handles.append(Patch(color=colour, alpha=alpha, label=f'{what} ({count})'))
+            handles.append(Patch(color=colour, alpha=alpha, label=label))
     rejected = data.rejected_times()
     if rejected:
         for ax in (euler_ax, angle_ax):
@@ -220,7 +242,7 @@ def figure(data: PlotData) -> Any:
                       transform=euler_ax.transAxes)
     fig.suptitle(f'{data.name} ({data.input_type}): {data.convention}\n'
                  f'{data.samples} converted, {data.rejected_total} rejected, '
-                 f'{data.near_total} near gimbal lock ({data.at_total} at); '
+                 f'{data.near_total} near gimbal lock ({data.at_total} of them at); '
                  'each bin shows its lowest and highest value')
     return fig
 
