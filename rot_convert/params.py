@@ -88,11 +88,7 @@ def settings_from_values(values: Dict[str, Any]) -> Settings:
         raise ConfigurationError(
             f'quaternion_sign: expected one of {SIGN_POLICIES}, '
             f'got {values["quaternion_sign"]!r}')
-    outputs = tuple(values['outputs'])
-    unknown = [name for name in outputs if name not in OUTPUT_NAMES]
-    if unknown:
-        raise ConfigurationError(
-            f'outputs: unknown {unknown}; expected a list of {OUTPUT_NAMES}')
+    outputs = tuple(check_value('outputs', list(values['outputs'])))
     for name in ('gimbal_warn_margin_deg', 'axis_angle_warn_margin_deg', 'norm_tolerance',
                  'max_norm_error', 'orthonormality_tolerance', 'max_orthonormality_error',
                  'diagnostics_period'):
@@ -227,7 +223,7 @@ def expected_value(name: str) -> str:
     if name == 'euler_sequence':
         return 'one of the 24 Euler sequences (e.g. xyz, ZYX, zyz) or rpy'
     if name == 'outputs':
-        return 'a list of ' + ', '.join(OUTPUT_NAMES)
+        return 'a list of ' + ', '.join(OUTPUT_NAMES) + ' (one or more)'
     if descriptor.type == _DOUBLE:
         r = descriptor.floating_point_range[0]
         return f'a number from {r.from_value:g} to {r.to_value:g}'
@@ -263,7 +259,10 @@ def check_value(name: str, value: Any, where: str = '') -> Any:
     elif kind == ParameterType.PARAMETER_BOOL:
         ok = isinstance(value, bool)
     elif kind == ParameterType.PARAMETER_STRING_ARRAY:
-        ok = (isinstance(value, (list, tuple)) and all(isinstance(v, str) for v in value)
+        # outputs, the only list: an empty one is refused, as a node that converts every
+        # message and publishes none of it is a mistake (singularity reports are no output).
+        ok = (isinstance(value, (list, tuple)) and len(value) > 0
+              and all(isinstance(v, str) for v in value)
               and all(v in OUTPUT_NAMES for v in value))
     else:
         ok = isinstance(value, str)

@@ -70,6 +70,27 @@ def test_every_bad_start_up_value_is_one_line_and_exit_2(
     assert not failures, failures
 
 
+def test_an_empty_outputs_list_is_refused_at_run_time(
+        ros_processes: ProcessLauncher, ros_context: Any, ros_executor: Any) -> None:
+    process = ros_processes.start('converter', '--ros-args', '--params-file', str(params_file()))
+    assert process.wait_for_output('converting quaternion', START_TIMEOUT), process.output()
+    harness = Harness(ros_executor, ros_context, timeout=START_TIMEOUT)
+    client = AsyncParameterClient(harness.node, '/rot_convert')
+    assert client.wait_for_services(timeout_sec=START_TIMEOUT)
+    future = client.set_parameters([
+        Parameter('outputs', type_=Parameter.Type.STRING_ARRAY, value=[])])
+    assert harness.spin_until(future.done)
+    (result,) = future.result().results
+    assert not result.successful
+    assert result.reason == ('outputs: got []; expected a list of quaternion, euler, '
+                             'axis_angle, matrix (one or more)'), result.reason
+    future = client.get_parameters(['outputs'])
+    assert harness.spin_until(future.done)
+    assert list(future.result().values[0].string_array_value) == [
+        'quaternion', 'euler', 'axis_angle']
+    assert 'changed from' not in process.output()
+
+
 def test_help_prints_usage_without_a_node(ros_domain: int) -> None:
     # With ROS_SECURITY_ENABLE=true and no keystore, creating a node would fail: --help
     # succeeding shows that it creates none.

@@ -131,3 +131,23 @@ def test_unreadable_params_files(tmp_path: Path, content: str, expected: str) ->
     path.write_text(content)
     with pytest.raises(ConfigurationError, match=expected):
         check_command_line(['converter', '--ros-args', '--params-file', str(path)])
+
+
+def test_an_empty_outputs_list_is_refused_by_every_path(tmp_path: Path) -> None:
+    from rot_convert.params import RUNTIME_PARAMETERS
+    from rot_convert.params import settings_from_values
+    expected = 'outputs: got []'
+    for argv in (['-p', 'outputs:=[]'],
+                 ['--params-file', params_file(tmp_path, {'outputs': []})]):
+        with pytest.raises(ConfigurationError, match=r'one or more\)$') as info:
+            check_command_line(['converter', '--ros-args', *argv])
+        assert str(info.value).startswith(expected)
+    with pytest.raises(ConfigurationError) as info:
+        check_start_up({'outputs': []})
+    assert str(info.value).startswith(expected)
+    # What a parameter change is checked with (``ros2 param set``).
+    values = {name: PARAMETERS[name][0] for name in RUNTIME_PARAMETERS}
+    with pytest.raises(ConfigurationError) as info:
+        settings_from_values(dict(values, outputs=[]))
+    assert str(info.value).startswith(expected)
+    assert settings_from_values(dict(values, outputs=['matrix'])).outputs == {'matrix'}

@@ -14,6 +14,7 @@ BAD_VALUES = [
     ('unwrap_euler', '2', 'true or false'),
     ('outputs', '[quaternion, foo]', 'a list of quaternion, euler, axis_angle, matrix'),
     ('outputs', 'quaternion', 'a list of'),
+    ('outputs', '[]', 'one or more'),
     ('gimbal_warn_margin_deg', '100.0', 'a number from 0 to 90'),
     ('gimbal_warn_margin_deg', 'abc', 'a number from 0 to 90'),
     ('axis_angle_warn_margin_deg', '91.0', 'a number from 0 to 90'),
