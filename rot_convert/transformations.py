@@ -398,7 +398,10 @@ def quaternion_slerp(quat0, quat1, fraction, spin=0, shortestpath=True) -> numpy
     flipped); other values, below 0 and above 1 too, follow the great circle between them.
     With ``shortestpath`` the arc is the shorter of the two between ``quat0`` and ``quat1`` or
     ``-quat1`` (the same rotation), without it the arc to ``quat1`` as given; ``spin`` adds
-    that many half turns of the quaternion (full turns of the rotation). Where the two are the
+    that many half turns of the great circle (turns of the rotation) to the arc, and the result
+    stays a unit quaternion (``tf_transformations`` divides by ``sin(angle + spin pi)``,
+    which gives the same for an even spin and quaternions of other norms for an odd one).
+    Where the two are the
     same rotation the arc is undefined and ``quat0`` is returned, as in
     ``tf_transformations``. The arc angle is ``2 atan2(|q0 - q1|, |q0 + q1|)``, accurate for
     close quaternions, where ``acos`` of their dot product is not.
@@ -422,14 +425,13 @@ def quaternion_slerp(quat0, quat1, fraction, spin=0, shortestpath=True) -> numpy
     difference = hypot(*(a - b for a, b in zip(q0, q1)))
     total = hypot(*(a + b for a, b in zip(q0, q1)))
     theta = 2.0 * atan2(difference, total)
-    angle = theta + spin * pi
-    # sin(theta + k pi) = +-sin(theta) exactly for a whole k (pi is not exact in floating point)
-    if spin.is_integer():
-        s = -sin(theta) if spin % 2.0 else sin(theta)
-    else:
-        s = sin(angle)
-    a0 = sin((1.0 - fraction) * angle) / s
-    a1 = sin(fraction * angle) / s
+    # The great circle q0 cos(phi) + u sin(phi), u the unit vector towards q1 (reached at
+    # phi = theta), walked to phi = fraction (theta + spin pi): sin(theta - phi) / sin(theta)
+    # and sin(phi) / sin(theta) of q0 and q1. For spin 0 this is the usual slerp.
+    phi = fraction * (theta + spin * pi)
+    s = sin(theta)
+    a0 = sin(theta - phi) / s
+    a1 = sin(phi) / s
     return _xyzw_array(tuple(a0 * c0 + a1 * c1 for c0, c1 in zip(q0, q1)))
 
 
