@@ -131,8 +131,16 @@ def _axes(axes) -> tuple:
 # -- values at the boundary ------------------------------------------------------------------
 
 def _plain(value):
-    """Return the Python number of a 0-d numpy array; any other value as it is."""
-    if value.__class__ is numpy.ndarray and value.ndim == 0:
+    """
+    Return a numpy scalar or 0-d array as the Python number it holds; other values as they are.
+
+    The core's validation then judges the number (a bool or a complex is still refused), and
+    takes its fast path for a float.
+    """
+    if value.__class__ is float:
+        return value
+    if isinstance(value, numpy.generic) or (
+            value.__class__ is numpy.ndarray and value.ndim == 0):
         return value.item()
     return value
 
@@ -247,10 +255,9 @@ def _rotation(matrix) -> tuple:
 
 
 def _matrix4(rotation) -> numpy.ndarray:
-    """Return the 4x4 homogeneous matrix of a 3x3 rotation."""
-    matrix = numpy.identity(4)
-    matrix[:3, :3] = rotation
-    return matrix
+    """Return the 4x4 homogeneous matrix of a 3x3 rotation (3 row tuples)."""
+    r0, r1, r2 = rotation
+    return numpy.array((r0 + (0.0,), r1 + (0.0,), r2 + (0.0,), (0.0, 0.0, 0.0, 1.0)))
 
 
 def _tf_branch(angles: tuple, locked: bool, plan: tuple) -> tuple:
