@@ -13,8 +13,14 @@ runs ``mat2euler(quat2mat(q))`` plus building a 4x4 matrix in between) and
 3x3 block (``tf_transformations`` adds ``affines.decompose``), and the other conversions the
 same way. Ours include their validation; transforms3d does none. Times are the minimum over
 repeats of ``timeit``; the ratios are from the same run.
+
+Accuracy: rotations at 1e-8, 1e-10 and 1e-12 rad from gimbal lock in all 24 sequences, turned
+into Euler angles by ``transforms3d.euler.quat2euler`` (what ``tf_transformations``'
+``euler_from_quaternion`` computes) and by ours, and rebuilt; the worst rotation angle between
+input and rebuilt rotation.
 """
 
+import math
 import os
 import platform
 import sys
@@ -45,6 +51,38 @@ def per_call(function, inputs) -> float:
         for value in inputs:
             function(value)
     return best(run, 1, REPEATS) / len(inputs)
+
+
+def rebuild_error(a, b) -> float:
+    """Return the angle of the rotation between two rotation matrices (3x3 or 4x4)."""
+    r = np.asarray(a)[:3, :3].T @ np.asarray(b)[:3, :3]
+    v = (r[2, 1] - r[1, 2], r[0, 2] - r[2, 0], r[1, 0] - r[0, 1])
+    return abs(math.atan2(math.hypot(*v), np.trace(r) - 1.0))
+
+
+def accuracy() -> list:
+    """Return (margin, worst transforms3d, worst ours) of the rebuild near gimbal lock."""
+    rows = []
+    for margin in (1e-8, 1e-10, 1e-12):
+        worst_t3d = worst_ours = 0.0
+        for axes, (_, parity, repetition, _) in tft.AXES_TUPLES.items():
+            if repetition:
+                middles = (margin, math.pi - margin)
+                middles = tuple(-m for m in middles) if parity else middles
+            else:
+                middles = (math.pi / 2 - margin, margin - math.pi / 2)
+            for middle in middles:
+                for first, third in ((0.3, 0.2), (-2.5, 1.0), (3.0, -3.1)):
+                    q = tft.quaternion_from_euler(first, middle, third, axes)
+                    expected = tft.quaternion_matrix(q)
+                    theirs = t3d_euler.quat2euler(q[[3, 0, 1, 2]], axes)
+                    ours = tft.euler_from_quaternion(q, axes)
+                    worst_t3d = max(worst_t3d, rebuild_error(
+                        t3d_euler.euler2mat(*theirs, axes=axes), expected))
+                    worst_ours = max(worst_ours, rebuild_error(
+                        tft.euler_matrix(*ours, axes=axes), expected))
+        rows.append((margin, worst_t3d, worst_ours))
+    return rows
 
 
 def main() -> int:
@@ -89,6 +127,12 @@ def main() -> int:
         print(f'| `{name}` | {ours * 1e6:.2f} | {theirs * 1e6:.2f} | {ratio:.2f} |')
         if name in TARGET_ROWS and ratio > TARGET:
             failed.append(name)
+    print()
+    print('| distance from gimbal lock (rad) | worst rebuild, transforms3d (rad) | '
+          'worst rebuild, ours (rad) |')
+    print('| ---: | ---: | ---: |')
+    for margin, theirs, ours in accuracy():
+        print(f'| {margin:.0e} | {theirs:.2g} | {ours:.2g} |')
     print()
     print('target (ours / transforms3d <= 1 for ' + ', '.join(TARGET_ROWS) + '): '
           + ('met' if not failed else 'NOT met for ' + ', '.join(failed)))

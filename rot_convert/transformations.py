@@ -524,11 +524,17 @@ def rotation_from_matrix(matrix) -> tuple:
                 f'axis), got {describe(matrix)}: translation {describe(t.tolist())} has '
                 f'{along:.3g} along the axis {describe(axis)} of the rotation by {angle!r}',
                 'shape')
-        if angle != 0.0:
+        if angle != 0.0 and t.any():
             # t = (I - R) p for the point p of the axis nearest the origin (p . d = 0):
             # p = t / 2 + cot(angle / 2) / 2 (d x t), with t made exactly perpendicular to d.
             t = t - along * d
-            point = tuple(0.5 * t + (0.5 / tan(0.5 * angle)) * numpy.cross(d, t))
+            p = 0.5 * t + (0.5 / tan(0.5 * angle)) * numpy.cross(d, t)
+            if not numpy.isfinite(p).all():
+                raise RotationError(
+                    f'expected a 4x4 rotation about a point, got {describe(matrix)}: the '
+                    f'rotation by {angle!r} is too small for a point of the translation '
+                    f'{describe(t.tolist())} to be represented', 'shape')
+            point = tuple(p.tolist())
     return angle, numpy.array(axis), numpy.array(point + (1.0,))
 
 

@@ -559,6 +559,16 @@ def test_bad_input_raises_a_clear_error(function, args: tuple, reason: str, matc
     assert isinstance(caught.value, ValueError)
 
 
+def test_rotation_from_matrix_of_a_subnormal_angle() -> None:
+    angle, direction, point = tft.rotation_from_matrix(tft.rotation_matrix(2e-311, [0, 0, 1]))
+    assert angle == pytest.approx(2e-311, rel=1e-6)
+    np.testing.assert_array_equal(point, (0, 0, 0, 1))
+    matrix = tft.rotation_matrix(1e-310, [0, 0, 1])
+    matrix[0, 3] = 1e-5
+    with pytest.raises(RotationError, match=r'too small for a point'):
+        tft.rotation_from_matrix(matrix)
+
+
 def test_a_zero_axis_with_angle_0_is_the_identity() -> None:
     # a rotation by 0 is the identity about any axis, the zero axis too
     np.testing.assert_array_equal(tft.quaternion_about_axis(0.0, [0, 0, 0]), (0, 0, 0, 1))
