@@ -90,7 +90,7 @@ def main() -> int:
     rng = np.random.default_rng(19)
     q = rng.normal(size=(CALLS, 4))
     q /= np.linalg.norm(q, axis=1)[:, None]
-    xyzw = [row for row in q]
+    xyzw = list(q)
     wxyz = [row[[3, 0, 1, 2]].copy() for row in q]
     m4 = [tft.quaternion_matrix(row) for row in q]
     m3 = [m[:3, :3].copy() for m in m4]
