@@ -13,9 +13,7 @@ system under test (SUT), whose outputs a sink process counts and times. Systems:
 - ``raw_relay3``: raw subscription, three ``publish(bytes)`` of outputs built from the input
   bytes, EventsExecutor: the limit of any Python node with three outputs;
 - ``equal_relay``: a relay publishing the converter's default outputs without converting;
-- ``converter``: the converter on its typed path (``bench/typed_converter.py``:
-  ``ConverterNode(typed=True)``, message objects in and out): the previous converter;
-- ``converter_raw``: the installed ``converter`` (raw-CDR path) with its default outputs,
+- ``converter``: the installed ``converter`` with its default outputs,
   :data:`CONVERTER_RAW_PARAMETERS` and ``--raw-param``;
 - ``equal_relay_matrix`` and ``converter_all_matrix``: matrix input, all four outputs.
 
@@ -30,7 +28,7 @@ the relay, against a bare rclpy node's spawn -> its first publish. ``--imports``
 times and checks that scipy is never imported by the node or the CLI. ``--pose-array``
 compares PoseArray input (N poses a message) with single QuaternionStamped input.
 
-The targets of the raw-CDR path (``converter_raw`` against the relays, the harness's ceiling
+The targets of the raw-CDR path (``converter`` against the relays, the harness's ceiling
 ``direct3`` beside them) are printed from the same run.
 
 Usage (from the repository root, after ``colcon build``)::
@@ -63,10 +61,8 @@ DEFAULT_OUTPUTS = ('quaternion', 'euler', 'axis_angle')
 #: A start slower than this waited for a periodic discovery announcement (3 s in Fast DDS).
 SLOW_DISCOVERY_S = 2.0
 ALL_OUTPUTS = ('quaternion', 'euler', 'axis_angle', 'matrix')
-#: Extra parameters of ``converter_raw`` (the installed converter, whose path is raw CDR).
+#: Extra parameters of ``converter`` (the installed converter, whose path is raw CDR).
 CONVERTER_RAW_PARAMETERS: Dict[str, str] = {}
-#: The converter on its typed path (the previous converter), for ``converter``.
-TYPED_CONVERTER = [sys.executable, os.path.join(HERE, 'typed_converter.py')]
 
 
 class Child:
@@ -207,10 +203,9 @@ class System:
 
 
 def _converter_argv(input_type: str, outputs: tuple, executor: Optional[str],
-                    extra: Optional[Dict[str, str]] = None,
-                    program: Optional[List[str]] = None) -> List[str]:
+                    extra: Optional[Dict[str, str]] = None) -> List[str]:
     """Return the command line of the installed converter under the benchmark's QoS."""
-    argv = list(program or [CONVERTER]) + ['--ros-args']
+    argv = [CONVERTER, '--ros-args']
     if os.path.exists(PARAMS):
         argv += ['--params-file', PARAMS]
     overrides = {
@@ -263,16 +258,8 @@ def make_systems(executor: Optional[str], poses: int,
             relay + ['--mode', 'equal'], 'equal-output relay (3 outputs)'),
         'converter': System(
             'converter', 'quaternion', stamped('/rot_convert', DEFAULT_OUTPUTS),
-            _converter_argv('quaternion', DEFAULT_OUTPUTS, executor, program=TYPED_CONVERTER),
-            'converter, typed path (message objects in and out), default outputs'),
-        'converter_previous': System(
-            'converter_previous', 'quaternion', stamped('/rot_convert', DEFAULT_OUTPUTS),
-            _converter_argv('quaternion', DEFAULT_OUTPUTS, 'events', program=TYPED_CONVERTER),
-            'converter, typed path on the EventsExecutor (the converter before the raw path)'),
-        'converter_raw': System(
-            'converter_raw', 'quaternion', stamped('/rot_convert', DEFAULT_OUTPUTS),
             _converter_argv('quaternion', DEFAULT_OUTPUTS, executor, raw_parameters),
-            'converter, raw-CDR path, default outputs'),
+            'converter, default outputs'),
         'converter_single': System(
             'converter_single', 'quaternion', stamped('/rot_convert', DEFAULT_OUTPUTS),
             _converter_argv('quaternion', DEFAULT_OUTPUTS, 'single'),
@@ -767,23 +754,19 @@ def print_raw_targets(results: Dict[str, dict], startup: Dict[str, dict],
             value <= limit if upper else value >= limit)
         rows.append((target, value, limit, met, upper))
 
-    raw = 'converter_raw'
-    add('converter_raw lossless / plain relay (SingleThreadedExecutor) lossless',
+    raw = 'converter'
+    add('converter lossless / plain relay (SingleThreadedExecutor) lossless',
         _ratio(lossless(raw), lossless('relay')), 1.0, False)
-    add('converter_raw lossless / raw 3-output relay lossless',
+    add('converter lossless / raw 3-output relay lossless',
         _ratio(lossless(raw), lossless('raw_relay3')), 0.95, False)
-    add('converter_raw lossless / plain relay (EventsExecutor) lossless (reported)',
+    add('converter lossless / plain relay (EventsExecutor) lossless (reported)',
         _ratio(lossless(raw), lossless('relay_events')), None, False)
-    add('converter_raw CPU / converter CPU @ %g msg/s (typed path, same executor)' % cpu_rate,
-        _ratio(cpu(raw), cpu('converter')), 0.7, True)
-    add('converter_raw CPU / previous converter CPU @ %g msg/s (typed path, EventsExecutor)'
-        % cpu_rate, _ratio(cpu(raw), cpu('converter_previous')), 0.7, True)
-    add('converter_raw CPU / raw 3-output relay CPU @ %g msg/s' % cpu_rate,
+    add('converter CPU / raw 3-output relay CPU @ %g msg/s' % cpu_rate,
         _ratio(cpu(raw), cpu('raw_relay3')), 1.10, True)
-    add('converter_raw p99 / plain relay (EventsExecutor) p99 @ %g msg/s' % latency_rate,
+    add('converter p99 / plain relay (EventsExecutor) p99 @ %g msg/s' % latency_rate,
         _ratio(p99(raw), p99('relay_events')), 1.0, True)
     bare = startup.get('bare', {})
-    add('converter_raw "converting" log line / bare node first publish',
+    add('converter "converting" log line / bare node first publish',
         _ratio(startup.get(raw, {}).get('ready_s'), bare.get('startup_s')), 1.15, True)
     ceiling = lossless('direct3')
     print()
@@ -808,14 +791,12 @@ def print_raw_targets(results: Dict[str, dict], startup: Dict[str, dict],
 
 def run_startup(bench: Bench, systems: Dict[str, System], repeats: int) -> Dict[str, dict]:
     """Measure start-up times: median over ``repeats`` starts each."""
-    found: Dict[str, List[dict]] = {'bare': [], 'relay': [], 'converter': [],
-                                    'converter_raw': []}
+    found: Dict[str, List[dict]] = {'bare': [], 'relay': [], 'converter': []}
     for _ in range(repeats):
         found['bare'].append(bench.bare_startup())
         found['relay'].append(bench.startup_of(systems['relay']))
         if os.path.exists(CONVERTER):
             found['converter'].append(bench.startup_of(systems['converter']))
-            found['converter_raw'].append(bench.startup_of(systems['converter_raw']))
     summary = {}
     print()
     print('| start-up (spawn -> first output; bare: -> first publish) | median s '
@@ -985,7 +966,7 @@ def main(argv: Optional[List[str]] = None) -> int:
     parser.add_argument('--one-sink', action='store_true',
                         help='one sink process for every output topic (default: one each)')
     parser.add_argument('--raw-param', action='append', default=[], metavar='NAME:=VALUE',
-                        help='parameter of converter_raw, on top of CONVERTER_RAW_PARAMETERS')
+                        help='parameter of converter, on top of CONVERTER_RAW_PARAMETERS')
     parser.add_argument('--latency-rate', type=float, default=1000.0)
     parser.add_argument('--cpu-rate', type=float, default=1000.0)
     parser.add_argument('--startup-repeats', type=int)
@@ -1021,12 +1002,11 @@ def main(argv: Optional[List[str]] = None) -> int:
     if args.systems:
         names = args.systems.split(',')
     elif quick:
-        names = ['direct3', 'relay', 'relay_events', 'raw_relay3', 'converter',
-                 'converter_raw']
+        names = ['direct3', 'relay', 'relay_events', 'raw_relay3', 'converter']
     else:
         names = ['direct', 'direct3', 'relay', 'relay_events', 'raw_relay3',
                  'raw_relay3_wait_set', 'equal_relay', 'equal_relay_events', 'converter',
-                 'converter_previous', 'converter_raw', 'converter_single',
+                 'converter_single',
                  'equal_relay_matrix', 'converter_all_matrix']
     if not have_converter:
         print('note: %s not built yet; converter systems skipped' % CONVERTER)
@@ -1060,7 +1040,7 @@ def main(argv: Optional[List[str]] = None) -> int:
                     print('  WARNING: scipy is mapped into %s' % name)
         results = {name: best_of(found) for name, found in rounds.items()}
         latency = run_latency(bench, systems, [
-            n for n in ('relay', 'converter', 'relay_events', 'converter_raw') if n in names])
+            n for n in ('relay', 'converter', 'relay_events', 'converter') if n in names])
         if args.pose_array and have_converter:
             output['pose_array'] = run_pose_array(bench, systems, results)
     finally:

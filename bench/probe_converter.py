@@ -48,9 +48,9 @@ class ProbeConverter(ConverterNode):
             self._relay(data)
             return
         t0 = perf_counter_ns()
-        reading = self._read(data)
+        reading = self._pipeline._read(data)
         t1 = perf_counter_ns()
-        conversion = self._stream.convert(
+        conversion = self._pipeline.stream.convert(
             quaternion_from_xyzw(reading.values), self._settings.stream)
         t2 = perf_counter_ns()
         self._counters.record(conversion.report)

@@ -32,7 +32,7 @@ from rot_convert.core.report import SingularityReport
 from rot_convert.display import fit
 from rot_convert.display import no_negative_zero
 from rot_convert.display import number
-from rot_convert.status import in_ros_order
+from rot_convert.pipeline.status import in_ros_order
 
 USAGE = """\
 usage: rot-convert [--json] [--sequence SEQ] [--degrees] [--quaternion-sign keep|positive_w]

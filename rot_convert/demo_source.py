@@ -16,18 +16,22 @@ The topic is the relative ``input``, so it connects to the converter's ``input``
 
 import math
 import sys
-from typing import Any, List, Optional
+from typing import Any, List, Optional, Sequence
 
 from geometry_msgs.msg import PoseStamped
 from geometry_msgs.msg import PoseWithCovarianceStamped
+from geometry_msgs.msg import Quaternion as QuaternionMsg
 from geometry_msgs.msg import QuaternionStamped
 from geometry_msgs.msg import TransformStamped
+from geometry_msgs.msg import Vector3
+from geometry_msgs.msg import Vector3Stamped
 from nav_msgs.msg import Odometry
 from rcl_interfaces.msg import FloatingPointRange
 from rcl_interfaces.msg import IntegerRange
 from rcl_interfaces.msg import ParameterDescriptor
 from rclpy.node import Node
-from rot_convert import messages
+from rot_convert.cdr.inputs import INPUTS
+from rot_convert.cdr.inputs import SINGLE_INPUT_TYPES
 from rot_convert.core.axis_angle import rotation_vector_from_quaternion
 from rot_convert.core.euler import euler_from_quaternion
 from rot_convert.core.euler import parse_sequence
@@ -43,6 +47,8 @@ from rot_convert.runtime import wants_help
 from sensor_msgs.msg import Imu
 from std_msgs.msg import Float64MultiArray
 from std_msgs.msg import Header
+from std_msgs.msg import MultiArrayDimension
+from std_msgs.msg import MultiArrayLayout
 
 
 def tumbling_quaternion(k: int, samples: int, sequence: str) -> Quaternion:
@@ -72,12 +78,24 @@ def tumbling_quaternion(k: int, samples: int, sequence: str) -> Quaternion:
     return Quaternion(math.cos(theta / 2.0), axis[0] * s, axis[1] * s, axis[2] * s)
 
 
+def _vector3_stamped(header: Header, v: Sequence[float]) -> Vector3Stamped:
+    return Vector3Stamped(header=header, vector=Vector3(x=v[0], y=v[1], z=v[2]))
+
+
+def _matrix(rows: Sequence[Sequence[float]]) -> Float64MultiArray:
+    """Return three rows as the converter's matrix input: 9 values, row-major, layout 3x3."""
+    return Float64MultiArray(
+        layout=MultiArrayLayout(dim=[MultiArrayDimension(label='rows', size=3, stride=9),
+                                     MultiArrayDimension(label='cols', size=3, stride=3)]),
+        data=[float(v) for row in rows for v in row])
+
+
 def make_message(input_type: str, header: Header, q: Quaternion, sequence: str,
                  angle_unit: str, bad: bool = False) -> Any:
     """Return ``q`` as a message of ``input_type``; ``bad`` makes it one to be rejected."""
     if bad:
         q = Quaternion(math.nan, 0.0, 0.0, 1.0)
-    orientation = messages.quaternion_to_msg(q)
+    orientation = QuaternionMsg(x=q[1], y=q[2], z=q[3], w=q[0])
     if input_type == 'quaternion':
         return QuaternionStamped(header=header, quaternion=orientation)
     if input_type == 'imu':
@@ -98,19 +116,19 @@ def make_message(input_type: str, header: Header, q: Quaternion, sequence: str,
         return msg
     if input_type == 'euler':
         if bad:
-            return messages.vector3_stamped(header, (math.nan, 0.0, 0.0))
-        return messages.vector3_stamped(
+            return _vector3_stamped(header, (math.nan, 0.0, 0.0))
+        return _vector3_stamped(
             header, euler_in_unit(euler_from_quaternion(q, sequence), angle_unit))
     if input_type == 'axis_angle':
         if bad:
-            return messages.vector3_stamped(header, (math.nan, 0.0, 0.0))
-        return messages.vector3_stamped(header, rotation_vector_from_quaternion(q))
+            return _vector3_stamped(header, (math.nan, 0.0, 0.0))
+        return _vector3_stamped(header, rotation_vector_from_quaternion(q))
     if input_type == 'matrix':
         if bad:
             return Float64MultiArray(data=[1.0, 0.0, 0.0, 0.0, 1.0, 0.0])
-        return messages.matrix_multiarray(matrix_from_quaternion(q))
+        return _matrix(matrix_from_quaternion(q))
     raise ValueError(f'unknown input_type {input_type!r}; expected one of '
-                     f'{messages.INPUT_TYPES}')
+                     f'{SINGLE_INPUT_TYPES}')
 
 
 class DemoSource(Node):
@@ -123,7 +141,7 @@ class DemoSource(Node):
             floating_point_range=[FloatingPointRange(from_value=0.1, to_value=1000.0)]))
         self.declare_parameter('input_type', 'quaternion', ParameterDescriptor(
             description='message type to publish', read_only=True,
-            additional_constraints='one of ' + ', '.join(messages.INPUT_TYPES)))
+            additional_constraints='one of ' + ', '.join(SINGLE_INPUT_TYPES)))
         self.declare_parameter('euler_sequence', 'xyz', ParameterDescriptor(
             description='Euler sequence whose gimbal lock the tumble goes through (and of '
                         'euler output)', read_only=True))
@@ -142,8 +160,8 @@ class DemoSource(Node):
             description='publisher QoS', read_only=True,
             additional_constraints=', '.join(QOS_NAMES)))
         self._input_type = self.get_parameter('input_type').value
-        if self._input_type not in messages.INPUTS:
-            raise ValueError(f'input_type: expected one of {messages.INPUT_TYPES}, '
+        if self._input_type not in SINGLE_INPUT_TYPES:
+            raise ValueError(f'input_type: expected one of {SINGLE_INPUT_TYPES}, '
                              f'got {self._input_type!r}')
         self._sequence = parse_sequence(self.get_parameter('euler_sequence').value).name
         self._angle_unit = self.get_parameter('angle_unit').value
@@ -153,7 +171,7 @@ class DemoSource(Node):
         self._samples = max(samples, 8)
         self._k = 0
         self._publisher = self.create_publisher(
-            messages.INPUTS[self._input_type].msg_type, 'input',
+            INPUTS[self._input_type].msg_type, 'input',
             qos_profile(self.get_parameter('qos').value, 10))
         self._timer = self.create_timer(1.0 / rate, self.on_timer)
         self.get_logger().info(

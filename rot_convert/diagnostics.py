@@ -7,12 +7,12 @@ A small equivalent of ``diagnostic_updater`` (REP 107), which is not on PyPI.
 * :class:`RateMeter` measures an event rate over a window of periods with the node clock;
   it reports no rate (never a division by zero) while time stands still, as it does under
   ``use_sim_time`` with a paused clock.
-* :class:`ConversionCounters` holds the counts the ``converter`` node reports; it is
-  updated per message with a few integer increments.
+* :class:`ConversionCounters` holds the counts the ``converter`` node reports: the
+  pipeline's :class:`rot_convert.pipeline.counts.Counts` and the node's QoS events.
 """
 
 from collections import deque
-from typing import Callable, Dict, List, Optional
+from typing import Callable, List, Optional
 
 from diagnostic_msgs.msg import DiagnosticArray
 from diagnostic_msgs.msg import DiagnosticStatus
@@ -20,15 +20,9 @@ from diagnostic_msgs.msg import KeyValue
 from rclpy.clock import Clock
 from rclpy.node import Node
 from rclpy.qos import QoSProfile
-from rot_convert.core.errors import REASONS
 from rot_convert.core.report import Level
-from rot_convert.core.report import SingularityReport
 from rot_convert.messages import LEVEL_BYTES
-
-#: Reasons the node itself rejects a message for, before the core sees it.
-NODE_REASONS = (
-    'too_large',        # a PoseArray of more than max_batch_size poses
-)
+from rot_convert.pipeline.counts import Counts
 
 
 class TaskStatus:
@@ -140,65 +134,22 @@ class RateMeter:
         return (count - c0) / dt
 
 
-class ConversionCounters:
+class ConversionCounters(Counts):
     """
     Counts of the ``converter`` node since start, and the worst level of the period.
 
-    ``rejected`` has one key per :data:`rot_convert.core.errors.REASONS` entry and per
-    :data:`NODE_REASONS` entry. ``near_gimbal_lock`` includes the messages
-    ``at_gimbal_lock``. ``lost`` counts the input messages that the middleware reported
-    lost (the ``message_lost`` event); a period with losses is WARN.
+    The pipeline's counts (:class:`rot_convert.pipeline.counts.Counts`: ``rejected`` has one
+    key per reason) and the node's own: ``qos_incompatible`` and ``lost``, the input
+    messages that the middleware reported lost (the ``message_lost`` event); a period with
+    losses is WARN.
     """
 
-    __slots__ = ('received', 'converted', 'skipped_no_orientation', 'rejected', 'normalised',
-                 'projected', 'near_gimbal_lock', 'at_gimbal_lock', 'near_zero', 'near_pi',
-                 'qos_incompatible', 'worst', 'period_events', 'lost')
+    __slots__ = ('qos_incompatible', 'lost')
 
     def __init__(self) -> None:
-        self.received = 0
-        self.converted = 0
-        self.skipped_no_orientation = 0
-        self.rejected: Dict[str, int] = dict.fromkeys(REASONS + NODE_REASONS, 0)
-        self.normalised = 0
-        self.projected = 0
-        self.near_gimbal_lock = 0
-        self.at_gimbal_lock = 0
-        self.near_zero = 0
-        self.near_pi = 0
+        super().__init__()
         self.qos_incompatible = 0
-        self.worst = 0
-        self.period_events: Dict[str, int] = {}
         self.lost = 0
-
-    def record(self, report: SingularityReport) -> None:
-        """Count one converted message and its report."""
-        self.converted += 1
-        if not report.messages:
-            return
-        if report.level > self.worst:
-            self.worst = int(report.level)
-        if report.near_gimbal_lock:
-            self.near_gimbal_lock += 1
-            self._event('at gimbal lock' if report.at_gimbal_lock else 'near gimbal lock')
-            if report.at_gimbal_lock:
-                self.at_gimbal_lock += 1
-        if report.near_zero:
-            self.near_zero += 1
-        if report.near_pi:
-            self.near_pi += 1
-            self._event('axis-angle near pi')
-        if report.normalised:
-            self.normalised += 1
-            self._event('quaternion normalised')
-        if report.projected:
-            self.projected += 1
-            self._event('matrix projected')
-
-    def reject(self, reason: str) -> None:
-        """Count one rejected message."""
-        self.rejected[reason] = self.rejected.get(reason, 0) + 1
-        self.worst = int(Level.ERROR)
-        self._event(f'rejected ({reason})')
 
     def qos_event(self) -> None:
         """Count one incompatible-QoS event."""
@@ -216,16 +167,6 @@ class ConversionCounters:
             self.worst = int(Level.WARN)
         self.period_events['input messages lost'] = (
             self.period_events.get('input messages lost', 0) + count)
-
-    def _event(self, what: str) -> None:
-        self.period_events[what] = self.period_events.get(what, 0) + 1
-
-    def end_period(self) -> tuple:
-        """Return (worst level, events of the period) and start a new period."""
-        worst, events = self.worst, self.period_events
-        self.worst = 0
-        self.period_events = {}
-        return worst, events
 
     def fill(self, status: TaskStatus, rate: Optional[float]) -> None:
         """Write the summary of the period and every count into ``status``."""

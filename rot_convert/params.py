@@ -21,6 +21,7 @@ from rcl_interfaces.msg import FloatingPointRange
 from rcl_interfaces.msg import IntegerRange
 from rcl_interfaces.msg import ParameterDescriptor
 from rcl_interfaces.msg import ParameterType
+from rot_convert.cdr.inputs import NODE_INPUT_TYPES
 from rot_convert.core.errors import RotationError
 from rot_convert.core.euler import parse_sequence
 from rot_convert.core.quaternion import SIGN_POLICIES
@@ -29,16 +30,8 @@ from rot_convert.core.stream import ANGLE_UNITS
 from rot_convert.core.stream import StreamOptions
 import yaml
 
-#: Input types converted one orientation per message.
-SINGLE_INPUT_TYPES = (
-    'quaternion', 'imu', 'pose', 'pose_with_covariance', 'odometry', 'transform', 'euler',
-    'axis_angle', 'matrix')
-
-#: Input types converted in one batch call per message.
-BATCH_INPUT_TYPES = ('pose_array',)
-
-#: Every accepted value of ``input_type``.
-ALL_INPUT_TYPES = SINGLE_INPUT_TYPES + BATCH_INPUT_TYPES
+#: Every accepted value of ``input_type`` (the rows of the input-type table the node reads).
+ALL_INPUT_TYPES = NODE_INPUT_TYPES
 
 #: Output keys accepted by the ``outputs`` parameter, in publishing order.
 OUTPUT_NAMES = ('quaternion', 'euler', 'axis_angle', 'matrix')

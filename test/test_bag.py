@@ -16,17 +16,18 @@ from typing import Any, Dict, List, Tuple
 
 import numpy as np
 import pytest
-from rot_convert.bag import cdr
+from rot_convert import cdr
 from rot_convert.bag import command
-from rot_convert.bag.topics import MESSAGE_TYPES
+from rot_convert.cdr import MESSAGE_TYPES
 from rot_convert.core.errors import RotationError
+from rot_convert.core.quaternion import quaternion_from_xyzw
 from rot_convert.core.report import Level
 from rot_convert.core.stream import euler_in_unit
 from rot_convert.core.stream import OrientationStream
 from rot_convert.core.stream import StreamOptions
-from rot_convert.status import in_ros_order
-from rot_convert.status import rejection_fields
-from rot_convert.status import singularity_fields
+from rot_convert.pipeline.status import in_ros_order
+from rot_convert.pipeline.status import rejection_fields
+from rot_convert.pipeline.status import singularity_fields
 from scipy.spatial.transform import Rotation
 from support.bag import deserialize
 from support.bag import header
@@ -363,10 +364,10 @@ def test_cdr_writers_equal_rosbags_and_rclpy(frame_id: str) -> None:
     from std_msgs.msg import Float64MultiArray as RclFloat64MultiArray
 
     head = header(3, frame_id)
-    head_bytes = cdr.header_bytes(head.stamp.sec, head.stamp.nanosec, frame_id.encode())
+    head_bytes = cdr.header_bytes(head.stamp.sec, head.stamp.nanosec, frame_id)
     prefix = cdr.stamped_prefix(head_bytes)
     q = (0.5, -0.5, 0.25, math.sqrt(0.375))     # w, x, y, z
-    mine = cdr.quaternion_stamped(prefix, q)
+    mine = cdr.quaternion_stamped(prefix, q[1], q[2], q[3], q[0])
     msg = T['geometry_msgs/msg/QuaternionStamped'](
         header=head, quaternion=T['geometry_msgs/msg/Quaternion'](x=q[1], y=q[2], z=q[3], w=q[0]))
     assert mine == serialize(msg, 'geometry_msgs/msg/QuaternionStamped')
@@ -375,7 +376,7 @@ def test_cdr_writers_equal_rosbags_and_rclpy(frame_id: str) -> None:
     assert (got.header.frame_id, got.header.stamp.sec, got.header.stamp.nanosec) == (
         frame_id, head.stamp.sec, head.stamp.nanosec)
     assert (got.quaternion.w, got.quaternion.x, got.quaternion.y, got.quaternion.z) == q
-    v = cdr.vector3_stamped(prefix, (1.5, -2.0, 1e-300))
+    v = cdr.vector3_stamped(prefix, 1.5, -2.0, 1e-300)
     assert v == serialize(T['geometry_msgs/msg/Vector3Stamped'](
         header=head, vector=T['geometry_msgs/msg/Vector3'](x=1.5, y=-2.0, z=1e-300)),
         'geometry_msgs/msg/Vector3Stamped')
@@ -419,23 +420,24 @@ def test_cdr_readers_read_what_rosbags_writes(samples: Any) -> None:
         for msg in messages:
             data = serialize(msg, msgtype)
             if input_type == 'matrix':
-                offset, values = cdr.read_float64_multiarray(data)
-                assert offset == msg.layout.data_offset
-                assert list(values) == list(msg.data)
+                try:
+                    reading = cdr.read_float64_multiarray(data)
+                except RotationError as error:
+                    assert error.reason == 'shape'
+                    assert len(msg.data) - msg.layout.data_offset != 9
+                    continue
+                assert list(reading.values) == list(msg.data)[msg.layout.data_offset:]
                 continue
-            reader = {'quaternion': cdr.read_quaternion_stamped, 'pose': cdr.read_pose_stamped,
-                      'pose_with_covariance': cdr.read_pose_stamped,
-                      'odometry': cdr.read_child_pose, 'transform': cdr.read_child_pose,
-                      'euler': cdr.read_vector3_stamped,
-                      'axis_angle': cdr.read_vector3_stamped,
-                      'imu': lambda d: cdr.read_imu(d)[:2]}[input_type]
-            stamped, value = reader(data)
-            assert stamped.sec == msg.header.stamp.sec
-            assert stamped.frame_id.decode() == msg.header.frame_id
+            reading = cdr.READERS[input_type](data)
+            assert cdr.stamp_of(reading.header)[0] == msg.header.stamp.sec
+            assert reading.frame_id == msg.header.frame_id
+            value = reading.values
+            if cdr.INPUTS[input_type].kind == 'quaternion':
+                value = quaternion_from_xyzw(value)
             want = core_value(input_type, msg)
             assert np.array_equal(value, want, equal_nan=True)
     for msg in samples['/tf'][1]:
-        read = list(cdr.read_tf_message(serialize(msg, 'tf2_msgs/msg/TFMessage')))
+        read = cdr.read_tf_message(serialize(msg, 'tf2_msgs/msg/TFMessage'))
         assert [c.decode() for _, c, _ in read] == [t.child_frame_id for t in msg.transforms]
     for msg in samples['/markers'][1]:
         view = cdr.read_pose_array(serialize(msg, 'geometry_msgs/msg/PoseArray'))
@@ -445,12 +447,12 @@ def test_cdr_readers_read_what_rosbags_writes(samples: Any) -> None:
 @pytest.mark.parametrize('cut', [0, 3, 4, 10, 17, 20, 40])
 def test_cdr_readers_raise_malformed_on_short_bytes(samples: Any, cut: int) -> None:
     for topic, reader in (('/quat', cdr.read_quaternion_stamped), ('/imu', cdr.read_imu),
-                          ('/odom', cdr.read_child_pose), ('/R', cdr.read_float64_multiarray),
+                          ('/odom', cdr.read_odometry), ('/R', cdr.read_float64_multiarray),
                           ('/markers', cdr.read_pose_array),
-                          ('/tf', lambda d: list(cdr.read_tf_message(d)))):
+                          ('/tf', cdr.read_tf_message)):
         msgtype, messages = samples[topic]
         data = serialize(messages[-1 if topic == '/markers' else 1], msgtype)
-        with pytest.raises(cdr.Malformed):
+        with pytest.raises(cdr.MalformedMessage):
             reader(data[:cut])
 
 
@@ -592,7 +594,7 @@ def test_runs_with_rclpy_unimportable(tmp_path: Path, samples: Any) -> None:
 
 
 def test_node_and_plain_cli_do_not_import_rosbags_or_matplotlib() -> None:
-    code = ('import sys, rot_convert.cli, rot_convert.status, rot_convert.core.stream\n'
+    code = ('import sys, rot_convert.cli, rot_convert.pipeline.status, rot_convert.core.stream\n'
             'try:\n    import rot_convert.converter\nexcept ImportError:\n    pass\n'
             'print([m for m in sys.modules if m.split(".")[0] in ("rosbags", "matplotlib")])')
     result = subprocess.run([sys.executable, '-c', code], capture_output=True, text=True,
@@ -630,7 +632,8 @@ def test_progress_bar_only_on_a_terminal(small_bag: Path, tmp_path: Path) -> Non
 
 def test_input_types_table_matches_the_node() -> None:
     messages = pytest.importorskip('rot_convert.messages')
-    for input_type, spec in messages.INPUTS.items():
+    for input_type in cdr.NODE_INPUT_TYPES:
+        spec = cdr.INPUTS[input_type]
         assert MESSAGE_TYPES[input_type] == messages.ros_type_name(spec.msg_type)
 
 

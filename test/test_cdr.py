@@ -32,12 +32,12 @@ import pytest
 from rclpy.serialization import deserialize_message
 from rclpy.serialization import serialize_message
 from rot_convert import cdr
-from rot_convert import messages
 from rot_convert.core.errors import RotationError
 from sensor_msgs.msg import Imu
 from std_msgs.msg import Float64MultiArray
 from std_msgs.msg import Header
 from std_msgs.msg import MultiArrayDimension
+from support import typed as messages
 
 ROOT = Path(__file__).resolve().parents[1]
 

@@ -3,7 +3,7 @@ Fuzz the installed ``converter`` over DDS with random, truncated and bit-flipped
 
 Each payload is published raw (``publisher.publish(bytes)`` on a publisher of the input
 type) on a reliable link to the node's input. Every one must be counted (received on
-``/diagnostics`` equals sent, split into raw CDR and typed messages), the damaged ones
+``/diagnostics`` equals sent, other encodings included), the damaged ones
 rejected as ``malformed`` or converted as rclpy reads them, the node must stay alive and end
 cleanly on SIGINT, and its resident memory must stay flat from round to round.
 """
@@ -15,7 +15,7 @@ from typing import Any, Dict, List
 
 from diagnostic_msgs.msg import DiagnosticArray
 import pytest
-from rot_convert import messages
+from support import typed as messages
 from support.raw_path import big_endian_quaternion
 from support.raw_path import mutations
 from support.raw_path import valid_payload
@@ -87,11 +87,9 @@ def test_fuzzed_payloads_are_all_counted(ros_processes: ProcessLauncher, ros_con
         assert node.popen.poll() is None, node.output()
         rss.append(rss_kib(node.pid))
     values = last_values(diagnostics)
-    assert int(values['raw CDR messages']) + int(values['typed messages']) == sent
+    assert int(values['received']) == sent
     assert int(values['converted']) >= ROUNDS * PER_ROUND
     assert int(values['rejected malformed']) >= ROUNDS * PER_ROUND
-    if input_type == 'quaternion':
-        assert int(values['typed messages']) >= ROUNDS * PER_ROUND // 50
     print(f'{input_type}: sent {sent}, RSS by round (KiB): {rss}')
     assert rss[-1] - rss[0] <= RSS_GROWTH_KIB, f'RSS by round (KiB): {rss}'
     assert rss[-1] - rss[1] <= RSS_WARM_GROWTH_KIB, f'RSS by round (KiB): {rss}'

@@ -29,11 +29,11 @@ from typing import Dict, List
 import numpy as np
 import pytest
 from rot_convert import cdr
-from rot_convert import messages
 from rot_convert.core.errors import RotationError
 from rot_convert.runtime import enclave_from_args
 from rot_convert.runtime import security_error_line
 from rot_convert.runtime import security_mode
+from support import typed as messages
 from support.limits import converter_args
 from support.limits import identity_poses
 from support.limits import memory_kib
@@ -137,11 +137,11 @@ def test_pose_array_length_reads_the_header_only() -> None:
     for count, frame in ((0, ''), (1, 'a'), (5, 'abc'), (3, 'x' * 37)):
         msg = PoseArray(poses=[Pose() for _ in range(count)])
         msg.header.frame_id = frame
-        assert messages.pose_array_length(serialize_message(msg)) == count
+        assert cdr.pose_array_length(serialize_message(msg)) == count
     data = pose_array_cdr(identity_poses(10 ** 6))
-    assert messages.pose_array_length(data[:64]) == 10 ** 6
-    assert messages.pose_array_length(b'\x00\x00\x00\x00' + data[4:64]) is None
-    assert messages.pose_array_length(b'\x00\x01') is None
+    assert cdr.pose_array_length(data[:64]) == 10 ** 6
+    assert cdr.pose_array_length(b'\x00\x00\x00\x00' + data[4:64]) is None
+    assert cdr.pose_array_length(b'\x00\x01') is None
 
 
 # -- DDS security --------------------------------------------------------------------------

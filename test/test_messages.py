@@ -18,7 +18,6 @@ from geometry_msgs.msg import TransformStamped
 from geometry_msgs.msg import Vector3Stamped
 from nav_msgs.msg import Odometry
 import pytest
-from rot_convert import messages
 from rot_convert.core.convert import convert_matrix
 from rot_convert.core.convert import convert_quaternion
 from rot_convert.core.errors import RotationError
@@ -32,6 +31,7 @@ from scipy.spatial.transform import Rotation
 from sensor_msgs.msg import Imu
 from std_msgs.msg import Float64MultiArray
 from std_msgs.msg import Header
+from support import typed as messages
 
 QUATERNION_TYPES = ('quaternion', 'imu', 'pose', 'pose_with_covariance', 'odometry',
                     'transform')

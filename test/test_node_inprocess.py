@@ -28,7 +28,6 @@ from rclpy.parameter_client import AsyncParameterClient
 from rclpy.qos import DurabilityPolicy
 from rclpy.qos import QoSProfile
 from rclpy.qos import ReliabilityPolicy
-from rot_convert import messages
 from rot_convert.converter import ConverterNode
 from rot_convert.core.convert import convert_euler
 from rot_convert.core.convert import convert_matrix
@@ -38,6 +37,7 @@ from scipy.spatial.transform import Rotation
 from sensor_msgs.msg import Imu
 from std_msgs.msg import Float64MultiArray
 from std_msgs.msg import Header
+from support import typed as messages
 from support.ros import Harness
 from support.ros import spin_for
 

@@ -19,10 +19,10 @@ from geometry_msgs.msg import QuaternionStamped
 from geometry_msgs.msg import Vector3Stamped
 import numpy as np
 import pytest
-from rot_convert import messages
 from scipy.spatial.transform import Rotation
 from std_msgs.msg import Float64MultiArray
 from std_msgs.msg import Header
+from support import typed as messages
 from support.ros import Harness
 from support.ros import params_file
 from support.ros import ProcessLauncher

@@ -20,13 +20,14 @@ import pytest
 from rclpy.parameter import Parameter
 from rclpy.serialization import deserialize_message
 from rclpy.serialization import serialize_message
-from rot_convert import messages as pose_array
+from rot_convert import cdr as pose_array
 from rot_convert.converter import ConverterNode
 from rot_convert.core.convert import convert_quaternion
 from rot_convert.core.report import Level
 from rot_convert.core.stream import OrientationStream
 from rot_convert.core.stream import StreamOptions
 from rot_convert.diagnostics import ConversionCounters
+from rot_convert.pipeline import pose_array as pipeline_array
 from std_msgs.msg import Float64MultiArray
 
 
@@ -107,7 +108,7 @@ def test_batch_equals_scalar_core() -> None:
     view = pose_array.read_pose_array(serialize_message(make_pose_array(orientations)))
     conversion = OrientationStream('quaternion').convert_array(
         view.quaternions(), StreamOptions(sequence='ZYX'))
-    xyzw = pose_array.xyzw_rows(conversion)
+    xyzw = pipeline_array.xyzw_rows(conversion)
     for i, (x, y, z, w) in enumerate(orientations):
         scalar = convert_quaternion((w, x, y, z), sequence='ZYX')
         assert np.allclose(conversion.quaternion[i], scalar.quaternion, atol=1e-15, rtol=0)
@@ -123,8 +124,10 @@ def test_statuses_one_per_non_ok_element_indexed() -> None:
     view = pose_array.read_pose_array(serialize_message(make_pose_array(SPECIAL, 'base')))
     conversion = OrientationStream('quaternion').convert_array(view.quaternions())
     counters = ConversionCounters()
-    found = pose_array.array_statuses(
+    found, _ = pipeline_array.array_statuses(
         'rot_convert: singularity', 'base', conversion, 'pose_array', counters)
+    found = [deserialize_message(pose_array.diagnostic_array(pose_array.EMPTY_HEADER, [s]),
+                                 DiagnosticArray).status[0] for s in found]
     indices = [int(s.values[0].value) for s in found]
     assert [s.values[0].key for s in found] == ['index'] * len(found)
     assert indices == [1, 2, 3, 4]
@@ -140,7 +143,7 @@ def test_statuses_one_per_non_ok_element_indexed() -> None:
     assert counters.rejected['zero_norm'] == 1
     assert counters.near_zero == 1 and counters.near_pi == 1 and counters.normalised == 1
     assert not bool(conversion.valid[3])
-    assert (pose_array.xyzw_rows(conversion)[3] == 0.0).all()
+    assert (pipeline_array.xyzw_rows(conversion)[3] == 0.0).all()
 
 
 def test_continuous_sign_follows_the_same_element() -> None:
@@ -161,7 +164,7 @@ def test_continuous_sign_follows_the_same_element() -> None:
 
 def test_multiarray_layout() -> None:
     values = np.arange(12.0).reshape(4, 3)
-    msg = pose_array.multiarray_n_by_3(values)
+    msg = deserialize_message(pose_array.multiarray_n_by_3(values), Float64MultiArray)
     assert [(d.label, d.size, d.stride) for d in msg.layout.dim] == [
         ('rows', 4, 12), ('cols', 3, 3)]
     assert list(msg.data) == list(range(12))

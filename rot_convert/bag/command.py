@@ -27,10 +27,12 @@ import struct
 import sys
 import tempfile
 import time
-from typing import Any, Dict, List, Optional, Sequence, TextIO, Tuple
+from typing import Any, Callable, Dict, List, Optional, Sequence, TextIO, Tuple
 
 from rot_convert.bag import topics
-from rot_convert.bag.cdr import Malformed
+from rot_convert.cdr.read import frame_id_of
+from rot_convert.cdr.read import MalformedMessage
+from rot_convert.cdr.read import stamp_of
 from rot_convert.core.errors import RotationError
 from rot_convert.core.euler import parse_sequence
 from rot_convert.core.quaternion import SIGN_POLICIES
@@ -291,14 +293,17 @@ class CsvSink:
             + ['qx', 'qy', 'qz', 'qw'] + euler + ['rx', 'ry', 'rz', 'level', 'message'])
         self._frames: Dict[bytes, str] = {}
 
-    def row(self, t: int, stamped: Any, index: Optional[int], q: Any, euler: Any, rv: Any,
+    def row(self, t: int, header: bytes, index: Optional[int], q: Any, euler: Any, rv: Any,
             level: str, message: str) -> None:
-        """Write the row of one orientation; ``q`` is (w, x, y, z), None when rejected."""
-        frame = self._frames.get(stamped.frame_id)
+        """
+        Write the row of one orientation; ``q`` is (w, x, y, z), None when rejected.
+
+        ``header``: the serialized Header of the orientation's outputs.
+        """
+        frame = self._frames.get(header[8:])
         if frame is None:
-            frame = bytes(stamped.frame_id).decode('utf-8', errors='replace')
-            self._frames[bytes(stamped.frame_id)] = frame
-        head = [t, topics.stamp_text(stamped.sec, stamped.nanosec), frame]
+            frame = self._frames[header[8:]] = frame_id_of(header)
+        head = [t, topics.stamp_text(*stamp_of(header)), frame]
         if self.indexed:
             head.append(index)
         if q is None:
@@ -413,7 +418,8 @@ class Conversion:
                 topic, msgtype, typestore=self.typestore)
         return connections
 
-    def _make_stream(self, prefix: str, input_type: str) -> topics.Stream:
+    def _make_stream(self, prefix: str, input_type: str,
+                     reencode: Callable[[bytes], bytes]) -> topics.Stream:
         opts = self.opts
         array = input_type == 'pose_array'
         connections = self._open_outputs(
@@ -431,7 +437,7 @@ class Conversion:
                             opts.convention())
             self.plots.append(plot)
         return topics.Stream(prefix, input_type, connections, self.writer.write,
-                             self.options, table, plot)
+                             self.options, reencode, table, plot)
 
     def _little_endian(self, data: bytes, msgtype: str) -> bytes:
         """Return ``data`` (CDR of another encoding) as little-endian CDR, via rosbags."""
@@ -441,7 +447,7 @@ class Conversion:
             return bytes(self.typestore.serialize_cdr(message, msgtype, little_endian=True))
         except (SerdeError, struct.error, ValueError, IndexError, KeyError, TypeError,
                 UnicodeDecodeError, AssertionError) as error:
-            raise Malformed(f'cannot be deserialized: {describe(error)}') from None
+            raise MalformedMessage(f'cannot be deserialized: {describe(error)}') from None
 
     def run(self, progress: Optional[Progress]) -> int:
         """Copy and convert every message; return the number of messages read."""

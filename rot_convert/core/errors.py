@@ -8,6 +8,9 @@ received; its :attr:`RotationError.reason` is a short machine-readable code from
 :data:`REASONS`, which the node uses to count rejected messages by reason.
 """
 
+#: The reason of bytes that are no serialized message of the input type (see REASONS).
+MALFORMED = 'malformed'
+
 REASONS = (
     'shape',            # wrong length or shape
     'non_finite',       # NaN or +-Inf anywhere
@@ -17,7 +20,7 @@ REASONS = (
     'orthonormality',   # matrix too far from orthonormal to be projected
     'sequence',         # unknown Euler sequence
     'option',           # unknown option value (sign policy, unit, ...)
-    'malformed',        # bytes that are no serialized message of the input type
+    MALFORMED,          # bytes that are no serialized message of the input type
 )
 
 

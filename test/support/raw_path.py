@@ -119,8 +119,8 @@ VALUES = {'quaternion': quaternions, 'imu': quaternions, 'pose': quaternions,
 def make_message(input_type: str, values: Any, sec: int = 0, nanosec: int = 0,
                  frame_id: str = '', child: str = 'child', covariance0: float = 0.0) -> Any:
     """Return a message of ``input_type`` carrying ``values`` (ROS order) and the header."""
-    from rot_convert import messages
-    msg = messages.INPUTS[input_type].msg_type()
+    from rot_convert.cdr import INPUTS
+    msg = INPUTS[input_type].msg_type()
     if input_type == 'matrix':
         data, offset = values
         msg.data = [float(v) for v in data]

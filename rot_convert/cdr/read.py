@@ -1,12 +1,11 @@
 """
-Read orientations out of serialized messages and write the outputs as bytes, with no node.
+Read orientations and headers straight out of serialized messages, with no message object.
 
-The raw-CDR path of the single-message inputs: a ``raw=True`` subscription delivers each
-message as the bytes rmw_fastrtps received, a 4-byte encapsulation header (``00 01`` then two
-option bytes: little-endian plain CDR, XCDR1) and the body, whose alignment counts from the
-body's first byte. The readers here take the orientation and the ``std_msgs/Header`` straight
-out of those bytes, and the writers fill pre-built templates, so that no Python message object
-is built in either direction.
+A raw subscription (or a bag) gives each message as its serialized bytes: a 4-byte
+encapsulation header (``00 01`` then two option bytes: little-endian plain CDR, XCDR1) and
+the body, whose alignment counts from the body's first byte. Building a Python message to
+read four doubles would cost more than the conversion, so the readers here take the values
+and the ``std_msgs/Header`` bytes straight out of the buffer.
 
 Layouts (offsets in the body; ``a`` is the first 8-aligned offset after the last string):
 
@@ -26,28 +25,19 @@ transform             geometry_msgs/TransformStamped: header,       x, y, z, w a
 euler, axis_angle     geometry_msgs/Vector3Stamped: header, 3 d     x, y, z at a
 matrix                std_msgs/Float64MultiArray: dims (label,      9 values after
                       size, stride), data_offset, data              data_offset
+pose_array            geometry_msgs/PoseArray: header, count,       (N, 7) poses
+                      N x (3 d, 4 d)
+tf                    tf2_msgs/TFMessage: count, N TransformStamped each transform
 ===================== ============================================= ==================
 
 The header is ``int32 sec, uint32 nanosec, uint32 length, length bytes`` (the frame_id and
 its terminating NUL); a string's length counts the NUL.
 
-How a node callback uses this module (``data`` is the bytes of a raw subscription)::
-
-    reading = read(data)                  # read = READERS[input_type], once at start-up
-    if reading is None:                   # not little-endian plain CDR: the typed path
-        reading = read(reencode(data, msg_type))   # or deserialize(data, msg_type)
-    if reading.covariance0 == -1.0:       # Imu without orientation (REP 145): skip
-        ...
-    x, y, z, w = reading.values           # quaternion inputs, ROS order
-    reading.frame_id, reading.stamp       # decoded on demand, for ~/singularity
-    prefix = stamped_prefix(reading.header)   # once per message, shared by the outputs
-    publisher.publish(quaternion_stamped(prefix, qx, qy, qz, qw))
-    publisher.publish(vector3_stamped(prefix, roll, pitch, yaw))
-    publisher.publish(matrix_3x3(rows))
-
-Every reader raises :class:`MalformedMessage` (a :class:`RotationError` of reason
-``malformed``, so a :class:`ValueError`) for bytes that are no serialized message of its
-type, and never reads outside the buffer. Decisions, where rclpy (Fast CDR) is lenient:
+Every reader returns None for bytes in another encapsulation than little-endian plain CDR
+(the caller re-encodes them and reads again), and raises :class:`MalformedMessage` (a
+:class:`RotationError` of reason ``malformed``, so a :class:`ValueError`) for bytes that are
+no serialized message of its type; it never reads outside the buffer. One set of length
+rules, where rclpy (Fast CDR) is lenient:
 
 * too short for the whole message (every field, not only those read): malformed;
 * a string length of 0, a string that runs past the end or whose last byte is not NUL:
@@ -59,30 +49,26 @@ type, and never reads outside the buffer. Decisions, where rclpy (Fast CDR) is l
 * the two option bytes of the encapsulation header are ignored.
 
 Matrix input with anything but exactly 9 values after ``data_offset`` is a well-formed
-message the core rejects: :class:`RotationError` of reason ``shape``, with the typed path's
-message. Nothing here imports rclpy until :func:`deserialize` or :func:`reencode` runs.
+message the core rejects: :class:`RotationError` of reason ``shape``. Only
+:func:`read_pose_array` imports numpy.
 """
 
 import struct
-from typing import Any, Callable, Dict, NamedTuple, Optional, Sequence, Tuple
+from typing import Any, Callable, List, NamedTuple, Optional, Tuple
 
+from rot_convert.core.errors import MALFORMED
 from rot_convert.core.errors import RotationError
 from rot_convert.core.matrix import row_major_count_error
 
 #: First two bytes of the encapsulation header of little-endian plain CDR (XCDR1).
 CDR_LE = b'\x00\x01'
 
-#: The encapsulation header the writers put in front of every body.
-ENCAPSULATION = b'\x00\x01\x00\x00'
+#: Doubles per serialized Pose: position x, y, z, orientation x, y, z, w.
+POSE_DOUBLES = 7
 
-#: The reason code of :class:`MalformedMessage`.
-MALFORMED = 'malformed'
-
-_PADS = tuple(b'\x00' * n for n in range(8))
 _U32 = struct.Struct('<I').unpack_from
 _TWO_U32 = struct.Struct('<II').unpack_from
 _STAMP = struct.Struct('<iI')
-_HEAD = struct.Struct('<iII')
 _D3 = struct.Struct('<3d')
 _D4 = struct.Struct('<4d')
 _D9 = struct.Struct('<9d')
@@ -97,9 +83,19 @@ class MalformedMessage(RotationError):
         super().__init__(message, MALFORMED)
 
 
+def frame_id_of(header: Optional[bytes]) -> str:
+    """Return the decoded frame id of a serialized Header ('' for None)."""
+    return '' if header is None else _decode(header[12:-1])
+
+
+def stamp_of(header: Optional[bytes]) -> Tuple[int, int]:
+    """Return (sec, nanosec) of a serialized Header ((0, 0) for None)."""
+    return (0, 0) if header is None else _STAMP.unpack_from(header, 0)
+
+
 class Reading(NamedTuple):
     """
-    What a reader takes out of one serialized message.
+    What a reader takes out of one serialized single-orientation message.
 
     ``header``: the serialized ``std_msgs/Header`` (sec, nanosec, frame_id length, the
     frame_id bytes and their NUL, no padding), copied from the input; None for matrix input.
@@ -117,14 +113,12 @@ class Reading(NamedTuple):
     @property
     def frame_id(self) -> str:
         """Return the decoded frame id: '' for matrix input."""
-        header = self.header
-        return '' if header is None else _decode(header[12:-1])
+        return frame_id_of(self.header)
 
     @property
     def stamp(self) -> Tuple[int, int]:
         """Return (sec, nanosec) of the header ((0, 0) for matrix input)."""
-        header = self.header
-        return (0, 0) if header is None else _STAMP.unpack_from(header, 0)
+        return stamp_of(self.header)
 
 
 def _too_short(type_name: str, n: int, need: int) -> MalformedMessage:
@@ -200,7 +194,7 @@ def _stamped_reader(type_name: str, child_frame: bool, value_at: int, count: int
     read.__name__ = 'read_' + type_name.rsplit('/', 1)[-1].lower()
     read.__doc__ = (
         f'Return the :class:`Reading` of a serialized {type_name}, or None if it is not '
-        'little-endian plain CDR (then use the typed path).\n\n'
+        'little-endian plain CDR.\n\n'
         ':raises MalformedMessage: for bytes that are no serialized ' + type_name + '.')
     return read
 
@@ -230,7 +224,7 @@ _MULTIARRAY = 'std_msgs/Float64MultiArray'
 
 def read_float64_multiarray(data: bytes) -> Optional[Reading]:
     """
-    Return the 9 matrix values of a serialized Float64MultiArray, or None for the typed path.
+    Return the 9 matrix values of a serialized Float64MultiArray, or None.
 
     The values are the 9 after ``layout.data_offset``; the dims are checked, not used.
     Returns None for bytes not in little-endian plain CDR.
@@ -270,100 +264,138 @@ def read_float64_multiarray(data: bytes) -> Optional[Reading]:
     return _new(Reading, (None, _D9.unpack_from(data, at + 8 * offset), None))
 
 
-#: The reader of each ``input_type`` of the converter (single-message inputs).
-READERS: Dict[str, Callable[[bytes], Optional[Reading]]] = {
-    'quaternion': read_quaternion_stamped,
-    'imu': read_imu,
-    'pose': read_pose_stamped,
-    'pose_with_covariance': read_pose_with_covariance_stamped,
-    'odometry': read_odometry,
-    'transform': read_transform_stamped,
-    'euler': read_vector3_stamped,
-    'axis_angle': read_vector3_stamped,
-    'matrix': read_float64_multiarray,
-}
+# --- PoseArray -------------------------------------------------------------------------------
+
+_POSE_ARRAY = 'geometry_msgs/PoseArray'
 
 
-# --- the typed path, for other encodings --------------------------------------------------
-
-def deserialize(data: bytes, msg_type: type) -> Any:
+class PoseArrayView(NamedTuple):
     """
-    Deserialize ``data`` with rclpy: the typed path, for the encodings the readers leave.
+    A serialized PoseArray, read without building its Pose objects.
 
-    :raises MalformedMessage: when rclpy cannot deserialize the bytes either.
+    ``header``: the serialized Header, as in :class:`Reading`; ``prefix``: every byte before
+    the first pose (encapsulation, header, count, padding), for the output that keeps them;
+    ``poses``: a read-only (N, 7) float64 view of the input: position x, y, z, orientation
+    x, y, z, w.
     """
-    from rclpy.serialization import deserialize_message
-    try:
-        return deserialize_message(bytes(data), msg_type)
-    except RuntimeError as error:       # rclpy's RMWError: Fast CDR could not read it
-        raise MalformedMessage(f'not a serialized {msg_type.__name__}: {error}') from None
+
+    header: bytes
+    prefix: bytes
+    poses: Any
+
+    @property
+    def frame_id(self) -> str:
+        """Return the decoded frame id."""
+        return frame_id_of(self.header)
+
+    @property
+    def stamp(self) -> Tuple[int, int]:
+        """Return (sec, nanosec) of the header."""
+        return stamp_of(self.header)
+
+    def quaternions(self) -> Any:
+        """Return the orientations in the core order: (N, 4) rows of w, x, y, z."""
+        import numpy as np
+        o = self.poses[:, 3:7]
+        return np.column_stack((o[:, 3], o[:, 0], o[:, 1], o[:, 2]))
 
 
-def reencode(data: bytes, msg_type: type) -> bytes:
+def _header_end(type_name: str, data: bytes, n: int) -> int:
+    """Check the Header at the start of the body; return the offset after it."""
+    if n < 16:
+        raise _too_short(type_name, n, 16)
+    return _string_at(type_name, 'frame_id', data, 12, n)
+
+
+def pose_array_length(data: bytes) -> Optional[int]:
     """
-    Return ``data`` (any CDR encoding rclpy reads) as little-endian plain CDR, via rclpy.
+    Return the number of poses of a serialized little-endian PoseArray, or None.
 
-    The result can be given to the reader of ``msg_type``.
-
-    :raises MalformedMessage: when rclpy cannot deserialize the bytes.
+    Reads only the header and the sequence length, so that a caller can refuse an
+    oversized message before any numpy work; None for another encoding or unreadable bytes.
     """
-    from rclpy.serialization import serialize_message
-    return serialize_message(deserialize(data, msg_type))
+    if bytes(data[:2]) != CDR_LE or len(data) < 16:
+        return None
+    (length,) = _U32(data, 12)
+    count_at = 16 + length
+    count_at += -count_at & 3
+    if count_at + 4 > len(data):
+        return None
+    return _U32(data, count_at)[0]
 
 
-# --- writers --------------------------------------------------------------------------------
-
-def header_bytes(sec: int, nanosec: int, frame_id: str) -> bytes:
+def read_pose_array(data: bytes) -> Optional[PoseArrayView]:
     """
-    Return a serialized Header, for outputs of input that has none (matrix input).
+    Return the :class:`PoseArrayView` of a serialized PoseArray, or None for another encoding.
 
-    :raises struct.error: for ``sec`` outside int32 or ``nanosec`` outside uint32.
+    :raises MalformedMessage: for bytes that are no serialized PoseArray.
     """
-    text = frame_id.encode('utf-8')
-    return _HEAD.pack(sec, nanosec, len(text) + 1) + text + b'\x00'
+    import numpy as np
+    if type(data) is not bytes:
+        data = bytes(data)
+    n = len(data)
+    if not _check_encapsulation(_POSE_ARRAY, data):
+        return None
+    end = _header_end(_POSE_ARRAY, data, n)
+    count_at = end + (-end & 3)
+    if count_at + 4 > n:
+        raise _too_short(_POSE_ARRAY, n, count_at + 4)
+    (count,) = _U32(data, count_at)
+    start = count_at + 4
+    if count:
+        start += (4 - start) & 7
+    if start + count * POSE_DOUBLES * 8 > n:
+        raise MalformedMessage(
+            f'serialized {_POSE_ARRAY} of {n} bytes, too short for its {count} poses')
+    poses = np.frombuffer(data, dtype='<f8', count=count * POSE_DOUBLES, offset=start)
+    return PoseArrayView(data[4:end], data[:start], poses.reshape(count, POSE_DOUBLES))
 
 
-def stamped_prefix(header: bytes) -> bytes:
+# --- TFMessage -------------------------------------------------------------------------------
+
+_TF_MESSAGE = 'tf2_msgs/TFMessage'
+
+
+class Transform(NamedTuple):
+    """One transform of a TFMessage: its header, child frame id (bytes) and x, y, z, w."""
+
+    header: bytes
+    child_frame_id: bytes
+    values: Tuple[float, float, float, float]
+
+
+def read_tf_message(data: bytes) -> Optional[List[Transform]]:
     """
-    Return the encapsulation, ``header`` and the padding to the first double.
+    Return every transform of a serialized TFMessage, or None for another encoding.
 
-    The common start of every output that is a Header followed by doubles
-    (QuaternionStamped, Vector3Stamped): compute it once per message and give it to
-    :func:`quaternion_stamped` and :func:`vector3_stamped`.
+    The whole message is checked before anything is returned.
+
+    :raises MalformedMessage: for bytes that are no serialized TFMessage.
     """
-    return ENCAPSULATION + header + _PADS[-len(header) & 7]
-
-
-def quaternion_stamped(prefix: bytes, x: float, y: float, z: float, w: float) -> bytes:
-    """Return a serialized QuaternionStamped: ``prefix`` (:func:`stamped_prefix`), x, y, z, w."""
-    return prefix + _D4.pack(x, y, z, w)
-
-
-def vector3_stamped(prefix: bytes, x: float, y: float, z: float) -> bytes:
-    """Return a serialized Vector3Stamped: ``prefix`` (:func:`stamped_prefix`), x, y, z."""
-    return prefix + _D3.pack(x, y, z)
-
-
-def _matrix_prefix() -> bytes:
-    """Return the Float64MultiArray bytes before the 9 values: dims rows, cols; offset 0."""
-    body = struct.pack('<I', 2)
-    for label, size, stride in ((b'rows', 3, 9), (b'cols', 3, 3)):
-        body += struct.pack('<I', len(label) + 1) + label + b'\x00'
-        body += _PADS[-len(body) & 3] + struct.pack('<II', size, stride)
-    body += struct.pack('<II', 0, 9)
-    return ENCAPSULATION + body + _PADS[-len(body) & 7]
-
-
-_MATRIX_PREFIX = _matrix_prefix()
-
-
-def matrix_3x3(rows: Sequence[Sequence[float]]) -> bytes:
-    """
-    Return the serialized ``~/matrix`` Float64MultiArray of three rows (row-major).
-
-    Layout as the node's: dims ``rows`` (size 3, stride 9) and ``cols`` (size 3, stride 3),
-    ``data_offset`` 0, 9 values.
-    """
-    r0, r1, r2 = rows
-    return _MATRIX_PREFIX + _D9.pack(r0[0], r0[1], r0[2], r1[0], r1[1], r1[2],
-                                     r2[0], r2[1], r2[2])
+    if type(data) is not bytes:
+        data = bytes(data)
+    n = len(data)
+    if not _check_encapsulation(_TF_MESSAGE, data):
+        return None
+    if n < 8:
+        raise _too_short(_TF_MESSAGE, n, 8)
+    (count,) = _U32(data, 4)
+    if 8 + count * 72 > n:      # a transform is at least 72 bytes
+        raise MalformedMessage(
+            f'serialized {_TF_MESSAGE} of {n} bytes, too short for {count} transforms')
+    found = []
+    at = 8
+    for _ in range(count):
+        start = at + (-at & 3)
+        if start + 12 > n:
+            raise _too_short(_TF_MESSAGE, n, start + 12)
+        end = _string_at(_TF_MESSAGE, 'frame_id', data, start + 8, n)
+        child_at = end + (-end & 3)
+        child_end = _string_at(_TF_MESSAGE, 'child_frame_id', data, child_at, n)
+        at = child_end + ((4 - child_end) & 7)
+        if at + _POSE_SIZE > n:
+            raise _too_short(_TF_MESSAGE, n, at + _POSE_SIZE)
+        found.append(_new(Transform, (data[start:end], data[child_at + 4:child_end - 1],
+                                      _D4.unpack_from(data, at + 24))))
+        at += _POSE_SIZE
+    return found
