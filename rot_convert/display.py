@@ -6,11 +6,14 @@ be read is shaped here: JSON output keeps its numbers (see :func:`no_negative_ze
 """
 
 import math
-import textwrap
+import re
 from typing import Any, List
 
 #: Columns every line of ``make run`` and ``monitor`` fits in.
 WIDTH = 100
+
+#: Seconds beyond which :func:`relative_time` writes an exponent.
+TIME_LIMIT = 1e7
 
 
 def number(value: float, spec: str) -> str:
@@ -50,19 +53,93 @@ def no_negative_zero(data: Any) -> Any:
 
 
 def relative_time(seconds: float) -> str:
-    """Return ``t=+12.350 s``: seconds since a start, with their sign, to the millisecond."""
+    """
+    Return ``t=+12.350 s``: seconds since a start, with their sign, to the millisecond.
+
+    Beyond :data:`TIME_LIMIT` seconds either way the time is written with an exponent
+    (``t=-1.7975e+09 s``), so a time from another clock never makes a line overflow.
+    """
     if not math.isfinite(seconds):
         return f't={seconds} s'
+    if abs(seconds) >= TIME_LIMIT:
+        return f't={seconds:+.4e} s'
     text = number(seconds, '.3f')
     return f't={"" if text.startswith("-") else "+"}{text} s'
 
 
+def fixed(value: float, width: int, decimals: int) -> str:
+    """
+    Return ``value`` right-aligned in ``width`` columns with ``decimals`` decimals.
+
+    A value too large for that (``1e300`` in ``8.2f``) is written with an exponent, with as
+    many digits as fit and at least one, so that a column stays a column for any number.
+    """
+    text = number(value, f'{width}.{decimals}f')
+    if len(text) <= width or not math.isfinite(value):
+        return text
+    for digits in range(max(decimals, 1), -1, -1):
+        text = number(value, f'{width}.{digits}e')
+        if len(text) <= width:
+            break
+    return text
+
+
+#: Where a line may break, best first: after ``;``, after ``,``, after ``:``, at a space
+#: outside brackets, at any space. Only single spaces break (runs of spaces align columns).
+_BREAKS = (r'(?<=;) (?! )', r'(?<=,) (?! )', r'(?<=:) (?! )', r'(?<! ) (?! )')
+
+_OPEN, _CLOSE = '([{', ')]}'
+
+
+def _split(text: str, level: int) -> List[str]:
+    """Split ``text`` at the break points of ``level``, outside brackets but at the last."""
+    outside = level < len(_BREAKS) - 1
+    pieces, start, depth, positions = [], 0, 0, []
+    for index, char in enumerate(text):
+        if char in _OPEN:
+            depth += 1
+        elif char in _CLOSE:
+            depth = max(0, depth - 1)
+        positions.append(depth)
+    for match in re.finditer(_BREAKS[level], text):
+        if outside and positions[match.start()]:
+            continue
+        pieces.append(text[start:match.start()])
+        start = match.end()
+    pieces.append(text[start:])
+    return pieces
+
+
+def _pack(text: str, level: int, lines: List[str], width: int, indent: str) -> None:
+    """Add ``text`` to ``lines`` (the last one is being filled), breaking at ``level``."""
+    for piece in _split(text, level):
+        current = lines[-1]
+        started = bool(current.strip())
+        joined = f'{current} {piece}' if started else current + piece
+        if len(joined) <= width:
+            lines[-1] = joined
+        elif started and len(indent) + len(piece) <= width:
+            lines.append(indent + piece)
+        elif level + 1 < len(_BREAKS):
+            _pack(piece, level + 1, lines, width, indent)
+        else:
+            # One word longer than a line: cut it.
+            if started:
+                lines.append(indent)
+            room = width - len(lines[-1])
+            lines[-1] += piece[:room]
+            for k in range(room, len(piece), width - len(indent)):
+                lines.append(indent + piece[k:k + width - len(indent)])
+
+
 def fit(text: str, width: int = WIDTH, indent: int = 4) -> List[str]:
     """
-    Split ``text`` into lines of at most ``width`` columns.
+    Split ``text`` into lines of at most ``width`` columns, between phrases.
 
-    Each line of ``text`` is wrapped at spaces (a word longer than a line is cut); the
-    continuation lines start with ``indent`` spaces.
+    Each line of ``text`` that is too long breaks where the fewest phrases are split: after
+    a ``;`` if that is enough, else after a ``,``, then after a ``:``, then at a space outside
+    brackets, then at any space; a word longer than a line is cut. The continuation lines
+    start with ``indent`` spaces (or as many as the line itself starts with).
     """
     lines: List[str] = []
     for line in text.split('\n'):
@@ -70,9 +147,9 @@ def fit(text: str, width: int = WIDTH, indent: int = 4) -> List[str]:
         if len(line) <= width:
             lines.append(line)
             continue
-        lead = len(line) - len(line.lstrip(' '))
-        lines.extend(textwrap.wrap(
-            line, width=width, initial_indent='', subsequent_indent=' ' * max(lead, indent),
-            break_long_words=True, break_on_hyphens=False, drop_whitespace=True,
-            replace_whitespace=False) or [''])
+        body = line.lstrip(' ')
+        lead = len(line) - len(body)
+        wrapped = [' ' * lead]
+        _pack(body, 0, wrapped, width, ' ' * min(max(lead, indent), width // 2))
+        lines.extend(part.rstrip() for part in wrapped)
     return lines

@@ -3,7 +3,8 @@ The ``monitor`` node: print the converter's outputs as readable lines, live.
 
 It subscribes to ``<converter>/euler``, ``<converter>/axis_angle``,
 ``<converter>/singularity`` and ``/diagnostics`` and prints, in lines of at most 100
-columns, each starting with the time in seconds since ``time_origin`` (``t=+12.350 s``):
+columns whatever the input (long names, huge numbers), each starting with the time
+(``t=+12.350 s``):
 
 * at most ``lines_per_second`` lines a second of the latest conversion: Euler angles and
   axis-angle, both in degrees, and the level of that message's singularity report;
@@ -12,9 +13,18 @@ columns, each starting with the time in seconds since ``time_origin`` (``t=+12.3
   second of each kind; the last one held back is printed when its turn comes, with how many
   of its kind were not shown;
 * the converter's conversion status on ``/diagnostics`` (``<converter>: conversion``, or the
-  bare ``<node name>: conversion`` of older converters) on a few short lines: level and
-  message, then the counts since start that are not zero; its settings (sequence, unit,
-  ...) only when they change.
+  bare ``<node name>: conversion`` of older converters), when it differs from the last one
+  printed but for its time: level and message, then the counts since start that are not
+  zero; then each of its settings (input, outputs, convention, DDS security) the first time
+  and again when it changes;
+* one line when nothing has come from the converter for :data:`MISSING_AFTER` seconds (no
+  publisher of its topics, no status of it), naming the converters whose status is on
+  ``/diagnostics``, and one when it is found after that.
+
+The time is when monitor received the message, in seconds of the node clock since
+``time_origin``, not the message's header stamp: a stamp is the publisher's, and may be 0
+(``ros2 topic pub``), from a recording or from another machine's clock. The stamps still
+pair the Euler angles, axis-angle and singularity report of one input.
 
 Angles are in degrees everywhere in these lines, whatever ``angle_unit`` the converter
 publishes in; only the text of a singularity report, which comes from the converter, names
@@ -32,12 +42,16 @@ from diagnostic_msgs.msg import DiagnosticStatus
 from geometry_msgs.msg import Vector3Stamped
 from rcl_interfaces.msg import FloatingPointRange
 from rcl_interfaces.msg import ParameterDescriptor
+from rclpy.clock import Clock
+from rclpy.clock import ClockType
 from rclpy.node import Node
 from rclpy.qos import qos_profile_sensor_data
 from rclpy.qos import QoSProfile
 from rot_convert.display import fit
+from rot_convert.display import fixed
 from rot_convert.display import number
 from rot_convert.display import relative_time
+from rot_convert.display import WIDTH
 from rot_convert.messages import level_name
 from rot_convert.runtime import print_help
 from rot_convert.runtime import spin_node
@@ -46,9 +60,22 @@ from rot_convert.runtime import wants_help
 #: How many recent stamps keep their singularity level for the live line.
 _RECENT = 64
 
+#: The converter's topics monitor reads, under its name.
+OUTPUT_TOPICS = ('euler', 'axis_angle', 'singularity')
+
+#: Seconds with nothing from the converter (no publisher of its topics, no message of it)
+#: before monitor says so.
+MISSING_AFTER = 3.0
+
+#: Seconds between two looks at the graph for the converter's topics.
+WATCH_PERIOD = 0.5
+
+#: What the name of a converter's status on ``/diagnostics`` ends with.
+CONVERSION_SUFFIX = ': conversion'
+
 #: Keys of the conversion status that are settings, not counts: shown when they change.
 SETTING_KEYS = ('input type', 'input topic', 'input publishers', 'euler sequence', 'angle unit',
-                'quaternion sign', 'unwrap euler', 'outputs', 'convention')
+                'quaternion sign', 'unwrap euler', 'outputs', 'convention', 'security')
 
 #: Counts shown on the first line of a status summary, zero or not.
 MAIN_KEYS = ('received', 'converted', 'rejected')
@@ -61,32 +88,29 @@ def stamp_key(header: Any) -> tuple:
     return (header.stamp.sec, header.stamp.nanosec, header.frame_id)
 
 
-def stamp_seconds(header: Any) -> float:
-    """Return the stamp of a header in seconds."""
-    return header.stamp.sec + header.stamp.nanosec * 1e-9
-
-
 def format_live_line(euler: Vector3Stamped, axis_angle: Optional[Vector3Stamped],
-                     sequence: str, unit: str, level: str, origin: float = 0.0) -> str:
+                     sequence: str, unit: str, level: str, seconds: float) -> List[str]:
     """
-    Return one live line: time since ``origin``, Euler angles, axis-angle, level.
+    Return the live line: ``seconds`` (since the origin), Euler angles, axis-angle, level.
 
     ``unit`` is the unit of ``euler`` (``rad`` or ``deg``); the line is in degrees. The
-    axis-angle part is left out when ``axis_angle`` is not of the same message.
+    axis-angle part is left out when ``axis_angle`` is not of the same message. Any numbers
+    fit: one too large for its column is written with an exponent.
     """
     v = euler.vector
     to_deg = 1.0 if unit == 'deg' else 180.0 / math.pi
-    angles = ' '.join(number(a * to_deg, '8.2f') for a in (v.x, v.y, v.z))
-    line = f'{relative_time(stamp_seconds(euler.header) - origin)}  euler {sequence} {angles}'
+    angles = ' '.join(fixed(a * to_deg, 8, 2) for a in (v.x, v.y, v.z))
+    prefix = f'{relative_time(seconds)}  '
+    line = f'{prefix}euler {sequence} {angles}'
     if axis_angle is not None and stamp_key(axis_angle.header) == stamp_key(euler.header):
         r = axis_angle.vector
-        theta = math.sqrt(r.x * r.x + r.y * r.y + r.z * r.z)
-        if theta > 0.0:
-            axis = ' '.join(number(c / theta, '6.3f') for c in (r.x, r.y, r.z))
+        theta = math.hypot(r.x, r.y, r.z)
+        if 0.0 < theta < math.inf:
+            axis = ' '.join(fixed(c / theta, 6, 3) for c in (r.x, r.y, r.z))
         else:
             axis = 'undefined'
-        line += f'  angle {number(math.degrees(theta), "6.2f")} axis {axis}'
-    return f'{line}  {level}'
+        line += f'  angle {fixed(math.degrees(theta), 6, 2)} axis {axis}'
+    return fit(f'{line}  {level}', indent=len(prefix))
 
 
 def message_kind(level: str, message: str) -> Tuple[str, ...]:
@@ -144,10 +168,10 @@ class KindThrottle:
         return sum(self._count.values())
 
 
-def format_singularity(status: DiagnosticStatus, stamp: float, origin: float,
-                       hidden: int = 0) -> List[str]:
+def format_singularity(status: DiagnosticStatus, seconds: float, hidden: int = 0
+                       ) -> List[str]:
     """Return the lines of one singularity report, with how many of its kind were hidden."""
-    prefix = f'{relative_time(stamp - origin)}  {level_name(status.level):<5}  '
+    prefix = f'{relative_time(seconds)}  {level_name(status.level):<5}  '
     text = prefix + status.message
     if status.hardware_id:
         text += f' [{status.hardware_id}]'
@@ -162,17 +186,16 @@ def _count_text(key: str, value: str) -> str:
     return f'{key} {value}'
 
 
-def format_diagnostics(status: DiagnosticStatus, stamp: float, origin: float,
-                       settings: bool = True) -> List[str]:
+def status_lines(status: DiagnosticStatus, seconds: float) -> List[str]:
     """
-    Return the summary lines of a conversion status, each at most 100 columns.
+    Return the lines of a conversion status without its settings, each at most 100 columns.
 
     The first line has the time, name, level and message; the next the counts since start
-    (``received``, ``converted``, ``rejected``, the input rate, then every other count that
-    is not zero); with ``settings`` a last line has the converter's settings.
+    (``received``, ``converted``, ``rejected``, the input rate), then every other count that
+    is not zero.
     """
     values = {kv.key: kv.value for kv in status.values}
-    prefix = relative_time(stamp - origin) + '  '
+    prefix = relative_time(seconds) + '  '
     indent = ' ' * len(prefix)
     head = f'{prefix}{status.name}  {level_name(status.level)}'
     if status.message:
@@ -184,25 +207,50 @@ def format_diagnostics(status: DiagnosticStatus, stamp: float, origin: float,
               if k not in MAIN_KEYS and k not in SETTING_KEYS and k != 'input rate (Hz)'
               and v not in ('0', '', 'False', 'false')]
     lines = fit(head, indent=len(indent) + 2)
-    if counts:
-        lines.extend(fit(indent + ', '.join(counts), indent=len(indent)))
-    if others:
-        lines.extend(fit(indent + ', '.join(others), indent=len(indent)))
-    if settings:
-        lines.extend(fit(indent + 'converter: ' + settings_text(values), indent=len(indent)))
+    for part in (counts, others):
+        if part:
+            lines.extend(fit(indent + ', '.join(part), indent=len(indent)))
     return lines
 
 
-def settings_text(values: Dict[str, str]) -> str:
-    """Return the converter's settings from the key/values of its conversion status."""
-    text = f'input {values.get("input type", "?")} on {values.get("input topic", "?")}'
-    if 'input publishers' in values:
-        text += f' ({values["input publishers"]} publishers)'
-    if 'convention' in values:
-        text += f'; publishes {values["convention"]}'
+def settings_lines(values: Dict[str, str]) -> List[str]:
+    """
+    Return the converter's settings from the key/values of its conversion status.
+
+    One line each, unwrapped and not indented: its input, its outputs, their convention,
+    its DDS security; a line whose keys are missing is left out.
+    """
+    lines = []
+    if 'input type' in values or 'input topic' in values:
+        text = (f'converter: input {values.get("input type", "?")} on '
+                f'{values.get("input topic", "?")}')
+        if 'input publishers' in values:
+            text += f' ({values["input publishers"]} publishers)'
+        lines.append(text)
     if 'outputs' in values:
-        text += f'; outputs {values["outputs"]}'
-    return text
+        lines.append(f'converter: outputs {values["outputs"]}')
+    if 'convention' in values:
+        lines.append(f'converter: publishes {values["convention"]}')
+    if 'security' in values:
+        lines.append(f'converter: DDS security {values["security"]}')
+    return lines
+
+
+def format_diagnostics(status: DiagnosticStatus, seconds: float, settings: bool = True
+                       ) -> List[str]:
+    """Return the lines of a conversion status, with its settings when ``settings``."""
+    lines = status_lines(status, seconds)
+    if settings:
+        values = {kv.key: kv.value for kv in status.values}
+        for line in settings_lines(values):
+            lines.extend(indented(line, seconds))
+    return lines
+
+
+def indented(text: str, seconds: float) -> List[str]:
+    """Return ``text`` as the continuation of a line that starts with the time ``seconds``."""
+    indent = len(relative_time(seconds)) + 2
+    return fit(' ' * indent + text, indent=indent)
 
 
 def status_names(converter: str) -> Tuple[str, ...]:
@@ -217,57 +265,108 @@ def status_names(converter: str) -> Tuple[str, ...]:
     return (f'{full}: conversion', f'{full.rsplit("/", 1)[-1]}: conversion')
 
 
+def converter_of(status_name: str) -> Optional[str]:
+    """Return the converter a ``'<name>: conversion'`` status is of, or None."""
+    if status_name.endswith(CONVERSION_SUFFIX) and len(status_name) > len(CONVERSION_SUFFIX):
+        return status_name[:-len(CONVERSION_SUFFIX)]
+    return None
+
+
+def missing_line(converter: str, seconds: float, others: List[str]) -> str:
+    """
+    Return the one line that says nothing came from ``converter`` for ``seconds`` seconds.
+
+    It names the converters whose status is on ``/diagnostics`` (``others``), as many as
+    fit in 100 columns, and how many more there are.
+    """
+    head = f'monitor: no {converter} for {number(seconds, "g")} s; '
+    if not others:
+        return fit(head + 'no converter status on /diagnostics')[0]
+    head += 'converters on /diagnostics: '
+    for shown in range(len(others), 0, -1):
+        more = len(others) - shown
+        line = head + ', '.join(others[:shown]) + (f' (+{more} more)' if more else '')
+        if len(line) <= WIDTH:
+            return line
+    return fit(f'{head}{others[0]}' + (f' (+{len(others) - 1} more)' if len(others) > 1
+                                       else ''))[0]
+
+
+#: The parameters of the node: name, default, description, ``help`` text. All read-only.
+PARAMETERS = (
+    ('converter', '/rot_convert', 'fully qualified name of the converter node',
+     'fully qualified name of the converter node to watch'),
+    ('lines_per_second', 5.0, 'at most this many live lines a second, and as many '
+     'singularity lines of each kind',
+     'live lines and singularity lines per kind a second (0.1 to 1000)'),
+    ('time_origin', 0.0, 'time 0 of the printed times, in seconds of the node clock '
+     '(0.0: when the monitor starts)',
+     'time 0 of the printed times, s of the node clock (0.0: monitor start)'),
+)
+
+
 class Monitor(Node):
     """Print the converter's outputs, throttled per kind, in lines of at most 100 columns."""
 
     def __init__(self, node_name: str = 'rot_convert_monitor', out: TextIO = sys.stdout,
                  monotonic: Callable[[], float] = time.monotonic, **kwargs: Any) -> None:
         super().__init__(node_name, **kwargs)
-        self.declare_parameter('converter', '/rot_convert', ParameterDescriptor(
-            description='fully qualified name of the converter node', read_only=True))
-        self.declare_parameter('lines_per_second', 5.0, ParameterDescriptor(
-            description='at most this many live lines a second, and as many singularity '
-            'lines of each kind',
-            read_only=True,
-            floating_point_range=[FloatingPointRange(from_value=0.1, to_value=1000.0)]))
-        self.declare_parameter('time_origin', 0.0, ParameterDescriptor(
-            description='time 0 of the printed times, in seconds of the node clock '
-            '(0.0: when the monitor starts)', read_only=True))
+        for name, default, description, _ in PARAMETERS:
+            ranges = {'floating_point_range': [FloatingPointRange(
+                from_value=0.1, to_value=1000.0)]} if name == 'lines_per_second' else {}
+            self.declare_parameter(name, default, ParameterDescriptor(
+                description=description, read_only=True, **ranges))
         self._out = out
         self._monotonic = monotonic
         converter = '/' + self.get_parameter('converter').value.strip('/')
+        self._converter = converter
         self._min_interval = 1.0 / self.get_parameter('lines_per_second').value
         origin = self.get_parameter('time_origin').value
+        if not math.isfinite(origin):
+            self.get_logger().warning(
+                f'time_origin {origin} is not a finite number; times count from the start')
+            origin = 0.0
         self._origin = origin if origin != 0.0 else self._now()
         self._sequence = 'xyz'
         self._unit = 'rad'
-        self._euler: Optional[Vector3Stamped] = None
+        self._euler: Optional[Tuple[Vector3Stamped, float]] = None
         self._axis_angle: Optional[Vector3Stamped] = None
         self._printed_euler: Optional[Vector3Stamped] = None
         self._levels: Dict[tuple, str] = {}
         self._throttle = KindThrottle(self._min_interval)
-        self._settings: Optional[str] = None
+        self._settings: Dict[int, str] = {}
+        self._last_status: Optional[List[str]] = None
         self._status_names = status_names(converter)
+        self._others: Dict[str, None] = {}
+        self._topics = tuple(f'{converter}/{name}' for name in OUTPUT_TOPICS)
+        self._last_seen = monotonic()
+        self._missing: Optional[List[str]] = None   # the converters named when last missed
         # Best effort receives from the converter's reliable (or best-effort) publishers.
         qos = qos_profile_sensor_data
-        self.create_subscription(Vector3Stamped, f'{converter}/euler', self.on_euler, qos)
-        self.create_subscription(
-            Vector3Stamped, f'{converter}/axis_angle', self.on_axis_angle, qos)
-        self.create_subscription(
-            DiagnosticArray, f'{converter}/singularity', self.on_singularity, qos)
+        self.create_subscription(Vector3Stamped, self._topics[0], self.on_euler, qos)
+        self.create_subscription(Vector3Stamped, self._topics[1], self.on_axis_angle, qos)
+        self.create_subscription(DiagnosticArray, self._topics[2], self.on_singularity, qos)
         self.create_subscription(
             DiagnosticArray, '/diagnostics', self.on_diagnostics, QoSProfile(depth=10))
         self._timer = self.create_timer(self._min_interval, self.on_timer)
+        # On the steady clock, so that it runs under a paused use_sim_time clock too.
+        self._watch = self.create_timer(
+            WATCH_PERIOD, self.watch, clock=Clock(clock_type=ClockType.STEADY_TIME))
         rate = number(self.get_parameter('lines_per_second').value, 'g')
         self._print_lines(fit(
             f'monitor: {converter}/{{euler,axis_angle,singularity}} and /diagnostics; '
             'Ctrl-C to stop', indent=9))
         self._print_lines(fit(
-            'monitor: t = seconds since start; angles in degrees; at most '
-            f'{rate} lines a second of each kind', indent=9))
+            'monitor: t = time received, s since start; angles in degrees; '
+            f'at most {rate} lines a second per kind', indent=9))
 
     def _now(self) -> float:
         return self.get_clock().now().nanoseconds * 1e-9
+
+    def _received(self) -> float:
+        """Return the time now in seconds since the origin, and note the converter seen."""
+        self._seen()
+        return self._now() - self._origin
 
     def _print_lines(self, lines: List[str]) -> None:
         # One write for all lines, so that lines of other processes on the terminal do not
@@ -275,18 +374,26 @@ class Monitor(Node):
         self._out.write(''.join(line + '\n' for line in lines))
         self._out.flush()
 
+    def _seen(self) -> None:
+        """Note that the converter is there; say so if it was said to be missing."""
+        self._last_seen = self._monotonic()
+        if self._missing is not None:
+            self._missing = None
+            self._print_lines([f'monitor: found {self._converter}'[:WIDTH]])
+
     def on_euler(self, msg: Vector3Stamped) -> None:
-        """Keep the latest Euler angles."""
-        self._euler = msg
+        """Keep the latest Euler angles and when they came."""
+        self._euler = (msg, self._received())
 
     def on_axis_angle(self, msg: Vector3Stamped) -> None:
         """Keep the latest rotation vector."""
+        self._seen()
         self._axis_angle = msg
 
     def on_singularity(self, msg: DiagnosticArray) -> None:
         """Print each singularity report, at most ``lines_per_second`` a second per kind."""
         key = stamp_key(msg.header)
-        stamp = stamp_seconds(msg.header)
+        seconds = self._received()
         now = self._monotonic()
         for status in msg.status:
             level = level_name(status.level)
@@ -294,49 +401,80 @@ class Monitor(Node):
             if len(self._levels) > _RECENT:
                 self._levels.pop(next(iter(self._levels)))
             passed = self._throttle.offer(
-                message_kind(level, status.message), (status, stamp), now)
+                message_kind(level, status.message), (status, seconds), now)
             if passed is not None:
-                (status, stamp), hidden = passed
-                self._print_lines(format_singularity(status, stamp, self._origin, hidden))
+                (status, seconds), hidden = passed
+                self._print_lines(format_singularity(status, seconds, hidden))
 
     def on_diagnostics(self, msg: DiagnosticArray) -> None:
-        """Print the converter's conversion status and learn its convention."""
-        stamp = stamp_seconds(msg.header) or self._now()
+        """Print the converter's conversion status when it changes; note other converters."""
         for status in msg.status:
             if status.name not in self._status_names:
+                other = converter_of(status.name)
+                if other is not None:
+                    self._others[other] = None
                 continue
+            seconds = self._received()
             values = {kv.key: kv.value for kv in status.values}
             self._sequence = values.get('euler sequence', self._sequence)
             self._unit = values.get('angle unit', self._unit)
-            settings = settings_text(values)
-            changed = settings != self._settings
-            self._settings = settings
-            self._print_lines(format_diagnostics(status, stamp, self._origin, changed))
+            lines = status_lines(status, seconds)
+            # Unchanged but for the time: nothing to show.
+            body = [lines[0].split('  ', 1)[-1]] + lines[1:]
+            changed = []
+            for index, text in enumerate(settings_lines(values)):
+                if self._settings.get(index) != text:
+                    self._settings[index] = text
+                    changed.extend(indented(text, seconds))
+            if body == self._last_status and not changed:
+                continue
+            self._last_status = body
+            self._print_lines(lines + changed)
+
+    def watch(self) -> None:
+        """Say in one line when nothing has come from the converter for a while."""
+        if any(self.count_publishers(topic) for topic in self._topics):
+            self._seen()
+            return
+        waited = self._monotonic() - self._last_seen
+        others = sorted(self._others)
+        if waited >= MISSING_AFTER and self._missing != others:
+            self._missing = others
+            self._print_lines([missing_line(self._converter, MISSING_AFTER, others)])
 
     def on_timer(self) -> None:
         """Print the singularity reports whose turn has come, then the latest conversion."""
-        for (status, stamp), hidden in self._throttle.due(self._monotonic()):
-            self._print_lines(format_singularity(status, stamp, self._origin, hidden))
-        euler = self._euler
-        if euler is None or euler is self._printed_euler:
+        for (status, seconds), hidden in self._throttle.due(self._monotonic()):
+            self._print_lines(format_singularity(status, seconds, hidden))
+        if self._euler is None or self._euler[0] is self._printed_euler:
             return
+        euler, seconds = self._euler
         self._printed_euler = euler
         level = self._levels.get(stamp_key(euler.header), 'OK')
-        self._print_lines([format_live_line(
-            euler, self._axis_angle, self._sequence, self._unit, level, self._origin)])
+        self._print_lines(format_live_line(
+            euler, self._axis_angle, self._sequence, self._unit, level, seconds))
+
+
+def usage() -> str:
+    """Return the ``--help`` text, with every parameter of :data:`PARAMETERS`."""
+    rows = []
+    for name, default, _, text in PARAMETERS:
+        rows.extend(fit(f'  {f"{name} ({default})":<25}  {text}', indent=29))
+    return USAGE.format(parameters='\n'.join(rows), after=number(MISSING_AFTER, 'g'))
 
 
 USAGE = """\
 usage: monitor [-h] [--ros-args [-p NAME:=VALUE]...]
 
 Print the converter's outputs as readable lines, live: the latest conversion, each
-singularity report, and the converter's status on /diagnostics.
+singularity report, and the converter's status on /diagnostics when it changes. Times are
+when monitor received each message. After {after} s with nothing from the converter it says so
+in one line, with the converters whose status is on /diagnostics.
 
 topics: <converter>/euler, <converter>/axis_angle, <converter>/singularity, /diagnostics
 
 parameters (default; read-only):
-  converter (/rot_convert)   fully qualified name of the converter node to watch
-  lines_per_second (5.0)     at most this many live lines and singularity lines a second
+{parameters}
 
 example:
   monitor --ros-args -p converter:=/robot1/imu_conv"""
@@ -345,7 +483,7 @@ example:
 def main(args: Optional[List[str]] = None) -> None:
     """Run the node until SIGINT or SIGTERM; exit with status 0 either way."""
     if wants_help(sys.argv if args is None else args):
-        print_help(USAGE)
+        print_help(usage())
         return
     spin_node(Monitor, args)
 

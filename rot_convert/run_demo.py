@@ -3,9 +3,12 @@ Run the demo that ``make run`` starts: converter, demo_source and monitor, until
 
 Each executable runs from the colcon install space (``install/rot_convert/lib/rot_convert``)
 in its own process, talking over real DDS, the converter with the installed
-``config/params.yaml``. Ctrl-C (SIGINT) or SIGTERM is forwarded to every child, which gets
-``STOP_TIMEOUT`` seconds to exit before SIGTERM and then SIGKILL; the demo then exits 0.
-If a child dies on its own, the others are stopped and the demo exits 1.
+``config/params.yaml``. They start one after the other, each once the one before has
+printed its first line: converter, monitor, then demo_source, so that the source publishes
+to a converter that is there and the start-up lines always come in that order. Ctrl-C
+(SIGINT) or SIGTERM is forwarded to every child, which gets ``STOP_TIMEOUT`` seconds to
+exit before SIGTERM and then SIGKILL; the demo then exits 0. If a child dies on its own,
+the others are stopped and the demo exits 1.
 
 Everything the children print goes through this process, so that the terminal shows lines
 of at most 100 columns, each event once, with times in seconds since the demo started:
@@ -15,7 +18,9 @@ of at most 100 columns, each event once, with times in seconds since the demo st
 * the children log without a time stamp (``RCUTILS_CONSOLE_OUTPUT_FORMAT``); each log line
   is printed with the time it arrived here and wrapped to 100 columns;
 * the converter's ``input rejected ...`` log lines are not shown: the same rejection comes
-  on ``~/singularity``, and monitor prints it from there.
+  on ``~/singularity``, and monitor prints it from there; nor is its ``DDS security ...``
+  INFO line: monitor prints the security with the converter's other settings, once and
+  again when they change.
 
 Usage: ``python -m rot_convert.run_demo [--install-base install] [--input-type quaternion]
 [--rate 20] [--bad-input-every 97]``.
@@ -38,6 +43,9 @@ from rot_convert.display import relative_time
 #: Seconds a child gets to exit after SIGINT, and again after SIGTERM.
 STOP_TIMEOUT = 3.0
 
+#: Seconds a child gets to print its first line before the next one starts anyway.
+START_TIMEOUT = 10.0
+
 #: How the children log: no time stamp (this process adds the time since the start).
 LOG_FORMAT = '[{severity}] [{name}]: {message}'
 
@@ -50,6 +58,9 @@ CONVERTER = 'rot_convert'
 #: Log messages of the converter that monitor prints from ``~/singularity`` already.
 SHOWN_BY_MONITOR = re.compile(r'input rejected', re.IGNORECASE)
 
+#: INFO log messages of the converter that monitor prints from ``/diagnostics``.
+SETTING_SHOWN_BY_MONITOR = re.compile(r'^DDS security ')
+
 
 class _Stop(Exception):
     """Raised by the signal handler to leave the wait loop."""
@@ -61,15 +72,15 @@ def _on_signal(signum: int, frame: object) -> None:
 
 def commands(install_base: Path, input_type: str, rate: float, bad_every: int,
              time_origin: float = 0.0) -> List[list]:
-    """Return the three command lines: converter, demo_source, monitor."""
+    """Return the three command lines in the order they start: converter, monitor, source."""
     lib = install_base / 'rot_convert' / 'lib' / 'rot_convert'
     params = install_base / 'rot_convert' / 'share' / 'rot_convert' / 'config' / 'params.yaml'
     return [
         [str(lib / 'converter'), '--ros-args', '--params-file', str(params),
          '-p', f'input_type:={input_type}'],
+        [str(lib / 'monitor'), '--ros-args', '-p', f'time_origin:={time_origin!r}'],
         [str(lib / 'demo_source'), '--ros-args', '-p', f'input_type:={input_type}',
          '-p', f'rate:={rate}', '-p', f'bad_input_every:={bad_every}'],
-        [str(lib / 'monitor'), '--ros-args', '-p', f'time_origin:={time_origin!r}'],
     ]
 
 
@@ -78,7 +89,7 @@ def format_output(line: str, elapsed: float) -> List[str]:
     Return the terminal lines for one line a child printed, ``elapsed`` s after the start.
 
     A log line gets the time and is wrapped to 100 columns; a converter log line that
-    monitor shows from ``~/singularity`` gives no line; anything else (monitor's lines,
+    monitor shows (see the module docstring) gives no line; anything else (monitor's lines,
     a traceback) is only wrapped.
     """
     line = line.rstrip('\n')
@@ -86,19 +97,32 @@ def format_output(line: str, elapsed: float) -> List[str]:
     if match is None:
         return fit(line)
     severity, name, message = match.groups()
-    if name == CONVERTER and SHOWN_BY_MONITOR.search(message):
+    if name == CONVERTER and (SHOWN_BY_MONITOR.search(message) or (
+            severity == 'INFO' and SETTING_SHOWN_BY_MONITOR.match(message))):
         return []
     prefix = f'{relative_time(elapsed)}  {severity:<5}  '
     return fit(f'{prefix}{name}: {message}', indent=len(prefix))
 
 
-def forward(stream: IO[str], write: Callable[[List[str]], None], start: float) -> None:
+def forward(stream: IO[str], write: Callable[[List[str]], None], start: float,
+            spoke: threading.Event) -> None:
     """Copy the lines of a child's ``stream`` to ``write``, formatted, until it ends."""
     for line in stream:
         lines = format_output(line, time.monotonic() - start)
         if lines:
             write(lines)
+        spoke.set()
+    spoke.set()
     stream.close()
+
+
+def wait_until(event: threading.Event, children: List[subprocess.Popen],
+               timeout: float) -> None:
+    """Wait for ``event`` at most ``timeout`` seconds, and no longer once a child exited."""
+    deadline = time.monotonic() + timeout
+    while not event.wait(0.1):
+        if time.monotonic() > deadline or any(c.poll() is not None for c in children):
+            return
 
 
 def stop(children: List[subprocess.Popen], timeout: float = STOP_TIMEOUT) -> None:
@@ -168,10 +192,14 @@ def main(argv: Optional[List[str]] = None) -> int:
                 stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
                 errors='replace', bufsize=1)
             children.append(child)
+            spoke = threading.Event()
             reader = threading.Thread(
-                target=forward, args=(child.stdout, write, start), daemon=True)
+                target=forward, args=(child.stdout, write, start, spoke), daemon=True)
             reader.start()
             readers.append(reader)
+            # The next one starts once this one is up (has printed its first line): the
+            # start-up lines come in one order, and the source does not publish unheard.
+            wait_until(spoke, children, START_TIMEOUT)
         while True:
             for child, cmd in zip(children, cmds):
                 if child.poll() is not None:

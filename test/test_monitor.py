@@ -11,8 +11,10 @@ import math
 from pathlib import Path
 import re
 import signal
+import string
 import subprocess
 import sys
+import time
 from typing import Any, List
 
 from builtin_interfaces.msg import Time
@@ -21,10 +23,14 @@ from diagnostic_msgs.msg import DiagnosticStatus
 from diagnostic_msgs.msg import KeyValue
 from geometry_msgs.msg import QuaternionStamped
 from geometry_msgs.msg import Vector3Stamped
+from hypothesis import given
+from hypothesis import settings
+from hypothesis import strategies as st
 import pytest
 from rclpy.parameter import Parameter
 from rot_convert import run_demo
 from rot_convert.display import fit
+from rot_convert.display import fixed
 from rot_convert.display import no_negative_zero
 from rot_convert.display import number
 from rot_convert.display import relative_time
@@ -34,8 +40,11 @@ from rot_convert.monitor import format_live_line
 from rot_convert.monitor import format_singularity
 from rot_convert.monitor import KindThrottle
 from rot_convert.monitor import message_kind
+from rot_convert.monitor import MISSING_AFTER
+from rot_convert.monitor import missing_line
 from rot_convert.monitor import Monitor
 from rot_convert.monitor import status_names
+from rot_convert.monitor import usage
 from std_msgs.msg import Header
 from support.ros import executable
 from support.ros import Harness
@@ -89,7 +98,9 @@ def conversion_status(name: str = '/rot_convert: conversion', **counts: str
         'input publishers': '1', 'euler sequence': 'xyz', 'angle unit': 'rad',
         'quaternion sign': 'keep', 'unwrap euler': 'False',
         'outputs': 'quaternion,euler,axis_angle',
-        'convention': 'euler xyz (extrinsic) in rad, quaternion sign keep, unwrap False'}
+        'convention': 'euler xyz (extrinsic) in rad, quaternion sign keep, unwrap False',
+        'raw CDR messages': '20', 'typed messages': '0',
+        'security': 'off (ROS_SECURITY_ENABLE is not true): unsecured'}
     values.update(counts)
     return status('ERROR', 'near gimbal lock: 4, at gimbal lock: 1, rejected (non_finite): 1',
                   name, tuple(values.items()))
@@ -133,6 +144,18 @@ def test_relative_time() -> None:
     assert relative_time(0.0) == 't=+0.000 s'
     assert relative_time(-0.0001) == 't=+0.000 s'
     assert relative_time(-1.5) == 't=-1.500 s'
+    # A time from another clock (a stamp of 0 against the epoch) stays short.
+    assert relative_time(-1797493413.497) == 't=-1.7975e+09 s'
+    assert max(len(relative_time(t)) for t in (1e300, -1e300, 9999999.9995)) <= 17
+
+
+@pytest.mark.parametrize('value, width, decimals, text', [
+    (12.345, 8, 2, '   12.35'), (-0.0001, 8, 2, '    0.00'), (1e300, 8, 2, '1.0e+300'),
+    (-1.5e300, 8, 2, ' -2e+300'), (-123456789.0, 8, 2, '-1.2e+08'), (math.inf, 6, 3, '   inf'),
+])
+def test_fixed_keeps_its_column_for_any_number(value: float, width: int, decimals: int,
+                                               text: str) -> None:
+    assert fixed(value, width, decimals) == text
 
 
 def test_fit_wraps_every_line_to_100_columns() -> None:
@@ -145,33 +168,84 @@ def test_fit_wraps_every_line_to_100_columns() -> None:
         0].replace(' ', '')
 
 
+@pytest.mark.parametrize('text, expected', [
+    # After a ';' or ',' when that is enough, never inside a phrase or a parenthesis.
+    ('            near gimbal lock 5, at gimbal lock 1, axis-angle near 0 1, raw CDR messages '
+     '100, security off (ROS_SECURITY_ENABLE is not true): unsecured',
+     ['            near gimbal lock 5, at gimbal lock 1, axis-angle near 0 1, raw CDR '
+      'messages 100,', '            security off (ROS_SECURITY_ENABLE is not true): unsecured']),
+    ('t=+5.651 s  ERROR  input rejected (non_finite): expected a quaternion of 4 finite '
+     'numbers (x, y, z, w), got (0.0, 0.0, 1.0, nan) [odom]',
+     ['t=+5.651 s  ERROR  input rejected (non_finite):',
+      '                   expected a quaternion of 4 finite numbers (x, y, z, w),',
+      '                   got (0.0, 0.0, 1.0, nan) [odom]']),
+    ('t=+2.354 s  WARN   gimbal lock of xyz: third angle set to 0, first angle carries the '
+     'combined rotation [odom]',
+     ['t=+2.354 s  WARN   gimbal lock of xyz: third angle set to 0,',
+      '                   first angle carries the combined rotation [odom]']),
+])
+def test_fit_breaks_between_phrases(text: str, expected: List[str]) -> None:
+    assert fit(text, indent=len(expected[-1]) - len(expected[-1].lstrip())) == expected
+
+
+@settings(max_examples=300, deadline=None)
+@given(st.lists(st.one_of(
+    st.sampled_from(['; ', ', ', ': ', ' ', '  ', ' (', ') ', '[', ']']),
+    st.text(alphabet=string.ascii_letters + string.digits + '.+-_/', min_size=1,
+            max_size=130)), max_size=40), st.integers(0, 60))
+def test_fit_keeps_every_word_in_100_columns(parts: List[str], indent: int) -> None:
+    text = ''.join(parts)
+    lines = fit(text, indent=indent)
+    assert all(len(line) <= 100 for line in lines), lines
+    assert ''.join(''.join(lines).split()) == ''.join(text.split())
+    if len(text.rstrip()) <= 100:
+        assert lines == [text.rstrip()]
+
+
 def test_live_line_relative_time_degrees_and_width() -> None:
     h = header(1797350919.132)
     euler = vector(h, 0.1, -1e-5, -math.pi)
     aa = vector(h, 0.0, -1e-9, math.pi)
-    line = format_live_line(euler, aa, 'xyz', 'rad', 'WARN', origin=1797350906.782)
+    lines = format_live_line(euler, aa, 'xyz', 'rad', 'WARN', 12.35)
+    assert len(lines) == 1
+    line = lines[0]
     assert line.startswith('t=+12.350 s  euler xyz ')
     assert '5.73' in line and '-180.00' in line and 'angle 180.00' in line
     assert 'rad' not in line
-    check_lines([line])
-    # Degrees in, degrees out; an old origin and a long sequence name still fit.
-    line = format_live_line(vector(h, -179.999, -0.0, 89.9999), vector(h, 0, 0, 0), 'ZYX', 'deg',
-                            'ERROR', origin=0.0)
-    assert 'axis undefined' in line and '-180.00' in line
-    check_lines([line])
+    check_lines(lines)
+    # Degrees in, degrees out; an axis-angle of another message is left out.
+    lines = format_live_line(vector(h, -179.999, -0.0, 89.9999), vector(h, 0, 0, 0), 'ZYX',
+                             'deg', 'ERROR', 0.0)
+    assert 'axis undefined' in lines[0] and '-180.00' in lines[0]
+    check_lines(lines)
+    assert 'angle' not in format_live_line(euler, vector(header(1.0), 1, 0, 0), 'xyz', 'rad',
+                                           'OK', 0.0)[0]
+
+
+@pytest.mark.parametrize('seconds', [0.0, -1797493413.497, 1e300, -1e300])
+@pytest.mark.parametrize('value', [1e300, -1e300, -1.7976931348623157e308, 5e-324, math.inf])
+def test_live_line_fits_for_extreme_numbers(seconds: float, value: float) -> None:
+    h = header(0.0, frame_id='f' * 300)
+    lines = format_live_line(vector(h, value, -value, 0.0), vector(h, value, value, -value),
+                             'x' * 150, 'rad', 'WARN', seconds)
+    check_lines(lines)
+    assert 'nan' not in ' '.join(lines)
 
 
 def test_singularity_line_width_and_hidden_count() -> None:
-    lines = format_singularity(status('WARN', GIMBAL + '; ' + NEAR.format(0.0) * 3), 10.5, 0.0,
+    lines = format_singularity(status('WARN', GIMBAL + '; ' + NEAR.format(0.0) * 3), 10.5,
                                hidden=7)
     check_lines(lines)
     assert lines[0].startswith('t=+10.500 s  WARN   gimbal lock of xyz')
     assert '(+7 earlier of this kind not shown)' in joined(lines)
+    long = status('ERROR', 'x' * 400, values=())
+    long.hardware_id = 'frame/' * 100
+    check_lines(format_singularity(long, -1797493413.497, hidden=10 ** 30))
 
 
 def test_diagnostics_summary_fits_and_leaves_out_zero_counts() -> None:
     long = conversion_status(**{f'new count {k}': str(k + 1) for k in range(30)})
-    lines = format_diagnostics(long, 1797350920.0, 1797350910.0)
+    lines = format_diagnostics(long, 10.0)
     check_lines(lines)
     assert len(lines) >= 4
     text = '\n'.join(lines)
@@ -179,9 +253,37 @@ def test_diagnostics_summary_fits_and_leaves_out_zero_counts() -> None:
     assert 'received 20, converted 19, rejected 1, input rate 20.001 Hz' in text
     assert 'near gimbal lock 5' in text and 'new count 29 30' in text
     assert 'normalised' not in text and 'zero_norm' not in text
-    assert 'converter: input quaternion on /input (1 publishers)' in text
+    # The settings, one line each; security among them, not among the counts.
+    assert lines[-4:] == [
+        '             converter: input quaternion on /input (1 publishers)',
+        '             converter: outputs quaternion,euler,axis_angle',
+        '             converter: publishes euler xyz (extrinsic) in rad, quaternion sign '
+        'keep, unwrap False',
+        '             converter: DDS security off (ROS_SECURITY_ENABLE is not true): '
+        'unsecured']
     # Settings only when asked for (monitor asks when they change).
-    assert 'converter:' not in '\n'.join(format_diagnostics(long, 0.0, 0.0, settings=False))
+    assert 'converter:' not in '\n'.join(format_diagnostics(long, 0.0, settings=False))
+
+
+def test_diagnostics_summary_fits_for_any_names() -> None:
+    huge = conversion_status(
+        name='/' + 'n' * 300 + ': conversion', **{'input topic': '/' + 't' * 300,
+                                                  'security': 'enforce: ' + 'p/' * 200})
+    check_lines(format_diagnostics(huge, 1e300))
+    check_lines([missing_line('/' + 'c' * 300, 3.0, ['/' + 'o' * 200])])
+
+
+def test_missing_line_names_the_converters_that_fit() -> None:
+    assert missing_line('/rot_convert', 3.0, []) == (
+        'monitor: no /rot_convert for 3 s; no converter status on /diagnostics')
+    assert missing_line('/rot_convert', 3.0, ['/robot1/imu_conv']) == (
+        'monitor: no /rot_convert for 3 s; converters on /diagnostics: '
+        '/robot1/imu_conv')
+    many = [f'/r{k}/conv' for k in range(20)]
+    line = missing_line('/rot_convert', 3.0, many)
+    assert len(line) <= 100 and line.endswith(' more)') and '/r0/conv, /r1/conv' in line
+    shown = line.count('/conv')
+    assert shown >= 2 and f'(+{20 - shown} more)' in line
 
 
 def test_message_kinds_tell_conditions_apart_but_not_figures() -> None:
@@ -244,22 +346,26 @@ def test_run_demo_formats_child_output() -> None:
     # The converter's log of a rejection is printed by monitor, from ~/singularity.
     assert run_demo.format_output(f'[ERROR] [rot_convert]: {NAN}\n', 1.0) == []
     assert run_demo.format_output('[ERROR] [other]: input rejected\n', 1.0) != []
+    # Its security is printed by monitor with its other settings.
+    security = 'DDS security off (ROS_SECURITY_ENABLE is not true): unsecured'
+    assert run_demo.format_output(f'[INFO] [rot_convert]: {security}\n', 1.0) == []
+    assert run_demo.format_output(f'[WARN] [rot_convert]: {security}\n', 1.0) != []
     assert run_demo.format_output('t=+1.000 s  euler xyz\n', 9.0) == ['t=+1.000 s  euler xyz']
 
 
 def test_run_demo_commands_pass_the_start_to_monitor() -> None:
     cmds = run_demo.commands(Path('/x'), 'imu', 20.0, 97, 1797350906.782)
-    assert cmds[2][-1] == 'time_origin:=1797350906.782'
-    assert 'input_type:=imu' in cmds[0] and 'input_type:=imu' in cmds[1]
+    assert [Path(cmd[0]).name for cmd in cmds] == ['converter', 'monitor', 'demo_source']
+    assert cmds[1][-1] == 'time_origin:=1797350906.782'
+    assert 'input_type:=imu' in cmds[0] and 'input_type:=imu' in cmds[2]
 
 
 # --- the node in-process ---------------------------------------------------------------------
 
 def test_monitor_in_process(ros_context: Any, ros_executor: Any) -> None:
-    origin = 1797350900.0
     out = io.StringIO()
     monitor = Monitor(out=out, context=ros_context, parameter_overrides=[
-        Parameter('time_origin', value=origin), Parameter('lines_per_second', value=1.0)])
+        Parameter('lines_per_second', value=1.0)])
     ros_executor.add_node(monitor)
     harness = Harness(ros_executor, ros_context)
     euler = harness.publisher(Vector3Stamped, '/rot_convert/euler')
@@ -271,57 +377,259 @@ def test_monitor_in_process(ros_context: Any, ros_executor: Any) -> None:
     def lines() -> List[str]:
         return out.getvalue().splitlines()
 
-    # A burst at gimbal lock: near, at, near, near; then one NaN.
+    # A burst at gimbal lock: near, at, near, near; then one NaN. Stamped near 0, as
+    # `ros2 topic pub` stamps: the times printed are when monitor received them.
     reports = [('WARN', NEAR.format(0.493)), ('WARN', GIMBAL), ('WARN', NEAR.format(0.2)),
                ('WARN', NEAR.format(0.493)), ('ERROR', NAN)]
     for k, (level, message) in enumerate(reports):
-        h = header(origin + 2.0 + 0.05 * k)
+        h = header(0.05 * k)
         singularity.publish(DiagnosticArray(header=h, status=[status(level, message)]))
         if level != 'ERROR':
             euler.publish(vector(h, 0.5, math.pi / 2, -1e-9))
             axis_angle.publish(vector(h, 0.0, 1e-3, 0.0))
         harness.spin_until(lambda: False, 0.01)
-    h = header(origin + 3.0)
-    diagnostics.publish(DiagnosticArray(header=h, status=[
+    diagnostics.publish(DiagnosticArray(header=header(2 ** 31 - 1), status=[
         conversion_status(), conversion_status('/other: conversion')]))
     assert harness.spin_until(lambda: any('conversion' in line for line in lines())
                               and any('earlier of this kind' in line for line in lines()), 5.0)
-    diagnostics.publish(DiagnosticArray(header=header(origin + 4.0), status=[
+    # The bare name of older converters; the same settings are not printed again.
+    diagnostics.publish(DiagnosticArray(header=header(0.0), status=[
         conversion_status('rot_convert: conversion')]))
-    assert harness.spin_until(lambda: any('t=+4.000 s' in line for line in lines()), 5.0)
+    assert harness.spin_until(
+        lambda: any(re.match(r't=\S+ s  rot_convert: conversion', line) for line in lines()),
+        5.0)
+    # A status that differs only in its time is not printed again.
+    diagnostics.publish(DiagnosticArray(header=header(0.0), status=[
+        conversion_status('rot_convert: conversion')]))
     harness.spin_until(lambda: False, 0.5)
     text = lines()
     check_lines(text)
     assert any('angles in degrees' in line for line in text[:2])
+    times = [float(m.group(1)) for m in (re.match(r't=([-+]\d+\.\d{3}) s  ', line)
+                                         for line in text) if m]
+    assert times and all(0.0 <= t < 60.0 for t in times), text
     events = [line for line in text if re.match(r't=\S+ s  (WARN|ERROR) ', line)]
     assert sum('gimbal lock of xyz: third angle' in line for line in events) == 1
     assert sum('input rejected (non_finite)' in line for line in events) == 1
     near = [line for line in events if 'near gimbal lock of xyz' in line]
-    assert near[0].startswith('t=+2.000 s')
     assert len(near) == 2 and '(+1 earlier of this kind not shown)' in joined(text)
     live = [line for line in text if re.match(r't=\S+ s  euler xyz ', line)]
-    assert live and all(line.startswith('t=+2.') for line in live)
-    assert '90.00' in live[-1] and 'axis  0.000  1.000  0.000' in live[-1]
+    assert live and '90.00' in live[-1] and 'axis  0.000  1.000  0.000' in live[-1]
     assert sum('/rot_convert: conversion' in line for line in text) == 1
-    assert sum(line.startswith('t=+4.000 s  rot_convert: conversion') for line in text) == 1
+    assert sum(bool(re.match(r't=\S+ s  rot_convert: conversion', line)) for line in text) == 1
     assert not any('/other' in line for line in text)
     assert sum('converter: input quaternion' in line for line in text) == 1, 'settings once'
+    assert sum('DDS security off' in line for line in text) == 1, 'security once'
+    assert not any(line.startswith('monitor: no ') for line in text)
+
+
+def test_monitor_changed_settings_only(ros_context: Any, ros_executor: Any) -> None:
+    out = io.StringIO()
+    monitor = Monitor(out=out, context=ros_context)
+    ros_executor.add_node(monitor)
+    harness = Harness(ros_executor, ros_context)
+    diagnostics = harness.publisher(DiagnosticArray, '/diagnostics')
+    harness.wait_matched()
+    sent = [conversion_status(), conversion_status(**{'input publishers': '2'}),
+            conversion_status(**{'input publishers': '2', 'received': '40'})]
+    for array in sent:
+        diagnostics.publish(DiagnosticArray(status=[array]))
+        count = out.getvalue().count('/rot_convert: conversion')
+        assert harness.spin_until(
+            lambda: out.getvalue().count('/rot_convert: conversion') > count, 5.0)
+    text = out.getvalue().splitlines()
+    check_lines(text)
+    settings = [line.strip() for line in text if line.strip().startswith('converter: ')]
+    assert settings == [
+        'converter: input quaternion on /input (1 publishers)',
+        'converter: outputs quaternion,euler,axis_angle',
+        'converter: publishes euler xyz (extrinsic) in rad, quaternion sign keep, unwrap False',
+        'converter: DDS security off (ROS_SECURITY_ENABLE is not true): unsecured',
+        'converter: input quaternion on /input (2 publishers)']
+    assert sum('received 40' in line for line in text) == 1
+
+
+def test_monitor_says_when_its_converter_is_missing(
+        ros_context: Any, ros_executor: Any) -> None:
+    out = io.StringIO()
+    monitor = Monitor(out=out, context=ros_context)
+    ros_executor.add_node(monitor)
+    harness = Harness(ros_executor, ros_context)
+    diagnostics = harness.publisher(DiagnosticArray, '/diagnostics')
+    harness.wait_matched()
+    started = time.monotonic()
+
+    def said(prefix: str) -> List[str]:
+        return [line for line in out.getvalue().splitlines() if line.startswith(prefix)]
+
+    others = [conversion_status('/robot1/imu_conv: conversion'),
+              conversion_status('/robot2/imu_conv: conversion'),
+              status('OK', 'ok', name='/robot1/imu_conv: node')]
+    assert harness.repeat_until(
+        lambda: diagnostics.publish(DiagnosticArray(status=others)),
+        lambda: bool(said('monitor: no /rot_convert')), period=0.5, timeout=15.0), (
+        out.getvalue())
+    assert time.monotonic() - started >= MISSING_AFTER - 0.1
+    assert said('monitor: no /rot_convert') == [
+        'monitor: no /rot_convert for 3 s; converters on /diagnostics: '
+        '/robot1/imu_conv, /robot2/imu_conv']
+    # Once a topic of the converter has a publisher, monitor says it found it.
+    harness.publisher(Vector3Stamped, '/rot_convert/euler')
+    assert harness.spin_until(lambda: bool(said('monitor: found /rot_convert')), 10.0)
+    check_lines(out.getvalue().splitlines())
+
+
+def test_help_lists_every_parameter(ros_context: Any) -> None:
+    node = Monitor(out=io.StringIO(), context=ros_context)
+    try:
+        names = {name for name in node.get_parameters_by_prefix('')
+                 if name not in ('use_sim_time', 'start_type_description_service')}
+    finally:
+        node.destroy_node()
+    text = usage()
+    listed = set(re.findall(r'^  (\w+) \(', text, re.MULTILINE))
+    assert listed == names == {'converter', 'lines_per_second', 'time_origin'}
+    check_lines(text.splitlines())
 
 
 # --- make run: run_demo with the installed executables ---------------------------------------
+
+def readme_sample() -> List[str]:
+    """Return the lines of the README's sample of what ``make run`` shows."""
+    readme = (ROOT / 'README.md').read_text()
+    section = readme[readme.index('### What `make run` shows'):]
+    return re.search(r'```text\n(.*?)```', section, re.S).group(1).splitlines()
+
+
+#: A number as the demo prints it, with its sign: masked when comparing lines.
+NUMBER = re.compile(r'[-+]?\d+(\.\d+)?(e[-+]?\d+)?')
+
+
+def entries(lines: List[str]) -> List[List[str]]:
+    """Group lines into entries: a line that starts in column 0 and its continuations."""
+    grouped: List[List[str]] = []
+    for line in lines:
+        if line.startswith(' ') and grouped:
+            grouped[-1].append(line)
+        else:
+            grouped.append([line])
+    return grouped
+
+
+def shapes(lines: List[str]) -> List[tuple]:
+    """
+    Return the shape of each entry: its lines with numbers masked and spaces collapsed.
+
+    What depends on the run is left out: the level and message of a conversion status, its
+    counts other than the first line, and a setting shown again because one of its numbers
+    changed (the publishers of the input, as the source is discovered). A setting shown again
+    unchanged is kept.
+    """
+    result = []
+    seen: dict = {}     # the last text of each setting, by its first two words
+    for entry in entries(lines):
+        masked = [' '.join(NUMBER.sub('#', line).split()) for line in entry]
+        masked = [re.sub(r'input rate (# Hz|unknown)', 'input rate #', line) for line in masked]
+        head = re.match(r't=# s \S+: conversion', masked[0])
+        if head:
+            kept = [head.group(0)] + [line for line in masked[1:] if line.startswith('received')]
+            for raw, line in zip(entry[1:], masked[1:]):
+                if not line.startswith('converter:'):
+                    continue
+                kind = ' '.join(line.split()[:2])
+                last = seen.get(kind)
+                seen[kind] = raw
+                if last is None or last.strip() == raw.strip() or ' '.join(
+                        NUMBER.sub('#', last).split()) != line:
+                    kept.append(line)
+            masked = kept
+        result.append(tuple(masked))
+    return result
+
+
+def source(shape: tuple) -> str:
+    """
+    Return what printed an entry: a node's log, run_demo, monitor's live line or its others.
+
+    monitor prints the live line on a timer and the reports as they come, so the two
+    interleave by the machine's timing too.
+    """
+    log = re.match(r't=# s [A-Z]+ ([\w/.-]+): ', shape[0])
+    if log:
+        return log.group(1)
+    if shape[0].startswith('run_demo:'):
+        return 'run_demo'
+    return 'live' if shape[0].startswith('t=# s euler ') else 'monitor'
+
+
+def first_unmatched(sample: List[str], output: List[str]) -> Any:
+    """
+    Return the first entry of ``sample`` not found in ``output``, in order; else None.
+
+    The order is that of each :func:`source`'s entries: how the lines of two sources
+    interleave depends on the machine's load.
+    """
+    found: dict = {}
+    for shape in shapes(output):
+        found.setdefault(source(shape), []).append(shape)
+    remaining = {name: iter(shapes) for name, shapes in found.items()}
+    for entry in shapes(sample):
+        if not any(entry == candidate for candidate in remaining.get(source(entry), ())):
+            return entry
+    return None
+
+
+def test_readme_sample_comparison_fails_on_drift() -> None:
+    sample = readme_sample()
+    assert len(entries(sample)) > 10
+    assert first_unmatched(sample, sample) is None
+
+    def changed(old: str, new: List[str]) -> List[str]:
+        index = next(k for k, line in enumerate(sample) if old in line)
+        return sample[:index] + new + sample[index + 1:]
+
+    security = next(line for line in sample if 'converter: DDS security' in line)
+    counts = next(line for line in sample if line.strip().startswith('raw CDR messages'))
+    drifted = {
+        'a setting written otherwise': changed('converter: outputs ', [
+            '            converter: outputs euler']),
+        'a line wrapped elsewhere': changed('  WARN   gimbal lock of xyz: third angle', [
+            't=+6.354 s  WARN   gimbal lock of xyz: third angle set to 0, first angle carries',
+            '                   the combined rotation [odom]']),
+        'the security shown again': changed(counts, [counts, security]),
+        'a live line of another form': changed('  euler xyz ', [
+            't=+5.110 s  euler xyz    11.86    23.29  -165.00  OK']),
+    }
+    for name, lines in drifted.items():
+        assert first_unmatched(lines, sample) is not None, name
+    # The entries in another order do not match.
+    grouped = entries(sample)
+    swapped = [line for entry in grouped[:3] + grouped[3:5][::-1] + grouped[5:]
+               for line in entry]
+    assert first_unmatched(swapped, sample) is not None
+
 
 def test_run_demo_output(ros_domain: int, tmp_path: Path) -> None:
     for name in ('converter', 'demo_source', 'monitor'):
         if not executable(name).exists():
             pytest.fail(f'{executable(name)} not found: run `make build` first')
+    # What `make run` runs.
     process = RosProcess(
-        [sys.executable, '-m', 'rot_convert.run_demo', '--install-base', str(INSTALL_BASE),
-         '--bad-input-every', '10'], ros_env(ros_domain), tmp_path / 'run_demo.log')
+        [sys.executable, '-m', 'rot_convert.run_demo', '--install-base', str(INSTALL_BASE)],
+        ros_env(ros_domain), tmp_path / 'run_demo.log')
+
+    def two_passes() -> bool:
+        # Two passes through gimbal lock, a rejection, and the status after them.
+        text = process.output()
+        parts = text.split('WARN   gimbal lock of xyz')
+        return (len(parts) > 2 and ': conversion  ' in parts[-1]
+                and 'input rejected' in text) or process.popen.poll() is not None
+
     try:
-        # The first pass through gimbal lock is about 2.3 s after the first sample.
-        assert wait_for(lambda: 'at gimbal lock' in process.output()
-                        or process.popen.poll() is not None, 40.0), process.output()
-        wait_for(lambda: process.popen.poll() is not None, 2.0)
+        # The first pass through gimbal lock is about 2.3 s after the first sample, the
+        # second 3 s later; the first rejection is the 97th sample.
+        assert wait_for(two_passes, 90.0), process.output()
+        assert process.popen.poll() is None, process.output()
         process.send_signal(signal.SIGINT)
         assert process.wait(15.0) == 0, process.output()
         text = process.output().splitlines()
@@ -333,17 +641,26 @@ def test_run_demo_output(ros_domain: int, tmp_path: Path) -> None:
     times = [float(m.group(1)) for m in matches if m]
     assert times and all(-1.0 < t < 120.0 for t in times), times
     assert not any(re.search(r'\d{10}\.\d', line) for line in text), 'epoch time printed'
-    assert any(re.match(r't=\S+ s  INFO   rot_convert: converting', line) for line in text)
+    logs = [joined(entry) for entry in entries(text) if re.match(r't=\S+ s  INFO ', entry[0])]
+    assert any(re.search(r' INFO +rot_convert: converting quaternion', line) for line in logs)
     live = [line for line in text if re.match(r't=\S+ s  euler xyz ', line)]
     assert live and not any('rad' in line for line in live)
     assert any('WARN   near gimbal lock of xyz' in line for line in text)
-    assert any('WARN   gimbal lock of xyz' in line for line in text)
     # Each rejection once: from monitor (its message stamp), never again from the log.
-    rejections = [line for line in text if 'input rejected' in line]
+    rejections = [joined(entry) for entry in entries(text) if 'input rejected' in joined(entry)]
     assert rejections and all(re.match(r't=\S+ s  ERROR  input rejected', line)
                               for line in rejections), rejections
     stamps = [line.split()[0] for line in rejections]
     assert len(stamps) == len(set(stamps)), rejections
+    # Settings and security once each but for what changed; the status block never repeats
+    # an identical body.
+    assert sum('DDS security' in line for line in text) == 1, text
+    assert sum('converter: outputs' in line for line in text) == 1, text
+    assert sum('converter: input quaternion on /input' in line for line in text) <= 2, text
+    # The README shows what it prints: the same entries in the same order (of each process),
+    # numbers masked.
+    missing = first_unmatched(readme_sample(), text)
+    assert missing is None, ('README sample entry not printed:', missing, '\n'.join(text))
 
 
 def test_make_run_is_run_demo() -> None:
