@@ -679,6 +679,8 @@ def test_readme_monitor_line_beside_a_renamed_converter(
     ros_processes.start('converter', '--ros-args', '--params-file', str(params_file()),
                         '-r', '__ns:=/robot1', '-r', '__node:=imu_conv')
     monitor = ros_processes.start('monitor', *args)
+    # One left at the default converter:=/rot_convert, which is not there.
+    lost = ros_processes.start('monitor')
     harness = Harness(ros_executor, ros_context, timeout=30.0)
     publisher = harness.publisher(QuaternionStamped, '/robot1/input')
     k = [0]
@@ -701,3 +703,13 @@ def test_readme_monitor_line_beside_a_renamed_converter(
     text = monitor.output().splitlines()
     check_lines(text)
     assert text[0].startswith('monitor: /robot1/imu_conv/{euler,axis_angle,singularity}')
+    assert not any(line.startswith('monitor: no ') for line in text), text
+    assert lost.wait_for_output('/diagnostics: /robot1/imu_conv\n', 30.0), lost.output()
+    lost.send_signal(signal.SIGINT)
+    assert lost.wait(10.0) == 0, lost.output()
+    text = lost.output().splitlines()
+    check_lines(text)
+    said = [line for line in text if line.startswith('monitor: no ')]
+    assert said[-1] == ('monitor: no /rot_convert for 3 s; converters on /diagnostics: '
+                        '/robot1/imu_conv'), text
+    assert not any(line.startswith('t=') for line in text), text
