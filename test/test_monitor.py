@@ -619,10 +619,10 @@ def test_run_demo_output(ros_domain: int, tmp_path: Path) -> None:
         ros_env(ros_domain), tmp_path / 'run_demo.log')
 
     def two_passes() -> bool:
-        # Two passes through gimbal lock, a rejection, and the status after them.
+        # Two passes through gimbal lock, a rejection, and two statuses after them.
         text = process.output()
         parts = text.split('WARN   gimbal lock of xyz')
-        return (len(parts) > 2 and ': conversion  ' in parts[-1]
+        return (len(parts) > 2 and parts[-1].count(': conversion  ') >= 2
                 and 'input rejected' in text) or process.popen.poll() is not None
 
     try:
