@@ -3,10 +3,12 @@ The numpy backend of the conversions: N rotations at once, with the semantics of
 
 Public API: the four converters :func:`convert_quaternions`, :func:`convert_eulers`,
 :func:`convert_rotation_vectors` and :func:`convert_matrices`, the batch counterparts of
-:mod:`rot_convert.core.convert`'s and keyed alike in :data:`CONVERTERS`; their result
-:class:`BatchConversion`; and :func:`apply_sign_policy`. Everything else here (the maps
-between representations, checks and projections on arrays) is private: each has the
-conventions and results of its scalar counterpart in :mod:`rot_convert.core.quaternion`,
+:mod:`rot_convert.core.convert`'s and keyed alike in :data:`CONVERTERS` (their ``frames``
+too: a :class:`~rot_convert.core.frames.FrameCorrection` applied to every row); their result
+:class:`BatchConversion`; :func:`apply_sign_policy`; and :func:`output_quaternions_from_input`,
+the frame correction of :mod:`rot_convert.core.frames` on N quaternions. Everything else
+here (the maps between representations, checks and projections on arrays) is private: each
+has the conventions and results of its scalar counterpart in :mod:`rot_convert.core.quaternion`,
 :mod:`~rot_convert.core.matrix`, :mod:`~rot_convert.core.axis_angle` and
 :mod:`~rot_convert.core.euler`. Arrays are
 
@@ -70,6 +72,7 @@ from rot_convert.core.euler import parse_sequence
 from rot_convert.core.euler import PI
 from rot_convert.core.euler import sequence_plan
 from rot_convert.core.euler import TAU
+from rot_convert.core.frames import FrameCorrection
 from rot_convert.core.quaternion import SIGN_POLICIES
 from rot_convert.core.quaternion import ZERO_NORM
 from rot_convert.core.report import DEFAULT_THRESHOLDS
@@ -951,6 +954,28 @@ def _euler_from_matrix(matrices, sequence: str = 'xyz') -> np.ndarray:
     return _euler_from_matrix_with_margin(matrices, sequence)[0]
 
 
+# --------------------------------------------------------------------------- frames
+
+def output_quaternions_from_input(correction: FrameCorrection, quaternions):
+    """
+    Return ``q_W (x) q (x) q_B`` of every row of (N, 4) quaternions (w, x, y, z).
+
+    Row by row the result of :func:`rot_convert.core.frames.output_quaternion_from_input`,
+    bit for bit (the same product, on columns). ``quaternions`` itself when the correction
+    is the identity; else a new (N, 4) float64 array.
+
+    :raises RotationError: ``'shape'`` for anything but an (N, 4) array of real numbers.
+    """
+    if correction.is_identity:
+        return quaternions
+    columns = _as_rows(quaternions, (4,), 'quaternions (w, x, y, z)').T
+    if not correction.world_is_identity:
+        columns = _quaternion.quaternion_multiply(correction.world, columns)
+    if not correction.body_is_identity:
+        columns = _quaternion.quaternion_multiply(columns, correction.body)
+    return np.stack(columns, axis=1)
+
+
 # --------------------------------------------------------------------------- conversions
 
 @dataclass(frozen=True, slots=True)
@@ -1040,9 +1065,13 @@ def _finish(
     norm_error: Optional[np.ndarray] = None,
     error: Optional[np.ndarray] = None,
     det: Optional[np.ndarray] = None,
+    frames: Optional[FrameCorrection] = None,
 ) -> BatchConversion:
-    """Apply the sign policy, derive every output from unit quaternions, build the figures."""
+    """Correct the frames, apply the sign policy, derive every output, build the figures."""
     n = q.shape[0]
+    if frames is not None and not frames.is_identity:
+        q = output_quaternions_from_input(frames, q)
+        euler = None
     q = apply_sign_policy(q, sign, previous)
     if euler is None:
         euler = _euler_from_quaternion_with_margin(q, sequence)
@@ -1100,6 +1129,7 @@ def convert_quaternions(
     previous=None,
     thresholds: Thresholds = DEFAULT_THRESHOLDS,
     on_error: str = 'raise',
+    frames: Optional[FrameCorrection] = None,
 ) -> BatchConversion:
     """
     Convert quaternions (N, 4) given as (w, x, y, z), row by row like convert_quaternion.
@@ -1114,7 +1144,7 @@ def convert_quaternions(
         q, codes, on_error, _quaternion.check_quaternion, thresholds.norm_tolerance,
         thresholds.max_norm_error)
     return _finish(unit, name, sign, previous, thresholds, codes, rejected,
-                   norm_error=norm_error)
+                   norm_error=norm_error, frames=frames)
 
 
 def _check_rotation_vector(rv) -> None:
@@ -1139,6 +1169,7 @@ def convert_eulers(
     previous=None,
     thresholds: Thresholds = DEFAULT_THRESHOLDS,
     on_error: str = 'raise',
+    frames: Optional[FrameCorrection] = None,
 ) -> BatchConversion:
     """
     Convert Euler angles (N, 3) in radians in ``sequence``, row by row like convert_euler.
@@ -1152,7 +1183,7 @@ def convert_eulers(
     q = _quaternion_from_euler(e, name)
     if codes.any():
         q[codes != 0] = np.nan
-    return _finish(q, name, sign, previous, thresholds, codes, rejected)
+    return _finish(q, name, sign, previous, thresholds, codes, rejected, frames=frames)
 
 
 @_quiet
@@ -1164,6 +1195,7 @@ def convert_rotation_vectors(
     previous=None,
     thresholds: Thresholds = DEFAULT_THRESHOLDS,
     on_error: str = 'raise',
+    frames: Optional[FrameCorrection] = None,
 ) -> BatchConversion:
     """Convert rotation vectors (N, 3) theta * axis, row by row like convert_rotation_vector."""
     name = _check_mode(sequence, sign, on_error)
@@ -1175,7 +1207,7 @@ def convert_rotation_vectors(
     rejected = _rejecter(rv, codes, on_error, _check_rotation_vector)
     if codes.any():
         q[codes != 0] = np.nan
-    return _finish(q, name, sign, previous, thresholds, codes, rejected)
+    return _finish(q, name, sign, previous, thresholds, codes, rejected, frames=frames)
 
 
 @_quiet
@@ -1187,6 +1219,7 @@ def convert_matrices(
     previous=None,
     thresholds: Thresholds = DEFAULT_THRESHOLDS,
     on_error: str = 'raise',
+    frames: Optional[FrameCorrection] = None,
 ) -> BatchConversion:
     """
     Convert rotation matrices (N, 3, 3), row by row like convert_matrix.
@@ -1202,10 +1235,12 @@ def convert_matrices(
     rejected = _rejecter(
         r, codes, on_error, _matrix.check_matrix, thresholds.orthonormality_tolerance,
         thresholds.max_orthonormality_error)
-    euler = _euler_from_entries(entries, name)
+    euler = None
+    if frames is None or frames.is_identity:
+        euler = _euler_from_entries(entries, name)
     return _finish(
         _quaternion_from_entries(entries), name, sign, previous, thresholds, codes, rejected,
-        euler=euler, error=error, det=det)
+        euler=euler, error=error, det=det, frames=frames)
 
 
 #: The batch converter for each input kind, keyed as :data:`rot_convert.core.convert.CONVERTERS`.
@@ -1219,4 +1254,5 @@ CONVERTERS = {
 __all__ = [
     'BatchConversion', 'CONVERTERS', 'ON_ERROR', 'SIGN_POLICIES', 'apply_sign_policy',
     'convert_eulers', 'convert_matrices', 'convert_quaternions', 'convert_rotation_vectors',
+    'output_quaternions_from_input',
 ]

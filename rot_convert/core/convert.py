@@ -12,6 +12,11 @@ Conventions (see ``docs/conventions.md``): quaternions are Hamilton, scalar firs
 intrinsic, default ``xyz`` = REP 103 roll, pitch, yaw); the rotation vector is theta * axis
 with theta in [0, pi]. Quaternion sign by ``sign``: ``keep``, ``positive_w`` or
 ``continuous`` (same hemisphere as ``previous``).
+
+Frames: with ``frames``, a :class:`~rot_convert.core.frames.FrameCorrection`, the input is
+taken as given in its world and body frames and every output (and the report's margins) is
+of the orientation in ENU and the output body frame, ``R_out = W R_in B``; the sign policy
+applies to that orientation. ``None`` or an identity correction changes nothing.
 """
 
 from typing import NamedTuple, Optional, Sequence
@@ -24,6 +29,8 @@ from rot_convert.core.euler import euler_from_matrix_with_margin
 from rot_convert.core.euler import euler_from_quaternion_with_margin
 from rot_convert.core.euler import parse_sequence
 from rot_convert.core.euler import quaternion_from_euler
+from rot_convert.core.frames import FrameCorrection
+from rot_convert.core.frames import output_quaternion_from_input
 from rot_convert.core.matrix import check_matrix
 from rot_convert.core.quaternion import apply_sign_policy
 from rot_convert.core.quaternion import check_quaternion
@@ -66,9 +73,18 @@ def _finish(
     norm_error: float = 0.0,
     orthonormality_error: float = 0.0,
     determinant: float = 1.0,
+    frames: Optional[FrameCorrection] = None,
 ) -> Conversion:
-    """Apply the sign policy, derive the outputs from a unit quaternion and build the report."""
+    """
+    Correct the frames, apply the sign policy, derive the outputs and build the report.
+
+    ``euler`` (Euler angles computed from the input matrix) is used only when no frame
+    correction changes the rotation.
+    """
     name = parse_sequence(sequence).name
+    if frames is not None and not frames.is_identity:
+        q = output_quaternion_from_input(frames, q)
+        euler = None
     q = apply_sign_policy(q, sign, previous)
     if euler is None:
         euler = euler_from_quaternion_with_margin(q, name)
@@ -88,6 +104,7 @@ def convert_quaternion(
     sign: str = 'keep',
     previous: Optional[Quaternion] = None,
     thresholds: Thresholds = DEFAULT_THRESHOLDS,
+    frames: Optional[FrameCorrection] = None,
 ) -> Conversion:
     """
     Convert a quaternion given as (w, x, y, z).
@@ -96,7 +113,8 @@ def convert_quaternion(
     and the report says so; one off by more than ``thresholds.max_norm_error`` is rejected.
     """
     unit, norm_error = check_quaternion(q, thresholds.norm_tolerance, thresholds.max_norm_error)
-    return _finish(unit, sequence, sign, previous, thresholds, norm_error=norm_error)
+    return _finish(unit, sequence, sign, previous, thresholds, norm_error=norm_error,
+                   frames=frames)
 
 
 def convert_euler(
@@ -106,6 +124,7 @@ def convert_euler(
     sign: str = 'keep',
     previous: Optional[Quaternion] = None,
     thresholds: Thresholds = DEFAULT_THRESHOLDS,
+    frames: Optional[FrameCorrection] = None,
 ) -> Conversion:
     """
     Convert three Euler angles in radians, first to third, in ``sequence``.
@@ -115,7 +134,7 @@ def convert_euler(
     """
     angles = check_euler(angles)
     q = quaternion_from_euler(angles, sequence)
-    return _finish(q, sequence, sign, previous, thresholds)
+    return _finish(q, sequence, sign, previous, thresholds, frames=frames)
 
 
 def convert_rotation_vector(
@@ -125,11 +144,12 @@ def convert_rotation_vector(
     sign: str = 'keep',
     previous: Optional[Quaternion] = None,
     thresholds: Thresholds = DEFAULT_THRESHOLDS,
+    frames: Optional[FrameCorrection] = None,
 ) -> Conversion:
     """Convert a rotation vector theta * axis (radians), of any length."""
     rotation_vector = check_rotation_vector(rotation_vector)
     q = quaternion_from_rotation_vector(rotation_vector)
-    return _finish(q, sequence, sign, previous, thresholds)
+    return _finish(q, sequence, sign, previous, thresholds, frames=frames)
 
 
 def convert_matrix(
@@ -139,6 +159,7 @@ def convert_matrix(
     sign: str = 'keep',
     previous: Optional[Quaternion] = None,
     thresholds: Thresholds = DEFAULT_THRESHOLDS,
+    frames: Optional[FrameCorrection] = None,
 ) -> Conversion:
     """
     Convert a 3x3 rotation matrix given as three rows.
@@ -150,10 +171,12 @@ def convert_matrix(
     """
     rotation, error, det = check_matrix(
         matrix, thresholds.orthonormality_tolerance, thresholds.max_orthonormality_error)
-    euler = euler_from_matrix_with_margin(rotation, parse_sequence(sequence).name)
+    euler = None
+    if frames is None or frames.is_identity:
+        euler = euler_from_matrix_with_margin(rotation, parse_sequence(sequence).name)
     return _finish(
         quaternion_from_matrix(rotation), sequence, sign, previous, thresholds, euler=euler,
-        orthonormality_error=error, determinant=det)
+        orthonormality_error=error, determinant=det, frames=frames)
 
 
 #: The converter for each input kind, by the name the CLI and the node use.

@@ -25,6 +25,7 @@ from rot_convert.core.convert import Conversion
 from rot_convert.core.convert import CONVERTERS
 from rot_convert.core.errors import RotationError
 from rot_convert.core.euler import unwrap_euler
+from rot_convert.core.frames import FrameCorrection
 from rot_convert.core.quaternion import Quaternion
 from rot_convert.core.report import DEFAULT_THRESHOLDS
 from rot_convert.core.report import Thresholds
@@ -39,7 +40,9 @@ class StreamOptions:
     How every orientation of a stream is converted; swapped whole when a setting changes.
 
     ``angle_unit`` is the unit of Euler input (and, for the caller, of Euler output); the
-    stream itself returns angles in radians.
+    stream itself returns angles in radians. ``frames`` is the
+    :class:`~rot_convert.core.frames.FrameCorrection` of the input (None: the input is
+    already in ENU and the output body frame).
     """
 
     sequence: str = 'xyz'
@@ -47,6 +50,7 @@ class StreamOptions:
     unwrap: bool = False
     thresholds: Thresholds = DEFAULT_THRESHOLDS
     angle_unit: str = 'rad'
+    frames: Optional[FrameCorrection] = None
 
 
 DEFAULT_OPTIONS = StreamOptions()
@@ -102,7 +106,7 @@ class OrientationStream:
         previous = self._previous_quaternion if options.sign == 'continuous' else None
         conversion = self._convert(
             value, sequence=options.sequence, sign=options.sign, previous=previous,
-            thresholds=options.thresholds)
+            thresholds=options.thresholds, frames=options.frames)
         self._previous_quaternion = conversion.quaternion
         if options.unwrap:
             last = self._previous_euler
@@ -125,6 +129,7 @@ class OrientationStream:
         from rot_convert.core import batch
         conversion = batch.convert_quaternions(
             quaternions, sequence=options.sequence, sign=options.sign,
-            previous=self._previous_array, thresholds=options.thresholds, on_error='mask')
+            previous=self._previous_array, thresholds=options.thresholds, on_error='mask',
+            frames=options.frames)
         self._previous_array = conversion.quaternion
         return conversion

@@ -1,0 +1,288 @@
+"""
+Frame conventions: the world and body axes an orientation is given in, and a mounting rotation.
+
+A driver states its orientation ``R_in``, the attitude of its body frame in its world frame,
+in the axes it was built for. ROS (REP 103) wants ENU world axes and a forward-left-up body.
+This module turns the first into the second, once per message, from three settings:
+
+* the input world frame, one of :data:`WORLD_FRAMES`: ``enu`` (x east, y north, z up),
+  ``ned`` (x north, y east, z down) or ``nwu`` (x north, y west, z up);
+* the input body frame, one of :data:`BODY_FRAMES`: ``flu`` (x forward, y left, z up) or
+  ``frd`` (x forward, y right, z down);
+* the mounting: roll, pitch, yaw in degrees (REP 103: extrinsic x, y, z) of the sensor's
+  body frame, once the body frame is made FLU, relative to the output body frame. These
+  are the angles a ``static_transform_publisher`` from the output frame (``base_link``) to
+  the sensor frame (``imu_link``) states.
+
+:func:`frame_correction` builds a :class:`FrameCorrection` from them once. It holds
+
+* ``W``, the rotation that takes input world coordinates to ENU coordinates, and
+* ``B``, the rotation that takes output-body coordinates to input-body coordinates:
+  ``B = F M^T`` with ``F`` the FRD -> FLU flip (a half turn about x, or the identity) and
+  ``M`` the mounting,
+
+so that the orientation of the output body in ENU is ``R_out = W R_in B`` (quaternions
+``q_out = q_W (x) q_in (x) q_B``, Hamilton, w, x, y, z). Vectors measured in the input body
+frame (angular velocity, linear acceleration) are taken into the output body frame by
+``A = B^T = M F``; their 3x3 covariances become ``A S A^T``, as tf2_sensor_msgs' Imu
+``doTransform`` does, and so does ``orientation_covariance`` (it rotates as the body rates
+do). A covariance whose first element is -1 (REP 145: "not present") is returned untouched.
+
+Quarter turns are exact: a mounting angle that is a multiple of 90 degrees gives a sine and
+cosine of exactly 0 and +-1, so a mounting of ``(0, 0, 360)`` is the identity and a
+mounting of ``(180, 0, 0)`` flips signs without rounding.
+
+When ``W`` and ``B`` are both the identity (the defaults), :attr:`FrameCorrection.is_identity`
+is True and every function here returns its input object itself: the default path does no
+arithmetic. When only ``B`` is the identity, vectors and covariances are returned as given.
+The per-message functions do not validate their input (the caller has: they run once per
+message); :func:`frame_correction` and the ``check_*`` functions validate the settings and
+raise :class:`~rot_convert.core.errors.RotationError` naming what was expected and got.
+The numpy form for N quaternions is :func:`rot_convert.core.batch.output_quaternions_from_input`.
+"""
+
+from dataclasses import dataclass
+from math import cos, fmod, radians, sin, sqrt
+
+from rot_convert.core.errors import RotationError
+from rot_convert.core.matrix import matrix_multiply
+from rot_convert.core.matrix import matrix_transpose
+from rot_convert.core.quaternion import Quaternion
+from rot_convert.core.quaternion import quaternion_conjugate
+from rot_convert.core.quaternion import quaternion_multiply
+from rot_convert.core.validation import reals
+
+__all__ = [
+    'BODY_FRAMES', 'FrameCorrection', 'IDENTITY_CORRECTION', 'WORLD_FRAMES',
+    'check_body_frame', 'check_mounting', 'check_world_frame', 'describe_correction',
+    'frame_correction', 'output_covariance_from_input', 'output_quaternion_from_input',
+    'output_vector_from_input',
+]
+
+_IDENTITY = ((1.0, 0.0, 0.0), (0.0, 1.0, 0.0), (0.0, 0.0, 1.0))
+_H = sqrt(0.5)
+
+#: World frames by name: their axes in words, the matrix whose columns are the frame's x, y,
+#: z axes in ENU coordinates (it takes coordinates in the frame to ENU coordinates) and its
+#: quaternion (w, x, y, z).
+WORLD_AXES = {
+    'enu': ('x east, y north, z up', _IDENTITY, Quaternion(1.0, 0.0, 0.0, 0.0)),
+    'ned': ('x north, y east, z down',
+            ((0.0, 1.0, 0.0), (1.0, 0.0, 0.0), (0.0, 0.0, -1.0)), Quaternion(0.0, _H, _H, 0.0)),
+    'nwu': ('x north, y west, z up',
+            ((0.0, -1.0, 0.0), (1.0, 0.0, 0.0), (0.0, 0.0, 1.0)), Quaternion(_H, 0.0, 0.0, _H)),
+}
+
+#: Body frames by name: their axes in words, the matrix whose columns are the frame's x, y,
+#: z axes in FLU coordinates and its quaternion.
+BODY_AXES = {
+    'flu': ('x forward, y left, z up', _IDENTITY, Quaternion(1.0, 0.0, 0.0, 0.0)),
+    'frd': ('x forward, y right, z down',
+            ((1.0, 0.0, 0.0), (0.0, -1.0, 0.0), (0.0, 0.0, -1.0)), Quaternion(0.0, 1.0, 0.0, 0.0)),
+}
+
+#: The input world frames, the first the default (REP 103).
+WORLD_FRAMES = tuple(WORLD_AXES)
+#: The input body frames, the first the default (REP 103).
+BODY_FRAMES = tuple(BODY_AXES)
+
+_MOUNTING_FORM = 'a mounting rotation: roll, pitch, yaw in degrees, 3 finite numbers'
+#: (cos, sin) of the multiples of 45 degrees, exactly 0, +-1 and +-sqrt(1/2).
+_EIGHTH_TURNS = ((1.0, 0.0), (_H, _H), (0.0, 1.0), (-_H, _H),
+                 (-1.0, 0.0), (-_H, -_H), (0.0, -1.0), (_H, -_H))
+
+
+@dataclass(frozen=True, slots=True)
+class FrameCorrection:
+    """
+    The rotations that take an orientation from its input frames to ENU and the output body.
+
+    Build it with :func:`frame_correction`. ``world`` and ``body`` are the unit quaternions
+    (w, x, y, z) of ``W`` and ``B``; ``vector_matrix`` is ``A = B^T`` (rows), which takes
+    input-body vectors to the output body frame, and ``vector_matrix_t`` its transpose.
+    ``world_is_identity`` and ``body_is_identity`` say which of ``W`` and ``B`` is exactly
+    the identity; ``is_identity`` both.
+    """
+
+    world_frame: str
+    body_frame: str
+    mounting_rpy_deg: tuple
+    world: Quaternion
+    body: Quaternion
+    vector_matrix: tuple
+    vector_matrix_t: tuple
+    world_is_identity: bool
+    body_is_identity: bool
+    is_identity: bool
+
+
+def _frame_name(value, frames: tuple, what: str, parameter: str) -> str:
+    """Return the canonical (lower case) name of a frame, or raise naming the choices."""
+    if isinstance(value, str) and value.lower() in frames:
+        return value.lower()
+    raise RotationError(
+        f'{parameter}: expected {what}, one of {", ".join(map(repr, frames))}, got {value!r}',
+        'option')
+
+
+def check_world_frame(value, parameter: str = 'input_world_frame') -> str:
+    """
+    Return the canonical name of an input world frame (any letter case is accepted).
+
+    :param parameter: the setting's name, which the error message starts with.
+    :raises RotationError: ``'option'`` for anything not in :data:`WORLD_FRAMES`.
+    """
+    return _frame_name(value, WORLD_FRAMES, 'a world frame', parameter)
+
+
+def check_body_frame(value, parameter: str = 'input_body_frame') -> str:
+    """
+    Return the canonical name of an input body frame (any letter case is accepted).
+
+    :param parameter: the setting's name, which the error message starts with.
+    :raises RotationError: ``'option'`` for anything not in :data:`BODY_FRAMES`.
+    """
+    return _frame_name(value, BODY_FRAMES, 'a body frame', parameter)
+
+
+def check_mounting(value, parameter: str = 'mounting_rpy_deg') -> tuple:
+    """
+    Return a mounting (roll, pitch, yaw in degrees) as 3 floats.
+
+    :param parameter: the setting's name, which the error message starts with.
+    :raises RotationError: ``'shape'`` unless 3 real numbers, ``'non_finite'`` for NaN or
+        infinite angles.
+    """
+    try:
+        return reals(value, 3, _MOUNTING_FORM)
+    except RotationError as error:
+        raise RotationError(f'{parameter}: {error}', error.reason) from None
+
+
+def _cos_sin_degrees(degrees: float) -> tuple:
+    """Return (cos, sin) of an angle in degrees, exact at the multiples of 45 degrees."""
+    turn = fmod(degrees, 360.0)     # exact
+    if fmod(turn, 45.0) == 0.0:
+        return _EIGHTH_TURNS[int(turn // 45.0) % 8]
+    angle = radians(turn)
+    return cos(angle), sin(angle)
+
+
+def _mounting_matrix(roll: float, pitch: float, yaw: float) -> tuple:
+    """Return ``M = R_z(yaw) R_y(pitch) R_x(roll)`` of angles in degrees (REP 103, xyz)."""
+    cr, sr = _cos_sin_degrees(roll)
+    cp, sp = _cos_sin_degrees(pitch)
+    cy, sy = _cos_sin_degrees(yaw)
+    rx = ((1.0, 0.0, 0.0), (0.0, cr, -sr), (0.0, sr, cr))
+    ry = ((cp, 0.0, sp), (0.0, 1.0, 0.0), (-sp, 0.0, cp))
+    rz = ((cy, -sy, 0.0), (sy, cy, 0.0), (0.0, 0.0, 1.0))
+    return matrix_multiply(rz, matrix_multiply(ry, rx))
+
+
+def _mounting_quaternion(roll: float, pitch: float, yaw: float) -> Quaternion:
+    """Return the quaternion of :func:`_mounting_matrix`, from the exact half angles."""
+    cr, sr = _cos_sin_degrees(0.5 * roll)
+    cp, sp = _cos_sin_degrees(0.5 * pitch)
+    cy, sy = _cos_sin_degrees(0.5 * yaw)
+    return quaternion_multiply(
+        Quaternion(cy, 0.0, 0.0, sy),
+        quaternion_multiply(Quaternion(cp, 0.0, sp, 0.0), Quaternion(cr, sr, 0.0, 0.0)))
+
+
+def frame_correction(input_world_frame: str = 'enu', input_body_frame: str = 'flu',
+                     mounting_rpy_deg=(0.0, 0.0, 0.0)) -> FrameCorrection:
+    """
+    Build the correction of the given input frames and mounting (validated).
+
+    :param input_world_frame: one of :data:`WORLD_FRAMES`, any letter case.
+    :param input_body_frame: one of :data:`BODY_FRAMES`, any letter case.
+    :param mounting_rpy_deg: roll, pitch, yaw in degrees of the sensor frame (made FLU)
+        relative to the output body frame, REP 103 extrinsic x, y, z.
+    :raises RotationError: ``'option'`` for an unknown frame, ``'shape'`` or
+        ``'non_finite'`` for a mounting that is not 3 finite numbers.
+    """
+    world_frame = check_world_frame(input_world_frame)
+    body_frame = check_body_frame(input_body_frame)
+    mounting = check_mounting(mounting_rpy_deg)
+    _, w, q_w = WORLD_AXES[world_frame]
+    _, f, q_f = BODY_AXES[body_frame]
+    # A = M F: input-body coordinates -> FLU sensor coordinates -> output-body coordinates.
+    # The matrix (exact for quarter turns) decides what is the identity; the quaternions
+    # are built from exact half angles, not from the matrix, to keep sqrt(1/2) exact.
+    a = matrix_multiply(_mounting_matrix(*mounting), f)
+    q_b = quaternion_conjugate(quaternion_multiply(_mounting_quaternion(*mounting), q_f))
+    world_is_identity = w == _IDENTITY
+    body_is_identity = a == _IDENTITY
+    return FrameCorrection(
+        world_frame, body_frame, mounting, q_w, q_b, a, matrix_transpose(a),
+        world_is_identity, body_is_identity, world_is_identity and body_is_identity)
+
+
+#: The default correction (ENU, FLU, no mounting): the identity.
+IDENTITY_CORRECTION = frame_correction()
+
+
+def output_quaternion_from_input(correction: FrameCorrection, q):
+    """
+    Return ``q_W (x) q (x) q_B``: the orientation ``q`` (w, x, y, z) in ENU and the output body.
+
+    ``q`` itself when the correction is the identity. The norm of ``q`` is kept.
+    """
+    if correction.is_identity:
+        return q
+    if not correction.world_is_identity:
+        q = quaternion_multiply(correction.world, q)
+    if not correction.body_is_identity:
+        q = quaternion_multiply(q, correction.body)
+    return q
+
+
+def output_vector_from_input(correction: FrameCorrection, v):
+    """
+    Return ``A v``: a vector measured in the input body frame, in the output body frame.
+
+    For angular velocity and linear acceleration (specific force: at rest and level it is
+    +9.81 m/s^2 on z in FLU). ``v`` itself when ``B`` is the identity.
+    """
+    if correction.body_is_identity:
+        return v
+    (a11, a12, a13), (a21, a22, a23), (a31, a32, a33) = correction.vector_matrix
+    x, y, z = v
+    return (a11 * x + a12 * y + a13 * z,
+            a21 * x + a22 * y + a23 * z,
+            a31 * x + a32 * y + a33 * z)
+
+
+def output_covariance_from_input(correction: FrameCorrection, covariance):
+    """
+    Return ``A S A^T`` of a 3x3 covariance given as 9 numbers, row-major (as in sensor_msgs).
+
+    The same rotation as :func:`output_vector_from_input`, for the covariances of the
+    angular velocity, the linear acceleration and the orientation. ``covariance`` itself
+    when ``B`` is the identity or when its first element is -1 (REP 145: not present).
+    """
+    if correction.body_is_identity or covariance[0] == -1.0:
+        return covariance
+    s = (tuple(covariance[0:3]), tuple(covariance[3:6]), tuple(covariance[6:9]))
+    rows = matrix_multiply(matrix_multiply(correction.vector_matrix, s),
+                           correction.vector_matrix_t)
+    return rows[0] + rows[1] + rows[2]
+
+
+def _angle_text(degrees: float) -> str:
+    """Format a mounting angle in degrees the short way (90, -12.5, 0)."""
+    return f'{degrees + 0.0:.12g}'
+
+
+def describe_correction(correction: FrameCorrection, output_frame_id: str = '') -> str:
+    """
+    Say in words what a correction does, for the start-up log and diagnostics.
+
+    For example ``input NED/FRD, mounting rpy (0, 0, 90) deg -> output ENU/FLU base_link``;
+    with an empty ``output_frame_id`` the line ends in ``ENU/FLU`` (the input's frame_id is
+    kept).
+    """
+    mounting = ', '.join(map(_angle_text, correction.mounting_rpy_deg))
+    output = f'ENU/FLU {output_frame_id}' if output_frame_id else 'ENU/FLU'
+    return (f'input {correction.world_frame.upper()}/{correction.body_frame.upper()}, '
+            f'mounting rpy ({mounting}) deg -> output {output}')
