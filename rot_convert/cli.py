@@ -26,6 +26,12 @@ from rot_convert.core.convert import Conversion
 from rot_convert.core.convert import CONVERTERS
 from rot_convert.core.errors import RotationError
 from rot_convert.core.euler import parse_sequence
+from rot_convert.core.frames import check_body_frame
+from rot_convert.core.frames import check_mounting
+from rot_convert.core.frames import check_world_frame
+from rot_convert.core.frames import frame_correction
+from rot_convert.core.frames import FrameCorrection
+from rot_convert.core.frames import IDENTITY_CORRECTION
 from rot_convert.core.quaternion import quaternion_from_xyzw
 from rot_convert.core.quaternion import xyzw_from_quaternion
 from rot_convert.core.report import SingularityReport
@@ -55,6 +61,13 @@ options:
                              intrinsic, alias rpy)
   --degrees                  Euler angles in degrees (input and output)
   --quaternion-sign POLICY   keep (default) or positive_w
+  --input-world-frame FRAME  world axes of the input: enu (default; x east, y north, z up),
+                             ned (x north, y east, z down) or nwu (x north, y west, z up)
+  --input-body-frame FRAME   body axes of the input: flu (default; x forward, y left, z up)
+                             or frd (x forward, y right, z down)
+  --mounting-rpy-deg R P Y   roll, pitch, yaw in degrees (extrinsic x, y, z) of the sensor
+                             relative to the output body (default 0 0 0); the output is
+                             always in ENU and the output body frame (FLU)
   --stdin                    read one orientation a line: numbers separated by spaces or
                              commas, optionally after a KIND word; 4 numbers are a
                              quaternion and 9 a matrix when no KIND is given; blank lines and
@@ -83,6 +96,7 @@ class Options:
         self.stdin = False
         self.kind: Optional[str] = None
         self.numbers: List[str] = []
+        self.frames: FrameCorrection = IDENTITY_CORRECTION
 
 
 def parse_arguments(argv: Sequence[str]) -> Optional[Options]:
@@ -94,6 +108,7 @@ def parse_arguments(argv: Sequence[str]) -> Optional[Options]:
     """
     opts = Options()
     positional: List[str] = []
+    frames = {}
     args = list(argv)
     i = 0
     while i < len(args):
@@ -114,6 +129,9 @@ def parse_arguments(argv: Sequence[str]) -> Optional[Options]:
                 raise UsageError(f'option {name} takes no value, got {arg!r}')
             setattr(opts, name[2:], True)
             continue
+        if name in FRAME_OPTIONS:
+            i = frame_option(name, arg, args, i, frames)
+            continue
         if name not in ('--sequence', '--quaternion-sign'):
             raise UsageError(f'unknown option {arg!r} (see rot-convert --help)')
         if not has_value:
@@ -131,6 +149,8 @@ def parse_arguments(argv: Sequence[str]) -> Optional[Options]:
                 f'--quaternion-sign must be one of {", ".join(SIGNS)}, got {value!r}')
         else:
             opts.sign = value
+    if frames:
+        opts.frames = frame_correction(**frames)
     if positional:
         opts.kind = positional[0]
         opts.numbers = positional[1:]
@@ -143,6 +163,45 @@ def parse_arguments(argv: Sequence[str]) -> Optional[Options]:
     elif opts.kind is None:
         raise UsageError('expected a KIND and its numbers, or --stdin (see rot-convert --help)')
     return opts
+
+
+#: The frame options: their keyword of frame_correction, how many values, their check.
+FRAME_OPTIONS = {
+    '--input-world-frame': ('input_world_frame', 1, check_world_frame),
+    '--input-body-frame': ('input_body_frame', 1, check_body_frame),
+    '--mounting-rpy-deg': ('mounting_rpy_deg', 3, check_mounting),
+}
+
+
+def frame_option(name: str, arg: str, args: List[str], i: int, frames: dict) -> int:
+    """Check the value(s) of a frame option from ``args[i]`` on into ``frames``; return next i."""
+    key, count, check = FRAME_OPTIONS[name]
+    _, has_value, value = arg.partition('=')
+    if count == 1:
+        if not has_value:
+            if i >= len(args):
+                raise UsageError(f'option {name} needs a value')
+            value = args[i]
+            i += 1
+    else:
+        if has_value:
+            raise UsageError(
+                f'option {name} takes {count} numbers after a space ({name} R P Y), got {arg!r}')
+        if i + count > len(args):
+            raise UsageError(f'option {name} takes {count} numbers ({name} R P Y), got '
+                             f'{len(args) - i}: {" ".join(args[i:])!r}')
+        value = []
+        for token in args[i:i + count]:
+            try:
+                value.append(float(token))
+            except ValueError:
+                raise UsageError(f'{name}: not a number: {token!r}') from None
+        i += count
+    try:
+        frames[key] = check(value, name)
+    except RotationError as error:
+        raise UsageError(str(error)) from None
+    return i
 
 
 def parse_numbers(kind: str, tokens: Sequence[str]) -> List[float]:
@@ -262,7 +321,8 @@ def convert_one(opts: Options, out: TextIO) -> int:
     values = parse_numbers(opts.kind, opts.numbers)
     value = core_input(opts.kind, values, opts.degrees)
     try:
-        conversion = CONVERTERS[opts.kind](value, sequence=opts.sequence, sign=opts.sign)
+        conversion = CONVERTERS[opts.kind](
+            value, sequence=opts.sequence, sign=opts.sign, frames=opts.frames)
     except RotationError as error:
         raise in_ros_order(error, value) if opts.kind == 'quaternion' else error
     data = conversion_json(conversion, opts.degrees)
@@ -315,7 +375,7 @@ def convert_stream(opts: Options, lines: TextIO, out: TextIO) -> int:
         elif kind == 'euler' and opts.degrees:
             array = np.radians(array)
         result = batch.CONVERTERS[kind](
-            array, sequence=opts.sequence, sign=opts.sign, on_error='mask')
+            array, sequence=opts.sequence, sign=opts.sign, on_error='mask', frames=opts.frames)
         matrices = result.matrix
         for i, (slot, line_number, _) in enumerate(rows):
             if not result.valid[i]:
