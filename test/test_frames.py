@@ -393,3 +393,14 @@ def test_matrices_of_the_tables_are_their_quaternions():
             assert np.allclose(matrix_from_quaternion(q), matrix, atol=1e-15)
             assert sign_free_error(np.array([quaternion_from_matrix(matrix)]), np.array([q])) \
                 <= 1e-15
+
+
+@pytest.mark.parametrize('mounting', [(0.0, 0.0, 0.0), (0.0, 0.0, 90.0), (180.0, 90.0, 0.0)])
+def test_quarter_turns_keep_an_infinite_variance_without_nan(mounting):
+    correction = frames.frame_correction('ned', 'frd', mounting)
+    assert correction.covariance_plan is not None
+    sigma = (math.inf, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 2.0)
+    out = frames.output_covariance_from_input(correction, sigma)
+    assert not any(math.isnan(value) for value in out)
+    assert sorted(abs(value) for value in out) == sorted(sigma)
+    assert frames.frame_correction('ned', 'frd', (0.0, 0.0, 30.0)).covariance_plan is None

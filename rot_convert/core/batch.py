@@ -59,6 +59,7 @@ import numpy as np
 
 from rot_convert.core import axis_angle as _axis_angle
 from rot_convert.core import euler as _euler
+from rot_convert.core import frames as _frames
 from rot_convert.core import matrix as _matrix
 from rot_convert.core import quaternion as _quaternion
 from rot_convert.core.axis_angle import SCALE_UP
@@ -961,7 +962,7 @@ def output_quaternions_from_input(correction: FrameCorrection, quaternions):
     Return ``q_W (x) q (x) q_B`` of every row of (N, 4) quaternions (w, x, y, z).
 
     Row by row the result of :func:`rot_convert.core.frames.output_quaternion_from_input`,
-    bit for bit (the same product, on columns). ``quaternions`` itself when the correction
+    bit for bit (that function, on the columns). ``quaternions`` itself when the correction
     is the identity; else a new (N, 4) float64 array.
 
     :raises RotationError: ``'shape'`` for anything but an (N, 4) array of real numbers.
@@ -969,10 +970,7 @@ def output_quaternions_from_input(correction: FrameCorrection, quaternions):
     if correction.is_identity:
         return quaternions
     columns = _as_rows(quaternions, (4,), 'quaternions (w, x, y, z)').T
-    if not correction.world_is_identity:
-        columns = _quaternion.quaternion_multiply(correction.world, columns)
-    if not correction.body_is_identity:
-        columns = _quaternion.quaternion_multiply(columns, correction.body)
+    columns = _frames.output_quaternion_from_input(correction, columns)
     return np.stack(columns, axis=1)
 
 

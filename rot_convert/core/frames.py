@@ -43,13 +43,16 @@ The numpy form for N quaternions is :func:`rot_convert.core.batch.output_quatern
 
 from dataclasses import dataclass
 from math import cos, fmod, radians, sin, sqrt
+from typing import Optional
 
 from rot_convert.core.errors import RotationError
 from rot_convert.core.matrix import matrix_multiply
 from rot_convert.core.matrix import matrix_transpose
+from rot_convert.core.quaternion import left_compound_matrix
 from rot_convert.core.quaternion import Quaternion
 from rot_convert.core.quaternion import quaternion_conjugate
 from rot_convert.core.quaternion import quaternion_multiply
+from rot_convert.core.quaternion import right_compound_matrix
 from rot_convert.core.validation import reals
 
 __all__ = [
@@ -60,6 +63,7 @@ __all__ = [
 ]
 
 _IDENTITY = ((1.0, 0.0, 0.0), (0.0, 1.0, 0.0), (0.0, 0.0, 1.0))
+_new = tuple.__new__
 _H = sqrt(0.5)
 
 #: World frames by name: their axes in words, the matrix whose columns are the frame's x, y,
@@ -98,8 +102,14 @@ class FrameCorrection:
     The rotations that take an orientation from its input frames to ENU and the output body.
 
     Build it with :func:`frame_correction`. ``world`` and ``body`` are the unit quaternions
-    (w, x, y, z) of ``W`` and ``B``; ``vector_matrix`` is ``A = B^T`` (rows), which takes
-    input-body vectors to the output body frame, and ``vector_matrix_t`` its transpose.
+    (w, x, y, z) of ``W`` and ``B``; ``quaternion_matrix`` is the 4x4 matrix
+    ``Q+(q_W) Q(+)(q_B)`` (rows), so that ``q_W (x) q (x) q_B`` is one matrix-vector product;
+    ``vector_matrix`` is ``A = B^T`` (rows), which takes input-body vectors to the output
+    body frame, and ``vector_matrix_t`` its transpose. When ``A`` is a signed permutation
+    (FRD and quarter-turn mountings: every entry 0 or +-1), ``covariance_plan`` gives each
+    of the 9 output covariance elements as ``(input index, sign)``, so that ``A S A^T`` is
+    a reordering with sign changes: exact, and an infinite variance stays infinite (no
+    ``0 * inf``); otherwise it is None.
     ``world_is_identity`` and ``body_is_identity`` say which of ``W`` and ``B`` is exactly
     the identity; ``is_identity`` both.
     """
@@ -109,8 +119,10 @@ class FrameCorrection:
     mounting_rpy_deg: tuple
     world: Quaternion
     body: Quaternion
+    quaternion_matrix: tuple
     vector_matrix: tuple
     vector_matrix_t: tuple
+    covariance_plan: Optional[tuple]
     world_is_identity: bool
     body_is_identity: bool
     is_identity: bool
@@ -189,6 +201,19 @@ def _mounting_quaternion(roll: float, pitch: float, yaw: float) -> Quaternion:
         quaternion_multiply(Quaternion(cp, 0.0, sp, 0.0), Quaternion(cr, sr, 0.0, 0.0)))
 
 
+def _covariance_plan(a: tuple) -> Optional[tuple]:
+    """Return the (index, sign) of each element of ``A S A^T`` for a signed permutation A."""
+    columns = []
+    for row in a:
+        nonzero = [column for column, value in enumerate(row) if value != 0.0]
+        if len(nonzero) != 1 or abs(row[nonzero[0]]) != 1.0:
+            return None
+        columns.append(nonzero[0])
+    # (A S A^T)[i][j] = A[i][ci] A[j][cj] S[ci][cj]
+    return tuple((3 * columns[i] + columns[j], a[i][columns[i]] * a[j][columns[j]])
+                 for i in range(3) for j in range(3))
+
+
 def frame_correction(input_world_frame: str = 'enu', input_body_frame: str = 'flu',
                      mounting_rpy_deg=(0.0, 0.0, 0.0)) -> FrameCorrection:
     """
@@ -213,8 +238,13 @@ def frame_correction(input_world_frame: str = 'enu', input_body_frame: str = 'fl
     q_b = quaternion_conjugate(quaternion_multiply(_mounting_quaternion(*mounting), q_f))
     world_is_identity = w == _IDENTITY
     body_is_identity = a == _IDENTITY
+    left = left_compound_matrix(q_w)
+    right = right_compound_matrix(q_b)
+    product = tuple(tuple(sum(left[i][k] * right[k][j] for k in range(4)) for j in range(4))
+                    for i in range(4))
     return FrameCorrection(
-        world_frame, body_frame, mounting, q_w, q_b, a, matrix_transpose(a),
+        world_frame, body_frame, mounting, q_w, q_b, product, a, matrix_transpose(a),
+        _covariance_plan(a),
         world_is_identity, body_is_identity, world_is_identity and body_is_identity)
 
 
@@ -226,15 +256,17 @@ def output_quaternion_from_input(correction: FrameCorrection, q):
     """
     Return ``q_W (x) q (x) q_B``: the orientation ``q`` (w, x, y, z) in ENU and the output body.
 
-    ``q`` itself when the correction is the identity. The norm of ``q`` is kept.
+    ``q`` itself when the correction is the identity. The norm of ``q`` is kept. The four
+    components may be numpy arrays (the batch path passes the columns of N quaternions).
     """
     if correction.is_identity:
         return q
-    if not correction.world_is_identity:
-        q = quaternion_multiply(correction.world, q)
-    if not correction.body_is_identity:
-        q = quaternion_multiply(q, correction.body)
-    return q
+    (a, b, c, d), (e, f, g, h), (i, j, k, m), (n, o, p, r) = correction.quaternion_matrix
+    w, x, y, z = q
+    return _new(Quaternion, (a * w + b * x + c * y + d * z,
+                             e * w + f * x + g * y + h * z,
+                             i * w + j * x + k * y + m * z,
+                             n * w + o * x + p * y + r * z))
 
 
 def output_vector_from_input(correction: FrameCorrection, v):
@@ -263,6 +295,9 @@ def output_covariance_from_input(correction: FrameCorrection, covariance):
     """
     if correction.body_is_identity or covariance[0] == -1.0:
         return covariance
+    plan = correction.covariance_plan
+    if plan is not None:
+        return tuple([sign * covariance[index] for index, sign in plan])
     s = (tuple(covariance[0:3]), tuple(covariance[3:6]), tuple(covariance[6:9]))
     rows = matrix_multiply(matrix_multiply(correction.vector_matrix, s),
                            correction.vector_matrix_t)
