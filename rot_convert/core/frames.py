@@ -18,11 +18,12 @@ This module turns the first into the second, once per message, from three settin
 
 * ``W``, the rotation that takes input world coordinates to ENU coordinates, and
 * ``B``, the rotation that takes output-body coordinates to input-body coordinates:
-  ``B = F M^T`` with ``F`` the FRD -> FLU flip (a half turn about x, or the identity) and
-  ``M`` the mounting,
+  ``B = F^T M^T`` with ``F`` the FRD -> FLU flip (a half turn about x, or the identity)
+  and ``M`` the mounting,
 
 so that the orientation of the output body in ENU is ``R_out = W R_in B`` (quaternions
-``q_out = q_W (x) q_in (x) q_B``, Hamilton, w, x, y, z). Vectors measured in the input body
+``q_out = q_W (x) q_in (x) q_B``, Hamilton, w, x, y, z, computed as one 4x4 product
+``Q+(q_W) Q(+)(q_B) q_in``). :func:`describe_correction` says it in words for a log line. Vectors measured in the input body
 frame (angular velocity, linear acceleration) are taken into the output body frame by
 ``A = B^T = M F``; their 3x3 covariances become ``A S A^T``, as tf2_sensor_msgs' Imu
 ``doTransform`` does, and so does ``orientation_covariance`` (it rotates as the body rates
@@ -244,8 +245,8 @@ def frame_correction(input_world_frame: str = 'enu', input_body_frame: str = 'fl
                     for i in range(4))
     return FrameCorrection(
         world_frame, body_frame, mounting, q_w, q_b, product, a, matrix_transpose(a),
-        _covariance_plan(a),
-        world_is_identity, body_is_identity, world_is_identity and body_is_identity)
+        _covariance_plan(a), world_is_identity, body_is_identity,
+        world_is_identity and body_is_identity)
 
 
 #: The default correction (ENU, FLU, no mounting): the identity.
