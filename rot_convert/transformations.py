@@ -48,7 +48,7 @@ Left out (not rotation or pose helpers): ``projection_matrix``, ``shear_matrix``
 functions.
 """
 
-from math import atan2, hypot, inf, pi, sin, sqrt, tan
+from math import atan2, cos, hypot, inf, pi, sin, sqrt, tan
 
 import numpy
 
@@ -432,14 +432,22 @@ def quaternion_slerp(quat0, quat1, fraction, spin=0, shortestpath=True) -> numpy
     difference = hypot(*(a - b for a, b in zip(q0, q1)))
     total = hypot(*(a + b for a, b in zip(q0, q1)))
     theta = 2.0 * atan2(difference, total)
-    # The great circle q0 cos(phi) + u sin(phi), u the unit vector towards q1 (reached at
-    # phi = theta), walked to phi = fraction (theta + spin pi): sin(theta - phi) / sin(theta)
-    # and sin(phi) / sin(theta) of q0 and q1. For spin 0 this is the usual slerp.
+    # The great circle q0 cos(phi) + u sin(phi), u the unit vector in the plane of q0 and q1
+    # perpendicular to q0 (q1 is reached at phi = theta), walked to
+    # phi = fraction (theta + spin pi); for spin 0 this is the usual slerp. u is built from
+    # q1 - q0 + (1 - d) q0 with 1 - d = 2 sin^2(theta / 2), which keeps its accuracy for
+    # close quaternions, and made perpendicular to q0 once more, so that the result is a
+    # unit quaternion to rounding even where the weights of q0 and q1 would be large.
+    one_minus_d = 2.0 * sin(0.5 * theta) ** 2
+    w = [b - a + one_minus_d * a for a, b in zip(q0, q1)]
+    for _ in range(2):
+        along = sum(a * c for a, c in zip(q0, w))
+        w = [c - along * a for a, c in zip(q0, w)]
+        norm = hypot(*w)
+        w = [c / norm for c in w]
     phi = fraction * (theta + spin * pi)
-    s = sin(theta)
-    a0 = sin(theta - phi) / s
-    a1 = sin(phi) / s
-    return _xyzw_array(tuple(a0 * c0 + a1 * c1 for c0, c1 in zip(q0, q1)))
+    c, s = cos(phi), sin(phi)
+    return _xyzw_array(tuple(c * a + s * b for a, b in zip(q0, w)))
 
 
 def quaternion_about_axis(angle, axis) -> numpy.ndarray:

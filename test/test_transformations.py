@@ -15,7 +15,7 @@ import sys
 from types import SimpleNamespace
 import warnings
 
-from hypothesis import given, HealthCheck, settings
+from hypothesis import example, given, HealthCheck, settings
 from hypothesis import strategies as st
 import numpy as np
 import pytest
@@ -359,6 +359,8 @@ def test_algebra_matches_scipy(q1: tuple, q0: tuple, scale: float) -> None:
 
 @SETTINGS
 @given(quaternions, quaternions, st.floats(-1.5, 2.5), st.integers(-2, 2), st.booleans())
+# Close quaternions with a spin: the weights of q0 and q1 are ~1e6 and cancel.
+@example((1.0, 0.0, 0.0, 0.0), (1.0, 1e-06, 0.0, 0.0), 0.25, 1, False)
 def test_slerp_matches_scipy(qa: tuple, qb: tuple, fraction: float, spin: int,
                              shortestpath: bool) -> None:
     q0 = np.array(qa) / np.linalg.norm(qa)
