@@ -16,6 +16,7 @@ from rot_convert import core
 from rot_convert.core import batch
 from rot_convert.core import stream
 from rot_convert.core.errors import RotationError
+from rot_convert.core.frames import frame_correction
 
 I3 = ((1.0, 0.0, 0.0), (0.0, 1.0, 0.0), (0.0, 0.0, 1.0))
 Q1 = (1.0, 0.0, 0.0, 0.0)
@@ -63,6 +64,8 @@ VALIDATING = {
         [_matrix(x)]).quaternion.tolist(),
     'batch.apply_sign_policy previous': lambda x: batch.apply_sign_policy(
         [(0.0, -1.0, 0.0, 0.0)], 'continuous', [(0.0, x, 0.0, 0.0)]).tolist(),
+    'batch.output_quaternions_from_input': lambda x: batch.output_quaternions_from_input(
+        frame_correction('ned', 'frd'), [(x, 0.0, 0.0, 0.0)]).tolist(),
     'OrientationStream.convert_array': lambda x: stream.OrientationStream(
         'quaternion').convert_array([(x, 0.0, 0.0, 0.0)]).quaternion.tolist(),
 }
