@@ -12,7 +12,7 @@
     angle_unit: rad                 # rad or deg, for ~/euler and euler input
     quaternion_sign: keep           # keep, positive_w, continuous
     unwrap_euler: false             # keep angles continuous instead of wrapping at +-pi
-    outputs: [quaternion, euler, axis_angle]   # also: matrix
+    outputs: [quaternion, euler, axis_angle]   # also: matrix; imu (input_type imu only)
     gimbal_warn_margin_deg: 1.0
     axis_angle_warn_margin_deg: 1.0
     norm_tolerance: 1.0e-6          # normalise and WARN above
@@ -20,6 +20,11 @@
     orthonormality_tolerance: 1.0e-6
     max_orthonormality_error: 0.1
     frame_id: ""                    # frame_id of the outputs for matrix input (no header)
+    # frames of the input (read-only); every output is in ENU and the output body frame
+    input_world_frame: enu          # enu, ned, nwu
+    input_body_frame: flu           # flu, frd
+    mounting_rpy_deg: [0.0, 0.0, 0.0]   # sensor frame relative to the output body frame
+    output_frame_id: ""             # frame_id of every output; empty keeps the input's
     input_qos: sensor_data          # best effort: receives from reliable and best effort
     output_qos: reliable            # serves reliable and best-effort subscribers
     input_qos_depth: 10

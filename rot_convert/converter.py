@@ -58,8 +58,8 @@ from rot_convert.params import ConfigurationError
 from rot_convert.params import expected_value
 from rot_convert.params import OUTPUT_NAMES
 from rot_convert.params import PARAMETERS
-from rot_convert.params import RUNTIME_PARAMETERS
 from rot_convert.params import settings_from_values
+from rot_convert.params import SETTINGS_PARAMETERS
 from rot_convert.pipeline.pose_array import ArrayPipeline
 from rot_convert.pipeline.single import Published
 from rot_convert.pipeline.single import SinglePipeline
@@ -111,7 +111,7 @@ class ConverterNode(Node):
         self.get_logger().info(
             f'converting {self._input_type} ({self._subscription.msg_type.__name__}) on '
             f'{self._subscription.topic_name} with {self.get_parameter("input_qos").value} '
-            f'QoS; {self._settings.convention()}')
+            f'QoS; {self._settings.convention()}; frames: {self._settings.frames()}')
         log = (self.get_logger().warning if self._security.mode == 'permissive'
                and self._security.secure_root is None else self.get_logger().info)
         log(f'DDS security {self._security.describe()}')
@@ -159,6 +159,8 @@ class ConverterNode(Node):
             self._pub_euler = publisher(Vector3Stamped, '~/euler')
             self._pub_axis_angle = publisher(Vector3Stamped, '~/axis_angle')
             self._pub_matrix = publisher(Float64MultiArray, '~/matrix')
+        if self._input_type == 'imu':
+            self._create_imu_output(publisher)
         self._pub_singularity = publisher(DiagnosticArray, '~/singularity')
         self._subscription = self.create_subscription(
             self._spec.msg_type, 'input', self.on_raw, input_qos,
@@ -167,12 +169,18 @@ class ConverterNode(Node):
                 message_lost=self.on_input_message_lost),
             raw=True)
 
+    def _create_imu_output(self, publisher: Any) -> None:
+        """Create ``~/imu``, the whole Imu in ENU and the output body frame (Imu input)."""
+        from sensor_msgs.msg import Imu
+        self._pub_imu = publisher(Imu, '~/imu')
+
     def _create_pipeline(self) -> Any:
         """Return the pipeline of the input type, publishing to this node's publishers."""
         msg_type = self._spec.msg_type
         common = {'status_name': f'{self.get_fully_qualified_name()}: singularity',
                   'reencode': lambda data: reencode(data, msg_type),
-                  'counts': self._counters, 'on_reject': self._log_reject}
+                  'counts': self._counters, 'on_reject': self._log_reject,
+                  'output_frame_id': self._settings.output_frame_id}
         if self._batch:
             return ArrayPipeline(
                 {'quaternions': self._pub_quaternions, 'euler_array': self._pub_euler_array,
@@ -183,12 +191,13 @@ class ConverterNode(Node):
             self._input_type,
             {'quaternion': self._pub_quaternion, 'euler': self._pub_euler,
              'axis_angle': self._pub_axis_angle, 'matrix': self._pub_matrix,
-             'singularity': self._pub_singularity}, **common)
+             'imu': getattr(self, '_pub_imu', None), 'singularity': self._pub_singularity},
+            **common)
 
     # --- parameters ---------------------------------------------------------------------
 
     def _runtime_values(self, changes: Optional[List[Parameter]] = None) -> Dict[str, Any]:
-        values = {name: self.get_parameter(name).value for name in RUNTIME_PARAMETERS}
+        values = {name: self.get_parameter(name).value for name in SETTINGS_PARAMETERS}
         for parameter in changes or ():
             if parameter.name in values:
                 values[parameter.name] = parameter.value
@@ -308,6 +317,7 @@ class ConverterNode(Node):
         status.add('unwrap euler', stream.unwrap)
         status.add('outputs', ','.join(n for n in OUTPUT_NAMES if n in settings.outputs))
         status.add('convention', settings.convention())
+        status.add('frames', settings.frames())
         status.add('security', self._security.describe())
 
     def destroy_node(self) -> None:
@@ -332,6 +342,8 @@ def usage() -> str:
         '  ~/euler                 geometry_msgs/msg/Vector3Stamped (angles of euler_sequence)',
         '  ~/axis_angle            geometry_msgs/msg/Vector3Stamped (rotation vector, rad)',
         '  ~/matrix                std_msgs/msg/Float64MultiArray (when outputs has matrix)',
+        '  ~/imu                   sensor_msgs/msg/Imu in ENU and the output body frame',
+        '                          (input_type imu, when outputs has imu)',
         '  ~/quaternions, ~/euler_array, ~/axis_angle_array   for input_type pose_array',
         '  ~/singularity           diagnostic_msgs/msg/DiagnosticArray, inputs not OK',
         '  /diagnostics            the status <node>: conversion with counts',
@@ -339,7 +351,8 @@ def usage() -> str:
         'parameters (default):',
     ]
     for name, (default, descriptor) in PARAMETERS.items():
-        shown = '[' + ', '.join(default) + ']' if isinstance(default, list) else str(default)
+        shown = ('[' + ', '.join(map(str, default)) + ']' if isinstance(default, list)
+                 else str(default))
         flag = ', read-only' if descriptor.read_only else ''
         lines.append(f'  {name} ({shown}{flag})')
         lines.extend(textwrap.wrap(

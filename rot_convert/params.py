@@ -24,6 +24,12 @@ from rcl_interfaces.msg import ParameterType
 from rot_convert.cdr.inputs import NODE_INPUT_TYPES
 from rot_convert.core.errors import RotationError
 from rot_convert.core.euler import parse_sequence
+from rot_convert.core.frames import BODY_FRAMES
+from rot_convert.core.frames import describe_correction
+from rot_convert.core.frames import frame_correction
+from rot_convert.core.frames import FrameCorrection
+from rot_convert.core.frames import IDENTITY_CORRECTION
+from rot_convert.core.frames import WORLD_FRAMES
 from rot_convert.core.quaternion import SIGN_POLICIES
 from rot_convert.core.report import Thresholds
 from rot_convert.core.stream import ANGLE_UNITS
@@ -34,7 +40,7 @@ import yaml
 ALL_INPUT_TYPES = NODE_INPUT_TYPES
 
 #: Output keys accepted by the ``outputs`` parameter, in publishing order.
-OUTPUT_NAMES = ('quaternion', 'euler', 'axis_angle', 'matrix')
+OUTPUT_NAMES = ('quaternion', 'euler', 'axis_angle', 'matrix', 'imu')
 
 #: Executors accepted by the ``executor`` parameter.
 EXECUTORS = ('wait_set', 'single')
@@ -55,6 +61,12 @@ class Settings:
     outputs: frozenset
     frame_id: str
     diagnostics_period: float
+    correction: FrameCorrection = IDENTITY_CORRECTION
+    output_frame_id: str = ''
+
+    def frames(self) -> str:
+        """Describe the frame conversion in one line (the ``frames`` of diagnostics)."""
+        return describe_correction(self.correction, self.output_frame_id)
 
     def convention(self) -> str:
         """Describe the active convention in one line."""
@@ -102,10 +114,33 @@ def settings_from_values(values: Dict[str, Any]) -> Settings:
         max_norm_error=values['max_norm_error'],
         orthonormality_tolerance=values['orthonormality_tolerance'],
         max_orthonormality_error=values['max_orthonormality_error'])
+    correction = _frames_of(values, outputs)
     stream = StreamOptions(
         sequence, values['quaternion_sign'], values['unwrap_euler'], thresholds,
-        values['angle_unit'])
-    return Settings(stream, frozenset(outputs), values['frame_id'], values['diagnostics_period'])
+        values['angle_unit'], None if correction.is_identity else correction)
+    return Settings(stream, frozenset(outputs), values['frame_id'], values['diagnostics_period'],
+                    correction, values.get('output_frame_id', ''))
+
+
+def _frames_of(values: Dict[str, Any], outputs: Sequence[str]) -> FrameCorrection:
+    """
+    Return the frame correction of the read-only frame parameters, or raise.
+
+    ``imu`` in ``outputs`` is refused unless ``input_type`` is ``imu``. A value missing from
+    ``values`` takes its default.
+    """
+    def get(name: str) -> Any:
+        return values.get(name, PARAMETERS[name][0])
+    input_type = get('input_type')
+    if 'imu' in outputs and input_type != 'imu':
+        raise ConfigurationError(
+            f'outputs: imu republishes an Imu input, expected input_type imu, got input_type '
+            f'{input_type}')
+    try:
+        return frame_correction(get('input_world_frame'), get('input_body_frame'),
+                                get('mounting_rpy_deg'))
+    except RotationError as error:
+        raise ConfigurationError(str(error)) from None
 
 
 def _float_range(low: float, high: float) -> List[FloatingPointRange]:
@@ -163,6 +198,22 @@ PARAMETERS = {
         floating_point_range=_float_range(0.0, 10.0))),
     'frame_id': ('', _descriptor(
         'frame_id of the outputs for matrix input, which has no header', _STRING)),
+    'input_world_frame': ('enu', _descriptor(
+        'world axes of the input orientation: enu (x east, y north, z up: REP 103), ned (x '
+        'north, y east, z down), nwu (x north, y west, z up); every output is in ENU',
+        _STRING, read_only=True, constraints=', '.join(WORLD_FRAMES))),
+    'input_body_frame': ('flu', _descriptor(
+        'body axes of the input: flu (x forward, y left, z up: REP 103) or frd (x forward, '
+        'y right, z down); every output is in the output body frame (FLU)', _STRING,
+        read_only=True, constraints=', '.join(BODY_FRAMES))),
+    'mounting_rpy_deg': ([0.0, 0.0, 0.0], _descriptor(
+        'roll, pitch, yaw (deg, REP 103 extrinsic x, y, z) of the sensor body frame, once '
+        'input_body_frame is applied, relative to the output body frame: the angles of a '
+        'static transform from the output frame to the sensor frame',
+        ParameterType.PARAMETER_DOUBLE_ARRAY, read_only=True,
+        constraints='3 finite numbers')),
+    'output_frame_id': ('', _descriptor(
+        "frame_id of every output; empty keeps the input's", _STRING, read_only=True)),
     'input_qos': ('sensor_data', _descriptor(
         'QoS of the input subscription; sensor_data (best effort) receives from reliable and '
         'best-effort publishers', _STRING, read_only=True,
@@ -190,9 +241,16 @@ PARAMETERS = {
         read_only=True, integer_range=[IntegerRange(from_value=1, to_value=10000000, step=1)])),
 }
 
-#: The parameters that the settings object is built from (all but the read-only ones).
+#: The parameters that can change while the node runs (all but the read-only ones).
 RUNTIME_PARAMETERS = tuple(
     name for name, (_, d) in PARAMETERS.items() if not d.read_only)
+
+#: The read-only parameters the settings object also depends on.
+FIXED_SETTINGS_PARAMETERS = ('input_type', 'input_world_frame', 'input_body_frame',
+                             'mounting_rpy_deg', 'output_frame_id')
+
+#: The parameters that the settings object is built from.
+SETTINGS_PARAMETERS = RUNTIME_PARAMETERS + FIXED_SETTINGS_PARAMETERS
 
 
 #: The accepted values of the parameters that take one of a few words.
@@ -203,6 +261,8 @@ CHOICES = {
     'input_qos': QOS_NAMES,
     'output_qos': QOS_NAMES,
     'executor': EXECUTORS,
+    'input_world_frame': WORLD_FRAMES,
+    'input_body_frame': BODY_FRAMES,
 }
 
 
@@ -214,7 +274,9 @@ def expected_value(name: str) -> str:
     if name == 'euler_sequence':
         return 'one of the 24 Euler sequences (e.g. xyz, ZYX, zyz) or rpy'
     if name == 'outputs':
-        return 'a list of ' + ', '.join(OUTPUT_NAMES) + ' (one or more)'
+        return 'a list of ' + ', '.join(OUTPUT_NAMES) + ' (imu for Imu input only; one or more)'
+    if name == 'mounting_rpy_deg':
+        return 'a list of 3 finite numbers: roll, pitch, yaw in degrees'
     if descriptor.type == _DOUBLE:
         r = descriptor.floating_point_range[0]
         return f'a number from {r.from_value:g} to {r.to_value:g}'
@@ -249,6 +311,13 @@ def check_value(name: str, value: Any, where: str = '') -> Any:
               and r.from_value <= value <= r.to_value)
     elif kind == ParameterType.PARAMETER_BOOL:
         ok = isinstance(value, bool)
+    elif kind == ParameterType.PARAMETER_DOUBLE_ARRAY:
+        # mounting_rpy_deg, the only one: integers are taken as numbers ([0, 0, 90]).
+        ok = (isinstance(value, (list, tuple)) and len(value) == 3
+              and all(isinstance(v, (int, float)) and not isinstance(v, bool)
+                      and math.isfinite(v) for v in value))
+        if ok:
+            value = [float(v) for v in value]
     elif kind == ParameterType.PARAMETER_STRING_ARRAY:
         # outputs, the only list: an empty one is refused, as a node that converts every
         # message and publishes none of it is a mistake (singularity reports are no output).
@@ -289,7 +358,7 @@ def check_start_up(values: Dict[str, Any]) -> Dict[str, Any]:
     checked = {name: check_value(name, value) for name, value in values.items()
                if name in PARAMETERS}
     settings_from_values({name: checked.get(name, PARAMETERS[name][0])
-                          for name in RUNTIME_PARAMETERS})
+                          for name in SETTINGS_PARAMETERS})
     return checked
 
 

@@ -21,11 +21,13 @@ from rot_convert.cdr.inputs import READERS
 from rot_convert.cdr.inputs import SINGLE_INPUT_TYPES
 from rot_convert.cdr.read import CDR_LE
 from rot_convert.cdr.read import frame_id_of
+from rot_convert.cdr.read import ImuMessage
 from rot_convert.cdr.read import MalformedMessage
 from rot_convert.cdr.read import pose_array_length
 from rot_convert.cdr.read import PoseArrayView
 from rot_convert.cdr.read import read_float64_multiarray
 from rot_convert.cdr.read import read_imu
+from rot_convert.cdr.read import read_imu_message
 from rot_convert.cdr.read import read_odometry
 from rot_convert.cdr.read import read_pose_array
 from rot_convert.cdr.read import read_pose_stamped
@@ -43,22 +45,29 @@ from rot_convert.cdr.write import diagnostic_array
 from rot_convert.cdr.write import EMPTY_HEADER
 from rot_convert.cdr.write import ENCAPSULATION
 from rot_convert.cdr.write import header_bytes
+from rot_convert.cdr.write import imu_bytes
 from rot_convert.cdr.write import matrix_3x3
 from rot_convert.cdr.write import multiarray_n_by_3
 from rot_convert.cdr.write import pose_array_bytes
+from rot_convert.cdr.write import pose_array_prefix
 from rot_convert.cdr.write import quaternion_stamped
 from rot_convert.cdr.write import stamped_prefix
 from rot_convert.cdr.write import Status
 from rot_convert.cdr.write import vector3_stamped
+from rot_convert.cdr.write import with_frame_id
 
 __all__ = [
     'BATCH_INPUT_TYPES', 'BY_TYPE', 'CDR_LE', 'deserialize', 'diagnostic_array',
-    'EMPTY_HEADER', 'ENCAPSULATION', 'frame_id_of', 'header_bytes', 'INPUTS', 'InputType',
+    'EMPTY_HEADER', 'ENCAPSULATION', 'frame_id_of', 'header_bytes', 'ImuMessage',
+    'imu_bytes', 'INPUTS', 'InputType',
     'MalformedMessage', 'matrix_3x3', 'MESSAGE_TYPES', 'multiarray_n_by_3',
-    'NODE_INPUT_TYPES', 'pose_array_bytes', 'pose_array_length', 'PoseArrayView',
-    'quaternion_stamped', 'read_float64_multiarray', 'read_imu', 'read_odometry',
+    'NODE_INPUT_TYPES', 'pose_array_bytes', 'pose_array_length', 'pose_array_prefix',
+    'PoseArrayView',
+    'quaternion_stamped', 'read_float64_multiarray', 'read_imu', 'read_imu_message',
+    'read_odometry',
     'read_pose_array', 'read_pose_stamped', 'read_pose_with_covariance_stamped',
     'read_quaternion_stamped', 'read_tf_message', 'read_transform_stamped',
     'read_vector3_stamped', 'Reading', 'READERS', 'reencode', 'SINGLE_INPUT_TYPES',
     'stamp_of', 'stamped_prefix', 'Status', 'Transform', 'vector3_stamped',
+    'with_frame_id',
 ]

@@ -219,6 +219,45 @@ read_transform_stamped = _stamped_reader(
 read_vector3_stamped = _stamped_reader(
     'geometry_msgs/Vector3Stamped', False, 0, 3, _VECTOR3_SIZE)
 
+_IMU_FIELDS = struct.Struct('<37d').unpack_from
+
+
+class ImuMessage(NamedTuple):
+    """
+    Every field of a serialized sensor_msgs/Imu, for the ``~/imu`` output that republishes it.
+
+    ``header`` as in :class:`Reading`; ``orientation`` x, y, z, w (ROS order); the vectors
+    x, y, z; each covariance its 9 values, row-major.
+    """
+
+    header: bytes
+    orientation: Tuple[float, ...]
+    orientation_covariance: Tuple[float, ...]
+    angular_velocity: Tuple[float, ...]
+    angular_velocity_covariance: Tuple[float, ...]
+    linear_acceleration: Tuple[float, ...]
+    linear_acceleration_covariance: Tuple[float, ...]
+
+
+def read_imu_message(data: bytes) -> Optional[ImuMessage]:
+    """
+    Return every field of a serialized Imu, or None if it is not little-endian plain CDR.
+
+    The same length rules as :func:`read_imu` (which checks the bytes first).
+
+    :raises MalformedMessage: for bytes that are no serialized sensor_msgs/Imu.
+    """
+    if type(data) is not bytes:
+        data = bytes(data)
+    reading = read_imu(data)
+    if reading is None:
+        return None
+    end = 4 + len(reading.header)
+    v = _IMU_FIELDS(data, end + ((4 - end) & 7))
+    return _new(ImuMessage, (reading.header, v[0:4], v[4:13], v[13:16], v[16:25], v[25:28],
+                             v[28:37]))
+
+
 _MULTIARRAY = 'std_msgs/Float64MultiArray'
 
 

@@ -59,6 +59,38 @@ def vector3_stamped(prefix: bytes, x: float, y: float, z: float) -> bytes:
     return prefix + _D3.pack(x, y, z)
 
 
+def with_frame_id(header: bytes, frame_id: bytes) -> bytes:
+    """Return a serialized Header with the stamp of ``header`` and ``frame_id`` (UTF-8)."""
+    return header[:8] + _U32.pack(len(frame_id) + 1) + frame_id + b'\x00'
+
+
+_D37 = struct.Struct('<37d').pack
+
+
+def imu_bytes(header: bytes, orientation: Sequence[float],
+              orientation_covariance: Sequence[float], angular_velocity: Sequence[float],
+              angular_velocity_covariance: Sequence[float],
+              linear_acceleration: Sequence[float],
+              linear_acceleration_covariance: Sequence[float]) -> bytes:
+    """
+    Return a serialized sensor_msgs/Imu of ``header`` and every field, in message order.
+
+    The orientation is x, y, z, w; the vectors x, y, z; each covariance 9 values, row-major.
+    """
+    return stamped_prefix(header) + _D37(
+        *orientation, *orientation_covariance, *angular_velocity,
+        *angular_velocity_covariance, *linear_acceleration, *linear_acceleration_covariance)
+
+
+def pose_array_prefix(header: bytes, count: int) -> bytes:
+    """Return the bytes of a serialized PoseArray before its first pose."""
+    out = _Buffer(header)
+    out.u32(count)
+    if count:
+        out.align(8)
+    return out.value()
+
+
 class _Buffer:
     """Append CDR fields to a byte list, aligned relative to the CDR body."""
 

@@ -25,7 +25,9 @@ from rot_convert.cdr.write import diagnostic_array
 from rot_convert.cdr.write import EMPTY_HEADER
 from rot_convert.cdr.write import multiarray_n_by_3
 from rot_convert.cdr.write import pose_array_bytes
+from rot_convert.cdr.write import pose_array_prefix
 from rot_convert.cdr.write import Status
+from rot_convert.cdr.write import with_frame_id
 from rot_convert.core.errors import RotationError
 from rot_convert.core.stream import OrientationStream
 from rot_convert.pipeline.counts import Counts
@@ -93,6 +95,8 @@ class ArrayPipeline:
     :param max_batch_size: the most poses a message may have to be converted.
     :param keep: keep :attr:`last` (the view, the conversion, the Euler rows in the angle
         unit and the element notes) after each converted message.
+    :param output_frame_id: when not empty, the frame_id of ``quaternions`` and of the
+        statuses (the input's stamp is kept).
     """
 
     input_type = 'pose_array'
@@ -101,7 +105,7 @@ class ArrayPipeline:
                  reencode: Callable[[bytes], bytes], max_batch_size: Optional[int] = None,
                  counts: Optional[Counts] = None,
                  on_reject: Optional[Callable[[RotationError], None]] = None,
-                 keep: bool = False) -> None:
+                 keep: bool = False, output_frame_id: str = '') -> None:
         self.counts = Counts() if counts is None else counts
         self.stream = OrientationStream('quaternion')
         self.max_batch_size = max_batch_size
@@ -114,6 +118,7 @@ class ArrayPipeline:
         self._euler = targets['euler_array']
         self._axis_angle = targets['axis_angle_array']
         self._singularity = targets['singularity']
+        self._frame_id = output_frame_id.encode('utf-8') if output_frame_id else None
 
     def _too_large(self, length: int) -> bool:
         return self.max_batch_size is not None and length > self.max_batch_size
@@ -142,6 +147,9 @@ class ArrayPipeline:
         if self._too_large(n):                          # another CDR encoding
             return [self._refuse(data, n, view, no_header)]
         counts.received += n
+        if self._frame_id is not None:
+            header = with_frame_id(view.header, self._frame_id)
+            view = view._replace(header=header, prefix=pose_array_prefix(header, n))
         quaternions = view.quaternions()
         stream_options = settings.stream
         try:
