@@ -27,7 +27,8 @@ so that the orientation of the output body in ENU is ``R_out = W R_in B`` (quate
 Vectors measured in the input body frame (angular velocity, linear acceleration) are
 taken into the output body frame by ``A = B^T = M F``; their 3x3 covariances become
 ``A S A^T``, as tf2_sensor_msgs' Imu ``doTransform`` does, and so does
-``orientation_covariance`` (it rotates as the body rates do). A covariance whose first element is -1 (REP 145: "not present") is returned untouched.
+``orientation_covariance`` (it rotates as the body rates do). A covariance whose first
+element is -1 (REP 145: "not present") is returned untouched.
 
 Quarter turns are exact: a mounting angle that is a multiple of 90 degrees gives a sine and
 cosine of exactly 0 and +-1, so a mounting of ``(0, 0, 360)`` is the identity and a
