@@ -15,8 +15,8 @@ columns whatever the input (long names, huge numbers), each starting with the ti
 * the converter's conversion status on ``/diagnostics`` (``<converter>: conversion``, or the
   bare ``<node name>: conversion`` of older converters), when it differs from the last one
   printed but for its time: level and message, then the counts since start that are not
-  zero; then each of its settings (input, outputs, convention, DDS security) the first time
-  and again when it changes;
+  zero; then each of its settings (input, outputs, convention, frames, DDS security) the
+  first time and again when it changes;
 * one line when nothing has come from the converter for :data:`MISSING_AFTER` seconds (no
   publisher of its topics, no status of it), naming the converters whose status is on
   ``/diagnostics``, and one when it is found after that.
@@ -75,7 +75,8 @@ CONVERSION_SUFFIX = ': conversion'
 
 #: Keys of the conversion status that are settings, not counts: shown when they change.
 SETTING_KEYS = ('input type', 'input topic', 'input publishers', 'euler sequence', 'angle unit',
-                'quaternion sign', 'unwrap euler', 'outputs', 'convention', 'security')
+                'quaternion sign', 'unwrap euler', 'outputs', 'convention', 'frames',
+                'security')
 
 #: Counts shown on the first line of a status summary, zero or not.
 MAIN_KEYS = ('received', 'converted', 'rejected')
@@ -218,7 +219,7 @@ def settings_lines(values: Dict[str, str]) -> List[str]:
     Return the converter's settings from the key/values of its conversion status.
 
     One line each, unwrapped and not indented: its input, its outputs, their convention,
-    its DDS security; a line whose keys are missing is left out.
+    the frame conversion, its DDS security; a line whose keys are missing is left out.
     """
     lines = []
     if 'input type' in values or 'input topic' in values:
@@ -231,6 +232,8 @@ def settings_lines(values: Dict[str, str]) -> List[str]:
         lines.append(f'converter: outputs {values["outputs"]}')
     if 'convention' in values:
         lines.append(f'converter: publishes {values["convention"]}')
+    if 'frames' in values:
+        lines.append(f'converter: frames {values["frames"]}')
     if 'security' in values:
         lines.append(f'converter: DDS security {values["security"]}')
     return lines

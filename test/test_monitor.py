@@ -86,6 +86,10 @@ def status(level: str, message: str, name: str = '/rot_convert: singularity',
         hardware_id='odom', values=[KeyValue(key=k, value=v) for k, v in values])
 
 
+#: The ``frames`` of a converter of NED/FRD input mounted turned 90 degrees.
+FRAMES = 'input NED/FRD, mounting rpy (0, 0, 90) deg -> output ENU/FLU'
+
+
 def conversion_status(name: str = '/rot_convert: conversion', **counts: str
                       ) -> DiagnosticStatus:
     """Return a conversion status like the converter's, with ``counts`` over the defaults."""
@@ -99,6 +103,7 @@ def conversion_status(name: str = '/rot_convert: conversion', **counts: str
         'quaternion sign': 'keep', 'unwrap euler': 'False',
         'outputs': 'quaternion,euler,axis_angle',
         'convention': 'euler xyz (extrinsic) in rad, quaternion sign keep, unwrap False',
+        'frames': FRAMES,
         'raw CDR messages': '20', 'typed messages': '0',
         'security': 'off (ROS_SECURITY_ENABLE is not true): unsecured'}
     values.update(counts)
@@ -254,11 +259,12 @@ def test_diagnostics_summary_fits_and_leaves_out_zero_counts() -> None:
     assert 'near gimbal lock 5' in text and 'new count 29 30' in text
     assert 'normalised' not in text and 'zero_norm' not in text
     # The settings, one line each; security among them, not among the counts.
-    assert lines[-4:] == [
+    assert lines[-5:] == [
         '             converter: input quaternion on /input (1 publishers)',
         '             converter: outputs quaternion,euler,axis_angle',
         '             converter: publishes euler xyz (extrinsic) in rad, quaternion sign '
         'keep, unwrap False',
+        f'             converter: frames {FRAMES}',
         '             converter: DDS security off (ROS_SECURITY_ENABLE is not true): '
         'unsecured']
     # Settings only when asked for (monitor asks when they change).
@@ -444,6 +450,7 @@ def test_monitor_changed_settings_only(ros_context: Any, ros_executor: Any) -> N
         'converter: input quaternion on /input (1 publishers)',
         'converter: outputs quaternion,euler,axis_angle',
         'converter: publishes euler xyz (extrinsic) in rad, quaternion sign keep, unwrap False',
+        f'converter: frames {FRAMES}',
         'converter: DDS security off (ROS_SECURITY_ENABLE is not true): unsecured',
         'converter: input quaternion on /input (2 publishers)']
     assert sum('received 40' in line for line in text) == 1
