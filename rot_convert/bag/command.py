@@ -6,6 +6,8 @@ Usage::
     rot-convert bag INPUT OUTPUT [--topic TOPIC[:INPUT_TYPE]]... [--sequence SEQ] [--degrees]
                     [--quaternion-sign keep|positive_w|continuous] [--unwrap]
                     [--storage mcap|sqlite3] [--plot DIR] [--csv DIR] [--json] [--force]
+                    [--input-world-frame F] [--input-body-frame F] [--mounting-rpy-deg R P Y]
+                    [--output-frame-id ID]
 
 Reads INPUT (a bag directory, or one ``.mcap`` or ``.db3`` file) with rosbags and writes
 OUTPUT, a new bag with every input message unchanged plus the node's outputs of every
@@ -35,6 +37,12 @@ from rot_convert.cdr.read import MalformedMessage
 from rot_convert.cdr.read import stamp_of
 from rot_convert.core.errors import RotationError
 from rot_convert.core.euler import parse_sequence
+from rot_convert.core.frames import check_body_frame
+from rot_convert.core.frames import check_mounting
+from rot_convert.core.frames import check_world_frame
+from rot_convert.core.frames import describe_correction
+from rot_convert.core.frames import frame_correction
+from rot_convert.core.frames import FrameCorrection
 from rot_convert.core.quaternion import SIGN_POLICIES
 from rot_convert.core.stream import StreamOptions
 from rot_convert.display import no_negative_zero
@@ -43,6 +51,8 @@ USAGE = """\
 usage: rot-convert bag INPUT OUTPUT [--topic TOPIC[:INPUT_TYPE]]... [--sequence SEQ]
                        [--degrees] [--quaternion-sign keep|positive_w|continuous] [--unwrap]
                        [--storage mcap|sqlite3] [--plot DIR] [--csv DIR] [--json] [--force]
+                       [--input-world-frame F] [--input-body-frame F]
+                       [--mounting-rpy-deg R P Y] [--output-frame-id ID]
 
 Convert every orientation of a rosbag2 bag as the converter node would, into a new bag.
 
@@ -63,6 +73,14 @@ options:
   --degrees                  Euler angles in degrees (output and euler input)
   --quaternion-sign POLICY   keep (default), positive_w or continuous
   --unwrap                   keep each Euler angle continuous instead of wrapping at +-pi
+  --input-world-frame FRAME  world axes of the input: enu (default), ned or nwu
+  --input-body-frame FRAME   body axes of the input: flu (default) or frd
+  --mounting-rpy-deg R P Y   roll, pitch, yaw in degrees (extrinsic x, y, z) of the sensor
+                             relative to the output body (default 0 0 0)
+  --output-frame-id ID       frame_id of every output (default: the input's)
+                             With any of these four, every output is in ENU and the output
+                             body frame as the node's, and each Imu topic T also gets T/imu:
+                             the whole Imu in those frames
   --storage mcap|sqlite3     storage of OUTPUT (default mcap)
   --plot DIR                 one PNG per converted topic in DIR
   --csv DIR                  one CSV per converted topic in DIR
@@ -98,11 +116,24 @@ class BagOptions:
         self.csv: Optional[Path] = None
         self.json = False
         self.force = False
+        self.frames: Dict[str, Any] = {}    # frame_correction's keywords given
+        self.output_frame_id = ''
+
+    @property
+    def frames_given(self) -> bool:
+        """Return True when a frame option was given: Imu topics then also get T/imu."""
+        return bool(self.frames) or self.output_frame_id != ''
+
+    def correction(self) -> FrameCorrection:
+        """Return the frame correction of the frame options (the identity by default)."""
+        return frame_correction(**self.frames)
 
     def stream_options(self) -> StreamOptions:
         """Return the conversion settings, as the node's parameters would give them."""
+        correction = self.correction()
         return StreamOptions(sequence=self.sequence, sign=self.sign, unwrap=self.unwrap,
-                             angle_unit='deg' if self.degrees else 'rad')
+                             angle_unit='deg' if self.degrees else 'rad',
+                             frames=None if correction.is_identity else correction)
 
     def convention(self) -> str:
         """Describe the settings in one line."""
@@ -113,7 +144,40 @@ class BagOptions:
 
 
 _FLAGS = ('--degrees', '--unwrap', '--json', '--force')
-_VALUED = ('--topic', '--sequence', '--quaternion-sign', '--storage', '--plot', '--csv')
+_VALUED = ('--topic', '--sequence', '--quaternion-sign', '--storage', '--plot', '--csv',
+           '--output-frame-id')
+
+#: The frame options: their keyword of frame_correction, how many values, their check.
+_FRAME_OPTIONS = {
+    '--input-world-frame': ('input_world_frame', 1, check_world_frame),
+    '--input-body-frame': ('input_body_frame', 1, check_body_frame),
+    '--mounting-rpy-deg': ('mounting_rpy_deg', 3, check_mounting),
+}
+
+
+def parse_frame_option(arg: str, args: Sequence[str], i: int, opts: BagOptions) -> int:
+    """Check the value(s) of a frame option from ``args[i]`` on into ``opts``; return next i."""
+    name, has_value, value = arg.partition('=')
+    key, count, check = _FRAME_OPTIONS[name]
+    if count == 1 and not has_value:
+        if i >= len(args):
+            raise BagError(f'option {name} needs a value')
+        value, i = args[i], i + 1
+    elif count > 1:
+        if has_value or i + count > len(args):
+            raise BagError(f'option {name} takes {count} numbers after a space '
+                           f'({name} R P Y), got {" ".join([arg, *args[i:i + count]])!r}')
+        try:
+            value = [float(token) for token in args[i:i + count]]
+        except ValueError:
+            raise BagError(f'{name}: expected {count} numbers, got '
+                           f'{" ".join(args[i:i + count])!r}') from None
+        i += count
+    try:
+        opts.frames[key] = check(value, name)
+    except RotationError as error:
+        raise BagError(str(error)) from None
+    return i
 
 
 def parse_topic(value: str) -> Tuple[str, Optional[str]]:
@@ -149,6 +213,9 @@ def parse_arguments(argv: Sequence[str]) -> Optional[BagOptions]:
             positional.append(arg)
             continue
         name, has_value, value = arg.partition('=')
+        if name in _FRAME_OPTIONS:
+            i = parse_frame_option(arg, args, i, opts)
+            continue
         if name in _FLAGS:
             if has_value:
                 raise BagError(f'option {name} takes no value, got {arg!r}')
@@ -177,6 +244,8 @@ def parse_arguments(argv: Sequence[str]) -> Optional[BagOptions]:
             if value not in STORAGES:
                 raise BagError(f'--storage must be mcap or sqlite3, got {value!r}')
             opts.storage = value
+        elif name == '--output-frame-id':
+            opts.output_frame_id = value
         else:
             setattr(opts, name[2:], Path(value))
     if len(positional) != 2:
@@ -433,8 +502,10 @@ class Conversion:
                      reencode: Callable[[bytes], bytes]) -> topics.Stream:
         opts = self.opts
         array = input_type == 'pose_array'
-        connections = self._open_outputs(
-            prefix, topics.ARRAY_OUTPUTS if array else topics.SCALAR_OUTPUTS)
+        outputs = topics.ARRAY_OUTPUTS if array else topics.SCALAR_OUTPUTS
+        if input_type == 'imu' and opts.frames_given:
+            outputs = topics.IMU_OUTPUTS
+        connections = self._open_outputs(prefix, outputs)
         table = plot = None
         if opts.csv is not None:
             table = CsvSink(opts.csv / file_name(prefix, '.csv'), opts.sequence,
@@ -448,7 +519,7 @@ class Conversion:
                             opts.convention())
             self.plots.append(plot)
         return topics.Stream(prefix, input_type, connections, self.writer.write,
-                             self.options, reencode, table, plot)
+                             self.options, reencode, table, plot, opts.output_frame_id)
 
     def _little_endian(self, data: bytes, msgtype: str) -> bytes:
         """Return ``data`` (CDR of another encoding) as little-endian CDR, via rosbags."""
@@ -534,6 +605,8 @@ def format_summary(result: Dict[str, Any]) -> str:
     """Return the summary for a person."""
     lines = [f'{result["output"]}: {result["messages"]} messages copied, '
              f'{result["written"]} outputs written; {result["convention"]}']
+    if result['frames'] != describe_correction(frame_correction()):
+        lines.append(f'frames: {result["frames"]}')
     for topic, entry in result['topics'].items():
         lines.append(f'{topic} [{entry["type"]} as {entry["input_type"]}]: '
                      + format_counts(entry))
@@ -605,7 +678,9 @@ def convert_bag(opts: BagOptions, stdout: TextIO, stderr: TextIO) -> int:
         'input': str(opts.input), 'output': str(output), 'storage': opts.storage,
         'convention': opts.convention(), 'sequence': opts.sequence,
         'angle_unit': 'deg' if opts.degrees else 'rad', 'quaternion_sign': opts.sign,
-        'unwrap': opts.unwrap, 'messages': copied,
+        'unwrap': opts.unwrap,
+        'frames': describe_correction(opts.correction(), opts.output_frame_id),
+        'messages': copied,
         'written': sum(conversion.writer.counts.values()) - copied,
         'exit_status': status, 'topics': per_topic,
     }

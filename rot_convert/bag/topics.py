@@ -44,6 +44,8 @@ SCALAR_OUTPUTS = (
     ('axis_angle', 'geometry_msgs/msg/Vector3Stamped'),
     ('singularity', 'diagnostic_msgs/msg/DiagnosticArray'),
 )
+#: The output topics of an Imu topic when a frame option is given: ``imu`` too.
+IMU_OUTPUTS = SCALAR_OUTPUTS[:3] + (('imu', 'sensor_msgs/msg/Imu'),) + SCALAR_OUTPUTS[3:]
 ARRAY_OUTPUTS = (
     ('quaternions', 'geometry_msgs/msg/PoseArray'),
     ('euler_array', 'std_msgs/msg/Float64MultiArray'),
@@ -79,9 +81,9 @@ class _Settings:
 
     __slots__ = ('stream', 'outputs')
 
-    def __init__(self, stream: StreamOptions) -> None:
+    def __init__(self, stream: StreamOptions, imu: bool = False) -> None:
         self.stream = stream
-        self.outputs = frozenset(('quaternion', 'euler', 'axis_angle'))
+        self.outputs = frozenset(('quaternion', 'euler', 'axis_angle') + (('imu',) if imu else ()))
 
 
 class Stream:
@@ -97,27 +99,29 @@ class Stream:
     :param reencode: turns bytes of another CDR encoding into little-endian plain CDR.
     :param table: a CSV sink (:class:`rot_convert.bag.command.CsvSink`) or None.
     :param plot: a :class:`rot_convert.bag.plot.PlotData` or None.
+    :param output_frame_id: when not empty, the frame_id of every output.
     """
 
     def __init__(self, name: str, input_type: str, connections: Dict[str, Any],
                  write: WriteFn, options: StreamOptions,
                  reencode: Callable[[bytes], bytes], table: Any = None,
-                 plot: Any = None) -> None:
+                 plot: Any = None, output_frame_id: str = '') -> None:
         self.name = name
         self.input_type = input_type
         self.write = write
-        self.settings = _Settings(options)
+        self.settings = _Settings(options, 'imu' in connections)
         self.counts = Counts()
         self.table = table
         self.plot = plot
         keep = table is not None or plot is not None
         if input_type == 'pose_array':
             self.pipeline: Any = ArrayPipeline(connections, STATUS_NAME, reencode,
-                                               counts=self.counts, keep=keep)
+                                               counts=self.counts, keep=keep,
+                                               output_frame_id=output_frame_id)
         else:
             self.pipeline = SinglePipeline(
                 'transform' if input_type == 'tf' else input_type, connections, STATUS_NAME,
-                reencode, counts=self.counts, keep=keep)
+                reencode, counts=self.counts, keep=keep, output_frame_id=output_frame_id)
 
     def convert(self, t: int, data: bytes) -> None:
         """Convert one serialized message logged at ``t`` (ns) and write what it publishes."""
