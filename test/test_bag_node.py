@@ -75,6 +75,12 @@ def transform_messages() -> List[Any]:
             for k, q in enumerate(random_xyzw(20, seed=4))]
 
 
+#: A NED/FRD input mounted rolled 5 degrees and turned 90, in the bag's and the node's words.
+FRAME_ARGS = ['--input-world-frame', 'ned', '--input-body-frame', 'frd',
+              '--mounting-rpy-deg', '5', '0', '90', '--output-frame-id', 'base_link']
+FRAME_PARAMETERS = ['input_world_frame:=ned', 'input_body_frame:=frd',
+                    'mounting_rpy_deg:=[5.0, 0.0, 90.0]', 'output_frame_id:=base_link']
+
 CASES = {
     # name: (bag topic type, input_type, rclpy type, messages, bag args, node parameters)
     'imu': ('sensor_msgs/msg/Imu', 'imu', Imu, imu_messages,
@@ -84,6 +90,10 @@ CASES = {
     'pose_array': ('geometry_msgs/msg/PoseArray', 'pose_array', PoseArray,
                    pose_array_messages, ['--quaternion-sign', 'continuous', '--degrees'],
                    ['quaternion_sign:=continuous', 'angle_unit:=deg']),
+    'imu_frames': ('sensor_msgs/msg/Imu', 'imu', Imu, imu_messages, FRAME_ARGS,
+                   FRAME_PARAMETERS + ['outputs:=[quaternion, euler, axis_angle, imu]']),
+    'pose_array_frames': ('geometry_msgs/msg/PoseArray', 'pose_array', PoseArray,
+                          pose_array_messages, FRAME_ARGS, FRAME_PARAMETERS),
     'matrix': ('std_msgs/msg/Float64MultiArray', 'matrix', Float64MultiArray,
                matrix_messages, ['--topic', '/input:matrix'], []),
     'tf': ('tf2_msgs/msg/TFMessage', 'transform', TransformStamped, transform_messages,
@@ -96,7 +106,7 @@ def floats_bits(message: Any) -> Any:
     """Return a message's fields as nested tuples, floats as their bytes (-0.0 != 0.0)."""
     if isinstance(message, float):
         return struct.pack('<d', message)
-    if isinstance(message, (list, tuple)) or type(message).__name__ == 'array':
+    if isinstance(message, (list, tuple)) or type(message).__name__ in ('array', 'ndarray'):
         return tuple(floats_bits(v) for v in message)
     if hasattr(message, 'get_fields_and_field_types'):
         return tuple((name, floats_bits(getattr(message, name)))
@@ -125,7 +135,9 @@ def test_bag_outputs_equal_the_live_node(ros_processes: ProcessLauncher, ros_con
     assert status in (0, 1), err
     out = read_bag(tmp_path / 'out')
     prefix = '/input/base_link' if case == 'tf' else '/input'
-    outputs = ARRAY_OUTPUTS if case == 'pose_array' else SCALAR_OUTPUTS
+    outputs = ARRAY_OUTPUTS if input_type == 'pose_array' else SCALAR_OUTPUTS
+    if case == 'imu_frames':
+        outputs = dict(SCALAR_OUTPUTS, imu=Imu)
     from_bag = {suffix: [rclpy_serialization.deserialize_message(data, outputs[suffix])
                          for _, data in out[f'{prefix}/{suffix}'][1]]
                 for suffix in outputs}
@@ -168,5 +180,11 @@ def test_bag_outputs_equal_the_live_node(ros_processes: ProcessLauncher, ros_con
     assert any(from_bag['singularity']), 'the case should exercise ~/singularity'
     lengths = {s: len(v) for s, v in from_bag.items()}
     assert min(lengths.values()) > 0, lengths
-    if case == 'imu':
+    if input_type == 'imu':
         assert len(from_bag['quaternion']) < len(messages)      # skipped and rejected
+    if case.endswith('_frames'):
+        first_output = from_bag['quaternions' if input_type == 'pose_array' else 'euler'][0]
+        assert first_output.header.frame_id == 'base_link'
+    if case == 'imu_frames':      # every converted Imu, and those without orientation
+        without = sum(k % 9 == 4 for k in range(len(messages)))
+        assert len(from_bag['imu']) == len(from_bag['quaternion']) + without
