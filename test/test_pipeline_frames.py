@@ -183,7 +183,7 @@ def test_a_pose_array_is_corrected_element_by_element_as_the_scalar_path() -> No
                            'singularity': 'singularity'}, '<node>: singularity',
                           lambda data: data, output_frame_id='odom')
     out = published([p for p in batch.process(serialize_message(array), chosen)
-                      if p[0] in ('quaternions', 'singularity')])
+                     if p[0] in ('quaternions', 'singularity')])
     assert out['quaternions'].header.frame_id == 'odom'
     assert out['quaternions'].header.stamp.sec == 5
     for i, pose in enumerate(out['quaternions'].poses):
