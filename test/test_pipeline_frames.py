@@ -23,6 +23,7 @@ from rclpy.serialization import deserialize_message
 from rclpy.serialization import serialize_message
 from rot_convert import cdr
 from rot_convert.cdr import SINGLE_INPUT_TYPES
+from rot_convert.core.frames import describe_correction
 from rot_convert.core.frames import frame_correction
 from rot_convert.core.stream import StreamOptions
 from rot_convert.params import PARAMETERS
@@ -327,3 +328,45 @@ def test_the_default_settings_carry_no_correction() -> None:
     ned = settings_from_values(dict(values, input_world_frame='ned'))
     assert ned.stream.frames is not None and ned.stream.frames.world_frame == 'ned'
     assert ned.frames() == 'input NED/FLU, mounting rpy (0, 0, 0) deg -> output ENU/FLU'
+
+
+# --- the README's worked example ---------------------------------------------------------
+
+def readme_number(value: float, digits: int) -> str:
+    """Write a number as the README's table does: fixed digits, a true minus sign."""
+    text = f'{value:.{digits}f}'
+    return '\u2212' + text[1:] if text.startswith('-') else text
+
+
+def test_the_readme_px4_example_is_what_the_pipeline_publishes() -> None:
+    from support.ros import ROOT
+    readme = (ROOT / 'README.md').read_text()
+    example = readme[readme.index('**Worked example: PX4 in, robot_localization out.**'):]
+    example = example[:example.index('\n###')]
+    # At rest, heading east, nose up 5 degrees, right wing 2 degrees down, in NED/FRD.
+    q_in = Rotation.from_euler('xyz', [2.0, 5.0, 90.0], degrees=True).as_quat()
+    assert '(' + ', '.join(readme_number(c, 6) for c in q_in) + ')' in example
+    msg = imu_message(tuple(q_in), (0.01, 0.02, 0.1), (0.855, -0.3411, -9.7667), 'imu_link')
+    msg.angular_velocity_covariance = [4e-4, 1e-4, 0, 1e-4, 4e-4, 0, 0, 0, 9e-4]
+    msg.orientation_covariance = [1e-4, 0, 2e-5, 0, 1e-4, 0, 2e-5, 0, 4e-4]
+    msg.linear_acceleration_covariance = [-1.0, 0, 0, 0, 0, 0, 0, 0, 0]
+    under_test = pipeline('imu', 'base_link')
+    chosen = frame_settings('ned', 'frd', angle_unit='deg')
+    out = published(under_test.process(serialize_message(msg), chosen, lambda: b''))
+    imu, euler = out['imu'], out['euler'].vector
+    o = imu.orientation
+    assert '(' + ', '.join(readme_number(c, 6) for c in (o.x, o.y, o.z, o.w)) + ')' in example
+    assert [round(a, 9) for a in (euler.x, euler.y, euler.z)] == [2.0, -5.0, 0.0]
+    assert '(2\u00b0, \u22125\u00b0, 0\u00b0)' in example
+    assert xyz(imu.angular_velocity) == (0.01, -0.02, -0.1)
+    assert '(0.01, \u22120.02, \u22120.1)' in example
+    assert xyz(imu.linear_acceleration) == (0.855, 0.3411, 9.7667)
+    assert '(0.855, 0.3411, 9.7667)' in example
+    assert list(imu.angular_velocity_covariance) == [4e-4, -1e-4, 0, -1e-4, 4e-4, 0, 0, 0, 9e-4]
+    assert '[4e-4, \u22121e-4, 0, \u22121e-4, 4e-4, 0, 0, 0, 9e-4]' in example
+    assert list(imu.orientation_covariance) == [1e-4, 0, -2e-5, 0, 1e-4, 0, -2e-5, 0, 4e-4]
+    assert '[1e-4, 0, \u22122e-5, 0, 1e-4, 0, \u22122e-5, 0, 4e-4]' in example
+    assert list(imu.linear_acceleration_covariance) == [-1.0] + [0.0] * 8
+    assert imu.header.frame_id == 'base_link'
+    words = describe_correction(frame_correction('ned', 'frd'), 'base_link')
+    assert ' '.join(words.split()) in ' '.join(example.replace('`', '').split())
