@@ -875,7 +875,7 @@ def run_imports(repeats: int) -> dict:
         '        except SystemExit:\n'
         '            pass\n')
     modules = [('rclpy', 'rclpy', ''), ('rot_convert.core', 'rot_convert.core.convert', ''),
-               ('rot_convert.converter', 'rot_convert.converter', ''),
+               ('rot_convert.node.converter', 'rot_convert.node.converter', ''),
                ('rot_convert.cli (+ 2 conversions)', 'rot_convert.cli', cli_extra)]
     results = {}
     print()

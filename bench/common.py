@@ -172,7 +172,7 @@ def make_executor(kind: str) -> 'object':
     """Return a SingleThreadedExecutor (``single``), EventsExecutor or WaitSetExecutor."""
     if kind == 'wait_set':
         import rclpy
-        from rot_convert.executor import WaitSetExecutor
+        from rot_convert.node.executor import WaitSetExecutor
         return WaitSetExecutor(context=rclpy.get_default_context())
     if kind == 'events':
         from rclpy.experimental import EventsExecutor

@@ -23,11 +23,11 @@ from typing import List, Tuple
 from relay import raw3_callback
 
 from rot_convert import cdr
-from rot_convert.converter import ConverterNode
 from rot_convert.core.quaternion import quaternion_from_xyzw
 from rot_convert.core.quaternion import xyzw_from_quaternion
 from rot_convert.core.stream import euler_in_unit
-from rot_convert.runtime import spin_node
+from rot_convert.node.converter import ConverterNode
+from rot_convert.node.runtime import spin_node
 
 MODE = os.environ.get('PROBE', 'steps')
 COUNT = int(os.environ.get('PROBE_COUNT', '9000'))

@@ -52,10 +52,10 @@ from rot_convert.display import fixed
 from rot_convert.display import number
 from rot_convert.display import relative_time
 from rot_convert.display import WIDTH
-from rot_convert.messages import level_name
-from rot_convert.runtime import print_help
-from rot_convert.runtime import spin_node
-from rot_convert.runtime import wants_help
+from rot_convert.node.messages import level_name
+from rot_convert.node.runtime import print_help
+from rot_convert.node.runtime import spin_node
+from rot_convert.node.runtime import wants_help
 
 #: How many recent stamps keep their singularity level for the live line.
 _RECENT = 64

@@ -627,7 +627,7 @@ def test_runs_with_rclpy_unimportable(tmp_path: Path, samples: Any) -> None:
 
 def test_node_and_plain_cli_do_not_import_rosbags_or_matplotlib() -> None:
     code = ('import sys, rot_convert.cli, rot_convert.pipeline.status, rot_convert.core.stream\n'
-            'try:\n    import rot_convert.converter\nexcept ImportError:\n    pass\n'
+            'try:\n    import rot_convert.node.converter\nexcept ImportError:\n    pass\n'
             'print([m for m in sys.modules if m.split(".")[0] in ("rosbags", "matplotlib")])')
     result = subprocess.run([sys.executable, '-c', code], capture_output=True, text=True,
                             cwd=ROOT, timeout=60)
@@ -663,7 +663,7 @@ def test_progress_bar_only_on_a_terminal(small_bag: Path, tmp_path: Path) -> Non
 
 
 def test_input_types_table_matches_the_node() -> None:
-    messages = pytest.importorskip('rot_convert.messages')
+    messages = pytest.importorskip('rot_convert.node.messages')
     for input_type in cdr.NODE_INPUT_TYPES:
         spec = cdr.INPUTS[input_type]
         assert MESSAGE_TYPES[input_type] == messages.ros_type_name(spec.msg_type)

@@ -14,7 +14,7 @@ import subprocess
 from typing import Any, Iterator, List, Tuple
 
 import pytest
-from rot_convert.params import ALL_INPUT_TYPES
+from rot_convert.node.params import ALL_INPUT_TYPES
 
 ROOT = Path(__file__).resolve().parents[1]
 

@@ -1,5 +1,5 @@
 """
-Test rot_convert.executor.WaitSetExecutor, the converter's default executor, in-process.
+Test rot_convert.node.executor.WaitSetExecutor, the converter's default executor, in-process.
 
 A converter in a private Context is spun by a WaitSetExecutor in the test thread; the test's
 own node (publishers, collectors, a parameter client) is on a SingleThreadedExecutor, and
@@ -26,11 +26,11 @@ from rclpy.parameter_client import AsyncParameterClient
 from rclpy.qos import DurabilityPolicy
 from rclpy.qos import QoSProfile
 from rclpy.qos import ReliabilityPolicy
-from rot_convert.converter import ConverterNode
-from rot_convert.executor import DRAIN_LIMIT
-from rot_convert.executor import RARE_PERIOD
-from rot_convert.executor import unsupported
-from rot_convert.executor import WaitSetExecutor
+from rot_convert.node.converter import ConverterNode
+from rot_convert.node.executor import DRAIN_LIMIT
+from rot_convert.node.executor import RARE_PERIOD
+from rot_convert.node.executor import unsupported
+from rot_convert.node.executor import WaitSetExecutor
 from support.ros import Harness
 
 TIMEOUT = 10.0
@@ -240,7 +240,7 @@ def test_unsupported_nodes_are_refused(ros_context: Any) -> None:
 # --- entities destroyed and created while spinning ------------------------------------------
 
 def test_every_executor_choice_is_covered() -> None:
-    from rot_convert.params import EXECUTORS
+    from rot_convert.node.params import EXECUTORS
     assert sorted(EXECUTOR_CLASSES) == sorted(EXECUTORS)
 
 
@@ -456,8 +456,8 @@ def test_unverified_rclpy_falls_back(ros_context: Any, ros_executor: Any,
                                      monkeypatch: pytest.MonkeyPatch, capfd: Any,
                                      case: str) -> None:
     """One WARN line; then rclpy's SingleThreadedExecutor or Publisher.publish, converting."""
-    import rot_convert.executor as executor_module
-    import rot_convert.runtime as runtime
+    import rot_convert.node.executor as executor_module
+    import rot_convert.node.runtime as runtime
 
     if case == 'version':
         monkeypatch.setattr(executor_module, 'rclpy_version', lambda: '7.2.0')
@@ -497,7 +497,7 @@ def test_unverified_rclpy_falls_back(ros_context: Any, ros_executor: Any,
 def test_rclpy_version_is_the_installed_one() -> None:
     from importlib import metadata
 
-    from rot_convert.executor import rclpy_version
-    from rot_convert.executor import unverified
+    from rot_convert.node.executor import rclpy_version
+    from rot_convert.node.executor import unverified
     assert rclpy_version() == metadata.version('ros-jazzy-rclpy')
     assert unverified() is None     # this environment is the verified one

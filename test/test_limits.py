@@ -30,9 +30,9 @@ import numpy as np
 import pytest
 from rot_convert import cdr
 from rot_convert.core.errors import RotationError
-from rot_convert.runtime import enclave_from_args
-from rot_convert.runtime import security_error_line
-from rot_convert.runtime import security_mode
+from rot_convert.node.runtime import enclave_from_args
+from rot_convert.node.runtime import security_error_line
+from rot_convert.node.runtime import security_mode
 from support import typed as messages
 from support.limits import converter_args
 from support.limits import identity_poses
@@ -764,7 +764,7 @@ def test_soak_every_input_type_long(ros_processes, ros_executor, ros_context, tm
 
 def test_helpers_make_every_input_type() -> None:
     """The numbered stream exists for every input type (held to the node's table)."""
-    from rot_convert.params import ALL_INPUT_TYPES
+    from rot_convert.node.params import ALL_INPUT_TYPES
     assert set(ALL_TYPES) == set(ALL_INPUT_TYPES)
     for t in ALL_TYPES:
         assert typed_message(t, 3) is not None

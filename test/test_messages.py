@@ -3,7 +3,7 @@ The message boundary (message -> core -> message) and the diagnostics helpers, w
 
 Every ``input_type`` is read, converted and compared with :mod:`rot_convert.core` and scipy;
 the x, y, z, w <-> w, x, y, z reorder, header passthrough, builders and bad input are
-checked, as are the rate meter and the counters of :mod:`rot_convert.diagnostics`.
+checked, as are the rate meter and the counters of :mod:`rot_convert.node.diagnostics`.
 """
 
 import math
@@ -24,9 +24,9 @@ from rot_convert.core.errors import RotationError
 from rot_convert.core.report import Level
 from rot_convert.core.stream import euler_in_unit
 from rot_convert.core.stream import StreamOptions
-from rot_convert.diagnostics import ConversionCounters
-from rot_convert.diagnostics import RateMeter
-from rot_convert.diagnostics import TaskStatus
+from rot_convert.node.diagnostics import ConversionCounters
+from rot_convert.node.diagnostics import RateMeter
+from rot_convert.node.diagnostics import TaskStatus
 from scipy.spatial.transform import Rotation
 from sensor_msgs.msg import Imu
 from std_msgs.msg import Float64MultiArray

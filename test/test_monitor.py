@@ -34,7 +34,6 @@ from rot_convert.display import fixed
 from rot_convert.display import no_negative_zero
 from rot_convert.display import number
 from rot_convert.display import relative_time
-from rot_convert.messages import LEVEL_BYTES
 from rot_convert.monitor import format_diagnostics
 from rot_convert.monitor import format_live_line
 from rot_convert.monitor import format_singularity
@@ -45,6 +44,7 @@ from rot_convert.monitor import missing_line
 from rot_convert.monitor import Monitor
 from rot_convert.monitor import status_names
 from rot_convert.monitor import usage
+from rot_convert.node.messages import LEVEL_BYTES
 from std_msgs.msg import Header
 from support.ros import executable
 from support.ros import Harness

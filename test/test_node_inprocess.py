@@ -28,11 +28,11 @@ from rclpy.parameter_client import AsyncParameterClient
 from rclpy.qos import DurabilityPolicy
 from rclpy.qos import QoSProfile
 from rclpy.qos import ReliabilityPolicy
-from rot_convert.converter import ConverterNode
 from rot_convert.core.convert import convert_euler
 from rot_convert.core.convert import convert_matrix
 from rot_convert.core.convert import convert_quaternion
 from rot_convert.core.convert import convert_rotation_vector
+from rot_convert.node.converter import ConverterNode
 from scipy.spatial.transform import Rotation
 from sensor_msgs.msg import Imu
 from std_msgs.msg import Float64MultiArray

@@ -19,7 +19,7 @@ from geometry_msgs.msg import QuaternionStamped
 from geometry_msgs.msg import Vector3Stamped
 import numpy as np
 import pytest
-from rot_convert.params import EXECUTORS
+from rot_convert.node.params import EXECUTORS
 from scipy.spatial.transform import Rotation
 from std_msgs.msg import Float64MultiArray
 from std_msgs.msg import Header

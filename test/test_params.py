@@ -11,12 +11,12 @@ from pathlib import Path
 from typing import Any, List
 
 import pytest
-from rot_convert.params import check_command_line
-from rot_convert.params import check_start_up
-from rot_convert.params import check_value
-from rot_convert.params import ConfigurationError
-from rot_convert.params import parameter_sources
-from rot_convert.params import PARAMETERS
+from rot_convert.node.params import check_command_line
+from rot_convert.node.params import check_start_up
+from rot_convert.node.params import check_value
+from rot_convert.node.params import ConfigurationError
+from rot_convert.node.params import parameter_sources
+from rot_convert.node.params import PARAMETERS
 from support.params_cases import BAD_VALUES
 import yaml
 
@@ -134,8 +134,8 @@ def test_unreadable_params_files(tmp_path: Path, content: str, expected: str) ->
 
 
 def test_an_empty_outputs_list_is_refused_by_every_path(tmp_path: Path) -> None:
-    from rot_convert.params import RUNTIME_PARAMETERS
-    from rot_convert.params import settings_from_values
+    from rot_convert.node.params import RUNTIME_PARAMETERS
+    from rot_convert.node.params import settings_from_values
     expected = 'outputs: got []'
     for argv in (['-p', 'outputs:=[]'],
                  ['--params-file', params_file(tmp_path, {'outputs': []})]):

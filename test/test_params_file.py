@@ -2,7 +2,7 @@
 
 from pathlib import Path
 
-from rot_convert.params import PARAMETERS
+from rot_convert.node.params import PARAMETERS
 import yaml
 
 PARAMS_FILE = Path(__file__).resolve().parents[1] / 'config' / 'params.yaml'

@@ -1,7 +1,7 @@
 """
 Test the ``pose_array`` batch input: the CDR boundary without DDS, then the node in-process.
 
-Boundary: a serialized PoseArray read by :mod:`rot_convert.messages` gives the poses rclpy
+Boundary: a serialized PoseArray read by :mod:`rot_convert.node.messages` gives the poses rclpy
 gives; the ``~/quaternions`` bytes deserialize to the input's header and positions with the
 converted orientations; every element equals the scalar core's conversion. Node: in a private
 rclpy Context over real DDS on the test's domain, ``~/quaternions``, ``~/euler_array`` and
@@ -21,13 +21,13 @@ from rclpy.parameter import Parameter
 from rclpy.serialization import deserialize_message
 from rclpy.serialization import serialize_message
 from rot_convert import cdr as pose_array
-from rot_convert.converter import ConverterNode
 from rot_convert.core.convert import convert_quaternion
 from rot_convert.core.report import Level
 from rot_convert.core.stream import OrientationStream
 from rot_convert.core.stream import StreamOptions
-from rot_convert.diagnostics import ConversionCounters
-from rot_convert.params import EXECUTORS
+from rot_convert.node.converter import ConverterNode
+from rot_convert.node.diagnostics import ConversionCounters
+from rot_convert.node.params import EXECUTORS
 from rot_convert.pipeline import pose_array as pipeline_array
 from std_msgs.msg import Float64MultiArray
 
@@ -251,7 +251,7 @@ def test_node_pose_array_rejects_nothing_silently(ros_context: Any, ros_executor
 # --- the executor parameter ----------------------------------------------------------------
 
 def test_bad_executor_is_a_configuration_error(ros_context: Any) -> None:
-    from rot_convert.params import ConfigurationError
+    from rot_convert.node.params import ConfigurationError
 
     with pytest.raises(ConfigurationError, match='executor'):
         ConverterNode(context=ros_context, parameter_overrides=[
@@ -266,7 +266,7 @@ def test_spin_delivers_messages_and_ends_on_shutdown(ros_context: Any, kind: str
 
     import rclpy
     from rclpy.executors import ExternalShutdownException
-    from rot_convert.runtime import spin
+    from rot_convert.node.runtime import spin
 
     node = ConverterNode(context=ros_context, namespace='/ex', parameter_overrides=[
         Parameter('input_type', value='pose_array'), Parameter('executor', value=kind),

@@ -27,8 +27,8 @@ from rclpy.serialization import deserialize_message
 from rclpy.serialization import serialize_message
 from rot_convert import cdr
 from rot_convert.cdr import SINGLE_INPUT_TYPES
-from rot_convert.converter import ConverterNode
-from rot_convert.diagnostics import TaskStatus
+from rot_convert.node.converter import ConverterNode
+from rot_convert.node.diagnostics import TaskStatus
 from rot_convert.pipeline.counts import Counts
 from support.fuzz_strategies import SEQUENCES
 from support.raw_path import big_endian_quaternion
@@ -208,7 +208,7 @@ def test_diagnostics_count_every_message(ros_context: Any) -> None:
 def test_the_node_imports_only_the_message_modules_it_uses() -> None:
     code = (
         'import sys\n'
-        'import rot_convert.converter\n'
+        'import rot_convert.node.converter\n'
         'from rot_convert import cdr\n'
         'loaded = lambda p: sorted(m for m in sys.modules if m.startswith(p))\n'
         'assert "numpy" not in sys.modules\n'

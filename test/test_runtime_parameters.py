@@ -19,8 +19,8 @@ from geometry_msgs.msg import QuaternionStamped
 import pytest
 from rclpy.parameter import Parameter
 from rclpy.parameter_client import AsyncParameterClient
-from rot_convert.params import EXECUTORS
-from rot_convert.params import RUNTIME_PARAMETERS
+from rot_convert.node.params import EXECUTORS
+from rot_convert.node.params import RUNTIME_PARAMETERS
 from support.reliability import kill_group
 from support.reliability import python_script
 from support.reliability import wait_for_line

@@ -2,7 +2,7 @@
 The counts of a conversion: what happened to each orientation, and the worst of a period.
 
 One :class:`Counts` serves the ``converter`` node (its ``/diagnostics``, through
-:class:`rot_convert.diagnostics.ConversionCounters`) and ``rot-convert bag`` (its summary),
+:class:`rot_convert.node.diagnostics.ConversionCounters`) and ``rot-convert bag`` (its summary),
 so the two count the same things the same way. It is updated per message with a few
 integer increments.
 """

@@ -101,7 +101,7 @@ class SinglePipeline:
         Convert one serialized message; return what it publishes, in order.
 
         ``settings``: anything with ``stream`` (:class:`StreamOptions`) and ``outputs`` (the
-        names to publish), as :class:`rot_convert.params.Settings`. ``no_header``: the header
+        names to publish), as :class:`rot_convert.node.params.Settings`. ``no_header``: the header
         of the outputs of input that has none (matrix) and of the rejection of bytes whose
         header cannot be read.
         """

@@ -2,7 +2,7 @@
 What a singularity or rejection status says: its level, message and key/values, ROS-free.
 
 The ``converter`` node wraps these in diagnostic_msgs/DiagnosticStatus on ``~/singularity``
-(see :mod:`rot_convert.messages`), and the conversion of a recorded bag writes the same
+(see :mod:`rot_convert.node.messages`), and the conversion of a recorded bag writes the same
 statuses, so a live topic and its recording report the same words and figures.
 """
 

@@ -35,7 +35,7 @@ def main() -> int:
     from helper_node import qos
     from helper_node import start_node
     from geometry_msgs.msg import QuaternionStamped
-    from rot_convert.executor import WaitSetExecutor
+    from rot_convert.node.executor import WaitSetExecutor
 
     node, stop = start_node('overload_sink')
     indices: List[int] = []

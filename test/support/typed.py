@@ -34,8 +34,8 @@ from rot_convert.core.stream import DEFAULT_OPTIONS
 from rot_convert.core.stream import euler_in_unit
 from rot_convert.core.stream import OrientationStream
 from rot_convert.core.stream import StreamOptions
-from rot_convert.messages import level_byte
-from rot_convert.messages import LEVEL_BYTES
+from rot_convert.node.messages import level_byte
+from rot_convert.node.messages import LEVEL_BYTES
 from rot_convert.pipeline.counts import Counts
 from rot_convert.pipeline.status import in_ros_order
 from rot_convert.pipeline.status import rejection_fields

@@ -17,9 +17,9 @@ pipeline, so a recording converts as the live node does. A payload in another en
 little-endian plain CDR is re-encoded by rclpy first; bytes that are no serialized message
 of the input type are rejected with reason ``malformed``. :meth:`ConverterNode.handle_bytes`
 returns what a message publishes, so tests drive the node without DDS.
-Parameters (:mod:`rot_convert.params`) are validated in an on-set callback and applied in
+Parameters (:mod:`rot_convert.node.params`) are validated in an on-set callback and applied in
 a post-set callback that swaps one immutable settings object; spinning and QoS are in
-:mod:`rot_convert.runtime`.
+:mod:`rot_convert.node.runtime`.
 """
 
 import copy
@@ -47,28 +47,28 @@ from rot_convert.cdr.reencode import reencode
 from rot_convert.cdr.write import EMPTY_HEADER
 from rot_convert.cdr.write import header_bytes
 from rot_convert.core.errors import RotationError
-from rot_convert.diagnostics import ConversionCounters
-from rot_convert.diagnostics import RateMeter
-from rot_convert.diagnostics import TaskStatus
-from rot_convert.diagnostics import Updater
-from rot_convert.graph import GraphWatch
-from rot_convert.params import check_command_line
-from rot_convert.params import check_start_up
-from rot_convert.params import ConfigurationError
-from rot_convert.params import expected_value
-from rot_convert.params import OUTPUT_NAMES
-from rot_convert.params import PARAMETERS
-from rot_convert.params import RUNTIME_PARAMETERS
-from rot_convert.params import settings_from_values
+from rot_convert.node.diagnostics import ConversionCounters
+from rot_convert.node.diagnostics import RateMeter
+from rot_convert.node.diagnostics import TaskStatus
+from rot_convert.node.diagnostics import Updater
+from rot_convert.node.graph import GraphWatch
+from rot_convert.node.params import check_command_line
+from rot_convert.node.params import check_start_up
+from rot_convert.node.params import ConfigurationError
+from rot_convert.node.params import expected_value
+from rot_convert.node.params import OUTPUT_NAMES
+from rot_convert.node.params import PARAMETERS
+from rot_convert.node.params import RUNTIME_PARAMETERS
+from rot_convert.node.params import settings_from_values
+from rot_convert.node.runtime import check_rclpy
+from rot_convert.node.runtime import print_help
+from rot_convert.node.runtime import qos_profile
+from rot_convert.node.runtime import security_mode
+from rot_convert.node.runtime import spin_node
+from rot_convert.node.runtime import wants_help
 from rot_convert.pipeline.pose_array import ArrayPipeline
 from rot_convert.pipeline.single import Published
 from rot_convert.pipeline.single import SinglePipeline
-from rot_convert.runtime import check_rclpy
-from rot_convert.runtime import print_help
-from rot_convert.runtime import qos_profile
-from rot_convert.runtime import security_mode
-from rot_convert.runtime import spin_node
-from rot_convert.runtime import wants_help
 from std_msgs.msg import Float64MultiArray
 
 #: Seconds between two log lines of the same reject reason.
@@ -252,7 +252,7 @@ class ConverterNode(Node):
         ``Publisher.publish`` would only check the type again and guard against a
         concurrent ``destroy``, which cannot happen while the node's single executor thread
         is in this callback. Where that internal cannot be relied on
-        (:func:`rot_convert.runtime.check_rclpy`), ``Publisher.publish`` sends the same bytes.
+        (:func:`rot_convert.node.runtime.check_rclpy`), ``Publisher.publish`` sends the same bytes.
         """
         published = self._pipeline.process(data, self._settings, self._no_header)
         if self._raw_publish:

@@ -15,8 +15,8 @@ from rclpy.clock import Clock
 from rclpy.clock import ClockType
 from rclpy.node import Node
 from rot_convert.cdr.inputs import input_types_for
-from rot_convert.diagnostics import TaskStatus
-from rot_convert.messages import ros_type_name
+from rot_convert.node.diagnostics import TaskStatus
+from rot_convert.node.messages import ros_type_name
 
 #: Seconds between two looks at the graph.
 PERIOD = 1.0

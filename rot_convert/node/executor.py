@@ -184,7 +184,7 @@ class WaitSetExecutor:
     """
     Spin one node in the calling thread with one reused wait set (see the module docstring).
 
-    The interface is the part of rclpy's Executor that :func:`rot_convert.runtime.spin`
+    The interface is the part of rclpy's Executor that :func:`rot_convert.node.runtime.spin`
     and the node use (``add_node``, ``remove_node``, ``wake``, ``spin_once``, ``shutdown``)
     and ``spin``, which returns when the context shuts down.
     """

@@ -21,7 +21,7 @@ from rclpy.clock import Clock
 from rclpy.node import Node
 from rclpy.qos import QoSProfile
 from rot_convert.core.report import Level
-from rot_convert.messages import LEVEL_BYTES
+from rot_convert.node.messages import LEVEL_BYTES
 from rot_convert.pipeline.counts import Counts
 
 

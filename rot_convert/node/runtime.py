@@ -3,14 +3,14 @@ What every executable of the package shares at run time: QoS profiles and how to
 
 * :func:`qos_profile`: the QoS profiles named by the ``*_qos`` parameters;
 * :func:`spin`: spin a node in the executor its ``executor`` parameter names (the
-  converter's default is :class:`rot_convert.executor.WaitSetExecutor`);
+  converter's default is :class:`rot_convert.node.executor.WaitSetExecutor`);
 * :func:`spin_node`: initialise rclpy, spin until SIGINT or SIGTERM, clean up, exit 0;
 * :func:`security_mode`: whether DDS security is off, enforced or permissive, as ROS
   reads it from the environment and the ``--enclave`` argument; :func:`spin_node` ends
   with one line on stderr and exit status 2 when security was requested and the
   middleware cannot provide it (the Fast DDS of the PyPI wheels is built without it).
 
-The default executor, :class:`rot_convert.executor.WaitSetExecutor`, calls internals of
+The default executor, :class:`rot_convert.node.executor.WaitSetExecutor`, calls internals of
 rclpy; on an rclpy it was not verified on, :func:`check_rclpy` says so in one WARN line and
 the node spins in rclpy's SingleThreadedExecutor instead.
 """
@@ -31,12 +31,12 @@ from rclpy.qos import HistoryPolicy
 from rclpy.qos import qos_profile_sensor_data
 from rclpy.qos import QoSProfile
 from rclpy.qos import ReliabilityPolicy
-from rot_convert.executor import INTERNALS
-from rot_convert.executor import RAW_PUBLISH
-from rot_convert.executor import unverified
-from rot_convert.executor import WaitSetExecutor
-from rot_convert.params import ConfigurationError
-from rot_convert.params import QOS_NAMES
+from rot_convert.node.executor import INTERNALS
+from rot_convert.node.executor import RAW_PUBLISH
+from rot_convert.node.executor import unverified
+from rot_convert.node.executor import WaitSetExecutor
+from rot_convert.node.params import ConfigurationError
+from rot_convert.node.params import QOS_NAMES
 
 RCLError = rclpy_implementation.RCLError
 
@@ -72,7 +72,7 @@ def check_rclpy(node: Node, kind: str, raw_publish: bool = False) -> Tuple[str, 
 
     ``kind`` is the executor asked for; ``raw_publish`` whether the node would publish
     serialized messages straight to the publisher's handle (``publish_raw``). Both rely on
-    internals of rclpy (:func:`rot_convert.executor.unverified`); where this rclpy may not
+    internals of rclpy (:func:`rot_convert.node.executor.unverified`); where this rclpy may not
     have them as verified, ``wait_set`` becomes ``single`` and the node is to publish with
     ``Publisher.publish``, and one WARN line in the node's log says so.
     """
@@ -102,7 +102,7 @@ def spin(node: Node, kind: str = 'single') -> None:
     """
     Spin ``node`` in the executor ``kind`` names until the context shuts down.
 
-    ``wait_set`` is :class:`rot_convert.executor.WaitSetExecutor`, the package's own
+    ``wait_set`` is :class:`rot_convert.node.executor.WaitSetExecutor`, the package's own
     single-threaded loop (``single`` where :func:`check_rclpy` says it cannot be relied
     on); ``single`` is rclpy's SingleThreadedExecutor (what ``rclpy.spin`` runs, here on the
     node's own context). Shutting the context down wakes each of them.
