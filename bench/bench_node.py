@@ -871,12 +871,12 @@ def run_imports(repeats: int) -> dict:
         'for argv in (["quaternion", "0", "0", "0", "1"], ["--json", "euler", "1", "2", "3"]):\n'
         '    with contextlib.redirect_stdout(io.StringIO()):\n'
         '        try:\n'
-        '            rot_convert.cli.main(argv)\n'
+        '            rot_convert.cli.command.main(argv)\n'
         '        except SystemExit:\n'
         '            pass\n')
     modules = [('rclpy', 'rclpy', ''), ('rot_convert.core', 'rot_convert.core.convert', ''),
                ('rot_convert.node.converter', 'rot_convert.node.converter', ''),
-               ('rot_convert.cli (+ 2 conversions)', 'rot_convert.cli', cli_extra)]
+               ('rot_convert.cli.command (+ 2 conversions)', 'rot_convert.cli.command', cli_extra)]
     results = {}
     print()
     print('| import (fresh process) | median ms | scipy imported | numpy imported |')

@@ -1,5 +1,5 @@
 """Run ``rot-convert`` as ``python -m rot_convert``."""
 
-from rot_convert.cli import main
+from rot_convert.cli.command import main
 
 main()

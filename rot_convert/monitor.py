@@ -47,11 +47,11 @@ from rclpy.clock import ClockType
 from rclpy.node import Node
 from rclpy.qos import qos_profile_sensor_data
 from rclpy.qos import QoSProfile
-from rot_convert.display import fit
-from rot_convert.display import fixed
-from rot_convert.display import number
-from rot_convert.display import relative_time
-from rot_convert.display import WIDTH
+from rot_convert.cli.display import fit
+from rot_convert.cli.display import fixed
+from rot_convert.cli.display import number
+from rot_convert.cli.display import relative_time
+from rot_convert.cli.display import WIDTH
 from rot_convert.node.messages import level_name
 from rot_convert.node.runtime import print_help
 from rot_convert.node.runtime import spin_node

@@ -37,8 +37,8 @@ import threading
 import time
 from typing import Callable, IO, List, Optional
 
-from rot_convert.display import fit
-from rot_convert.display import relative_time
+from rot_convert.cli.display import fit
+from rot_convert.cli.display import relative_time
 
 #: Seconds a child gets to exit after SIGINT, and again after SIGTERM.
 STOP_TIMEOUT = 3.0

@@ -607,7 +607,7 @@ class Block(importlib.abc.MetaPathFinder):
             raise ImportError('blocked by the test: ' + name)
 sys.meta_path.insert(0, Block())
 sys.argv = ['rot-convert'] + sys.argv[1:]
-from rot_convert.cli import main
+from rot_convert.cli.command import main
 try:
     main()
 finally:
@@ -626,7 +626,8 @@ def test_runs_with_rclpy_unimportable(tmp_path: Path, samples: Any) -> None:
 
 
 def test_node_and_plain_cli_do_not_import_rosbags_or_matplotlib() -> None:
-    code = ('import sys, rot_convert.cli, rot_convert.pipeline.status, rot_convert.core.stream\n'
+    code = ('import sys, rot_convert.cli.command, rot_convert.pipeline.status\n'
+            'import rot_convert.core.stream\n'
             'try:\n    import rot_convert.node.converter\nexcept ImportError:\n    pass\n'
             'print([m for m in sys.modules if m.split(".")[0] in ("rosbags", "matplotlib")])')
     result = subprocess.run([sys.executable, '-c', code], capture_output=True, text=True,

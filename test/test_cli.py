@@ -11,7 +11,7 @@ import sys
 
 import numpy as np
 import pytest
-from rot_convert import cli
+from rot_convert.cli import command as cli
 from scipy.spatial.transform import Rotation
 from support.ros import executable
 from support.ros import INSTALL_BASE

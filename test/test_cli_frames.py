@@ -9,7 +9,7 @@ import sys
 
 import numpy as np
 import pytest
-from rot_convert import cli
+from rot_convert.cli import command as cli
 from scipy.spatial.transform import Rotation
 
 ROOT = Path(__file__).resolve().parents[1]

@@ -266,7 +266,7 @@ def test_a_later_params_file_overriding_p_is_logged(ros_processes: ProcessLaunch
 
 
 def test_python_m_imports_nothing_from_rclpy_for_the_cli() -> None:
-    code = ('import sys; import rot_convert.cli; '
+    code = ('import sys; import rot_convert.cli.command; '
             'print(any(m.startswith("rclpy") for m in sys.modules))')
     result = subprocess.run([sys.executable, '-c', code], capture_output=True, text=True,
                             timeout=30)

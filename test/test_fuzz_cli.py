@@ -12,8 +12,8 @@ Properties, from the README's contract:
 
 Results are held against an independent oracle (``fuzz_strategies``: which inputs must
 convert, and the rotation they describe, rebuilt with scipy). Most examples run in process
-through ``rot_convert.cli.run``; a few run ``python -m rot_convert`` as a user would, to see
-exit codes, stderr and the absence of tracebacks end to end.
+through ``rot_convert.cli.command.run``; a few run ``python -m rot_convert`` as a user would,
+to see exit codes, stderr and the absence of tracebacks end to end.
 """
 
 import io
@@ -30,7 +30,7 @@ from hypothesis import HealthCheck
 from hypothesis import settings
 from hypothesis import strategies as st
 import numpy as np
-from rot_convert import cli
+from rot_convert.cli import command as cli
 from scipy.spatial.transform import Rotation
 from support.fuzz_strategies import canonical_sequence
 from support.fuzz_strategies import EDGE_FLOATS

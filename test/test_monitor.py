@@ -29,11 +29,11 @@ from hypothesis import strategies as st
 import pytest
 from rclpy.parameter import Parameter
 from rot_convert import run_demo
-from rot_convert.display import fit
-from rot_convert.display import fixed
-from rot_convert.display import no_negative_zero
-from rot_convert.display import number
-from rot_convert.display import relative_time
+from rot_convert.cli.display import fit
+from rot_convert.cli.display import fixed
+from rot_convert.cli.display import no_negative_zero
+from rot_convert.cli.display import number
+from rot_convert.cli.display import relative_time
 from rot_convert.monitor import format_diagnostics
 from rot_convert.monitor import format_live_line
 from rot_convert.monitor import format_singularity

@@ -33,11 +33,11 @@ from rot_convert.bag import topics
 from rot_convert.cdr.read import frame_id_of
 from rot_convert.cdr.read import MalformedMessage
 from rot_convert.cdr.read import stamp_of
+from rot_convert.cli.display import no_negative_zero
 from rot_convert.core.errors import RotationError
 from rot_convert.core.euler import parse_sequence
 from rot_convert.core.quaternion import SIGN_POLICIES
 from rot_convert.core.stream import StreamOptions
-from rot_convert.display import no_negative_zero
 
 USAGE = """\
 usage: rot-convert bag INPUT OUTPUT [--topic TOPIC[:INPUT_TYPE]]... [--sequence SEQ]
@@ -288,7 +288,7 @@ class CsvSink:
     One CSV file of a stream: a header row, then one row per orientation.
 
     Numbers are written with every digit (``repr``) and a zero never as ``-0.0``, as in the
-    ``rot-convert`` table and JSON (:func:`rot_convert.display.no_negative_zero`).
+    ``rot-convert`` table and JSON (:func:`rot_convert.cli.display.no_negative_zero`).
     """
 
     def __init__(self, path: Path, sequence: str, degrees: bool, indexed: bool) -> None:

@@ -22,6 +22,9 @@ import sys
 from typing import List, Optional, Sequence, TextIO
 
 from rot_convert import __version__
+from rot_convert.cli.display import fit
+from rot_convert.cli.display import no_negative_zero
+from rot_convert.cli.display import number
 from rot_convert.core.convert import Conversion
 from rot_convert.core.convert import CONVERTERS
 from rot_convert.core.errors import RotationError
@@ -35,9 +38,6 @@ from rot_convert.core.frames import IDENTITY_CORRECTION
 from rot_convert.core.quaternion import quaternion_from_xyzw
 from rot_convert.core.quaternion import xyzw_from_quaternion
 from rot_convert.core.report import SingularityReport
-from rot_convert.display import fit
-from rot_convert.display import no_negative_zero
-from rot_convert.display import number
 from rot_convert.pipeline.status import in_ros_order
 
 USAGE = """\
@@ -248,7 +248,7 @@ def as_json(
     Lay out one conversion as the documented JSON object (quaternion x, y, z, w).
 
     A zero is written ``0.0``, never ``-0.0`` (no value changes, see
-    :func:`rot_convert.display.no_negative_zero`).
+    :func:`rot_convert.cli.display.no_negative_zero`).
     """
     angles = [math.degrees(a) if degrees else float(a) for a in euler]
     return no_negative_zero({
