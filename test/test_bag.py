@@ -18,8 +18,8 @@ from typing import Any, Dict, List, Tuple
 import numpy as np
 import pytest
 from rot_convert import cdr
-from rot_convert.bag import command
 from rot_convert.cdr import MESSAGE_TYPES
+from rot_convert.cli.bag import command
 from rot_convert.core.errors import RotationError
 from rot_convert.core.quaternion import quaternion_from_xyzw
 from rot_convert.core.report import Level
@@ -673,7 +673,7 @@ def test_input_types_table_matches_the_node() -> None:
 def test_lean_writer_writes_the_bytes_rosbags_writes(tmp_path: Path, samples: Any) -> None:
     from rosbags.rosbag2 import StoragePlugin
     from rosbags.rosbag2 import Writer
-    from rot_convert.bag.writer import BagWriter
+    from rot_convert.cli.bag.writer import BagWriter
 
     entries = [(k * 1000 + 7 * (k % 3), serialize(m, 'sensor_msgs/msg/Imu'))
                for k, m in enumerate(samples['/imu'][1] * 200)]

@@ -8,7 +8,7 @@ from typing import Any
 
 import numpy as np
 import pytest
-from rot_convert.bag import plot
+from rot_convert.cli.bag import plot
 from rot_convert.core.report import DEFAULT_THRESHOLDS
 from rot_convert.core.report import make_report
 from support.bag import run_bag

@@ -8,7 +8,7 @@ Usage::
     rot-convert [options] axis_angle RX RY RZ
     rot-convert [options] matrix R11 R12 R13 R21 R22 R23 R31 R32 R33
     rot-convert [options] --stdin [KIND]
-    rot-convert bag INPUT OUTPUT [options]    (see rot_convert.bag.command)
+    rot-convert bag INPUT OUTPUT [options]    (see rot_convert.cli.bag.command)
 
 Quaternions are written x, y, z, w here, as in ROS messages; the core works with w, x, y, z
 (:func:`rot_convert.core.quaternion.quaternion_from_xyzw` and its inverse reorder them).
@@ -409,7 +409,7 @@ def run(
 ) -> int:
     """Run the command with explicit streams; return the exit status."""
     if list(argv[:1]) == ['bag']:     # rot-convert bag ...: recorded data (rosbags, no ROS)
-        from rot_convert.bag.command import run as run_bag
+        from rot_convert.cli.bag.command import run as run_bag
         return run_bag(argv[1:], stdout, stderr)
     try:
         opts = parse_arguments(argv)

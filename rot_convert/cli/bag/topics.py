@@ -95,8 +95,8 @@ class Stream:
     :param write: writes one output message.
     :param options: the conversion settings.
     :param reencode: turns bytes of another CDR encoding into little-endian plain CDR.
-    :param table: a CSV sink (:class:`rot_convert.bag.command.CsvSink`) or None.
-    :param plot: a :class:`rot_convert.bag.plot.PlotData` or None.
+    :param table: a CSV sink (:class:`rot_convert.cli.bag.command.CsvSink`) or None.
+    :param plot: a :class:`rot_convert.cli.bag.plot.PlotData` or None.
     """
 
     def __init__(self, name: str, input_type: str, connections: Dict[str, Any],

@@ -9,7 +9,7 @@ Usage::
 
 Reads INPUT (a bag directory, or one ``.mcap`` or ``.db3`` file) with rosbags and writes
 OUTPUT, a new bag with every input message unchanged plus the node's outputs of every
-converted topic (see :mod:`rot_convert.bag.topics`). The bag is written under a temporary
+converted topic (see :mod:`rot_convert.cli.bag.topics`). The bag is written under a temporary
 name beside OUTPUT and renamed at the end. Exit status: 0, 1 when any orientation or message
 was rejected (everything else is still converted and written), 2 when the input cannot be
 used (one line on stderr).
@@ -29,10 +29,10 @@ import tempfile
 import time
 from typing import Any, Callable, Dict, List, Optional, Sequence, TextIO, Tuple
 
-from rot_convert.bag import topics
 from rot_convert.cdr.read import frame_id_of
 from rot_convert.cdr.read import MalformedMessage
 from rot_convert.cdr.read import stamp_of
+from rot_convert.cli.bag import topics
 from rot_convert.cli.display import no_negative_zero
 from rot_convert.core.errors import RotationError
 from rot_convert.core.euler import parse_sequence
@@ -370,7 +370,7 @@ class Conversion:
         from rosbags.typesys import get_typestore
         from rosbags.typesys import Stores
 
-        from rot_convert.bag.writer import BagWriter
+        from rot_convert.cli.bag.writer import BagWriter
 
         self.opts = opts
         self.reader = reader
@@ -441,7 +441,7 @@ class Conversion:
                             opts.degrees, array)
             self.tables.append(table)
         if opts.plot is not None:
-            from rot_convert.bag.plot import PlotData
+            from rot_convert.cli.bag.plot import PlotData
             plot = PlotData(prefix, input_type, self.reader.start_time,
                             max(self.reader.end_time - 1, self.reader.start_time),
                             'deg' if opts.degrees else 'rad', opts.sequence,
@@ -487,7 +487,7 @@ class Conversion:
 
     def draw(self) -> None:
         """Write the PNGs."""
-        from rot_convert.bag import plot
+        from rot_convert.cli.bag import plot
         for data in self.plots:
             plot.save(data, self.opts.plot / file_name(data.name, '.png'))
 
