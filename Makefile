@@ -31,7 +31,7 @@ build: $(STAMP)
 	  > log/colcon-build.txt 2>&1 || { cat log/colcon-build.txt; exit 1; }
 
 run: build
-	ROS_DOMAIN_ID=$(RUN_DOMAIN) $(VPY) -m rot_convert.run_demo
+	ROS_DOMAIN_ID=$(RUN_DOMAIN) $(VPY) -m rot_convert.demo.run
 
 test: build
 	$(VPY) -m pytest $(PYTEST_ARGS)

@@ -118,7 +118,7 @@ def test_readme_says_where_colcon_comes_from() -> None:
 
 
 def test_readme_documents_every_monitor_parameter(ros_context: Any) -> None:
-    from rot_convert.monitor import Monitor
+    from rot_convert.demo.monitor import Monitor
 
     node = Monitor(out=io.StringIO(), context=ros_context)
     try:

@@ -28,22 +28,22 @@ from hypothesis import settings
 from hypothesis import strategies as st
 import pytest
 from rclpy.parameter import Parameter
-from rot_convert import run_demo
 from rot_convert.cli.display import fit
 from rot_convert.cli.display import fixed
 from rot_convert.cli.display import no_negative_zero
 from rot_convert.cli.display import number
 from rot_convert.cli.display import relative_time
-from rot_convert.monitor import format_diagnostics
-from rot_convert.monitor import format_live_line
-from rot_convert.monitor import format_singularity
-from rot_convert.monitor import KindThrottle
-from rot_convert.monitor import message_kind
-from rot_convert.monitor import MISSING_AFTER
-from rot_convert.monitor import missing_line
-from rot_convert.monitor import Monitor
-from rot_convert.monitor import status_names
-from rot_convert.monitor import usage
+from rot_convert.demo import run as run_demo
+from rot_convert.demo.monitor import format_diagnostics
+from rot_convert.demo.monitor import format_live_line
+from rot_convert.demo.monitor import format_singularity
+from rot_convert.demo.monitor import KindThrottle
+from rot_convert.demo.monitor import message_kind
+from rot_convert.demo.monitor import MISSING_AFTER
+from rot_convert.demo.monitor import missing_line
+from rot_convert.demo.monitor import Monitor
+from rot_convert.demo.monitor import status_names
+from rot_convert.demo.monitor import usage
 from rot_convert.node.messages import LEVEL_BYTES
 from std_msgs.msg import Header
 from support.ros import executable
@@ -615,7 +615,7 @@ def test_run_demo_output(ros_domain: int, tmp_path: Path) -> None:
             pytest.fail(f'{executable(name)} not found: run `make build` first')
     # What `make run` runs.
     process = RosProcess(
-        [sys.executable, '-m', 'rot_convert.run_demo', '--install-base', str(INSTALL_BASE)],
+        [sys.executable, '-m', 'rot_convert.demo.run', '--install-base', str(INSTALL_BASE)],
         ros_env(ros_domain), tmp_path / 'run_demo.log')
 
     def two_passes() -> bool:
@@ -667,7 +667,7 @@ def test_make_run_is_run_demo() -> None:
     result = subprocess.run(['make', '-n', 'run'], cwd=ROOT, capture_output=True, text=True,
                             timeout=60)
     assert result.returncode == 0, result.stderr
-    assert '-m rot_convert.run_demo' in result.stdout
+    assert '-m rot_convert.demo.run' in result.stdout
 
 
 def test_readme_monitor_line_beside_a_renamed_converter(

@@ -22,7 +22,7 @@ of at most 100 columns, each event once, with times in seconds since the demo st
   INFO line: monitor prints the security with the converter's other settings, once and
   again when they change.
 
-Usage: ``python -m rot_convert.run_demo [--install-base install] [--input-type quaternion]
+Usage: ``python -m rot_convert.demo.run [--install-base install] [--input-type quaternion]
 [--rate 20] [--bad-input-every 97]``.
 """
 
