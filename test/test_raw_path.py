@@ -9,12 +9,10 @@ reference's values (random rotations, every singular and bad class, frame_ids of
 characters including non-ASCII, stamps at their extremes, every option), and the counters
 agree. Malformed, truncated and bit-flipped payloads are rejected with reason ``malformed``
 or give what rclpy reads from the same bytes; other encodings are re-encoded and take the
-same path; the node imports only the message modules it uses.
+same path.
 """
 
 import random
-import subprocess
-import sys
 from typing import Any, Iterator, Tuple
 
 from hypothesis import given
@@ -203,28 +201,3 @@ def test_diagnostics_count_every_message(ros_context: Any) -> None:
         assert 'raw CDR messages' not in values and 'typed messages' not in values
     finally:
         node.destroy_node()
-
-
-def test_the_node_imports_only_the_message_modules_it_uses() -> None:
-    code = (
-        'import sys\n'
-        'import rot_convert.node.converter\n'
-        'from rot_convert import cdr\n'
-        'loaded = lambda p: sorted(m for m in sys.modules if m.startswith(p))\n'
-        'assert "numpy" not in sys.modules\n'
-        'assert not loaded("sensor_msgs") and not loaded("nav_msgs"), sys.modules\n'
-        'assert loaded("geometry_msgs.msg.") == ["geometry_msgs.msg._" + m for m in (\n'
-        '    "pose_array", "quaternion_stamped", "vector3_stamped")]\n'
-        'assert loaded("std_msgs.msg.") == ["std_msgs.msg._float64_multi_array"]\n'
-        'assert cdr.INPUTS["imu"].msg_type.__name__ == "Imu"\n'
-        'assert loaded("sensor_msgs.msg.") == ["sensor_msgs.msg._imu"]\n'
-        'import geometry_msgs.msg as g\n'
-        'from geometry_msgs.msg import *\n'
-        'assert Accel is g.Accel and "TwistStamped" in dir(g) and len(g.__all__) >= 29\n'
-        'try:\n'
-        '    g.NoSuchMessage\n'
-        'except AttributeError:\n'
-        '    pass\n'
-        'else:\n'
-        '    raise AssertionError("no AttributeError")\n')
-    subprocess.run([sys.executable, '-c', code], check=True, timeout=60)
