@@ -18,8 +18,8 @@ from typing import Any, Dict, List, Tuple
 import numpy as np
 import pytest
 from rot_convert import cdr
-from rot_convert.bag import command
 from rot_convert.cdr import MESSAGE_TYPES
+from rot_convert.cli.bag import command
 from rot_convert.core.errors import RotationError
 from rot_convert.core.quaternion import quaternion_from_xyzw
 from rot_convert.core.report import Level
@@ -607,7 +607,7 @@ class Block(importlib.abc.MetaPathFinder):
             raise ImportError('blocked by the test: ' + name)
 sys.meta_path.insert(0, Block())
 sys.argv = ['rot-convert'] + sys.argv[1:]
-from rot_convert.cli import main
+from rot_convert.cli.command import main
 try:
     main()
 finally:
@@ -626,8 +626,9 @@ def test_runs_with_rclpy_unimportable(tmp_path: Path, samples: Any) -> None:
 
 
 def test_node_and_plain_cli_do_not_import_rosbags_or_matplotlib() -> None:
-    code = ('import sys, rot_convert.cli, rot_convert.pipeline.status, rot_convert.core.stream\n'
-            'try:\n    import rot_convert.converter\nexcept ImportError:\n    pass\n'
+    code = ('import sys, rot_convert.cli.command, rot_convert.pipeline.status\n'
+            'import rot_convert.core.stream\n'
+            'try:\n    import rot_convert.node.converter\nexcept ImportError:\n    pass\n'
             'print([m for m in sys.modules if m.split(".")[0] in ("rosbags", "matplotlib")])')
     result = subprocess.run([sys.executable, '-c', code], capture_output=True, text=True,
                             cwd=ROOT, timeout=60)
@@ -663,7 +664,7 @@ def test_progress_bar_only_on_a_terminal(small_bag: Path, tmp_path: Path) -> Non
 
 
 def test_input_types_table_matches_the_node() -> None:
-    messages = pytest.importorskip('rot_convert.messages')
+    messages = pytest.importorskip('rot_convert.node.messages')
     for input_type in cdr.NODE_INPUT_TYPES:
         spec = cdr.INPUTS[input_type]
         assert MESSAGE_TYPES[input_type] == messages.ros_type_name(spec.msg_type)
@@ -672,7 +673,7 @@ def test_input_types_table_matches_the_node() -> None:
 def test_lean_writer_writes_the_bytes_rosbags_writes(tmp_path: Path, samples: Any) -> None:
     from rosbags.rosbag2 import StoragePlugin
     from rosbags.rosbag2 import Writer
-    from rot_convert.bag.writer import BagWriter
+    from rot_convert.cli.bag.writer import BagWriter
 
     entries = [(k * 1000 + 7 * (k % 3), serialize(m, 'sensor_msgs/msg/Imu'))
                for k, m in enumerate(samples['/imu'][1] * 200)]

@@ -14,7 +14,7 @@ import subprocess
 from typing import Any, Iterator, List, Tuple
 
 import pytest
-from rot_convert.params import ALL_INPUT_TYPES
+from rot_convert.node.params import ALL_INPUT_TYPES
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -118,7 +118,7 @@ def test_readme_says_where_colcon_comes_from() -> None:
 
 
 def test_readme_documents_every_monitor_parameter(ros_context: Any) -> None:
-    from rot_convert.monitor import Monitor
+    from rot_convert.demo.monitor import Monitor
 
     node = Monitor(out=io.StringIO(), context=ros_context)
     try:

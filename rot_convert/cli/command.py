@@ -8,7 +8,7 @@ Usage::
     rot-convert [options] axis_angle RX RY RZ
     rot-convert [options] matrix R11 R12 R13 R21 R22 R23 R31 R32 R33
     rot-convert [options] --stdin [KIND]
-    rot-convert bag INPUT OUTPUT [options]    (see rot_convert.bag.command)
+    rot-convert bag INPUT OUTPUT [options]    (see rot_convert.cli.bag.command)
 
 Quaternions are written x, y, z, w here, as in ROS messages; the core works with w, x, y, z
 (:func:`rot_convert.core.quaternion.quaternion_from_xyzw` and its inverse reorder them).
@@ -22,6 +22,9 @@ import sys
 from typing import List, Optional, Sequence, TextIO
 
 from rot_convert import __version__
+from rot_convert.cli.display import fit
+from rot_convert.cli.display import no_negative_zero
+from rot_convert.cli.display import number
 from rot_convert.core.convert import Conversion
 from rot_convert.core.convert import CONVERTERS
 from rot_convert.core.errors import RotationError
@@ -35,9 +38,6 @@ from rot_convert.core.frames import IDENTITY_CORRECTION
 from rot_convert.core.quaternion import quaternion_from_xyzw
 from rot_convert.core.quaternion import xyzw_from_quaternion
 from rot_convert.core.report import SingularityReport
-from rot_convert.display import fit
-from rot_convert.display import no_negative_zero
-from rot_convert.display import number
 from rot_convert.pipeline.status import in_ros_order
 
 USAGE = """\
@@ -248,7 +248,7 @@ def as_json(
     Lay out one conversion as the documented JSON object (quaternion x, y, z, w).
 
     A zero is written ``0.0``, never ``-0.0`` (no value changes, see
-    :func:`rot_convert.display.no_negative_zero`).
+    :func:`rot_convert.cli.display.no_negative_zero`).
     """
     angles = [math.degrees(a) if degrees else float(a) for a in euler]
     return no_negative_zero({
@@ -409,7 +409,7 @@ def run(
 ) -> int:
     """Run the command with explicit streams; return the exit status."""
     if list(argv[:1]) == ['bag']:     # rot-convert bag ...: recorded data (rosbags, no ROS)
-        from rot_convert.bag.command import run as run_bag
+        from rot_convert.cli.bag.command import run as run_bag
         return run_bag(argv[1:], stdout, stderr)
     try:
         opts = parse_arguments(argv)
