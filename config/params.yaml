@@ -4,6 +4,9 @@
 # `/**:` applies to any node name; key by node name (e.g. `rot_convert:`) to target one.
 /**:
   ros__parameters:
+    # several inputs in one node (read-only; see multi_input.yaml): each name N subscribes to
+    # the topic N, needs N.input_type and publishes under ~/N/
+    # inputs: [front_imu, odom]
     # message type of the relative topic `input` (read-only): quaternion, imu, pose,
     # pose_with_covariance, odometry, transform, euler, axis_angle, matrix, pose_array
     input_type: quaternion

@@ -157,9 +157,15 @@ def _descriptor(description: str, type_: int, *, read_only: bool = False,
 _STRING = ParameterType.PARAMETER_STRING
 _DOUBLE = ParameterType.PARAMETER_DOUBLE
 _INTEGER = ParameterType.PARAMETER_INTEGER
+_STRING_ARRAY = ParameterType.PARAMETER_STRING_ARRAY
 
 #: name: (default, descriptor). Every parameter of the node, in the order of the README.
 PARAMETERS = {
+    'inputs': ([], _descriptor(
+        'names of several inputs in this node: input N subscribes to the relative topic N '
+        '(type N.input_type, required), publishes under ~/N/ and has its own N.<parameter> '
+        'for every conversion parameter; empty: the one topic input', _STRING_ARRAY,
+        read_only=True, constraints='names of letters, digits and _, each once')),
     'input_type': ('quaternion', _descriptor(
         'message type of the input topic', _STRING, read_only=True,
         constraints='one of ' + ', '.join(ALL_INPUT_TYPES))),
@@ -176,7 +182,7 @@ PARAMETERS = {
         'keep each Euler angle continuous between messages instead of wrapping at +-pi',
         ParameterType.PARAMETER_BOOL)),
     'outputs': (['quaternion', 'euler', 'axis_angle'], _descriptor(
-        'output topics to publish', ParameterType.PARAMETER_STRING_ARRAY,
+        'output topics to publish', _STRING_ARRAY,
         constraints='a list of ' + ', '.join(OUTPUT_NAMES))),
     'gimbal_warn_margin_deg': (1.0, _descriptor(
         'WARN when the middle Euler angle is closer than this to its singular value (deg)',
@@ -252,6 +258,81 @@ FIXED_SETTINGS_PARAMETERS = ('input_type', 'input_world_frame', 'input_body_fram
 #: The parameters that the settings object is built from.
 SETTINGS_PARAMETERS = RUNTIME_PARAMETERS + FIXED_SETTINGS_PARAMETERS
 
+#: The parameters that stay node-wide with ``inputs`` set; every other one is per input.
+NODE_WIDE_PARAMETERS = ('inputs', 'output_qos', 'output_qos_depth', 'diagnostics_period',
+                        'executor')
+
+#: The parameters each input N of ``inputs`` has its own ``N.<name>`` of.
+PER_INPUT_PARAMETERS = tuple(name for name in PARAMETERS if name not in NODE_WIDE_PARAMETERS)
+
+#: What an input name may be: a relative topic name of one token.
+_INPUT_NAME = re.compile(r'[A-Za-z][A-Za-z0-9_]*')
+
+
+def base_name(name: str) -> str:
+    """Return the parameter of the table that ``name`` (``N.<parameter>`` or one) sets."""
+    prefix, dot, base = name.rpartition('.')
+    return base if dot and prefix and base in PER_INPUT_PARAMETERS else name
+
+
+def per_input_descriptor(input_name: str, name: str) -> ParameterDescriptor:
+    """Return the descriptor of ``<input_name>.<name>``: what it overrides, for which input."""
+    descriptor = PARAMETERS[name][1]
+    if name == 'input_type':
+        description = (f'message type of the topic {input_name} of input {input_name} '
+                       '(required with inputs)')
+    else:
+        description = (f'{name} of input {input_name} only: {descriptor.description}; '
+                       f'defaults to the node-wide {name}')
+    return ParameterDescriptor(
+        description=description, type=descriptor.type, read_only=descriptor.read_only,
+        additional_constraints=descriptor.additional_constraints,
+        floating_point_range=descriptor.floating_point_range,
+        integer_range=descriptor.integer_range)
+
+
+def input_values(values: Dict[str, Any], input_name: str) -> Dict[str, Any]:
+    """
+    Return the values of input ``input_name`` by base name: its own, else the node-wide ones.
+
+    ``values`` holds node-wide names and ``N.<name>`` names; a value missing from both takes
+    its default.
+    """
+    out = {name: values.get(name, default) for name, (default, _) in PARAMETERS.items()}
+    prefix = input_name + '.'
+    for name, value in values.items():
+        if name.startswith(prefix) and name[len(prefix):] in PER_INPUT_PARAMETERS:
+            out[name[len(prefix):]] = value
+    return out
+
+
+def known_parameter(name: str, inputs: Sequence[str]) -> bool:
+    """Return True if ``name`` is a parameter of a node with these ``inputs``."""
+    if name in PARAMETERS:
+        return True
+    prefix, dot, base = name.rpartition('.')
+    return bool(dot) and prefix in inputs and base in PER_INPUT_PARAMETERS
+
+
+def check_inputs(values: Dict[str, Any]) -> List[str]:
+    """
+    Return the names of ``inputs`` in ``values``, or raise if one has no ``N.input_type``.
+
+    Each settings of an input (its own values over the node-wide ones) is checked too, and
+    its error names the input.
+    """
+    inputs = list(values.get('inputs') or [])
+    for input_name in inputs:
+        if f'{input_name}.input_type' not in values:
+            raise ConfigurationError(
+                f'{input_name}.input_type: missing; each name of inputs needs its input_type, '
+                f'one of {", ".join(ALL_INPUT_TYPES)}')
+        try:
+            settings_from_values(input_values(values, input_name))
+        except ConfigurationError as error:
+            raise ConfigurationError(f'input {input_name}: {error}') from None
+    return inputs
+
 
 #: The accepted values of the parameters that take one of a few words.
 CHOICES = {
@@ -277,6 +358,9 @@ def expected_value(name: str) -> str:
         return 'a list of ' + ', '.join(OUTPUT_NAMES) + ' (imu for Imu input only; one or more)'
     if name == 'mounting_rpy_deg':
         return 'a list of 3 finite numbers: roll, pitch, yaw in degrees'
+    if name == 'inputs':
+        return ('a list of distinct names of letters, digits and _ (starting with a letter), '
+                'each a relative topic')
     if descriptor.type == _DOUBLE:
         r = descriptor.floating_point_range[0]
         return f'a number from {r.from_value:g} to {r.to_value:g}'
@@ -296,10 +380,15 @@ def check_value(name: str, value: Any, where: str = '') -> Any:
     ROS user writes ``-p diagnostics_period:=5``. The error names the parameter, the value
     given (and ``where`` it came from) and what is expected, in one line.
     """
-    descriptor = PARAMETERS[name][1]
+    base = base_name(name)
+    descriptor = PARAMETERS[base][1]
     kind = descriptor.type
     ok = True
-    if kind == _DOUBLE:
+    if base == 'inputs':
+        ok = (isinstance(value, (list, tuple)) and all(
+            isinstance(v, str) and _INPUT_NAME.fullmatch(v) for v in value)
+            and len(set(value)) == len(value))
+    elif kind == _DOUBLE:
         if isinstance(value, int) and not isinstance(value, bool):
             value = float(value)
         r = descriptor.floating_point_range[0]
@@ -318,17 +407,17 @@ def check_value(name: str, value: Any, where: str = '') -> Any:
                       and math.isfinite(v) for v in value))
         if ok:
             value = [float(v) for v in value]
-    elif kind == ParameterType.PARAMETER_STRING_ARRAY:
-        # outputs, the only list: an empty one is refused, as a node that converts every
+    elif kind == _STRING_ARRAY:
+        # outputs, the other list: an empty one is refused, as a node that converts every
         # message and publishes none of it is a mistake (singularity reports are no output).
         ok = (isinstance(value, (list, tuple)) and len(value) > 0
               and all(isinstance(v, str) for v in value)
               and all(v in OUTPUT_NAMES for v in value))
     else:
         ok = isinstance(value, str)
-        if ok and name in CHOICES:
-            ok = value in CHOICES[name]
-        elif ok and name == 'euler_sequence':
+        if ok and base in CHOICES:
+            ok = value in CHOICES[base]
+        elif ok and base == 'euler_sequence':
             try:
                 parse_sequence(value)
             except RotationError:
@@ -336,7 +425,7 @@ def check_value(name: str, value: Any, where: str = '') -> Any:
     if not ok:
         source = f' ({where})' if where else ''
         raise ConfigurationError(
-            f'{name}: got {_show(value)}{source}; expected {expected_value(name)}')
+            f'{name}: got {_show(value)}{source}; expected {expected_value(base)}')
     return value
 
 
@@ -355,10 +444,14 @@ def check_start_up(values: Dict[str, Any]) -> Dict[str, Any]:
 
     :raises ConfigurationError: for the first value the node cannot run with.
     """
+    inputs = check_value('inputs', values.get('inputs') or [])
     checked = {name: check_value(name, value) for name, value in values.items()
-               if name in PARAMETERS}
-    settings_from_values({name: checked.get(name, PARAMETERS[name][0])
-                          for name in SETTINGS_PARAMETERS})
+               if known_parameter(name, inputs)}
+    if inputs:
+        check_inputs(checked)
+    else:
+        settings_from_values({name: checked.get(name, PARAMETERS[name][0])
+                              for name in SETTINGS_PARAMETERS})
     return checked
 
 
@@ -436,9 +529,21 @@ def _file_sources(path: str, fqn: str) -> List[ParameterSource]:
         if not isinstance(entry, dict) or not isinstance(entry.get('ros__parameters'), dict):
             raise ConfigurationError(
                 f'params file {path}: {key} has no ros__parameters mapping')
-        for name, value in entry['ros__parameters'].items():
-            sources.append(ParameterSource(where, str(name), value))
+        for name, value in _flatten(entry['ros__parameters']):
+            sources.append(ParameterSource(where, name, value))
     return sources
+
+
+def _flatten(mapping: Dict[Any, Any], prefix: str = '') -> List[Tuple[str, Any]]:
+    """Return (dotted name, value) of a parameters mapping: a nested mapping is a prefix."""
+    out = []
+    for key, value in mapping.items():
+        name = prefix + str(key)
+        if isinstance(value, dict):
+            out.extend(_flatten(value, name + '.'))
+        else:
+            out.append((name, value))
+    return out
 
 
 def parameter_sources(argv: Sequence[str], node_name: str = 'rot_convert'
@@ -497,8 +602,13 @@ def check_command_line(argv: Sequence[str], node_name: str = 'rot_convert'
     warnings = []
     explicit: Dict[str, Tuple[ParameterSource, Any]] = {}   # the last -p of each name
     final: Dict[str, Any] = {}
-    for source in parameter_sources(argv, node_name):
-        if source.name not in PARAMETERS:
+    sources = parameter_sources(argv, node_name)
+    inputs: List[str] = []
+    for source in sources:
+        if source.name == 'inputs':
+            inputs = check_value('inputs', source.value, source.where)
+    for source in sources:
+        if not known_parameter(source.name, inputs):
             if source.name != 'use_sim_time' and not source.name.startswith('qos_overrides'):
                 warnings.append(
                     f'{source.name} ({source.where}) is not a parameter of this node; '

@@ -2,6 +2,9 @@
 
 #: (parameter, bad value as YAML text, the words the error must contain).
 BAD_VALUES = [
+    ('inputs', '[imu, imu]', 'a list of distinct names'),
+    ('inputs', '[front/imu]', 'letters, digits and _'),
+    ('inputs', 'imu', 'a list of distinct names'),
     ('input_type', 'foo', 'one of quaternion, imu'),
     ('input_type', '5', 'one of quaternion'),
     ('euler_sequence', 'xyy', '24 Euler sequences'),
