@@ -24,7 +24,7 @@ import signal
 import statistics
 import subprocess
 import time
-from typing import Dict, List
+from typing import Dict, List, Sequence
 
 import pytest
 from scipy.spatial.transform import Rotation
@@ -78,11 +78,13 @@ class Publisher:
     """The numbered-stream publisher script in its own process group."""
 
     def __init__(self, domain: int, log: Path, topic: str, rate: float, duration: float,
-                 start: int = 0, keep_all: bool = True, qos: str = 'reliable') -> None:
+                 start: int = 0, keep_all: bool = True, qos: str = 'reliable',
+                 extra: Sequence[str] = (), nice: int = 0) -> None:
         self.log = log
-        args = python_script('reliability_publisher.py') + [
+        args = (['nice', '-n', str(nice)] if nice else []) + python_script(
+            'reliability_publisher.py') + [
             '--topic', topic, '--rate', str(rate), '--duration', str(duration),
-            '--start', str(start), '--qos', qos]
+            '--start', str(start), '--qos', qos, *extra]
         if keep_all:
             args.append('--keep-all')
         self._out = open(log, 'w')

@@ -80,9 +80,16 @@ class Updater:
         """Return the publishing period in seconds."""
         return self._period
 
-    def add(self, name: str, task: Callable[[TaskStatus], None]) -> None:
-        """Register a task that fills the status called ``name`` each period."""
-        self._tasks.append((name, task))
+    def add(self, name: str, task: Callable[[TaskStatus], None],
+            hardware_id: Optional[str] = None) -> None:
+        """
+        Register a task that fills the status called ``name`` each period.
+
+        ``hardware_id`` is the status's own (an input topic of a converter with several);
+        None takes the updater's.
+        """
+        self._tasks.append((name, task, self._hardware_id if hardware_id is None
+                            else hardware_id))
 
     def set_period(self, period: float) -> None:
         """
@@ -101,8 +108,8 @@ class Updater:
         """Run every task and publish their statuses now."""
         array = DiagnosticArray()
         array.header.stamp = self._node.get_clock().now().to_msg()
-        for name, task in self._tasks:
-            status = TaskStatus(name, self._hardware_id)
+        for name, task, hardware_id in self._tasks:
+            status = TaskStatus(name, hardware_id)
             task(status)
             array.status.append(status.to_msg())
         self._publisher.publish(array)

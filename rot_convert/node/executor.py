@@ -15,8 +15,9 @@ the wait itself needs:
 
 * one ``rcl`` wait set, sized for the node's subscriptions, timers, services and QoS
   events, refilled before each wait from handles gathered when the entities last changed;
-* a ready subscription is drained: up to :data:`DRAIN_LIMIT` messages (at most its history
-  depth) per wake, each passed straight to the callback;
+* every ready subscription is drained in turn: up to :data:`DRAIN_LIMIT` messages (at most its
+  depth) per wake, each passed straight to the callback, so an input flooded past what the
+  node converts delays the others by one bounded drain a wake and never starves them;
 * timers, services (the parameter services) and QoS events are run as rclpy's executor runs
   them: ``call_timer`` then the callback; take the request, call back, send the response;
   take the event, call back;

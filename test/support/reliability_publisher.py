@@ -5,11 +5,13 @@ Each message's ``header.frame_id`` is its index, so a sink can tell lost, duplic
 reordered messages apart. Usage::
 
     python reliability_publisher.py --topic /load/input --rate 1000 --duration 60 \
-        [--start 0] [--qos reliable|best_effort] [--depth 1000] [--keep-all]
+        [--start 0] [--qos reliable|best_effort] [--depth 1000] [--keep-all] [--stamp-wall]
 
 It waits (bounded) for a subscriber, prints ``publishing`` and, at the end, ``sent N``.
 SIGINT and SIGTERM end it early, still printing ``sent N``. The rotation of message ``i``
-is :func:`quaternion_of` ``(i)``, so a sink can check every value.
+is :func:`quaternion_of` ``(i)``, so a sink can check every value. With ``--stamp-wall`` the
+header stamp is the wall time of publication (a sink on the same machine measures latency),
+and the rate 0 publishes as fast as it can.
 """
 
 import argparse
@@ -39,6 +41,7 @@ def main() -> int:
     parser.add_argument('--depth', type=int, default=1000)
     parser.add_argument('--keep-all', action='store_true')
     parser.add_argument('--match-timeout', type=float, default=20.0)
+    parser.add_argument('--stamp-wall', action='store_true')
     args = parser.parse_args()
 
     import rclpy
@@ -59,19 +62,24 @@ def main() -> int:
             time.sleep(0.01)
         time.sleep(0.2)   # let the subscriber's side of discovery finish as well
         print('publishing', flush=True)
-        period = 1.0 / args.rate
-        total = int(round(args.rate * args.duration))
+        period = 1.0 / args.rate if args.rate > 0.0 else 0.0
+        total = int(round(args.rate * args.duration)) if period else None
         start = time.monotonic()
+        end = start + args.duration
         msg = QuaternionStamped()
-        while sent < total and not stop:
+        while (sent < total if total is not None else time.monotonic() < end) and not stop:
             due = start + sent * period
             delay = due - time.monotonic()
             if delay > 0.0:
                 time.sleep(delay)
             index = args.start + sent
             msg.header.frame_id = str(index)
-            msg.header.stamp.sec = index // 1000
-            msg.header.stamp.nanosec = (index % 1000) * 1_000_000
+            if args.stamp_wall:
+                now = time.time_ns()
+                msg.header.stamp.sec, msg.header.stamp.nanosec = divmod(now, 1_000_000_000)
+            else:
+                msg.header.stamp.sec = index // 1000
+                msg.header.stamp.nanosec = (index % 1000) * 1_000_000
             q = msg.quaternion
             q.x, q.y, q.z, q.w = quaternion_of(index)
             publisher.publish(msg)
