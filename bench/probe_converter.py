@@ -40,7 +40,9 @@ class ProbeConverter(ConverterNode):
     def __init__(self) -> None:
         super().__init__()
         self._times: List[Tuple[int, ...]] = []
-        self._relay = raw3_callback(self._pub_quaternion, self._pub_euler, self._pub_axis_angle)
+        publishers = self._topics.publishers
+        self._relay = raw3_callback(
+            publishers['quaternion'], publishers['euler'], publishers['axis_angle'])
 
     def on_raw(self, data: bytes) -> None:
         """Time the steps (``steps``) or relay the input (``relay``)."""
@@ -58,11 +60,12 @@ class ProbeConverter(ConverterNode):
         prefix = cdr.stamped_prefix(reading.header)
         e = euler_in_unit(conversion.euler, self._settings.stream.angle_unit)
         r = conversion.rotation_vector
+        publishers = self._topics.publishers
         payloads = (
-            (self._pub_quaternion, cdr.quaternion_stamped(
+            (publishers['quaternion'], cdr.quaternion_stamped(
                 prefix, *xyzw_from_quaternion(conversion.quaternion))),
-            (self._pub_euler, cdr.vector3_stamped(prefix, e[0], e[1], e[2])),
-            (self._pub_axis_angle, cdr.vector3_stamped(prefix, r[0], r[1], r[2])))
+            (publishers['euler'], cdr.vector3_stamped(prefix, e[0], e[1], e[2])),
+            (publishers['axis_angle'], cdr.vector3_stamped(prefix, r[0], r[1], r[2])))
         t4 = perf_counter_ns()
         for publisher, payload in payloads:
             publisher.handle.publish_raw(payload)

@@ -18,29 +18,20 @@ little-endian plain CDR is re-encoded by rclpy first; bytes that are no serializ
 of the input type are rejected with reason ``malformed``. :meth:`ConverterNode.handle_bytes`
 returns what a message publishes, so tests drive the node without DDS.
 Parameters (:mod:`rot_convert.node.params`) are validated in an on-set callback and applied in
-a post-set callback that swaps one immutable settings object; spinning and QoS are in
-:mod:`rot_convert.node.runtime`.
+a post-set callback that swaps one immutable settings object. The topics are created in
+:mod:`rot_convert.node.topics`, their QoS events handled in :mod:`rot_convert.node.qos_events`,
+spinning and QoS profiles are in :mod:`rot_convert.node.runtime`, ``--help`` in
+:mod:`rot_convert.node.usage`.
 """
 
 import copy
 import sys
-import textwrap
 import time
 from typing import Any, Dict, List, Optional, Sequence
 
-from diagnostic_msgs.msg import DiagnosticArray
-from geometry_msgs.msg import PoseArray
-from geometry_msgs.msg import QuaternionStamped
-from geometry_msgs.msg import Vector3Stamped
 from rcl_interfaces.msg import SetParametersResult
-from rclpy.event_handler import PublisherEventCallbacks
-from rclpy.event_handler import QoSMessageLostInfo
-from rclpy.event_handler import QoSOfferedIncompatibleQoSInfo
-from rclpy.event_handler import QoSRequestedIncompatibleQoSInfo
-from rclpy.event_handler import SubscriptionEventCallbacks
 from rclpy.node import Node
 from rclpy.parameter import Parameter
-from rclpy.qos import qos_policy_name_from_kind
 from rot_convert.cdr.inputs import BATCH_INPUT_TYPES
 from rot_convert.cdr.inputs import INPUTS
 from rot_convert.cdr.reencode import reencode
@@ -55,21 +46,21 @@ from rot_convert.node.graph import GraphWatch
 from rot_convert.node.params import check_command_line
 from rot_convert.node.params import check_start_up
 from rot_convert.node.params import ConfigurationError
-from rot_convert.node.params import expected_value
 from rot_convert.node.params import OUTPUT_NAMES
 from rot_convert.node.params import PARAMETERS
 from rot_convert.node.params import settings_from_values
 from rot_convert.node.params import SETTINGS_PARAMETERS
+from rot_convert.node.qos_events import QosEvents
 from rot_convert.node.runtime import check_rclpy
 from rot_convert.node.runtime import print_help
-from rot_convert.node.runtime import qos_profile
 from rot_convert.node.runtime import security_mode
 from rot_convert.node.runtime import spin_node
 from rot_convert.node.runtime import wants_help
+from rot_convert.node.topics import create_topics
+from rot_convert.node.usage import usage
 from rot_convert.pipeline.pose_array import ArrayPipeline
 from rot_convert.pipeline.single import Published
 from rot_convert.pipeline.single import SinglePipeline
-from std_msgs.msg import Float64MultiArray
 
 #: Seconds between two log lines of the same reject reason.
 REJECT_LOG_PERIOD = 1.0
@@ -96,9 +87,11 @@ class ConverterNode(Node):
         self._counters = ConversionCounters()
         self._last_reject_log: Dict[str, float] = {}
         self._suppressed: Dict[str, int] = {}
-        self._create_topics()
+        self._topics = create_topics(self, self._input_type, self.on_raw,
+                                     QosEvents(self._counters, self.get_logger()))
+        self._subscription = self._topics.subscription
         self._pipeline = self._create_pipeline()
-        self._graph = GraphWatch(self, self._subscription, self._outputs)
+        self._graph = GraphWatch(self, self._subscription, list(self._topics.publishers.values()))
 
         self._rate = RateMeter(self.get_clock())
         self._updater = Updater(self, self._settings.diagnostics_period,
@@ -132,48 +125,6 @@ class ConverterNode(Node):
         for name, (default, descriptor) in PARAMETERS.items():
             self.declare_parameter(name, default, copy.deepcopy(descriptor))
 
-    def _create_topics(self) -> None:
-        """Create the subscription and every output publisher, enabled or not."""
-        input_qos = qos_profile(
-            self.get_parameter('input_qos').value, self.get_parameter('input_qos_depth').value)
-        output_qos = qos_profile(
-            self.get_parameter('output_qos').value,
-            self.get_parameter('output_qos_depth').value)
-        events = PublisherEventCallbacks(incompatible_qos=self.on_output_incompatible_qos)
-
-        self._outputs: List[Any] = []
-
-        def publisher(msg_type: type, topic: str) -> Any:
-            created = self.create_publisher(msg_type, topic, output_qos, event_callbacks=events)
-            self._outputs.append(created)
-            return created
-
-        # Every output of the mode is created up front, so that the topic graph does not
-        # change when ``outputs`` changes; the other mode's outputs are never advertised.
-        if self._batch:
-            self._pub_quaternions = publisher(PoseArray, '~/quaternions')
-            self._pub_euler_array = publisher(Float64MultiArray, '~/euler_array')
-            self._pub_axis_angle_array = publisher(Float64MultiArray, '~/axis_angle_array')
-        else:
-            self._pub_quaternion = publisher(QuaternionStamped, '~/quaternion')
-            self._pub_euler = publisher(Vector3Stamped, '~/euler')
-            self._pub_axis_angle = publisher(Vector3Stamped, '~/axis_angle')
-            self._pub_matrix = publisher(Float64MultiArray, '~/matrix')
-        if self._input_type == 'imu':
-            self._create_imu_output(publisher)
-        self._pub_singularity = publisher(DiagnosticArray, '~/singularity')
-        self._subscription = self.create_subscription(
-            self._spec.msg_type, 'input', self.on_raw, input_qos,
-            event_callbacks=SubscriptionEventCallbacks(
-                incompatible_qos=self.on_input_incompatible_qos,
-                message_lost=self.on_input_message_lost),
-            raw=True)
-
-    def _create_imu_output(self, publisher: Any) -> None:
-        """Create ``~/imu``, the whole Imu in ENU and the output body frame (Imu input)."""
-        from sensor_msgs.msg import Imu
-        self._pub_imu = publisher(Imu, '~/imu')
-
     def _create_pipeline(self) -> Any:
         """Return the pipeline of the input type, publishing to this node's publishers."""
         msg_type = self._spec.msg_type
@@ -182,17 +133,9 @@ class ConverterNode(Node):
                   'counts': self._counters, 'on_reject': self._log_reject,
                   'output_frame_id': self._settings.output_frame_id}
         if self._batch:
-            return ArrayPipeline(
-                {'quaternions': self._pub_quaternions, 'euler_array': self._pub_euler_array,
-                 'axis_angle_array': self._pub_axis_angle_array,
-                 'singularity': self._pub_singularity},
-                max_batch_size=self._max_batch_size, **common)
-        return SinglePipeline(
-            self._input_type,
-            {'quaternion': self._pub_quaternion, 'euler': self._pub_euler,
-             'axis_angle': self._pub_axis_angle, 'matrix': self._pub_matrix,
-             'imu': getattr(self, '_pub_imu', None), 'singularity': self._pub_singularity},
-            **common)
+            return ArrayPipeline(self._topics.publishers,
+                                 max_batch_size=self._max_batch_size, **common)
+        return SinglePipeline(self._input_type, self._topics.publishers, **common)
 
     # --- parameters ---------------------------------------------------------------------
 
@@ -228,28 +171,6 @@ class ConverterNode(Node):
             if value != before[name]:
                 self.get_logger().info(f'parameter {name} changed from {before[name]!r} to '
                                        f'{value!r}')
-
-    # --- QoS events ---------------------------------------------------------------------
-
-    def on_input_incompatible_qos(self, event: QoSRequestedIncompatibleQoSInfo) -> None:
-        """Count and log a publisher on ``input`` whose QoS does not match ours."""
-        self._counters.qos_event()
-        self.get_logger().warning(
-            f'input {self._subscription.topic_name}: a publisher offers incompatible QoS '
-            f'({qos_policy_name_from_kind(event.last_policy_kind)}); '
-            f'{event.total_count} so far')
-
-    def on_input_message_lost(self, event: QoSMessageLostInfo) -> None:
-        """Count input messages that the middleware reports lost before we took them."""
-        self._counters.lost_event(event.total_count_change)
-
-    def on_output_incompatible_qos(self, event: QoSOfferedIncompatibleQoSInfo) -> None:
-        """Count and log a subscriber of an output whose QoS does not match ours."""
-        self._counters.qos_event()
-        self.get_logger().warning(
-            'an output subscriber requests incompatible QoS '
-            f'({qos_policy_name_from_kind(event.last_policy_kind)}); '
-            f'{event.total_count} so far')
 
     # --- per message --------------------------------------------------------------------
 
@@ -325,49 +246,6 @@ class ConverterNode(Node):
         self._updater.destroy()
         self._graph.destroy()
         super().destroy_node()
-
-
-def usage() -> str:
-    """Return the ``converter --help`` text: what it does, topics, parameters, an example."""
-    lines = [
-        'usage: converter [-h] [--ros-args [-p NAME:=VALUE]... [--params-file FILE]',
-        '                 [-r input:=TOPIC] [-r __node:=NAME] [-r __ns:=NAMESPACE]]',
-        '',
-        'Subscribe to orientations on the topic `input` and republish them as a unit',
-        'quaternion, Euler angles and a rotation vector, with diagnostics near singularities.',
-        '',
-        'topics (with the default node name rot_convert):',
-        '  input                   subscribed; its type is chosen by input_type',
-        '  ~/quaternion            geometry_msgs/msg/QuaternionStamped',
-        '  ~/euler                 geometry_msgs/msg/Vector3Stamped (angles of euler_sequence)',
-        '  ~/axis_angle            geometry_msgs/msg/Vector3Stamped (rotation vector, rad)',
-        '  ~/matrix                std_msgs/msg/Float64MultiArray (when outputs has matrix)',
-        '  ~/imu                   sensor_msgs/msg/Imu in ENU and the output body frame',
-        '                          (input_type imu, when outputs has imu)',
-        '  ~/quaternions, ~/euler_array, ~/axis_angle_array   for input_type pose_array',
-        '  ~/singularity           diagnostic_msgs/msg/DiagnosticArray, inputs not OK',
-        '  /diagnostics            the status <node>: conversion with counts',
-        '',
-        'parameters (default):',
-    ]
-    for name, (default, descriptor) in PARAMETERS.items():
-        shown = ('[' + ', '.join(map(str, default)) + ']' if isinstance(default, list)
-                 else str(default))
-        flag = ', read-only' if descriptor.read_only else ''
-        lines.append(f'  {name} ({shown}{flag})')
-        lines.extend(textwrap.wrap(
-            f'{descriptor.description}; {expected_value(name)}', 88,
-            initial_indent=' ' * 6, subsequent_indent=' ' * 6))
-    lines += [
-        '',
-        'Parameter sources apply in command-line order: the later one wins.',
-        '',
-        'example:',
-        '  converter --ros-args --params-file install/rot_convert/share/rot_convert/config/'
-        'params.yaml \\',
-        '      -p input_type:=imu -r input:=/imu/data',
-    ]
-    return '\n'.join(lines)
 
 
 def main(args: Optional[List[str]] = None) -> None:

@@ -1,0 +1,53 @@
+"""
+The ``converter --help`` text, built from the parameter table so that it cannot drift.
+
+Printed by ``converter --help`` (or ``-h``) before rclpy starts, so it needs no DDS.
+"""
+
+import textwrap
+
+from rot_convert.node.params import expected_value
+from rot_convert.node.params import PARAMETERS
+
+
+def usage() -> str:
+    """Return the ``converter --help`` text: what it does, topics, parameters, an example."""
+    lines = [
+        'usage: converter [-h] [--ros-args [-p NAME:=VALUE]... [--params-file FILE]',
+        '                 [-r input:=TOPIC] [-r __node:=NAME] [-r __ns:=NAMESPACE]]',
+        '',
+        'Subscribe to orientations on the topic `input` and republish them as a unit',
+        'quaternion, Euler angles and a rotation vector, with diagnostics near singularities.',
+        '',
+        'topics (with the default node name rot_convert):',
+        '  input                   subscribed; its type is chosen by input_type',
+        '  ~/quaternion            geometry_msgs/msg/QuaternionStamped',
+        '  ~/euler                 geometry_msgs/msg/Vector3Stamped (angles of euler_sequence)',
+        '  ~/axis_angle            geometry_msgs/msg/Vector3Stamped (rotation vector, rad)',
+        '  ~/matrix                std_msgs/msg/Float64MultiArray (when outputs has matrix)',
+        '  ~/imu                   sensor_msgs/msg/Imu in ENU and the output body frame',
+        '                          (input_type imu, when outputs has imu)',
+        '  ~/quaternions, ~/euler_array, ~/axis_angle_array   for input_type pose_array',
+        '  ~/singularity           diagnostic_msgs/msg/DiagnosticArray, inputs not OK',
+        '  /diagnostics            the status <node>: conversion with counts',
+        '',
+        'parameters (default):',
+    ]
+    for name, (default, descriptor) in PARAMETERS.items():
+        shown = ('[' + ', '.join(map(str, default)) + ']' if isinstance(default, list)
+                 else str(default))
+        flag = ', read-only' if descriptor.read_only else ''
+        lines.append(f'  {name} ({shown}{flag})')
+        lines.extend(textwrap.wrap(
+            f'{descriptor.description}; {expected_value(name)}', 88,
+            initial_indent=' ' * 6, subsequent_indent=' ' * 6))
+    lines += [
+        '',
+        'Parameter sources apply in command-line order: the later one wins.',
+        '',
+        'example:',
+        '  converter --ros-args --params-file install/rot_convert/share/rot_convert/config/'
+        'params.yaml \\',
+        '      -p input_type:=imu -r input:=/imu/data',
+    ]
+    return '\n'.join(lines)
