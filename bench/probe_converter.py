@@ -40,6 +40,10 @@ class ProbeConverter(ConverterNode):
     def __init__(self) -> None:
         super().__init__()
         self._times: List[Tuple[int, ...]] = []
+        channel = self.channel()
+        self._topics, self._pipeline = channel.topics, channel.pipeline
+        self._counters, self._channel = channel.counters, channel
+        channel.subscription.callback = self.on_raw
         publishers = self._topics.publishers
         self._relay = raw3_callback(
             publishers['quaternion'], publishers['euler'], publishers['axis_angle'])
@@ -53,12 +57,12 @@ class ProbeConverter(ConverterNode):
         reading = self._pipeline._read(data)
         t1 = perf_counter_ns()
         conversion = self._pipeline.stream.convert(
-            quaternion_from_xyzw(reading.values), self._settings.stream)
+            quaternion_from_xyzw(reading.values), self._channel.settings.stream)
         t2 = perf_counter_ns()
         self._counters.record(conversion.report)
         t3 = perf_counter_ns()
         prefix = cdr.stamped_prefix(reading.header)
-        e = euler_in_unit(conversion.euler, self._settings.stream.angle_unit)
+        e = euler_in_unit(conversion.euler, self._channel.settings.stream.angle_unit)
         r = conversion.rotation_vector
         publishers = self._topics.publishers
         payloads = (

@@ -103,7 +103,7 @@ def test_messages_in_outputs_out(make: Callable[..., Any]) -> None:
         len(quaternions), len(eulers), len(rotation_vectors)) >= 5)
     assert [m.header.frame_id for m in quaternions] == [f'f{i}' for i in range(5)]
     assert all(m.quaternion.w == 1.0 for m in quaternions)
-    assert node._counters.converted == 5
+    assert node.channel().counters.converted == 5
 
 
 def test_parameter_services_answer(make: Callable[..., Any]) -> None:
@@ -139,7 +139,7 @@ def test_parameter_replies_while_messages_flow(make: Callable[..., Any]) -> None
         latencies.append(time.monotonic() - asked)
         assert future.done()
         assert future.result().values[0].string_value == 'quaternion'
-    assert harness.spin_until(lambda: node._counters.converted == sent)
+    assert harness.spin_until(lambda: node.channel().counters.converted == sent)
     # The bound is loose on a shared machine; the point is that replies do not wait for
     # the input to go quiet (it never did).
     assert max(latencies) < RARE_PERIOD + 2.0, latencies
@@ -160,7 +160,7 @@ def test_qos_event_reaches_the_node(make: Callable[..., Any]) -> None:
         QuaternionStamped, '/ws/rot_convert/quaternion', lambda _: None,
         QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
                    durability=DurabilityPolicy.TRANSIENT_LOCAL))
-    assert harness.spin_until(lambda: node._counters.qos_incompatible >= 1)
+    assert harness.spin_until(lambda: node.channel().counters.qos_incompatible >= 1)
 
 
 def test_one_wake_takes_at_most_the_drain_limit(make: Callable[..., Any]) -> None:
@@ -173,14 +173,36 @@ def test_one_wake_takes_at_most_the_drain_limit(make: Callable[..., Any]) -> Non
         publisher.publish(quaternion_msg(i))
     # Let every sample reach the converter's history without the converter taking any.
     deadline = time.monotonic() + TIMEOUT
-    while time.monotonic() < deadline and node._subscription.get_publisher_count() == 0:
+    while time.monotonic() < deadline and node.channel().subscription.get_publisher_count() == 0:
         executor.others.spin_once(timeout_sec=0.01)
     time.sleep(0.5)
-    before = node._counters.converted
+    before = node.channel().counters.converted
     executor.converter.spin_once(timeout_sec=1.0)
-    taken = node._counters.converted - before
+    taken = node.channel().counters.converted - before
     assert 0 < taken <= DRAIN_LIMIT
-    assert harness.spin_until(lambda: node._counters.converted == count)
+    assert harness.spin_until(lambda: node.channel().counters.converted == count)
+
+
+def test_one_wake_serves_every_input_with_a_bounded_drain(
+        make: Callable[..., Any]) -> None:
+    params = {'inputs': ['flood', 'steady'], 'flood.input_type': 'quaternion',
+              'steady.input_type': 'quaternion', 'flood.input_qos_depth': 1000,
+              'flood.input_qos': 'reliable', 'steady.input_qos': 'reliable'}
+    node, executor, harness = make(**params)
+    qos = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE)
+    flood = harness.publisher(QuaternionStamped, '/ws/flood', qos)
+    steady = harness.publisher(QuaternionStamped, '/ws/steady', qos)
+    harness.wait_matched()
+    count = DRAIN_LIMIT * 3
+    for i in range(count):
+        flood.publish(quaternion_msg(i))
+    steady.publish(quaternion_msg(0))
+    time.sleep(0.5)     # every sample in the converter's histories, none taken yet
+    executor.converter.spin_once(timeout_sec=1.0)
+    # The flooded input is served up to the drain limit, and the other in the same wake.
+    assert 0 < node.channel('flood').counters.converted <= DRAIN_LIMIT
+    assert node.channel('steady').counters.converted == 1
+    assert harness.spin_until(lambda: node.channel('flood').counters.converted == count)
 
 
 def test_entities_created_later_are_served(make: Callable[..., Any]) -> None:
@@ -319,8 +341,8 @@ def test_diagnostics_period_changes_while_messages_flow(
             set_and_wait(harness, spinner, client,
                          [Parameter('diagnostics_period', value=period)], busy)
             assert node._updater.period == period
-        assert harness.spin_until(lambda: node._counters.converted == sent), (
-            node._counters.converted, sent)
+        assert harness.spin_until(lambda: node.channel().counters.converted == sent), (
+            node.channel().counters.converted, sent)
         # The last period is the one in force: an hour, then 20 ms.
         set_and_wait(harness, spinner, client,
                      [Parameter('diagnostics_period', value=3600.0)], lambda: None)

@@ -217,7 +217,7 @@ def test_node_pose_array_outputs(ros_context: Any, ros_executor: Any) -> None:
     assert singularity[0].header == msg.header
     assert [s.hardware_id for s in statuses] == ['cam[21]', 'cam[22]', 'cam[23]', 'cam[24]']
     assert statuses[2].level == b'\x02'
-    counters = node._counters
+    counters = node.channel().counters
     assert counters.received == len(orientations)
     assert counters.converted == len(orientations) - 1
     assert counters.rejected['zero_norm'] == 1
@@ -244,7 +244,7 @@ def test_node_pose_array_rejects_nothing_silently(ros_context: Any, ros_executor
     assert [s.hardware_id for s in singularity[0].status] == ['x[0]', 'x[1]', 'x[2]']
     assert all(s.level == b'\x02' and 'non_finite' in s.message
                for s in singularity[0].status)
-    assert node._counters.rejected['non_finite'] == 3
+    assert node.channel().counters.rejected['non_finite'] == 3
     assert Level.ERROR == 2
 
 
@@ -275,7 +275,7 @@ def test_spin_delivers_messages_and_ends_on_shutdown(ros_context: Any, kind: str
     feeder = rclpy.create_node('feeder', context=ros_context)
     publisher = feeder.create_publisher(PoseArray, '/ex/input', 10)
     msg = make_pose_array(random_orientations(4))
-    received = node._counters
+    received = node.channel().counters
 
     def feed() -> None:
         deadline = time.monotonic() + 10.0

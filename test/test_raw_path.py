@@ -81,7 +81,7 @@ def counts(counters: Any) -> dict:
 def typed_result(node: ConverterNode, typed: TypedReference, data: bytes) -> list:
     """Return the reference's publications for the message rclpy reads from ``data``."""
     msg = deserialize_message(data, cdr.INPUTS[typed.input_type].msg_type)
-    return [(topic, exact(out)) for topic, out in typed.publications(msg, node._settings)]
+    return [(topic, exact(out)) for topic, out in typed.publications(msg, node.channel().settings)]
 
 
 @pytest.mark.parametrize('input_type', SINGLE_INPUT_TYPES)
@@ -103,7 +103,7 @@ def test_raw_path_equals_typed_path(input_type: str, pair: Tuple[Any, Any]) -> N
             input_type, values, sec, nanosec, frame_id, child, covariance0))
         published = raw.handle_bytes(data)
         assert published_values(published, '/raw') == typed_result(raw, typed, data)
-        assert counts(raw._counters) == counts(typed.counts)
+        assert counts(raw.channel().counters) == counts(typed.counts)
         if header_copied:           # the input's header bytes, copied as they are
             header = data[4:16 + len(frame_id.encode('utf-8')) + 1]
             for publisher, payload in published:
@@ -112,7 +112,7 @@ def test_raw_path_equals_typed_path(input_type: str, pair: Tuple[Any, Any]) -> N
 
     check()
     assert len(examples) >= 500
-    assert raw._counters.received == typed.counts.received > 0
+    assert raw.channel().counters.received == typed.counts.received > 0
 
 
 @pytest.mark.parametrize('input_type', SINGLE_INPUT_TYPES)
@@ -122,7 +122,7 @@ def test_every_truncation_is_rejected_as_malformed(input_type: str,
     data = valid_payload(input_type)
     assert len(raw.handle_bytes(data)) == 4
     for end in range(len(data)):
-        before = raw._counters.rejected['malformed']
+        before = raw.channel().counters.rejected['malformed']
         ((publisher, payload),) = raw.handle_bytes(data[:end])
         assert publisher.topic_name == '/raw/singularity'
         array = deserialize_message(payload, publisher.msg_type)
@@ -130,11 +130,11 @@ def test_every_truncation_is_rejected_as_malformed(input_type: str,
         assert status.level == b'\x02'
         assert status.message.startswith('input rejected (malformed): serialized ')
         assert {kv.key: kv.value for kv in status.values}['reason'] == 'malformed'
-        assert raw._counters.rejected['malformed'] == before + 1
+        assert raw.channel().counters.rejected['malformed'] == before + 1
         if input_type == 'matrix':
             assert array.header.frame_id == 'matrix_frame'
-    assert raw._counters.received == len(data) + 1
-    assert raw._counters.converted == 1
+    assert raw.channel().counters.received == len(data) + 1
+    assert raw.channel().counters.converted == 1
 
 
 @pytest.mark.parametrize('input_type', SINGLE_INPUT_TYPES)
@@ -146,9 +146,9 @@ def test_damaged_payloads_are_malformed_or_read_as_rclpy_reads_them(
     for round_ in range(150):
         payload = valid_payload(input_type, rng.choice(('', 'a', 'map', 'base_link_12')))
         for data in mutations(payload, rng):
-            before = raw._counters.rejected['malformed']
+            before = raw.channel().counters.rejected['malformed']
             published = raw.handle_bytes(data)      # never raises
-            if raw._counters.rejected['malformed'] == before + 1:
+            if raw.channel().counters.rejected['malformed'] == before + 1:
                 found['malformed'] += 1
                 assert [p.topic_name for p, _ in published] == ['/raw/singularity']
                 continue
@@ -159,7 +159,7 @@ def test_damaged_payloads_are_malformed_or_read_as_rclpy_reads_them(
             assert published_values(published, '/raw') == want, data
             found['same as rclpy'] += 1
     assert all(found.values()), found
-    assert raw._counters.received == 150 * 5
+    assert raw.channel().counters.received == 150 * 5
 
 
 def test_other_encodings_are_reencoded_and_take_the_one_path(ros_context: Any) -> None:
@@ -174,12 +174,12 @@ def test_other_encodings_are_reencoded_and_take_the_one_path(ros_context: Any) -
         assert msg.header.frame_id == 'm\u00e4p'
         assert published_values(published, '/raw') == [
             (topic, exact(out)) for topic, out in
-            TypedReference('quaternion').publications(msg, raw._settings)]
+            TypedReference('quaternion').publications(msg, raw.channel().settings)]
         # Bytes neither reads: malformed.
         ((publisher, payload),) = raw.handle_bytes(b'\x00\x00\x00\x00\x00\x00')
         array = deserialize_message(payload, publisher.msg_type)
         assert 'input rejected (malformed)' in array.status[0].message
-        assert raw._counters.rejected['malformed'] == 1
+        assert raw.channel().counters.rejected['malformed'] == 1
     finally:
         raw.destroy_node()
 

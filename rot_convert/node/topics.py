@@ -6,7 +6,7 @@ Every output of the mode is created up front, so that the topic graph does not c
 by the names the pipeline gives its targets, so the pipeline publishes to them directly.
 """
 
-from typing import Any, Callable, Dict, NamedTuple, Tuple
+from typing import Any, Callable, Dict, NamedTuple, Optional, Tuple
 
 from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import PoseArray
@@ -41,10 +41,18 @@ class Topics(NamedTuple):
 
 
 def create_topics(node: Node, input_type: str, on_raw: Callable[[bytes], None],
-                  events: QosEvents) -> Topics:
-    """Create the publishers of the input type's mode and its raw subscription."""
-    input_qos = qos_profile(
-        node.get_parameter('input_qos').value, node.get_parameter('input_qos_depth').value)
+                  events: QosEvents, topic: str = 'input', prefix: str = '~/',
+                  input_qos: Optional[Tuple[str, int]] = None) -> Topics:
+    """
+    Create the publishers of the input type's mode and its raw subscription.
+
+    The subscription is on ``topic`` with ``input_qos`` (name, depth; None: the node's
+    ``input_qos`` and ``input_qos_depth``), the publishers are ``<prefix><name>``: one
+    input of a node with several is the topic ``N`` and the prefix ``~/N/``.
+    """
+    qos_name, depth = input_qos or (node.get_parameter('input_qos').value,
+                                    node.get_parameter('input_qos_depth').value)
+    input_qos_profile = qos_profile(qos_name, depth)
     output_qos = qos_profile(
         node.get_parameter('output_qos').value, node.get_parameter('output_qos_depth').value)
     callbacks = PublisherEventCallbacks(incompatible_qos=events.on_output_incompatible_qos)
@@ -54,11 +62,11 @@ def create_topics(node: Node, input_type: str, on_raw: Callable[[bytes], None],
         from sensor_msgs.msg import Imu
         outputs = outputs[:-1] + (('imu', Imu),) + outputs[-1:]
     publishers = {
-        name: node.create_publisher(output_type, f'~/{name}', output_qos,
+        name: node.create_publisher(output_type, f'{prefix}{name}', output_qos,
                                     event_callbacks=callbacks)
         for name, output_type in outputs}
     subscription = node.create_subscription(
-        INPUTS[input_type].msg_type, 'input', on_raw, input_qos,
+        INPUTS[input_type].msg_type, topic, on_raw, input_qos_profile,
         event_callbacks=SubscriptionEventCallbacks(
             incompatible_qos=events.on_input_incompatible_qos,
             message_lost=events.on_input_message_lost),

@@ -31,6 +31,11 @@ def usage() -> str:
         '  ~/singularity           diagnostic_msgs/msg/DiagnosticArray, inputs not OK',
         '  /diagnostics            the status <node>: conversion with counts',
         '',
+        'several inputs (inputs: [N, ...]): input N subscribes to the topic N (type',
+        'N.input_type, required), publishes ~/N/quaternion and the rest, reports',
+        '<node>: N conversion and <node>: summary; N.<parameter> overrides each parameter',
+        'but inputs, output_qos, output_qos_depth, diagnostics_period and executor.',
+        '',
         'parameters (default):',
     ]
     for name, (default, descriptor) in PARAMETERS.items():
@@ -49,5 +54,8 @@ def usage() -> str:
         '  converter --ros-args --params-file install/rot_convert/share/rot_convert/config/'
         'params.yaml \\',
         '      -p input_type:=imu -r input:=/imu/data',
+        '  converter --ros-args --params-file install/rot_convert/share/rot_convert/config/'
+        'multi_input.yaml \\',
+        '      -r front_imu:=/front/imu/data -r odom:=/odom -r objects:=/tracked/poses',
     ]
     return '\n'.join(lines)

@@ -1,0 +1,203 @@
+"""
+One input of the ``converter`` node: its topics, settings, pipeline, counts and status.
+
+A converter hosts one :class:`Channel` per input. Without ``inputs`` there is one, the
+topic ``input`` with the node-wide parameters and the outputs ``~/quaternion`` and the rest;
+with ``inputs``, input N is the topic ``N`` with the parameters ``N.<name>`` (each defaulting
+to the node-wide value) and the outputs ``~/N/quaternion`` and the rest. Each channel keeps
+its own stream state (``continuous``, ``unwrap``), counts, lost-message count, history
+depth, graph watch, ``/diagnostics`` status and start-up line, so the single-input converter
+is the one-channel case of the same code.
+"""
+
+import time
+from typing import Any, Dict, List, Optional
+
+from rclpy.node import Node
+from rclpy.parameter import Parameter
+from rot_convert.cdr.inputs import BATCH_INPUT_TYPES
+from rot_convert.cdr.inputs import INPUTS
+from rot_convert.cdr.reencode import reencode
+from rot_convert.cdr.write import EMPTY_HEADER
+from rot_convert.cdr.write import header_bytes
+from rot_convert.core.errors import RotationError
+from rot_convert.node.diagnostics import ConversionCounters
+from rot_convert.node.diagnostics import RateMeter
+from rot_convert.node.diagnostics import TaskStatus
+from rot_convert.node.graph import GraphWatch
+from rot_convert.node.params import OUTPUT_NAMES
+from rot_convert.node.params import PER_INPUT_PARAMETERS
+from rot_convert.node.params import Settings
+from rot_convert.node.params import settings_from_values
+from rot_convert.node.params import SETTINGS_PARAMETERS
+from rot_convert.node.qos_events import QosEvents
+from rot_convert.node.topics import create_topics
+from rot_convert.pipeline.pose_array import ArrayPipeline
+from rot_convert.pipeline.single import Published
+from rot_convert.pipeline.single import SinglePipeline
+
+#: Seconds between two log lines of the same reject reason (per input).
+REJECT_LOG_PERIOD = 1.0
+
+
+class Channel:
+    """
+    One input: subscription, publishers, settings, pipeline, counts and diagnostics.
+
+    ``name`` is None for the single input ``input`` of a node without ``inputs``.
+    """
+
+    def __init__(self, node: Node, name: Optional[str], raw_publish: bool) -> None:
+        self.node = node
+        self.name = name
+        self._raw_publish = raw_publish
+        self.parameter_prefix = '' if name is None else name + '.'
+        fqn = node.get_fully_qualified_name()
+        label = '' if name is None else f'{name} '
+        self.status_name = f'{fqn}: {label}conversion'
+        self.values = self.parameter_values()
+        self.settings = settings_from_values(self.values)
+        self.input_type = self.values['input_type']
+        self._spec = INPUTS[self.input_type]
+        self.counters = ConversionCounters()
+        self._last_reject_log: Dict[str, float] = {}
+        self._suppressed: Dict[str, int] = {}
+        self._log = node.get_logger() if name is None else node.get_logger().get_child(name)
+        self.input_qos = self._parameter('input_qos').value
+        self.topics = create_topics(
+            node, self.input_type, self.on_raw, QosEvents(self.counters, self._log),
+            topic='input' if name is None else name,
+            prefix='~/' if name is None else f'~/{name}/',
+            input_qos=(self.input_qos, self._parameter('input_qos_depth').value))
+        self.subscription = self.topics.subscription
+        self.pipeline = self._create_pipeline(f'{fqn}: {label}singularity')
+        self.graph = GraphWatch(node, self.subscription, list(self.topics.publishers.values()))
+        self._rate = RateMeter(node.get_clock())
+        #: The level and message of this input's last status (the node's summary reads them).
+        self.last_level = 0
+        self.last_message = 'waiting for input'
+
+    def start_up_line(self) -> str:
+        """Return the ``converting ...`` line the node logs for this input at start-up."""
+        return (f'converting {self.input_type} ({self.subscription.msg_type.__name__}) on '
+                f'{self.subscription.topic_name} with {self.input_qos} QoS; '
+                f'{self.settings.convention()}; frames: {self.settings.frames()}')
+
+    def _parameter(self, base: str) -> Parameter:
+        return self.node.get_parameter(self.parameter_name(base))
+
+    def parameter_name(self, base: str) -> str:
+        """Return the name of the parameter that sets ``base`` for this input."""
+        return self.parameter_prefix + base if base in PER_INPUT_PARAMETERS else base
+
+    def _create_pipeline(self, status_name: str) -> Any:
+        """Return the pipeline of the input type, publishing to this input's publishers."""
+        msg_type = self._spec.msg_type
+        common = {'status_name': status_name,
+                  'reencode': lambda data: reencode(data, msg_type),
+                  'counts': self.counters, 'on_reject': self._log_reject,
+                  'output_frame_id': self.settings.output_frame_id}
+        if self.input_type in BATCH_INPUT_TYPES:
+            return ArrayPipeline(self.topics.publishers,
+                                 max_batch_size=self._parameter('max_batch_size').value,
+                                 **common)
+        return SinglePipeline(self.input_type, self.topics.publishers, **common)
+
+    # --- parameters ---------------------------------------------------------------------
+
+    def parameter_values(self, changes: Optional[List[Parameter]] = None) -> Dict[str, Any]:
+        """Return this input's settings values by base name, with ``changes`` applied."""
+        names = {self.parameter_name(base): base for base in SETTINGS_PARAMETERS}
+        values = {base: self.node.get_parameter(name).value for name, base in names.items()}
+        for parameter in changes or ():
+            if parameter.name in names:
+                values[names[parameter.name]] = parameter.value
+        return values
+
+    def apply_parameters(self) -> None:
+        """Swap in the settings of the current parameters; log each value that changed."""
+        before = self.values
+        self.values = self.parameter_values()
+        if self.values == before:
+            return      # a change of another input's, or of a node-wide parameter
+        self.settings = settings_from_values(self.values)
+        for base, value in self.values.items():
+            if value != before[base]:
+                self.node.get_logger().info(
+                    f'parameter {self.parameter_name(base)} changed from {before[base]!r} '
+                    f'to {value!r}')
+
+    # --- per message --------------------------------------------------------------------
+
+    def on_raw(self, data: bytes) -> None:
+        """
+        Convert one serialized input message and publish its outputs.
+
+        The payloads are bytes, so each goes straight to the publisher's handle:
+        ``Publisher.publish`` would only check the type again and guard against a
+        concurrent ``destroy``, which cannot happen while the node's single executor thread
+        is in this callback. Where that internal cannot be relied on
+        (:func:`rot_convert.node.runtime.check_rclpy`), ``Publisher.publish`` sends the same
+        bytes.
+        """
+        published = self.pipeline.process(data, self.settings, self._no_header)
+        if self._raw_publish:
+            for publisher, payload in published:
+                publisher.handle.publish_raw(payload)
+        else:
+            for publisher, payload in published:
+                publisher.publish(payload)
+
+    def handle_bytes(self, data: bytes) -> Published:
+        """Convert one serialized input message; return (publisher, bytes) in order."""
+        return self.pipeline.process(data, self.settings, self._no_header)
+
+    def _no_header(self) -> bytes:
+        """
+        Return the header of input that has none, or whose own cannot be read.
+
+        Matrix input has no header: its outputs get the node's clock and ``frame_id``; the
+        rejection of unreadable bytes of a type with a header gets an empty header.
+        """
+        if self._spec.has_header:
+            return EMPTY_HEADER
+        sec, nanosec = self.node.get_clock().now().seconds_nanoseconds()
+        return header_bytes(sec, nanosec, self.settings.frame_id)
+
+    def _log_reject(self, error: RotationError) -> None:
+        """Log a rejected input, at most once per REJECT_LOG_PERIOD per reason."""
+        now = time.monotonic()
+        reason = error.reason
+        last = self._last_reject_log.get(reason)
+        if last is not None and now - last < REJECT_LOG_PERIOD:
+            self._suppressed[reason] = self._suppressed.get(reason, 0) + 1
+            return
+        self._last_reject_log[reason] = now
+        more = self._suppressed.pop(reason, 0)
+        suffix = f' ({more} more rejected for this reason since the last line)' if more else ''
+        self._log.error(f'input rejected ({reason}): {error}{suffix}')
+
+    # --- diagnostics --------------------------------------------------------------------
+
+    def fill_diagnostics(self, status: TaskStatus, security: str) -> None:
+        """Fill this input's ``<node>: [N ]conversion`` status of ``/diagnostics``."""
+        settings: Settings = self.settings
+        stream = settings.stream
+        self.counters.fill(status, self._rate.sample(self.counters.received))
+        self.graph.fill(status)
+        status.add('input type', self.input_type)
+        status.add('input topic', self.subscription.topic_name)
+        status.add('input publishers', self.subscription.get_publisher_count())
+        status.add('euler sequence', stream.sequence)
+        status.add('angle unit', stream.angle_unit)
+        status.add('quaternion sign', stream.sign)
+        status.add('unwrap euler', stream.unwrap)
+        status.add('outputs', ','.join(n for n in OUTPUT_NAMES if n in settings.outputs))
+        status.add('convention', settings.convention())
+        status.add('frames', settings.frames())
+        status.add('security', security)
+        self.last_level, self.last_message = status.level, status.message
+
+    def destroy(self) -> None:
+        """Destroy the graph watch's timer (the node destroys the topics)."""
+        self.graph.destroy()
