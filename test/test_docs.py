@@ -127,11 +127,12 @@ def test_readme_documents_every_monitor_parameter(ros_context: Any) -> None:
     finally:
         node.destroy_node()
     readme = (ROOT / 'README.md').read_text()
-    assert set(parameters) == {'converter', 'lines_per_second', 'time_origin'}
+    assert set(parameters) == {'converter', 'input', 'lines_per_second', 'time_origin'}
     for name, value in parameters.items():
         row = re.search(rf'^\| `{name}` \| `?([^|`]+)`? \|', readme, re.MULTILINE)
         assert row, f'monitor parameter {name} is not in the README'
-        assert row.group(1).strip() == str(value), (name, row.group(1), value)
+        shown = str(value) if value != '' else "''"
+        assert row.group(1).strip() == shown, (name, row.group(1), value)
 
 
 def table_rows(text: str, heading: str) -> List[Tuple[str, ...]]:

@@ -495,7 +495,7 @@ def test_help_lists_every_parameter(ros_context: Any) -> None:
         node.destroy_node()
     text = usage()
     listed = set(re.findall(r'^  (\w+) \(', text, re.MULTILINE))
-    assert listed == names == {'converter', 'lines_per_second', 'time_origin'}
+    assert listed == names == {'converter', 'input', 'lines_per_second', 'time_origin'}
     check_lines(text.splitlines())
 
 
@@ -720,3 +720,29 @@ def test_readme_monitor_line_beside_a_renamed_converter(
     assert said[-1] == ('monitor: no /rot_convert for 3 s; converters on /diagnostics: '
                         '/robot1/imu_conv'), text
     assert not any(line.startswith('t=') for line in text), text
+
+
+@pytest.mark.parametrize('follow', ['odom', '*'])
+def test_monitor_follows_one_input_or_every_input(ros_context: Any, ros_executor: Any,
+                                                  follow: str) -> None:
+    out = io.StringIO()
+    monitor = Monitor(out=out, context=ros_context, parameter_overrides=[
+        Parameter('converter', value='/m'), Parameter('input', value=follow)])
+    ros_executor.add_node(monitor)
+    harness = Harness(ros_executor, ros_context)
+    diagnostics = harness.publisher(DiagnosticArray, '/diagnostics')
+    euler = harness.publisher(Vector3Stamped, '/m/odom/euler') if follow == 'odom' else None
+    harness.wait_matched()
+    diagnostics.publish(DiagnosticArray(status=[
+        conversion_status('/m: front_imu conversion'), conversion_status('/m: odom conversion'),
+        conversion_status('/other: odom conversion')]))
+    assert harness.spin_until(lambda: '/m: odom conversion' in out.getvalue(), 5.0)
+    if follow == '*':
+        assert harness.spin_until(lambda: '/m: front_imu conversion' in out.getvalue(), 5.0)
+    else:
+        assert '/m/odom/{euler,axis_angle,singularity}' in joined(out.getvalue().splitlines())
+        euler.publish(Vector3Stamped())
+        assert harness.spin_until(lambda: 'euler xyz' in out.getvalue(), 5.0), out.getvalue()
+        assert '/m: front_imu conversion' not in out.getvalue()
+    assert '/other: odom conversion' not in out.getvalue()
+    check_lines(out.getvalue().splitlines())

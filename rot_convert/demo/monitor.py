@@ -13,7 +13,9 @@ columns whatever the input (long names, huge numbers), each starting with the ti
   second of each kind; the last one held back is printed when its turn comes, with how many
   of its kind were not shown;
 * the converter's conversion status on ``/diagnostics`` (``<converter>: conversion``, or the
-  bare ``<node name>: conversion`` of older converters), when it differs from the last one
+  bare ``<node name>: conversion`` of older converters; ``<converter>: N conversion`` for
+  ``input`` N of a converter with several, and every input's with ``*``), when it differs
+  from the last one
   printed but for its time: level and message, then the counts since start that are not
   zero; then each of its settings (input, outputs, convention, frames, DDS security) the
   first time and again when it changes;
@@ -256,22 +258,33 @@ def indented(text: str, seconds: float) -> List[str]:
     return fit(' ' * indent + text, indent=indent)
 
 
-def status_names(converter: str) -> Tuple[str, ...]:
+def status_names(converter: str, input_name: str = '') -> Tuple[str, ...]:
     """
     Return the names the conversion status of ``converter`` may have on ``/diagnostics``.
 
     ``converter`` is the fully qualified node name (``/rot_convert``); the status is
     ``'/rot_convert: conversion'``, or ``'rot_convert: conversion'`` from converters that
-    name it by their bare node name.
+    name it by their bare node name. Input N of a converter with several has
+    ``'/rot_convert: N conversion'``.
     """
     full = '/' + converter.strip('/')
+    if input_name not in ('', '*'):
+        return (f'{full}: {input_name} conversion',)
     return (f'{full}: conversion', f'{full.rsplit("/", 1)[-1]}: conversion')
 
 
 def converter_of(status_name: str) -> Optional[str]:
-    """Return the converter a ``'<name>: conversion'`` status is of, or None."""
+    """
+    Return the converter a ``'<name>: conversion'`` status is of, or None.
+
+    The status of input N of a converter with several, ``'<name>: N conversion'``, is of
+    ``<name>`` too.
+    """
     if status_name.endswith(CONVERSION_SUFFIX) and len(status_name) > len(CONVERSION_SUFFIX):
         return status_name[:-len(CONVERSION_SUFFIX)]
+    name, sep, rest = status_name.partition(': ')
+    if sep and name and rest.endswith(' conversion') and ' ' not in rest[:-len(' conversion')]:
+        return name
     return None
 
 
@@ -299,6 +312,10 @@ def missing_line(converter: str, seconds: float, others: List[str]) -> str:
 PARAMETERS = (
     ('converter', '/rot_convert', 'fully qualified name of the converter node',
      'fully qualified name of the converter node to watch'),
+    ('input', '', 'input of a converter with several to follow: N (its outputs ~/N/... and '
+     "status '<converter>: N conversion'), * (the status of every input), or '' (the "
+     'single input of a converter without inputs)',
+     "input N of a converter with inputs, * for every input's status, '' for none"),
     ('lines_per_second', 5.0, 'at most this many live lines a second, and as many '
      'singularity lines of each kind',
      'live lines and singularity lines per kind a second (0.1 to 1000)'),
@@ -337,11 +354,13 @@ class Monitor(Node):
         self._printed_euler: Optional[Vector3Stamped] = None
         self._levels: Dict[tuple, str] = {}
         self._throttle = KindThrottle(self._min_interval)
-        self._settings: Dict[int, str] = {}
-        self._last_status: Optional[List[str]] = None
-        self._status_names = status_names(converter)
+        self._settings: Dict[Tuple[str, int], str] = {}
+        self._input = self.get_parameter('input').value.strip('/')
+        self._status_names = status_names(converter, self._input)
         self._others: Dict[str, None] = {}
-        self._topics = tuple(f'{converter}/{name}' for name in OUTPUT_TOPICS)
+        base = converter if self._input in ('', '*') else f'{converter}/{self._input}'
+        self._topics = tuple(f'{base}/{name}' for name in OUTPUT_TOPICS)
+        self._last_statuses: Dict[str, List[str]] = {}
         self._last_seen = monotonic()
         self._missing: Optional[List[str]] = None   # the converters named when last missed
         # Best effort receives from the converter's reliable (or best-effort) publishers.
@@ -357,7 +376,7 @@ class Monitor(Node):
             WATCH_PERIOD, self.watch, clock=Clock(clock_type=ClockType.STEADY_TIME))
         rate = number(self.get_parameter('lines_per_second').value, 'g')
         self._print_lines(fit(
-            f'monitor: {converter}/{{euler,axis_angle,singularity}} and /diagnostics; '
+            f'monitor: {base}/{{euler,axis_angle,singularity}} and /diagnostics; '
             'Ctrl-C to stop', indent=9))
         self._print_lines(fit(
             'monitor: t = time received, s since start; angles in degrees; '
@@ -412,7 +431,7 @@ class Monitor(Node):
     def on_diagnostics(self, msg: DiagnosticArray) -> None:
         """Print the converter's conversion status when it changes; note other converters."""
         for status in msg.status:
-            if status.name not in self._status_names:
+            if not self._follows(status.name):
                 other = converter_of(status.name)
                 if other is not None:
                     self._others[other] = None
@@ -422,17 +441,27 @@ class Monitor(Node):
             self._sequence = values.get('euler sequence', self._sequence)
             self._unit = values.get('angle unit', self._unit)
             lines = status_lines(status, seconds)
+            # One key for the names of the status followed; each input's own with ``*``.
+            key = '' if status.name in self._status_names else status.name
             # Unchanged but for the time: nothing to show.
             body = [lines[0].split('  ', 1)[-1]] + lines[1:]
             changed = []
             for index, text in enumerate(settings_lines(values)):
-                if self._settings.get(index) != text:
-                    self._settings[index] = text
+                if self._settings.get((key, index)) != text:
+                    self._settings[(key, index)] = text
                     changed.extend(indented(text, seconds))
-            if body == self._last_status and not changed:
+            if body == self._last_statuses.get(key) and not changed:
                 continue
-            self._last_status = body
+            self._last_statuses[key] = body
             self._print_lines(lines + changed)
+
+    def _follows(self, status_name: str) -> bool:
+        """Return True for a status of the input (or, with ``*``, the inputs) followed."""
+        if status_name in self._status_names:
+            return True
+        head = self._converter + ': '
+        return (self._input == '*' and status_name.startswith(head)
+                and status_name.endswith(' conversion'))
 
     def watch(self) -> None:
         """Say in one line when nothing has come from the converter for a while."""
