@@ -19,6 +19,7 @@ import math
 import os
 from pathlib import Path
 import random
+import signal
 import statistics
 import struct
 import subprocess
@@ -231,53 +232,87 @@ def test_permissive_security_is_logged_and_reported(ros_processes, ros_executor,
 
 # -- loss the middleware reports -----------------------------------------------------------
 
+#: Depth of the keep-last writer of the loss test: it keeps only the newest samples, so the
+#: ones the stopped node never acknowledged are gone from it.
+LOSS_WRITER_DEPTH = 10
+#: Messages published while the node is stopped: hundreds of times the writer's depth and
+#: ten times what the transport queues for a reader (a shared-memory port holds 512).
+LOSS_BURST = 5000
+#: The input depth of the loss test: more than the transport can hand the node at once, so
+#: that nothing is dropped from the node's own history (which Fast DDS never reports).
+LOSS_INPUT_DEPTH = 5000
+
+
 def test_message_lost_is_counted(ros_processes, ros_executor, ros_context) -> None:
-    """A best-effort burst that overruns shared memory: losses counted, level WARN."""
+    """
+    Samples a keep-last writer dropped before the node had them: counted, level WARN.
+
+    The node's input is reliable and deep. While the node is stopped (SIGSTOP, at most a
+    few seconds) a reliable keep-last writer of depth 10 publishes 5000 messages: it keeps
+    only the newest, the rest were never acknowledged and are gone. When the node runs
+    again the writer's heartbeat says so and Fast DDS reports every sample it can no longer
+    deliver with the ``message_lost`` event; what the transport had queued arrives. So,
+    whatever the machine's load: some loss is reported, and received + reported lost is
+    exactly what was sent.
+    """
     from diagnostic_msgs.msg import DiagnosticArray
     from diagnostic_msgs.msg import DiagnosticStatus
     from geometry_msgs.msg import QuaternionStamped
 
     node = ros_processes.start('converter', *converter_args(
-        'lost', '/lost/input', diagnostics_period=0.5))
+        'lost', '/lost/input', input_qos='reliable', input_qos_depth=LOSS_INPUT_DEPTH,
+        diagnostics_period=0.5))
     harness = Harness(ros_executor, ros_context, timeout=30.0)
-    publisher = harness.publisher(QuaternionStamped, '/lost/input', best_effort_qos(10))
+    publisher = harness.publisher(QuaternionStamped, '/lost/input',
+                                  reliable_qos(LOSS_WRITER_DEPTH))
     outputs = harness.collect(QuaternionStamped, '/lost/quaternion', reliable_qos(1000))
     diagnostics = harness.collect(DiagnosticArray, '/diagnostics', reliable_qos(100))
     assert node.wait_for_output(NODE_UP, 30.0), node.output()
     harness.wait_matched(30.0)
-    msg = typed_message('quaternion', 0)
-    warm = 0
+    sent = 0
 
-    def warm_up() -> None:
-        nonlocal warm
-        publisher.publish(msg)
-        warm += 1
+    def publish() -> None:
+        nonlocal sent
+        publisher.publish(typed_message('quaternion', sent))
+        sent += 1
 
-    assert harness.repeat_until(warm_up, lambda: bool(outputs), timeout=30.0)
-    first = newest_status(harness, diagnostics, 'lost', lambda s: counts(s)['received'] >= 1)
+    assert harness.repeat_until(publish, lambda: bool(outputs), timeout=30.0)
+    # Everything sent so far has arrived (and was acknowledged) before the node stops.
+    first = newest_status(harness, diagnostics, 'lost',
+                          lambda s: counts(s)['received'] == sent)
     assert counts(first)['input messages lost'] == 0
-    sent = warm
-    bursts = 0
-    while bursts < 5:       # each burst of 20 000 loses thousands here; up to 5 tries
-        for _ in range(20000):
-            publisher.publish(msg)
-        sent += 20000
-        bursts += 1
-        status = newest_status(harness, diagnostics, 'lost', lambda s: True, 5.0)
-        harness.spin_until(lambda: False, 1.5)
-        status = conversion_statuses(diagnostics, 'lost')[-1]
-        if counts(status)['input messages lost'] > 0:
-            break
+    stopped = time.monotonic()
+    os.kill(node.pid, signal.SIGSTOP)
+    try:
+        for _ in range(LOSS_BURST):
+            publish()
+        harness.spin_until(lambda: False, max(0.0, stopped + 1.0 - time.monotonic()))
+    finally:
+        os.kill(node.pid, signal.SIGCONT)
+    stopped_for = time.monotonic() - stopped
+    for _ in range(20):     # a short tail after the stop, 20 ms apart
+        publish()
+        harness.spin_until(lambda: False, 0.02)
+
+    def accounted(status) -> bool:
+        c = counts(status)
+        return c['received'] + c['input messages lost'] >= sent
+
+    status = newest_status(harness, diagnostics, 'lost', accounted, 30.0)
+    harness.spin_until(lambda: False, 1.0)     # nothing more comes
+    status = conversion_statuses(diagnostics, 'lost')[-1]
     c = counts(status)
     lossy = [s for s in conversion_statuses(diagnostics, 'lost')
              if 'input messages lost' in s.message]
-    figures = {'sent': sent, 'bursts': bursts, 'received': c['received'],
-               'lost_reported': c['input messages lost'],
-               'not_observable': sent - c['received'] - c['input messages lost']}
+    figures = {'sent': sent, 'stopped_s': round(stopped_for, 2),
+               'sent_while_stopped': LOSS_BURST, 'writer_depth': LOSS_WRITER_DEPTH,
+               'received': c['received'], 'lost_reported': c['input messages lost'],
+               'converted': c['converted'], 'outputs': len(outputs)}
     write_figures('message_lost', figures)
     assert c['input messages lost'] > 0, figures
+    assert c['received'] + c['input messages lost'] == sent, figures
+    assert c['converted'] == c['received'], figures
     assert lossy and all(s.level == DiagnosticStatus.WARN for s in lossy), figures
-    assert c['received'] + c['input messages lost'] <= sent, figures
     assert node.popen.poll() is None and 'Traceback' not in node.output()
 
 
