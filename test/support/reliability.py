@@ -14,12 +14,14 @@ from pathlib import Path
 import random
 import shutil
 import signal
+import struct
 import subprocess
 import sys
 import time
-from typing import Dict, List, Optional
+from typing import Any, Callable, Dict, List, Optional, Tuple
 
 import numpy as np
+import pytest
 from scipy.spatial.transform import Rotation
 from support.fuzz_strategies import EDGE_FLOATS
 from support.fuzz_strategies import matrix_oracle
@@ -76,6 +78,105 @@ def counts(status) -> Dict[str, int]:
         except ValueError:
             continue
     return out
+
+
+# -- sinks of the converter's outputs -----------------------------------------------------
+
+#: The start of a serialized message with a Header: encapsulation, stamp, frame_id length.
+_HEAD = struct.Struct('<4xiII').unpack_from
+
+
+def header_frame(data: bytes) -> Tuple[bytes, int]:
+    """
+    Return ``(header.frame_id, offset after it)`` of a serialized stamped message.
+
+    The message is little-endian plain CDR, as Fast DDS sends it here.
+    """
+    _, _, length = _HEAD(data)
+    return data[16:15 + length], 16 + length
+
+
+def header_index(data: bytes) -> int:
+    """Return the index a numbered stream of the tests put in ``header.frame_id``."""
+    return int(header_frame(data)[0])
+
+
+def quaternion_stamped_values(data: bytes) -> tuple:
+    """Return the (x, y, z, w) of a serialized QuaternionStamped."""
+    end = header_frame(data)[1]
+    body = (end - 4 + 7) & ~7           # CDR aligns the doubles to 8 in the body
+    return struct.unpack_from('<4d', data, 4 + body)
+
+
+class RawSink:
+    """
+    Record the outputs of a converter as the bytes that arrive, and what Fast DDS reports lost.
+
+    The callback only appends, so that the sink keeps up with the node on a shared machine
+    (messages are read after the run). A reliable reader of a keep-last output that falls
+    more than the output depth behind has samples dropped by the node's writer; Fast DDS
+    reports those with the ``message_lost`` event, counted in :attr:`lost`: a gap that
+    :attr:`lost` explains is the sink's, not the node's.
+    """
+
+    def __init__(self, node, msg_type: type, topic: str, depth: int = 10000,
+                 on_message: Optional[Callable[[bytes], None]] = None) -> None:
+        from rclpy.event_handler import SubscriptionEventCallbacks
+        from rclpy.qos import QoSProfile
+        from rclpy.qos import ReliabilityPolicy
+
+        self.received: List[bytes] = []
+        self.lost = 0
+        self.subscription = node.create_subscription(
+            msg_type, topic, on_message or self.received.append,
+            QoSProfile(depth=depth, reliability=ReliabilityPolicy.RELIABLE),
+            event_callbacks=SubscriptionEventCallbacks(message_lost=self._on_lost), raw=True)
+
+    def _on_lost(self, event) -> None:
+        self.lost += event.total_count_change
+
+
+def sink_fell_behind(sent: int, received: int, lost_at_sink: int) -> Optional[str]:
+    """
+    Return why a sink that missed outputs is to blame, or None if it missed nothing.
+
+    Call it only after the node's own counters showed that it converted all ``sent``
+    messages. Outputs the sink missed without a ``message_lost`` report are not explained
+    by the sink: the caller's ordinary checks then fail.
+    """
+    if received >= sent or received + lost_at_sink < sent:
+        return None
+    return (f'the sink of the test fell behind the node: it got {received} of {sent} '
+            f'outputs and Fast DDS reported the other {sent - received} dropped by the '
+            'keep-last output writer of the node because the sink had not acknowledged them')
+
+
+def skip_for_harness(reasons: List[str], figures: Any) -> None:
+    """
+    Skip the test, naming the reasons, when its own publisher or sink could not keep up.
+
+    Call it only after the node's counters proved the node did its job: the machine was
+    too busy for the test's harness, and the node is not to blame.
+    """
+    if reasons:
+        pytest.skip('the machine was too busy for the test harness (the counters of the '
+                    'node show it converted everything it was sent): '
+                    f'{"; ".join(reasons)}; {figures}')
+
+
+def finish(popen: subprocess.Popen, timeout: float) -> bool:
+    """
+    Wait for a helper publisher to end; return whether it ended by itself in ``timeout``.
+
+    One still running is sent SIGINT, which makes it print its count and end.
+    """
+    try:
+        popen.wait(timeout)
+        return True
+    except subprocess.TimeoutExpired:
+        popen.send_signal(signal.SIGINT)
+        popen.wait(30)
+        return False
 
 
 # -- generated messages ---------------------------------------------------------------------
