@@ -54,6 +54,7 @@ from support.reliability import sink_fell_behind
 from support.reliability import skip_for_harness
 from support.reliability import status_values
 from support.reliability import wait_for_line
+from support.reliability import warm_up_outputs
 from support.reliability_publisher import quaternion_of
 from support.ros import executable
 from support.ros import Harness
@@ -668,6 +669,7 @@ class OrderSink:
         from geometry_msgs.msg import PoseArray
         from geometry_msgs.msg import QuaternionStamped
         self.input_type = input_type
+        self.offset = 0       # the warm-up outputs before the stream
         if input_type == 'pose_array':
             self.raw = RawSink(harness.node, PoseArray, f'/{node}/quaternions', SINK_DEPTH)
         else:
@@ -684,7 +686,8 @@ class OrderSink:
         from geometry_msgs.msg import PoseArray
         from rclpy.serialization import deserialize_message
         previous, out_of_order, bad = -1, 0, 0
-        for position, data in enumerate(self.raw.received):
+        stream = self.raw.received[self.offset:]
+        for position, data in enumerate(stream):
             index = position if self.input_type == 'matrix' else header_index(data)
             out_of_order += index <= previous
             previous = index
@@ -697,7 +700,7 @@ class OrderSink:
                 q = quaternion_stamped_values(data)
             if not abs(sum(a * b for a, b in zip(q, quaternion_of(index)))) > 1.0 - 1e-9:
                 bad += 1
-        return {'received_by_sink': len(self.raw.received), 'out_of_order': out_of_order,
+        return {'received_by_sink': len(stream), 'out_of_order': out_of_order,
                 'bad': bad, 'lost_reported_at_sink': self.raw.lost}
 
 
@@ -735,10 +738,15 @@ def _soak(ros_processes, ros_context, tmp_path: Path, types: tuple, rate: float,
     try:
         for node in nodes.values():
             assert node.wait_for_output(NODE_UP, 30.0), node.output()
-        # Outputs are volatile: the sinks must be matched before the first message.
-        assert harness.spin_until(lambda: all(
-            sink.raw.subscription.get_publisher_count() > 0 for sink in sinks.values()), 30.0)
-        harness.spin_until(lambda: False, 0.5)
+        # Outputs are volatile: the node's writers must know the sinks before the stream.
+        warm = {}
+        for t in types:
+            inputs = harness.node.create_publisher(type(typed_message(t, 0)), f'/soak_{t}/input',
+                                                   reliable_qos())
+            warm[t] = warm_up_outputs(harness, lambda inputs=inputs, t=t: inputs.publish(
+                typed_message(t, 0)), lambda t=t: len(sinks[t].raw.received), diagnostics,
+                f'soak_{t}')
+            sinks[t].offset = len(sinks[t].raw.received)
         publishers = {t: Script(ros_processes.domain_id, tmp_path / f'pub-{t}.log',
                                 'typed_publisher.py', '--input-type', t, '--topic',
                                 f'/soak_{t}/input', '--rate', str(rate), '--duration',
@@ -759,14 +767,15 @@ def _soak(ros_processes, ros_context, tmp_path: Path, types: tuple, rate: float,
                     next_sample += 1.0
             on_time = {t: finish(p.popen, 30.0) for t, p in publishers.items()}
             sent = {t: int(p.line('sent ').split()[1]) for t, p in publishers.items()}
-            harness.spin_until(lambda: all(
-                sinks[t].raw.lost + len(sinks[t].raw.received) >= sent[t] for t in types), 60.0)
+            harness.spin_until(lambda: all(sinks[t].raw.lost + len(
+                sinks[t].raw.received) - sinks[t].offset >= sent[t] for t in types), 60.0)
             for t in types:
                 samples[t].append((time.monotonic() - started,
                                    memory_kib(nodes[t].pid)['rss']))
             statuses = {t: newest_status(
-                harness, diagnostics, f'soak_{t}', lambda s, t=t: counts(s)['converted'] >= sent[
-                    t] * (POSES_PER_ARRAY if t == 'pose_array' else 1), 30.0) for t in types}
+                harness, diagnostics, f'soak_{t}', lambda s, t=t: counts(s)['converted'] >= (
+                    warm[t] + sent[t] * (POSES_PER_ARRAY if t == 'pose_array' else 1)), 30.0)
+                for t in types}
         finally:
             for publisher in publishers.values():
                 publisher.kill()
@@ -774,12 +783,12 @@ def _soak(ros_processes, ros_context, tmp_path: Path, types: tuple, rate: float,
         executor.shutdown()
         harness.node.destroy_node()
     figures = {}
-    warm = min(15.0, 0.25 * seconds)
+    settled = min(15.0, 0.25 * seconds)
     for t in types:
-        after = [r for s, r in samples[t] if s >= warm]
+        after = [r for s, r in samples[t] if s >= settled]
         base, end = statistics.median(after[:5]), statistics.median(after[-5:])
         c = counts(statuses[t])
-        figures[t] = {'sent': sent[t], 'publisher_on_time': on_time[t],
+        figures[t] = {'sent': sent[t], 'warm_up': warm[t], 'publisher_on_time': on_time[t],
                       **sinks[t].check(), 'received': c['received'],
                       'converted': c['converted'], 'rejected': c['rejected'],
                       'lost_reported': c['input messages lost'],
@@ -789,7 +798,9 @@ def _soak(ros_processes, ros_context, tmp_path: Path, types: tuple, rate: float,
     for t in types:
         f = figures[t]
         per_message = POSES_PER_ARRAY if t == 'pose_array' else 1     # counted by pose
-        assert f['received'] == f['converted'] == f['sent'] * per_message, (t, f)
+        # (warm_up: what the node had received before the stream)
+        assert f['received'] == f['converted'] == f['warm_up'] + f['sent'] * per_message, (
+            t, f)
         assert f['rejected'] == 0 and f['lost_reported'] == 0, (t, f)
         assert f['rss_growth_kib'] < 2048, (t, f)
         assert nodes[t].popen.poll() is None and 'Traceback' not in nodes[t].output()

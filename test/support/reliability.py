@@ -101,11 +101,16 @@ def header_index(data: bytes) -> int:
     return int(header_frame(data)[0])
 
 
-def quaternion_stamped_values(data: bytes) -> tuple:
-    """Return the (x, y, z, w) of a serialized QuaternionStamped."""
+def stamped_doubles(data: bytes, count: int) -> tuple:
+    """Return the ``count`` doubles after the header of a serialized stamped message."""
     end = header_frame(data)[1]
     body = (end - 4 + 7) & ~7           # CDR aligns the doubles to 8 in the body
-    return struct.unpack_from('<4d', data, 4 + body)
+    return struct.unpack_from(f'<{count}d', data, 4 + body)
+
+
+def quaternion_stamped_values(data: bytes) -> tuple:
+    """Return the (x, y, z, w) of a serialized QuaternionStamped."""
+    return stamped_doubles(data, 4)
 
 
 class RawSink:
@@ -134,6 +139,41 @@ class RawSink:
 
     def _on_lost(self, event) -> None:
         self.lost += event.total_count_change
+
+
+def warm_up_outputs(harness, publish: Callable[[], None], arrived: Callable[[], int],
+                    diagnostics: List, node: str, timeout: float = 60.0) -> int:
+    """
+    Publish warm-up inputs until an output reaches the sink and no more come.
+
+    Discovery is asymmetric: the sink may know the node's output writer while that writer
+    does not know the sink yet, and volatile outputs written before it does are lost
+    without a report (on a loaded machine, the first few hundred of a stream); so may the
+    first warm-up inputs. The caller holds to the stream only what arrived after the
+    ``arrived()`` of this return. Returns what the node had received by then (its
+    ``received`` count in a ``/diagnostics`` status stamped after the warm-up).
+    """
+    assert harness.repeat_until(publish, lambda: arrived() > 0, period=0.2,
+                                timeout=timeout), 'no output reached the sink'
+    deadline = time.monotonic() + timeout
+    count = -1
+    while count != arrived() and time.monotonic() < deadline:
+        count = arrived()
+        harness.spin_until(lambda: False, 0.5)
+    after = time.time()
+    name = f'/{node.lstrip("/")}: conversion'
+
+    def status() -> Optional[Any]:
+        for array in diagnostics:
+            if array.header.stamp.sec + array.header.stamp.nanosec * 1e-9 > after:
+                for candidate in array.status:
+                    if candidate.name == name:
+                        return candidate
+        return None
+
+    assert harness.spin_until(lambda: status() is not None, timeout), (
+        f'no /diagnostics status from {node} after the warm-up')
+    return counts(status())['received']
 
 
 def sink_fell_behind(sent: int, received: int, lost_at_sink: int) -> Optional[str]:
