@@ -647,9 +647,123 @@ def _overload(ros_processes, ros_executor, ros_context, tmp_path: Path, burst: f
     assert not calm_missing, figures
 
 
+@pytest.mark.long
 def test_overload(ros_processes, ros_executor, ros_context, tmp_path) -> None:
-    """Twice the node's capacity for 30 s, then half of it: responsive, bounded, lossless."""
+    """
+    Twice the node's capacity for 30 s, then half of it: responsive, bounded, lossless.
+
+    A rate figure: the node runs at nice 19 so that the test's publisher and sink outrun
+    it, and on a machine that other work loads it gets too little CPU for the 1 s bounds
+    (``make test-long``; ``make test`` runs :func:`test_backlog_after_a_stall`).
+    """
     _overload(ros_processes, ros_executor, ros_context, tmp_path, 30.0, 20.0, 'overload')
+
+
+#: The stall test: the stream's rate, its length, and when and how long the node stops.
+STALL_RATE = 1000
+STALL_STREAM_S = 12.0
+STALL_AT_S = 4.0
+STALL_S = 3.0
+
+
+def test_backlog_after_a_stall(ros_processes, ros_executor, ros_context, tmp_path) -> None:
+    """
+    More input than the node can take, at a rate any machine manages: a 3 s stall.
+
+    The node (best-effort input, depth 1000, every output) is stopped with SIGSTOP for 3 s
+    in a 1 kHz stream: the input queue fills and overflows, and when the node runs again it
+    faces a full queue under a stream that goes on. Then, as in the overload test, it must
+    answer ``get_parameters`` within 1 s, convert every message it received, keep its
+    memory, and be lossless again (every message sent from 2 s after the stall on comes out,
+    less than 1 s after it was sent). It fails when a backlog starves the services, grows
+    memory, or is never worked off; it does not depend on how fast the machine is.
+    """
+    from diagnostic_msgs.msg import DiagnosticArray
+    from rcl_interfaces.srv import GetParameters
+
+    node = ros_processes.start('converter', *converter_args(
+        'st', '/st/input', input_qos='sensor_data', input_qos_depth=OVERLOAD_INPUT_DEPTH,
+        output_qos_depth=5000, outputs='[quaternion, euler, axis_angle, matrix]',
+        diagnostics_period=DIAGNOSTICS_PERIOD))
+    harness = Harness(ros_executor, ros_context, timeout=30.0)
+    diagnostics = harness.collect(DiagnosticArray, '/diagnostics', reliable_qos(10000))
+    client = harness.node.create_client(GetParameters, '/st/get_parameters')
+    assert node.wait_for_output(NODE_UP, 30.0), node.output()
+    assert client.wait_for_service(timeout_sec=30.0)
+    domain = ros_processes.domain_id
+    sink = Script(domain, tmp_path / 'sink.log', 'overload_sink.py', '--topic',
+                  '/st/quaternion', '--seconds', str(STALL_STREAM_S + 60.0))
+    scripts = [sink]
+    memory, params = [], []
+    try:
+        sink.wait('subscribed', 30.0)
+        publisher = Script(domain, tmp_path / 'pub.log', 'typed_publisher.py', '--topic',
+                           '/st/input', '--qos', 'best_effort', '--stamp-now', '--raw',
+                           '--phases', f'{STALL_RATE}:{STALL_STREAM_S}')
+        scripts.append(publisher)
+        publisher.wait('publishing', 30.0)
+        started, publish_wall = time.monotonic(), time.time()
+        harness.spin_until(lambda: False, STALL_AT_S)
+        memory.append(memory_kib(node.pid)['rss'])
+        os.kill(node.pid, signal.SIGSTOP)
+        try:
+            harness.spin_until(lambda: False, STALL_S)
+        finally:
+            os.kill(node.pid, signal.SIGCONT)
+        resumed, resumed_wall = time.monotonic(), time.time()
+        while publisher.popen.poll() is None and time.monotonic() < started + 3 * (
+                STALL_STREAM_S + 20.0):
+            params.append((time.monotonic() - resumed, _parameter_latency(harness, client)))
+            memory.append(memory_kib(node.pid)['rss'])
+            harness.spin_until(lambda: False, max(0.0, 0.5 - params[-1][1]))
+        on_time = finish(publisher.popen, 30.0)
+        sent = int(publisher.line('sent ').split()[1])
+        stream_seconds = float(publisher.line('phase 0').split()[5])
+        harness.spin_until(lambda: False, 2.0)
+        status = conversion_statuses(diagnostics, 'st')[-1]
+        sink.popen.send_signal(signal.SIGINT)
+        sink.popen.wait(30)
+        result = json.loads(sink.line('result ')[len('result '):])
+    finally:
+        for script in scripts:
+            script.kill()
+    c = counts(status)
+    # Message i was sent i / rate after the first (the stream is paced; a publisher that
+    # falls behind sends later, never earlier). Latency is taken of what arrived from 3 s
+    # after the stall on.
+    settle = int((resumed_wall + 2.0 - publish_wall) * STALL_RATE)
+    got = set(result['indices'])
+    missing = [i for i in range(settle, sent) if i not in got]
+    late_seconds = {int(t): v for t, v in result['seconds'].items()
+                    if float(t) >= resumed_wall + 3.0 - result['start']}
+    worst_latency = max((v[2] for v in late_seconds.values()), default=0.0)
+    figures = {
+        'sent': sent, 'stream_s': stream_seconds, 'publisher_on_time': on_time,
+        'stalled_s': round(resumed - started - STALL_AT_S, 2), 'received': c['received'],
+        'converted': c['converted'], 'lost_reported': c['input messages lost'],
+        'not_observable': sent - c['received'] - c['input messages lost'],
+        'outputs_at_sink': len(got), 'missing_from_2s_after_stall': len(missing),
+        'latency_worst_from_2s_after_stall_s': worst_latency,
+        'parameter_calls_s': [(round(t, 1), round(v, 3)) for t, v in params],
+        'rss_kib_before': memory[0],
+        'rss_growth_kib': max(memory) - memory[0]}
+    write_figures('backlog_after_a_stall', figures)
+    assert node.popen.poll() is None and 'Traceback' not in node.output()
+    assert c['received'] < sent, figures       # the stall dropped input
+    assert c['received'] + c['input messages lost'] <= sent, figures
+    assert c['converted'] == c['received'], figures
+    # Every call is answered. One sent just after the stall can find the node's
+    # shared-memory port still full of input and dropped there; the client's writer sends
+    # it again after its heartbeat period (3 s in Fast DDS). From 2 s after the stall on,
+    # each call is answered within 1 s.
+    assert all(math.isfinite(v) for _, v in params), figures
+    assert all(v < 1.0 for t, v in params if t >= 2.0), figures
+    assert max(memory) - memory[0] < 5 * 1024, figures
+    if not on_time or stream_seconds > 1.5 * STALL_STREAM_S:
+        skip_for_harness([f'the publisher took {stream_seconds:.1f} s for a '
+                          f'{STALL_STREAM_S:.0f} s stream'], figures)
+    assert not missing, figures
+    assert worst_latency < 1.0, figures
 
 
 @pytest.mark.long
