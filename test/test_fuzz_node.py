@@ -28,6 +28,8 @@ PER_ROUND = 300         # valid payloads per round, each with its 5 damaged vari
 #: Resident memory the node may gain from the end of the first round to the last, and from
 #: the end of the second (allocator pools warmed up) to the last.
 RSS_GROWTH_KIB = 3 * 1024
+#: Payloads the test lets the node fall behind by (its input depth is 2000).
+MAX_BEHIND = 300
 RSS_WARM_GROWTH_KIB = 1024
 
 
@@ -80,6 +82,11 @@ def test_fuzzed_payloads_are_all_counted(ros_processes: ProcessLauncher, ros_con
                 sent += 1
             if index % 20 == 0:
                 harness.spin_until(lambda: False, 0.005)
+            if index % 100 == 99:
+                # Let the node catch up: how far it falls behind depends on the machine's
+                # load, and the middleware keeps the buffers of the deepest queue it held.
+                assert harness.spin_until(lambda: int(last_values(diagnostics).get(
+                    'received', 0)) >= sent - MAX_BEHIND), last_values(diagnostics)
         assert harness.spin_until(
             lambda: last_values(diagnostics).get('received') == str(sent)), (
             f'received {last_values(diagnostics).get("received")} of {sent}:\n'
