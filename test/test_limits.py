@@ -2,13 +2,14 @@
 Test the ``converter`` node at its limits: loss, overload, oversized input, DDS security.
 
 * loss the middleware reports (``message_lost``) is counted on ``/diagnostics`` with WARN;
-* a best-effort source at twice the node's measured capacity: the node stays responsive,
-  its latency and memory stay bounded and it is lossless again soon after;
+* a 3 s stall (SIGSTOP) in a 1 kHz stream overflows the input: the node stays
+  responsive, its latency and memory stay bounded and it is lossless again soon after;
+  the same for a best-effort source at twice the node's measured capacity (long);
 * a PoseArray above ``max_batch_size`` and a matrix of the wrong length are refused
   unconverted, with bounded memory, between normal messages that still convert;
 * with ``ROS_SECURITY_ENABLE=true`` on a middleware without DDS security every executable
   ends with one line on stderr and exit status 2; the permissive fallback is reported;
-* the 1 kHz reliable soak for every input type.
+* the reliable soak for every input type (250 Hz for 20 s; 1 kHz for 10 minutes long).
 
 Process tests run the installed executables (``make build``) on a private domain, with
 bounded waits. Long variants are marked ``long``. Figures go to ``log/reliability/``.
@@ -505,31 +506,42 @@ def _parameter_latency(harness: Harness, client) -> float:
     return time.monotonic() - started
 
 
-def _overload(ros_processes, ros_executor, ros_context, tmp_path: Path, burst: float,
-              calm: float, name: str) -> None:
+def _overloaded_node(ros_processes, ros_executor, ros_context, name: str,
+                     prefix: tuple = (), **params: str) -> tuple:
+    """
+    Start the converter ``name`` of the overload tests; return it with its harness.
+
+    Best-effort input of OVERLOAD_INPUT_DEPTH and every output: the most work per message,
+    so that more than the node can take stays within what the test's publisher can send.
+    Returns (node, harness, the /diagnostics list, a get_parameters client), discovered.
+    """
     from diagnostic_msgs.msg import DiagnosticArray
     from rcl_interfaces.srv import GetParameters
 
+    node = ros_processes.start('converter', *converter_args(
+        name, f'/{name}/input', input_qos='sensor_data', input_qos_depth=OVERLOAD_INPUT_DEPTH,
+        # A deep reliable output history: the test's sink, on the same two cores, lags
+        # behind the node after an overload and must still get every later output.
+        output_qos_depth=5000, outputs='[quaternion, euler, axis_angle, matrix]',
+        diagnostics_period=DIAGNOSTICS_PERIOD, **params), prefix=prefix)
+    harness = Harness(ros_executor, ros_context, timeout=30.0)
+    diagnostics = harness.collect(DiagnosticArray, '/diagnostics', reliable_qos(10000))
+    client = harness.node.create_client(GetParameters, f'/{name}/get_parameters')
+    assert node.wait_for_output(NODE_UP, 30.0), node.output()
+    assert client.wait_for_service(timeout_sec=30.0)
+    return node, harness, diagnostics, client
+
+
+def _overload(ros_processes, ros_executor, ros_context, tmp_path: Path, burst: float,
+              calm: float, name: str) -> None:
     # The node runs at nice 19: on two shared cores the test's publisher and sink then always
     # get the CPU they need, so the node is what is overloaded and the sink keeps up with
     # whatever the node converts (at normal priority the node's default executor outran the
     # sink, whose lag then showed as the node's latency).
-    node = ros_processes.start('converter', *converter_args(
-        'ov', '/ov/input', input_qos='sensor_data', input_qos_depth=OVERLOAD_INPUT_DEPTH,
-        # A deep reliable output history: the test's sink, on the same two cores, lags
-        # behind the node after the burst and must still get every calm-phase output.
-        output_qos_depth=5000,
-        # Every output: the most work per message, so that twice the node's lossless rate
-        # stays within what the test's publisher can send.
-        outputs='[quaternion, euler, axis_angle, matrix]', diagnostics_period=DIAGNOSTICS_PERIOD,
+    node, harness, diagnostics, client = _overloaded_node(
+        ros_processes, ros_executor, ros_context, 'ov', ('nice', '-n', '19'),
         **({'executor': os.environ['ROT_CONVERT_OVERLOAD_EXECUTOR']}
-           if 'ROT_CONVERT_OVERLOAD_EXECUTOR' in os.environ else {})),
-        prefix=('nice', '-n', '19'))
-    harness = Harness(ros_executor, ros_context, timeout=30.0)
-    diagnostics = harness.collect(DiagnosticArray, '/diagnostics', reliable_qos(10000))
-    client = harness.node.create_client(GetParameters, '/ov/get_parameters')
-    assert node.wait_for_output(NODE_UP, 30.0), node.output()
-    assert client.wait_for_service(timeout_sec=30.0)
+           if 'ROT_CONVERT_OVERLOAD_EXECUTOR' in os.environ else {}))
     domain = ros_processes.domain_id
     total = 5.0 + burst + calm + 20.0
     sink = Script(domain, tmp_path / 'sink.log', 'overload_sink.py', '--topic',
@@ -678,18 +690,8 @@ def test_backlog_after_a_stall(ros_processes, ros_executor, ros_context, tmp_pat
     less than 1 s after it was sent). It fails when a backlog starves the services, grows
     memory, or is never worked off; it does not depend on how fast the machine is.
     """
-    from diagnostic_msgs.msg import DiagnosticArray
-    from rcl_interfaces.srv import GetParameters
-
-    node = ros_processes.start('converter', *converter_args(
-        'st', '/st/input', input_qos='sensor_data', input_qos_depth=OVERLOAD_INPUT_DEPTH,
-        output_qos_depth=5000, outputs='[quaternion, euler, axis_angle, matrix]',
-        diagnostics_period=DIAGNOSTICS_PERIOD))
-    harness = Harness(ros_executor, ros_context, timeout=30.0)
-    diagnostics = harness.collect(DiagnosticArray, '/diagnostics', reliable_qos(10000))
-    client = harness.node.create_client(GetParameters, '/st/get_parameters')
-    assert node.wait_for_output(NODE_UP, 30.0), node.output()
-    assert client.wait_for_service(timeout_sec=30.0)
+    node, harness, diagnostics, client = _overloaded_node(
+        ros_processes, ros_executor, ros_context, 'st')
     domain = ros_processes.domain_id
     sink = Script(domain, tmp_path / 'sink.log', 'overload_sink.py', '--topic',
                   '/st/quaternion', '--seconds', str(STALL_STREAM_S + 60.0))

@@ -11,7 +11,8 @@ waits with bounds, seeds its generators, and kills the process groups it started
 Long variants (marked ``long``, which ``pytest.ini`` deselects by default): ``make
 test-long`` or ``pytest -m long test/test_reliability_node.py`` runs the sustained load for
 10 minutes (``ROT_CONVERT_LONG_LOAD_SECONDS`` changes that) and a fuzz of 5000 messages per
-input type. ``ROT_CONVERT_LOAD_SECONDS=N`` sets the load duration of the default run (60 s).
+input type. ``ROT_CONVERT_LOAD_SECONDS=N`` sets the load duration of the default run (20 s
+at 500 Hz).
 Figures of each run are written to ``log/reliability/*.json``.
 """
 
