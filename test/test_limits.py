@@ -787,10 +787,9 @@ class OrderSink:
         self.input_type = input_type
         self.offset = 0       # the warm-up outputs before the stream
         if input_type == 'pose_array':
-            self.raw = RawSink(harness.node, PoseArray, f'/{node}/quaternions', SINK_DEPTH)
+            self.raw = RawSink(harness.node, PoseArray, f'/{node}/quaternions')
         else:
-            self.raw = RawSink(harness.node, QuaternionStamped, f'/{node}/quaternion',
-                               SINK_DEPTH)
+            self.raw = RawSink(harness.node, QuaternionStamped, f'/{node}/quaternion')
 
     def check(self) -> Dict[str, int]:
         """
@@ -824,8 +823,6 @@ class OrderSink:
 #: depth behind drops the oldest samples without a word (see the README): the node's input
 #: rides out a 5 s stall at 1 kHz, and so does its output for the test's sink.
 SOAK_DEPTH = 5000
-#: History of the test's own reader of each output.
-SINK_DEPTH = 10000
 #: Rate and duration of the soak in ``make test``; the long variant runs 1 kHz for 10 min.
 SOAK_RATE = 250.0
 SOAK_SECONDS = 20.0

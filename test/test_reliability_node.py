@@ -128,11 +128,11 @@ class IndexSink:
     :attr:`lost` is what Fast DDS reported lost at this sink (see :class:`RawSink`).
     """
 
-    def __init__(self, harness: Harness, topic: str, depth: int = 10000) -> None:
+    def __init__(self, harness: Harness, topic: str) -> None:
         from geometry_msgs.msg import QuaternionStamped
         self.indices: List[int] = []
         self.bad_values = 0
-        self.raw = RawSink(harness.node, QuaternionStamped, topic, depth, self._on)
+        self.raw = RawSink(harness.node, QuaternionStamped, topic, self._on)
 
     @property
     def lost(self) -> int:

@@ -118,15 +118,18 @@ class RawSink:
     Record the outputs of a converter as the bytes that arrive, and what Fast DDS reports lost.
 
     The callback only appends, so that the sink keeps up with the node on a shared machine
-    (messages are read after the run). A reliable reader of a keep-last output that falls
-    more than the output depth behind has samples dropped by the node's writer; Fast DDS
+    (messages are read after the run). The reader is reliable and keep-all: one that falls
+    behind keeps the outputs in its own history (the test's memory) where a keep-last one
+    would drop the oldest without a report. Should its resource limits be reached, the
+    reader stops acknowledging, the node's keep-last writer drops samples and Fast DDS
     reports those with the ``message_lost`` event, counted in :attr:`lost`: a gap that
     :attr:`lost` explains is the sink's, not the node's.
     """
 
-    def __init__(self, node, msg_type: type, topic: str, depth: int = 10000,
+    def __init__(self, node, msg_type: type, topic: str,
                  on_message: Optional[Callable[[bytes], None]] = None) -> None:
         from rclpy.event_handler import SubscriptionEventCallbacks
+        from rclpy.qos import HistoryPolicy
         from rclpy.qos import QoSProfile
         from rclpy.qos import ReliabilityPolicy
 
@@ -134,7 +137,8 @@ class RawSink:
         self.lost = 0
         self.subscription = node.create_subscription(
             msg_type, topic, on_message or self.received.append,
-            QoSProfile(depth=depth, reliability=ReliabilityPolicy.RELIABLE),
+            QoSProfile(depth=1, history=HistoryPolicy.KEEP_ALL,
+                       reliability=ReliabilityPolicy.RELIABLE),
             event_callbacks=SubscriptionEventCallbacks(message_lost=self._on_lost), raw=True)
 
     def _on_lost(self, event) -> None:
