@@ -532,6 +532,15 @@ def _overloaded_node(ros_processes, ros_executor, ros_context, name: str,
     return node, harness, diagnostics, client
 
 
+def _end_of_run(harness: Harness, diagnostics: list, name: str, sink: 'Script') -> tuple:
+    """Let the last outputs arrive; return the node's last status and the sink's result."""
+    harness.spin_until(lambda: False, 2.0)
+    status = conversion_statuses(diagnostics, name)[-1]
+    sink.popen.send_signal(signal.SIGINT)
+    sink.popen.wait(30)
+    return status, json.loads(sink.line('result ')[len('result '):])
+
+
 def _overload(ros_processes, ros_executor, ros_context, tmp_path: Path, burst: float,
               calm: float, name: str) -> None:
     # The node runs at nice 19: on two shared cores the test's publisher and sink then always
@@ -592,11 +601,7 @@ def _overload(ros_processes, ros_executor, ros_context, tmp_path: Path, burst: f
         burst_seconds = float(publisher.line('phase 0').split()[5])
         calm_wall = float(publisher.line('phase 0').split()[-1])
         end_wall = float(publisher.line('phase 1').split()[-1])
-        harness.spin_until(lambda: False, 2.0)
-        status = conversion_statuses(diagnostics, 'ov')[-1]
-        sink.popen.send_signal(2)
-        sink.popen.wait(30)
-        result = json.loads(sink.line('result ')[len('result '):])
+        status, result = _end_of_run(harness, diagnostics, 'ov', sink)
     finally:
         for script in scripts:
             script.kill()
@@ -721,11 +726,7 @@ def test_backlog_after_a_stall(ros_processes, ros_executor, ros_context, tmp_pat
         on_time = finish(publisher.popen, 30.0)
         sent = int(publisher.line('sent ').split()[1])
         stream_seconds = float(publisher.line('phase 0').split()[5])
-        harness.spin_until(lambda: False, 2.0)
-        status = conversion_statuses(diagnostics, 'st')[-1]
-        sink.popen.send_signal(signal.SIGINT)
-        sink.popen.wait(30)
-        result = json.loads(sink.line('result ')[len('result '):])
+        status, result = _end_of_run(harness, diagnostics, 'st', sink)
     finally:
         for script in scripts:
             script.kill()
