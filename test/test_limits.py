@@ -2,13 +2,14 @@
 Test the ``converter`` node at its limits: loss, overload, oversized input, DDS security.
 
 * loss the middleware reports (``message_lost``) is counted on ``/diagnostics`` with WARN;
-* a best-effort source at twice the node's measured capacity: the node stays responsive,
-  its latency and memory stay bounded and it is lossless again soon after;
+* a 3 s stall (SIGSTOP) in a 1 kHz stream overflows the input: the node stays
+  responsive, its latency and memory stay bounded and it is lossless again soon after;
+  the same for a best-effort source at twice the node's measured capacity (long);
 * a PoseArray above ``max_batch_size`` and a matrix of the wrong length are refused
   unconverted, with bounded memory, between normal messages that still convert;
 * with ``ROS_SECURITY_ENABLE=true`` on a middleware without DDS security every executable
   ends with one line on stderr and exit status 2; the permissive fallback is reported;
-* the 1 kHz reliable soak for every input type.
+* the reliable soak for every input type (250 Hz for 20 s; 1 kHz for 10 minutes long).
 
 Process tests run the installed executables (``make build``) on a private domain, with
 bounded waits. Long variants are marked ``long``. Figures go to ``log/reliability/``.
@@ -19,12 +20,13 @@ import math
 import os
 from pathlib import Path
 import random
+import signal
 import statistics
 import struct
 import subprocess
 import sys
 import time
-from typing import Dict, List
+from typing import Dict
 
 import numpy as np
 import pytest
@@ -39,13 +41,21 @@ from support.limits import identity_poses
 from support.limits import memory_kib
 from support.limits import multiarray_cdr
 from support.limits import pose_array_cdr
+from support.limits import POSES_PER_ARRAY
 from support.limits import typed_message
 from support.reliability import conversion_statuses
 from support.reliability import counts
+from support.reliability import finish
+from support.reliability import header_index
 from support.reliability import kill_group
 from support.reliability import python_script
+from support.reliability import quaternion_stamped_values
+from support.reliability import RawSink
+from support.reliability import sink_fell_behind
+from support.reliability import skip_for_harness
 from support.reliability import status_values
 from support.reliability import wait_for_line
+from support.reliability import warm_up_outputs
 from support.reliability_publisher import quaternion_of
 from support.ros import executable
 from support.ros import Harness
@@ -231,53 +241,87 @@ def test_permissive_security_is_logged_and_reported(ros_processes, ros_executor,
 
 # -- loss the middleware reports -----------------------------------------------------------
 
+#: Depth of the keep-last writer of the loss test: it keeps only the newest samples, so the
+#: ones the stopped node never acknowledged are gone from it.
+LOSS_WRITER_DEPTH = 10
+#: Messages published while the node is stopped: hundreds of times the writer's depth and
+#: ten times what the transport queues for a reader (a shared-memory port holds 512).
+LOSS_BURST = 5000
+#: The input depth of the loss test: more than the transport can hand the node at once, so
+#: that nothing is dropped from the node's own history (which Fast DDS never reports).
+LOSS_INPUT_DEPTH = 5000
+
+
 def test_message_lost_is_counted(ros_processes, ros_executor, ros_context) -> None:
-    """A best-effort burst that overruns shared memory: losses counted, level WARN."""
+    """
+    Samples a keep-last writer dropped before the node had them: counted, level WARN.
+
+    The node's input is reliable and deep. While the node is stopped (SIGSTOP, at most a
+    few seconds) a reliable keep-last writer of depth 10 publishes 5000 messages: it keeps
+    only the newest, the rest were never acknowledged and are gone. When the node runs
+    again the writer's heartbeat says so and Fast DDS reports every sample it can no longer
+    deliver with the ``message_lost`` event; what the transport had queued arrives. So,
+    whatever the machine's load: some loss is reported, and received + reported lost is
+    exactly what was sent.
+    """
     from diagnostic_msgs.msg import DiagnosticArray
     from diagnostic_msgs.msg import DiagnosticStatus
     from geometry_msgs.msg import QuaternionStamped
 
     node = ros_processes.start('converter', *converter_args(
-        'lost', '/lost/input', diagnostics_period=0.5))
+        'lost', '/lost/input', input_qos='reliable', input_qos_depth=LOSS_INPUT_DEPTH,
+        diagnostics_period=0.5))
     harness = Harness(ros_executor, ros_context, timeout=30.0)
-    publisher = harness.publisher(QuaternionStamped, '/lost/input', best_effort_qos(10))
+    publisher = harness.publisher(QuaternionStamped, '/lost/input',
+                                  reliable_qos(LOSS_WRITER_DEPTH))
     outputs = harness.collect(QuaternionStamped, '/lost/quaternion', reliable_qos(1000))
     diagnostics = harness.collect(DiagnosticArray, '/diagnostics', reliable_qos(100))
     assert node.wait_for_output(NODE_UP, 30.0), node.output()
     harness.wait_matched(30.0)
-    msg = typed_message('quaternion', 0)
-    warm = 0
+    sent = 0
 
-    def warm_up() -> None:
-        nonlocal warm
-        publisher.publish(msg)
-        warm += 1
+    def publish() -> None:
+        nonlocal sent
+        publisher.publish(typed_message('quaternion', sent))
+        sent += 1
 
-    assert harness.repeat_until(warm_up, lambda: bool(outputs), timeout=30.0)
-    first = newest_status(harness, diagnostics, 'lost', lambda s: counts(s)['received'] >= 1)
+    assert harness.repeat_until(publish, lambda: bool(outputs), timeout=30.0)
+    # Everything sent so far has arrived (and was acknowledged) before the node stops.
+    first = newest_status(harness, diagnostics, 'lost',
+                          lambda s: counts(s)['received'] == sent)
     assert counts(first)['input messages lost'] == 0
-    sent = warm
-    bursts = 0
-    while bursts < 5:       # each burst of 20 000 loses thousands here; up to 5 tries
-        for _ in range(20000):
-            publisher.publish(msg)
-        sent += 20000
-        bursts += 1
-        status = newest_status(harness, diagnostics, 'lost', lambda s: True, 5.0)
-        harness.spin_until(lambda: False, 1.5)
-        status = conversion_statuses(diagnostics, 'lost')[-1]
-        if counts(status)['input messages lost'] > 0:
-            break
+    stopped = time.monotonic()
+    os.kill(node.pid, signal.SIGSTOP)
+    try:
+        for _ in range(LOSS_BURST):
+            publish()
+        harness.spin_until(lambda: False, max(0.0, stopped + 1.0 - time.monotonic()))
+    finally:
+        os.kill(node.pid, signal.SIGCONT)
+    stopped_for = time.monotonic() - stopped
+    for _ in range(20):     # a short tail after the stop, 20 ms apart
+        publish()
+        harness.spin_until(lambda: False, 0.02)
+
+    def accounted(status) -> bool:
+        c = counts(status)
+        return c['received'] + c['input messages lost'] >= sent
+
+    status = newest_status(harness, diagnostics, 'lost', accounted, 30.0)
+    harness.spin_until(lambda: False, 1.0)     # nothing more comes
+    status = conversion_statuses(diagnostics, 'lost')[-1]
     c = counts(status)
     lossy = [s for s in conversion_statuses(diagnostics, 'lost')
              if 'input messages lost' in s.message]
-    figures = {'sent': sent, 'bursts': bursts, 'received': c['received'],
-               'lost_reported': c['input messages lost'],
-               'not_observable': sent - c['received'] - c['input messages lost']}
+    figures = {'sent': sent, 'stopped_s': round(stopped_for, 2),
+               'sent_while_stopped': LOSS_BURST, 'writer_depth': LOSS_WRITER_DEPTH,
+               'received': c['received'], 'lost_reported': c['input messages lost'],
+               'converted': c['converted'], 'outputs': len(outputs)}
     write_figures('message_lost', figures)
     assert c['input messages lost'] > 0, figures
+    assert c['received'] + c['input messages lost'] == sent, figures
+    assert c['converted'] == c['received'], figures
     assert lossy and all(s.level == DiagnosticStatus.WARN for s in lossy), figures
-    assert c['received'] + c['input messages lost'] <= sent, figures
     assert node.popen.poll() is None and 'Traceback' not in node.output()
 
 
@@ -462,31 +506,51 @@ def _parameter_latency(harness: Harness, client) -> float:
     return time.monotonic() - started
 
 
-def _overload(ros_processes, ros_executor, ros_context, tmp_path: Path, burst: float,
-              calm: float, name: str) -> None:
+def _overloaded_node(ros_processes, ros_executor, ros_context, name: str,
+                     prefix: tuple = (), **params: str) -> tuple:
+    """
+    Start the converter ``name`` of the overload tests; return it with its harness.
+
+    Best-effort input of OVERLOAD_INPUT_DEPTH and every output: the most work per message,
+    so that more than the node can take stays within what the test's publisher can send.
+    Returns (node, harness, the /diagnostics list, a get_parameters client), discovered.
+    """
     from diagnostic_msgs.msg import DiagnosticArray
     from rcl_interfaces.srv import GetParameters
 
+    node = ros_processes.start('converter', *converter_args(
+        name, f'/{name}/input', input_qos='sensor_data', input_qos_depth=OVERLOAD_INPUT_DEPTH,
+        # A deep reliable output history: the test's sink, on the same two cores, lags
+        # behind the node after an overload and must still get every later output.
+        output_qos_depth=5000, outputs='[quaternion, euler, axis_angle, matrix]',
+        diagnostics_period=DIAGNOSTICS_PERIOD, **params), prefix=prefix)
+    harness = Harness(ros_executor, ros_context, timeout=30.0)
+    diagnostics = harness.collect(DiagnosticArray, '/diagnostics', reliable_qos(10000))
+    client = harness.node.create_client(GetParameters, f'/{name}/get_parameters')
+    assert node.wait_for_output(NODE_UP, 30.0), node.output()
+    assert client.wait_for_service(timeout_sec=30.0)
+    return node, harness, diagnostics, client
+
+
+def _end_of_run(harness: Harness, diagnostics: list, name: str, sink: 'Script') -> tuple:
+    """Let the last outputs arrive; return the node's last status and the sink's result."""
+    harness.spin_until(lambda: False, 2.0)
+    status = conversion_statuses(diagnostics, name)[-1]
+    sink.popen.send_signal(signal.SIGINT)
+    sink.popen.wait(30)
+    return status, json.loads(sink.line('result ')[len('result '):])
+
+
+def _overload(ros_processes, ros_executor, ros_context, tmp_path: Path, burst: float,
+              calm: float, name: str) -> None:
     # The node runs at nice 19: on two shared cores the test's publisher and sink then always
     # get the CPU they need, so the node is what is overloaded and the sink keeps up with
     # whatever the node converts (at normal priority the node's default executor outran the
     # sink, whose lag then showed as the node's latency).
-    node = ros_processes.start('converter', *converter_args(
-        'ov', '/ov/input', input_qos='sensor_data', input_qos_depth=OVERLOAD_INPUT_DEPTH,
-        # A deep reliable output history: the test's sink, on the same two cores, lags
-        # behind the node after the burst and must still get every calm-phase output.
-        output_qos_depth=5000,
-        # Every output: the most work per message, so that twice the node's lossless rate
-        # stays within what the test's publisher can send.
-        outputs='[quaternion, euler, axis_angle, matrix]', diagnostics_period=DIAGNOSTICS_PERIOD,
+    node, harness, diagnostics, client = _overloaded_node(
+        ros_processes, ros_executor, ros_context, 'ov', ('nice', '-n', '19'),
         **({'executor': os.environ['ROT_CONVERT_OVERLOAD_EXECUTOR']}
-           if 'ROT_CONVERT_OVERLOAD_EXECUTOR' in os.environ else {})),
-        prefix=('nice', '-n', '19'))
-    harness = Harness(ros_executor, ros_context, timeout=30.0)
-    diagnostics = harness.collect(DiagnosticArray, '/diagnostics', reliable_qos(10000))
-    client = harness.node.create_client(GetParameters, '/ov/get_parameters')
-    assert node.wait_for_output(NODE_UP, 30.0), node.output()
-    assert client.wait_for_service(timeout_sec=30.0)
+           if 'ROT_CONVERT_OVERLOAD_EXECUTOR' in os.environ else {}))
     domain = ros_processes.domain_id
     total = 5.0 + burst + calm + 20.0
     sink = Script(domain, tmp_path / 'sink.log', 'overload_sink.py', '--topic',
@@ -537,11 +601,7 @@ def _overload(ros_processes, ros_executor, ros_context, tmp_path: Path, burst: f
         burst_seconds = float(publisher.line('phase 0').split()[5])
         calm_wall = float(publisher.line('phase 0').split()[-1])
         end_wall = float(publisher.line('phase 1').split()[-1])
-        harness.spin_until(lambda: False, 2.0)
-        status = conversion_statuses(diagnostics, 'ov')[-1]
-        sink.popen.send_signal(2)
-        sink.popen.wait(30)
-        result = json.loads(sink.line('result ')[len('result '):])
+        status, result = _end_of_run(harness, diagnostics, 'ov', sink)
     finally:
         for script in scripts:
             script.kill()
@@ -604,9 +664,109 @@ def _overload(ros_processes, ros_executor, ros_context, tmp_path: Path, burst: f
     assert not calm_missing, figures
 
 
+@pytest.mark.long
 def test_overload(ros_processes, ros_executor, ros_context, tmp_path) -> None:
-    """Twice the node's capacity for 30 s, then half of it: responsive, bounded, lossless."""
+    """
+    Twice the node's capacity for 30 s, then half of it: responsive, bounded, lossless.
+
+    A rate figure: the node runs at nice 19 so that the test's publisher and sink outrun
+    it, and on a machine that other work loads it gets too little CPU for the 1 s bounds
+    (``make test-long``; ``make test`` runs :func:`test_backlog_after_a_stall`).
+    """
     _overload(ros_processes, ros_executor, ros_context, tmp_path, 30.0, 20.0, 'overload')
+
+
+#: The stall test: the stream's rate, its length, and when and how long the node stops.
+STALL_RATE = 1000
+STALL_STREAM_S = 12.0
+STALL_AT_S = 4.0
+STALL_S = 3.0
+
+
+def test_backlog_after_a_stall(ros_processes, ros_executor, ros_context, tmp_path) -> None:
+    """
+    More input than the node can take, at a rate any machine manages: a 3 s stall.
+
+    The node (best-effort input, depth 1000, every output) is stopped with SIGSTOP for 3 s
+    in a 1 kHz stream: the input queue fills and overflows, and when the node runs again it
+    faces a full queue under a stream that goes on. Then, as in the overload test, it must
+    answer ``get_parameters`` within 1 s, convert every message it received, keep its
+    memory, and be lossless again (every message sent from 2 s after the stall on comes out,
+    less than 1 s after it was sent). It fails when a backlog starves the services, grows
+    memory, or is never worked off; it does not depend on how fast the machine is.
+    """
+    node, harness, diagnostics, client = _overloaded_node(
+        ros_processes, ros_executor, ros_context, 'st')
+    domain = ros_processes.domain_id
+    sink = Script(domain, tmp_path / 'sink.log', 'overload_sink.py', '--topic',
+                  '/st/quaternion', '--seconds', str(STALL_STREAM_S + 60.0))
+    scripts = [sink]
+    memory, params = [], []
+    try:
+        sink.wait('subscribed', 30.0)
+        publisher = Script(domain, tmp_path / 'pub.log', 'typed_publisher.py', '--topic',
+                           '/st/input', '--qos', 'best_effort', '--stamp-now', '--raw',
+                           '--phases', f'{STALL_RATE}:{STALL_STREAM_S}')
+        scripts.append(publisher)
+        publisher.wait('publishing', 30.0)
+        started, publish_wall = time.monotonic(), time.time()
+        harness.spin_until(lambda: False, STALL_AT_S)
+        memory.append(memory_kib(node.pid)['rss'])
+        os.kill(node.pid, signal.SIGSTOP)
+        try:
+            harness.spin_until(lambda: False, STALL_S)
+        finally:
+            os.kill(node.pid, signal.SIGCONT)
+        resumed, resumed_wall = time.monotonic(), time.time()
+        while publisher.popen.poll() is None and time.monotonic() < started + 3 * (
+                STALL_STREAM_S + 20.0):
+            params.append((time.monotonic() - resumed, _parameter_latency(harness, client)))
+            memory.append(memory_kib(node.pid)['rss'])
+            harness.spin_until(lambda: False, max(0.0, 0.5 - params[-1][1]))
+        on_time = finish(publisher.popen, 30.0)
+        sent = int(publisher.line('sent ').split()[1])
+        stream_seconds = float(publisher.line('phase 0').split()[5])
+        status, result = _end_of_run(harness, diagnostics, 'st', sink)
+    finally:
+        for script in scripts:
+            script.kill()
+    c = counts(status)
+    # Message i was sent i / rate after the first (the stream is paced; a publisher that
+    # falls behind sends later, never earlier). Latency is taken of what arrived from 3 s
+    # after the stall on.
+    settle = int((resumed_wall + 2.0 - publish_wall) * STALL_RATE)
+    got = set(result['indices'])
+    missing = [i for i in range(settle, sent) if i not in got]
+    late_seconds = {int(t): v for t, v in result['seconds'].items()
+                    if float(t) >= resumed_wall + 3.0 - result['start']}
+    worst_latency = max((v[2] for v in late_seconds.values()), default=0.0)
+    figures = {
+        'sent': sent, 'stream_s': stream_seconds, 'publisher_on_time': on_time,
+        'stalled_s': round(resumed - started - STALL_AT_S, 2), 'received': c['received'],
+        'converted': c['converted'], 'lost_reported': c['input messages lost'],
+        'not_observable': sent - c['received'] - c['input messages lost'],
+        'outputs_at_sink': len(got), 'missing_from_2s_after_stall': len(missing),
+        'latency_worst_from_2s_after_stall_s': worst_latency,
+        'parameter_calls_s': [(round(t, 1), round(v, 3)) for t, v in params],
+        'rss_kib_before': memory[0],
+        'rss_growth_kib': max(memory) - memory[0]}
+    write_figures('backlog_after_a_stall', figures)
+    assert node.popen.poll() is None and 'Traceback' not in node.output()
+    assert c['received'] < sent, figures       # the stall dropped input
+    assert c['received'] + c['input messages lost'] <= sent, figures
+    assert c['converted'] == c['received'], figures
+    # Every call is answered. One sent just after the stall can find the node's
+    # shared-memory port still full of input and dropped there; the client's writer sends
+    # it again after its heartbeat period (3 s in Fast DDS). From 2 s after the stall on,
+    # each call is answered within 1 s.
+    assert all(math.isfinite(v) for _, v in params), figures
+    assert all(v < 1.0 for t, v in params if t >= 2.0), figures
+    assert max(memory) - memory[0] < 5 * 1024, figures
+    if not on_time or stream_seconds > 1.5 * STALL_STREAM_S:
+        skip_for_harness([f'the publisher took {stream_seconds:.1f} s for a '
+                          f'{STALL_STREAM_S:.0f} s stream'], figures)
+    assert not missing, figures
+    assert worst_latency < 1.0, figures
 
 
 @pytest.mark.long
@@ -620,120 +780,162 @@ def test_overload_long(ros_processes, ros_executor, ros_context, tmp_path) -> No
 # -- the soak for every input type ---------------------------------------------------------
 
 class OrderSink:
-    """Check a converter's quaternion outputs in order against the numbered stream."""
+    """Receive a converter's outputs; after the run, hold them to the numbered stream."""
 
     def __init__(self, harness: Harness, node: str, input_type: str) -> None:
         from geometry_msgs.msg import PoseArray
         from geometry_msgs.msg import QuaternionStamped
         self.input_type = input_type
-        self.count = 0
-        self.bad: List[int] = []
+        self.offset = 0       # the warm-up outputs before the stream
         if input_type == 'pose_array':
-            self.subscription = harness.node.create_subscription(
-                PoseArray, f'/{node}/quaternions', self._on_array, reliable_qos(10000))
+            self.raw = RawSink(harness.node, PoseArray, f'/{node}/quaternions')
         else:
-            self.subscription = harness.node.create_subscription(
-                QuaternionStamped, f'/{node}/quaternion', self._on, reliable_qos(10000))
+            self.raw = RawSink(harness.node, QuaternionStamped, f'/{node}/quaternion')
 
-    def _check(self, frame_id: str, q) -> None:
-        index = self.count
-        self.count += 1
-        if self.input_type != 'matrix' and frame_id != str(index):
-            self.bad.append(index)
-        elif index % 7 == 0:
-            x, y, z, w = quaternion_of(index)
-            if not abs(q.x * x + q.y * y + q.z * z + q.w * w) > 1.0 - 1e-9:
-                self.bad.append(index)
+    def check(self) -> Dict[str, int]:
+        """
+        Return the outputs received, those out of order and those with a wrong rotation.
 
-    def _on(self, msg) -> None:
-        self._check(msg.header.frame_id, msg.quaternion)
-
-    def _on_array(self, msg) -> None:
-        self._check(msg.header.frame_id, msg.poses[-1].orientation)
+        Every type but ``matrix`` carries the index in ``header.frame_id``; a matrix
+        output is numbered by its position. Every 7th rotation is checked.
+        """
+        from geometry_msgs.msg import PoseArray
+        from rclpy.serialization import deserialize_message
+        previous, out_of_order, bad = -1, 0, 0
+        stream = self.raw.received[self.offset:]
+        for position, data in enumerate(stream):
+            index = position if self.input_type == 'matrix' else header_index(data)
+            out_of_order += index <= previous
+            previous = index
+            if index % 7:
+                continue
+            if self.input_type == 'pose_array':
+                o = deserialize_message(data, PoseArray).poses[-1].orientation
+                q = (o.x, o.y, o.z, o.w)
+            else:
+                q = quaternion_stamped_values(data)
+            if not abs(sum(a * b for a, b in zip(q, quaternion_of(index)))) > 1.0 - 1e-9:
+                bad += 1
+        return {'received_by_sink': len(stream), 'out_of_order': out_of_order,
+                'bad': bad, 'lost_reported_at_sink': self.raw.lost}
 
 
 #: Input and output depth of the soak. A reliable keep-last reader that falls more than its
-#: depth behind drops the oldest samples without a word (see the README); three converters
-#: at 1 kHz on a 2-core machine shared with other runs fall behind by more than 1 s (1000).
+#: depth behind drops the oldest samples without a word (see the README): the node's input
+#: rides out a 5 s stall at 1 kHz, and so does its output for the test's sink.
 SOAK_DEPTH = 5000
+#: Rate and duration of the soak in ``make test``; the long variant runs 1 kHz for 10 min.
+SOAK_RATE = 250.0
+SOAK_SECONDS = 20.0
+SOAK_RATE_LONG = 1000.0
 
 
-def _soak(ros_processes, ros_executor, ros_context, tmp_path: Path, types: tuple,
+def _soak(ros_processes, ros_context, tmp_path: Path, types: tuple, rate: float,
           seconds: float, name: str) -> Dict[str, dict]:
     from diagnostic_msgs.msg import DiagnosticArray
+    from rot_convert.node.executor import WaitSetExecutor
 
-    rate = 1000.0
-    # Three converters at 1 kHz at once on two shared cores, on the default executor (the
-    # soak holds loss and memory of every input type over time; overload is
-    # test_overload's).
+    # Three converters at once on two shared cores, on the default executor (the soak
+    # holds loss and memory of every input type over time; overload is test_overload's).
     nodes = {t: ros_processes.start('converter', *converter_args(
         f'soak_{t}', f'/soak_{t}/input', input_type=t, input_qos='reliable',
         input_qos_depth=SOAK_DEPTH, output_qos_depth=SOAK_DEPTH))
         for t in types}
-    # The EventsExecutor: the SingleThreadedExecutor rebuilds its wait set for every
-    # message and cannot take 3 kHz on a shared 2-core machine.
-    from rclpy.experimental import EventsExecutor
-    executor = EventsExecutor(context=ros_context)
+    # The sink spins on the node's own executor, the cheapest per message here (rclpy's
+    # SingleThreadedExecutor rebuilds its wait set for every message).
+    executor = WaitSetExecutor(context=ros_context)
     harness = Harness(executor, ros_context, name='soak_sink', timeout=30.0)
     sinks = {t: OrderSink(harness, f'soak_{t}', t) for t in types}
     diagnostics = harness.collect(DiagnosticArray, '/diagnostics', reliable_qos(100))
-    for node in nodes.values():
-        assert node.wait_for_output(NODE_UP, 30.0), node.output()
-    # Outputs are volatile: the sinks must be matched before the first message.
-    assert harness.spin_until(lambda: all(
-        sink.subscription.get_publisher_count() > 0 for sink in sinks.values()), 30.0)
-    harness.spin_until(lambda: False, 0.5)
-    publishers = {t: Script(ros_processes.domain_id, tmp_path / f'pub-{t}.log',
-                            'typed_publisher.py', '--input-type', t, '--topic',
-                            f'/soak_{t}/input', '--rate', str(rate), '--duration',
-                            str(seconds), '--keep-all') for t in types}
-    samples: Dict[str, list] = {t: [] for t in types}
+    planned = int(round(rate * seconds))
+    bound = 2.0 * seconds + 60.0
     try:
-        for publisher in publishers.values():
-            publisher.wait('publishing', 60.0)
-        started = time.monotonic()
-        next_sample = started
-        while any(p.popen.poll() is None for p in publishers.values()) and (
-                time.monotonic() < started + seconds + 120):
-            harness.spin_until(lambda: False, 0.05)
-            if time.monotonic() >= next_sample:
-                for t in types:
-                    samples[t].append((time.monotonic() - started,
-                                       memory_kib(nodes[t].pid)['rss']))
-                next_sample += 1.0
-        sent = {}
-        for t, publisher in publishers.items():
-            assert publisher.popen.wait(30) == 0, publisher.output()[-2000:]
-            sent[t] = int(publisher.line('sent ').split()[1])
-        harness.spin_until(lambda: all(sinks[t].count >= sent[t] for t in types), 60.0)
+        for node in nodes.values():
+            assert node.wait_for_output(NODE_UP, 30.0), node.output()
+        # Outputs are volatile: the node's writers must know the sinks before the stream.
+        warm = {}
         for t in types:
-            samples[t].append((time.monotonic() - started, memory_kib(nodes[t].pid)['rss']))
-        statuses = {t: newest_status(harness, diagnostics, f'soak_{t}', lambda s, t=t: counts(
-            s)['converted'] >= sent[t] * (4 if t == 'pose_array' else 1), 30.0) for t in types}
+            inputs = harness.node.create_publisher(type(typed_message(t, 0)), f'/soak_{t}/input',
+                                                   reliable_qos())
+            warm[t] = warm_up_outputs(harness, lambda inputs=inputs, t=t: inputs.publish(
+                typed_message(t, 0)), lambda t=t: len(sinks[t].raw.received), diagnostics,
+                f'soak_{t}')
+            sinks[t].offset = len(sinks[t].raw.received)
+        publishers = {t: Script(ros_processes.domain_id, tmp_path / f'pub-{t}.log',
+                                'typed_publisher.py', '--input-type', t, '--topic',
+                                f'/soak_{t}/input', '--rate', str(rate), '--duration',
+                                str(seconds), '--keep-all') for t in types}
+        samples: Dict[str, list] = {t: [] for t in types}
+        try:
+            for publisher in publishers.values():
+                publisher.wait('publishing', 60.0)
+            started = time.monotonic()
+            next_sample = started
+            while any(p.popen.poll() is None for p in publishers.values()) and (
+                    time.monotonic() < started + bound):
+                harness.spin_until(lambda: False, 0.05)
+                if time.monotonic() >= next_sample:
+                    for t in types:
+                        samples[t].append((time.monotonic() - started,
+                                           memory_kib(nodes[t].pid)['rss']))
+                    next_sample += 1.0
+            on_time = {t: finish(p.popen, 30.0) for t, p in publishers.items()}
+            sent = {t: int(p.line('sent ').split()[1]) for t, p in publishers.items()}
+            harness.spin_until(lambda: all(sinks[t].raw.lost + len(
+                sinks[t].raw.received) - sinks[t].offset >= sent[t] for t in types), 60.0)
+            for t in types:
+                samples[t].append((time.monotonic() - started,
+                                   memory_kib(nodes[t].pid)['rss']))
+            statuses = {t: newest_status(
+                harness, diagnostics, f'soak_{t}', lambda s, t=t: counts(s)['converted'] >= (
+                    warm[t] + sent[t] * (POSES_PER_ARRAY if t == 'pose_array' else 1)), 30.0)
+                for t in types}
+        finally:
+            for publisher in publishers.values():
+                publisher.kill()
     finally:
-        for publisher in publishers.values():
-            publisher.kill()
-        executor.remove_node(harness.node)
-        harness.node.destroy_node()
         executor.shutdown()
+        harness.node.destroy_node()
     figures = {}
-    warm = min(15.0, 0.25 * seconds)
+    settled = min(15.0, 0.25 * seconds)
     for t in types:
-        after = [r for s, r in samples[t] if s >= warm]
+        after = [r for s, r in samples[t] if s >= settled]
         base, end = statistics.median(after[:5]), statistics.median(after[-5:])
         c = counts(statuses[t])
-        figures[t] = {'sent': sent[t], 'received_by_sink': sinks[t].count,
-                      'bad': len(sinks[t].bad), 'converted': c['converted'],
-                      'rejected': c['rejected'], 'lost_reported': c['input messages lost'],
+        figures[t] = {'sent': sent[t], 'warm_up': warm[t], 'publisher_on_time': on_time[t],
+                      **sinks[t].check(), 'received': c['received'],
+                      'converted': c['converted'], 'rejected': c['rejected'],
+                      'lost_reported': c['input messages lost'],
                       'rss_kib_after_warmup': base, 'rss_growth_kib': end - base}
     write_figures(name, {'seconds': seconds, 'rate_hz': rate, 'types': figures})
+    # The node's own counters and memory first: a failure here is the node's.
     for t in types:
         f = figures[t]
-        assert f['sent'] == int(rate * seconds), (t, f)
-        assert f['received_by_sink'] == f['sent'] and f['bad'] == 0, (t, f)
+        per_message = POSES_PER_ARRAY if t == 'pose_array' else 1     # counted by pose
+        # (warm_up: what the node had received before the stream)
+        assert f['received'] == f['converted'] == f['warm_up'] + f['sent'] * per_message, (
+            t, f)
         assert f['rejected'] == 0 and f['lost_reported'] == 0, (t, f)
         assert f['rss_growth_kib'] < 2048, (t, f)
         assert nodes[t].popen.poll() is None and 'Traceback' not in nodes[t].output()
+    # Then the test's own publisher and sink: a machine too busy for them is no failure of
+    # the node, which has just been shown to have converted all it was sent.
+    reasons = []
+    for t in types:
+        f = figures[t]
+        if not f['publisher_on_time']:
+            reasons.append(f'{t}: the publisher had sent {f["sent"]} of {planned} messages '
+                           f'after {bound:.0f} s')
+        behind = sink_fell_behind(f['sent'], f['received_by_sink'], f['lost_reported_at_sink'])
+        if behind:
+            reasons.append(f'{t}: {behind}')
+    skip_for_harness(reasons, figures)
+    # Every output arrived, in order, with its rotation.
+    for t in types:
+        f = figures[t]
+        assert f['sent'] == planned, (t, f)
+        assert f['received_by_sink'] == f['sent'], (t, f)
+        assert f['out_of_order'] == 0 and f['bad'] == 0, (t, f)
     return figures
 
 
@@ -744,21 +946,19 @@ SOAK_GROUPS = (('imu', 'pose', 'pose_with_covariance'), ('odometry', 'transform'
 
 
 @pytest.mark.parametrize('types', SOAK_GROUPS, ids=['-'.join(g) for g in SOAK_GROUPS])
-def test_soak_every_input_type(ros_processes, ros_executor, ros_context, tmp_path,
-                               types) -> None:
-    """Reliable 1 kHz for 60 s for each input type: zero loss, RSS growth < 2 MiB."""
-    seconds = float(os.environ.get('ROT_CONVERT_LOAD_SECONDS', '60'))
-    _soak(ros_processes, ros_executor, ros_context, tmp_path, types, seconds,
+def test_soak_every_input_type(ros_processes, ros_context, tmp_path, types) -> None:
+    """Reliable, three converters side by side: no loss, in order, flat memory."""
+    seconds = float(os.environ.get('ROT_CONVERT_LOAD_SECONDS', str(SOAK_SECONDS)))
+    _soak(ros_processes, ros_context, tmp_path, types, SOAK_RATE, seconds,
           'soak_' + '_'.join(types))
 
 
 @pytest.mark.long
 @pytest.mark.parametrize('types', SOAK_GROUPS, ids=['-'.join(g) for g in SOAK_GROUPS])
-def test_soak_every_input_type_long(ros_processes, ros_executor, ros_context, tmp_path,
-                                    types) -> None:
-    """The same for 10 minutes (``make test-long``)."""
+def test_soak_every_input_type_long(ros_processes, ros_context, tmp_path, types) -> None:
+    """The same at 1 kHz for 10 minutes (``make test-long``)."""
     seconds = float(os.environ.get('ROT_CONVERT_LONG_LOAD_SECONDS', '600'))
-    _soak(ros_processes, ros_executor, ros_context, tmp_path, types, seconds,
+    _soak(ros_processes, ros_context, tmp_path, types, SOAK_RATE_LONG, seconds,
           'soak_long_' + '_'.join(types))
 
 
