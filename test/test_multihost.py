@@ -115,7 +115,10 @@ def test_stream_converted_across_hosts(hosts: Netns, ros_domain: int, tmp_path: 
             '--topic', '/mh/quaternion', '--count', str(count), '--timeout', '90'], env)
         assert wait_for_line(converter_log, 'converting', 30.0, converter), (
             converter_log.read_text())
-        assert wait_for_line(sink_log, 'subscribed', 30.0, sink), sink_log.read_text()
+        assert wait_for_line(sink_log, 'matched 1', 40.0, sink), sink_log.read_text()
+        # The sink's reader knows the converter's writer; the writer learns of the reader
+        # through the same discovery server at about the same time: a bounded grace.
+        time.sleep(1.0)
         source, source_log = start('src', 'source', python_script(
             'reliability_publisher.py') + [
             '--topic', '/mh/input', '--rate', '100', '--duration', str(count / 100),

@@ -45,11 +45,17 @@ def main() -> int:
         if not abs(q.x * x + q.y * y + q.z * z + q.w * w) > 1.0 - 1e-12:
             bad.append(index)
 
-    node.create_subscription(
+    subscription = node.create_subscription(
         QuaternionStamped, args.topic, on_message,
         qos(10000))
     print('subscribed', flush=True)
     deadline = time.monotonic() + args.timeout
+    # Tell the test when a publisher is matched, so that it starts the stream only once
+    # the converter's output writer is known (a reliable volatile writer drops what it
+    # publishes before it knows a reader).
+    while subscription.get_publisher_count() == 0 and time.monotonic() < deadline:
+        rclpy.spin_once(node, timeout_sec=0.1)
+    print(f'matched {subscription.get_publisher_count()}', flush=True)
     try:
         while len(indices) < args.count and time.monotonic() < deadline and not stop:
             rclpy.spin_once(node, timeout_sec=0.1)
