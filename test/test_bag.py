@@ -531,7 +531,7 @@ def test_interrupted_run_leaves_no_bag_under_the_final_name(
         small_bag: Path, tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
     def interrupt(self: Any, progress: Any) -> int:
         raise KeyboardInterrupt
-    monkeypatch.setattr(command.Conversion, 'run', interrupt)
+    monkeypatch.setattr(command.BagRun, 'run', interrupt)
     status, _, err = run_bag(small_bag, tmp_path / 'out')
     assert status == 130 and 'interrupted' in err
     assert not (tmp_path / 'out').exists()

@@ -34,6 +34,7 @@ from rot_convert.core.quaternion import SIGN_POLICIES
 from rot_convert.core.report import Thresholds
 from rot_convert.core.stream import ANGLE_UNITS
 from rot_convert.core.stream import StreamOptions
+from rot_convert.pipeline.status import describe_convention
 import yaml
 
 #: Every accepted value of ``input_type`` (the rows of the input-type table the node reads).
@@ -70,10 +71,7 @@ class Settings:
 
     def convention(self) -> str:
         """Describe the active convention in one line."""
-        stream = self.stream
-        kind = 'extrinsic' if stream.sequence.islower() else 'intrinsic'
-        return (f'euler {stream.sequence} ({kind}) in {stream.angle_unit}, '
-                f'quaternion sign {stream.sign}, unwrap {stream.unwrap}')
+        return describe_convention(self.stream)
 
 
 def settings_from_values(values: Dict[str, Any]) -> Settings:
@@ -391,18 +389,24 @@ def _node_identity(ros_args: Sequence[str], default_name: str) -> Tuple[str, str
     return namespace, name
 
 
-def _ros_arguments(argv: Sequence[str]) -> List[str]:
-    """Return the arguments of every ``--ros-args`` section of ``argv``, in order."""
-    out: List[str] = []
-    inside = False
+def split_ros_arguments(argv: Sequence[str]) -> Tuple[List[str], List[str]]:
+    """
+    Return (the arguments outside every ``--ros-args`` section, those inside), in order.
+
+    A section runs from ``--ros-args`` to ``--`` or the end, as rcl reads it; the markers
+    themselves are in neither list.
+    """
+    outside: List[str] = []
+    inside: List[str] = []
+    within = False
     for arg in argv:
         if arg == '--ros-args':
-            inside = True
+            within = True
         elif arg == '--':
-            inside = False
-        elif inside:
-            out.append(arg)
-    return out
+            within = False
+        else:
+            (inside if within else outside).append(arg)
+    return outside, inside
 
 
 def _file_keys_apply(key: str, fqn: str) -> bool:
@@ -453,7 +457,7 @@ def parameter_sources(argv: Sequence[str], node_name: str = 'rot_convert'
 
     :raises ConfigurationError: for a params file that cannot be read.
     """
-    ros_args = _ros_arguments(argv)
+    _, ros_args = split_ros_arguments(argv)
     namespace, name = _node_identity(ros_args, node_name)
     fqn = namespace.rstrip('/') + '/' + name
     sources: List[ParameterSource] = []

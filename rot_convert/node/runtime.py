@@ -37,6 +37,7 @@ from rot_convert.node.executor import unverified
 from rot_convert.node.executor import WaitSetExecutor
 from rot_convert.node.params import ConfigurationError
 from rot_convert.node.params import QOS_NAMES
+from rot_convert.node.params import split_ros_arguments
 
 RCLError = rclpy_implementation.RCLError
 
@@ -162,15 +163,8 @@ def spin_node(make_node: Callable[[], Node], args: Optional[List[str]] = None) -
 
 def wants_help(argv: List[str]) -> bool:
     """Return True if ``-h`` or ``--help`` is among the arguments outside ``--ros-args``."""
-    inside = False
-    for arg in argv[1:]:
-        if arg == '--ros-args':
-            inside = True
-        elif arg == '--':
-            inside = False
-        elif not inside and arg in ('-h', '--help'):
-            return True
-    return False
+    outside, _ = split_ros_arguments(argv[1:])
+    return '-h' in outside or '--help' in outside
 
 
 def print_help(text: str) -> None:
@@ -210,16 +204,11 @@ class SecurityMode(NamedTuple):
 def enclave_from_args(args: Optional[List[str]]) -> Optional[str]:
     """Return the ``--enclave`` (``-e``) value of the ``--ros-args`` part of ``args``."""
     enclave = None
-    inside = False
-    tokens = list(args or ())
+    _, tokens = split_ros_arguments(args or ())
     for index, token in enumerate(tokens):
-        if token == '--ros-args':
-            inside = True
-        elif token == '--':
-            inside = False
-        elif inside and token in ('--enclave', '-e') and index + 1 < len(tokens):
+        if token in ('--enclave', '-e') and index + 1 < len(tokens):
             enclave = tokens[index + 1]
-        elif inside and token.startswith('--enclave='):
+        elif token.startswith('--enclave='):
             enclave = token.split('=', 1)[1]
     return enclave
 

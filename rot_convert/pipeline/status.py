@@ -11,6 +11,7 @@ from typing import Any, List, NamedTuple, Optional, Sequence, Tuple
 from rot_convert.core.errors import RotationError
 from rot_convert.core.report import Level
 from rot_convert.core.report import SingularityReport
+from rot_convert.core.stream import StreamOptions
 
 
 class StatusFields(NamedTuple):
@@ -19,6 +20,13 @@ class StatusFields(NamedTuple):
     level: Level
     message: str
     values: List[Tuple[str, str]]
+
+
+def describe_convention(options: StreamOptions) -> str:
+    """Describe the conversion settings in one line (node log and diagnostics, bag summary)."""
+    kind = 'extrinsic' if options.sequence.islower() else 'intrinsic'
+    return (f'euler {options.sequence} ({kind}) in {options.angle_unit}, '
+            f'quaternion sign {options.sign}, unwrap {options.unwrap}')
 
 
 def singularity_fields(report: SingularityReport, input_type: str) -> StatusFields:

@@ -46,6 +46,7 @@ from rot_convert.core.frames import frame_correction
 from rot_convert.core.frames import FrameCorrection
 from rot_convert.core.quaternion import SIGN_POLICIES
 from rot_convert.core.stream import StreamOptions
+from rot_convert.pipeline.status import describe_convention
 
 USAGE = """\
 usage: rot-convert bag INPUT OUTPUT [--topic TOPIC[:INPUT_TYPE]]... [--sequence SEQ]
@@ -136,11 +137,8 @@ class BagOptions:
                              frames=None if correction.is_identity else correction)
 
     def convention(self) -> str:
-        """Describe the settings in one line."""
-        kind = 'extrinsic' if self.sequence.islower() else 'intrinsic'
-        unit = 'deg' if self.degrees else 'rad'
-        unwrap = ', unwrapped' if self.unwrap else ''
-        return f'Euler {self.sequence} ({kind}) in {unit}{unwrap}, quaternion sign {self.sign}'
+        """Describe the settings in one line, as the node does."""
+        return describe_convention(self.stream_options())
 
 
 _FLAGS = ('--degrees', '--unwrap', '--json', '--force')
@@ -430,7 +428,7 @@ class Progress:
 
 # --- the conversion ---------------------------------------------------------------------------
 
-class Conversion:
+class BagRun:
     """One run of the command: the reader, the writer, the topic converters and the sinks."""
 
     def __init__(self, opts: BagOptions, reader: Any, chosen: Dict[str, Tuple[str, str]],
@@ -650,16 +648,16 @@ def convert_bag(opts: BagOptions, stdout: TextIO, stderr: TextIO) -> int:
             raise BagError(f'{output}: {describe(error)}') from None
         progress = Progress(reader.message_count, stderr) if stderr.isatty() else None
         try:
-            conversion = Conversion(opts, reader, chosen, partial / output.name)
-            done = conversion.run(progress)
-            conversion.close()
+            bag_run = BagRun(opts, reader, chosen, partial / output.name)
+            done = bag_run.run(progress)
+            bag_run.close()
         except errors as error:
             raise BagError(f'{opts.input}: {describe(error)}') from None
         if progress is not None:
             progress.finish(done)
         if opts.plot is not None:
             try:
-                conversion.draw()
+                bag_run.draw()
             except (OSError, ValueError, RuntimeError) as error:
                 raise BagError(f'{opts.plot}: cannot draw the plots: {describe(error)}') from None
         if os.path.lexists(output):
@@ -669,11 +667,11 @@ def convert_bag(opts: BagOptions, stdout: TextIO, stderr: TextIO) -> int:
         reader.close()
         if partial is not None:
             shutil.rmtree(partial, ignore_errors=True)
-    per_topic = conversion.summary()
+    per_topic = bag_run.summary()
     rejected = sum(sum(entry['rejected'].values()) for entry in per_topic.values())
     status = 1 if rejected else 0
-    copied = sum(conversion.writer.counts[cid]
-                 for cid in {c.id for c in conversion.copies.values()})
+    copied = sum(bag_run.writer.counts[cid]
+                 for cid in {c.id for c in bag_run.copies.values()})
     result = {
         'input': str(opts.input), 'output': str(output), 'storage': opts.storage,
         'convention': opts.convention(), 'sequence': opts.sequence,
@@ -681,7 +679,7 @@ def convert_bag(opts: BagOptions, stdout: TextIO, stderr: TextIO) -> int:
         'unwrap': opts.unwrap,
         'frames': describe_correction(opts.correction(), opts.output_frame_id),
         'messages': copied,
-        'written': sum(conversion.writer.counts.values()) - copied,
+        'written': sum(bag_run.writer.counts.values()) - copied,
         'exit_status': status, 'topics': per_topic,
     }
     result = no_negative_zero(result)
