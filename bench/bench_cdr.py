@@ -1,16 +1,13 @@
 #!/usr/bin/env python3
 """
-Time the per-message work of the typed path against the raw-CDR path, with no DDS.
+Time one message's work on the node's path, with no DDS, beside rclpy's typed serialization.
 
 One QuaternionStamped input (frame_id ``base_link``), converted to the three default outputs
-(QuaternionStamped, Vector3Stamped Euler, Vector3Stamped rotation vector):
-
-- typed: ``deserialize_message``, the values taken out of the message, the conversion
-  (:class:`rot_convert.core.stream.OrientationStream`), three reused output messages refilled
-  and serialized with ``serialize_message`` (what ``publish`` of a message object does
-  before handing the bytes to the middleware);
-- raw: :mod:`rot_convert.cdr` read, the same conversion, one header prefix and three
-  template writes (what ``publish`` of bytes hands to the middleware as they are).
+(QuaternionStamped, Vector3Stamped Euler, Vector3Stamped rotation vector): the
+:mod:`rot_convert.cdr` read, the conversion (:class:`rot_convert.core.stream.OrientationStream`),
+one header prefix and three template writes, which is what the node hands to ``publish_raw``.
+The same work through rclpy's ``deserialize_message`` and ``serialize_message`` (the rows
+marked typed) is the reference: what a node on message objects would pay.
 
 Each step is also timed alone, so the table says where the time goes. Times are the minimum
 over ``--repeat`` runs of ``--number`` calls (timeit), per message.
