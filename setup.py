@@ -22,7 +22,7 @@ setup(
     tests_require=['pytest'],
     # Plain scripts, not console_scripts entry points: the wrapper setuptools writes for an
     # entry point imports importlib.metadata and scans the installed distributions on every
-    # start, about 35 ms of a node's quarter-second start-up. Installed to lib/rot_convert
+    # start (BENCHMARKS.md, the node's start-up). Installed to lib/rot_convert
     # (setup.cfg), where ``ros2 run`` finds them.
     scripts=['scripts/converter', 'scripts/demo_source', 'scripts/monitor',
              'scripts/rot-convert'],

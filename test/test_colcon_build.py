@@ -50,7 +50,8 @@ def test_install_layout(install_base: Path) -> None:
     assert (share / 'ament_index' / 'resource_index' / 'packages' / 'rot_convert').is_file()
     assert (share / 'rot_convert' / 'package.xml').is_file()
     package = python_site_packages(install_base) / 'rot_convert'
-    for module in ('converter.py', 'messages.py', 'diagnostics.py', 'core/convert.py'):
+    for module in ('node/converter.py', 'node/messages.py', 'node/diagnostics.py',
+                   'core/convert.py', 'cli/bag/command.py', 'demo/run.py'):
         assert (package / module).is_file(), module
 
 
