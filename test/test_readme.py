@@ -8,6 +8,8 @@ Run every command line of the README's ``bash`` blocks as written, or check it i
   ``source install/setup.bash``, and the ``ros2 run`` line, which runs the installed file
   with the same arguments (the ``ros2`` command is not on PyPI; ``ros2 run`` executes that
   file). The node must convert the input type the line asks for, on the topic it remaps.
+* Every other ``ros2 run`` line runs the installed file with the same arguments for a few
+  seconds: the node must start converting and end cleanly on Ctrl-C.
 * Every other line runs as written from the repository root with a bounded time.
 
 The command lines of the pages in ``docs/`` are held the same way: a ``make`` target must
@@ -112,7 +114,7 @@ def test_the_colcon_workspace_lines(ros_domain: int, tmp_path: Path) -> None:
     (workspace / 'src').mkdir(parents=True)
     (workspace / 'src' / 'rot_convert').symlink_to(ROOT)
     block = [line for line in LINES if line.startswith(('colcon ', 'source '))]
-    (run_line,) = ROS2_RUN
+    run_line = ROS2_RUN[0]
     words = shlex.split(run_line)
     assert words[:4] == ['ros2', 'run', 'rot_convert', 'converter']
     installed = 'install/rot_convert/lib/rot_convert/converter ' + shlex.join(words[4:])
@@ -182,3 +184,17 @@ def test_docs_command_lines_work(page: str, line: str) -> None:
                             timeout=300)
     assert result.returncode == 0, (page, line, result.stderr[-2000:])
     assert 'Traceback' not in result.stderr, result.stderr[-2000:]
+
+
+@pytest.mark.parametrize('line', ROS2_RUN[1:])
+def test_other_ros2_run_lines(line: str, ros_domain: int) -> None:
+    words = shlex.split(line)
+    assert words[:3] == ['ros2', 'run', 'rot_convert']
+    command = ['timeout', '--preserve-status', '-s', 'INT', '8',
+               str(ROOT / 'install/rot_convert/lib/rot_convert' / words[3]), *words[4:]]
+    result = subprocess.run(command, cwd=ROOT, env=ros_env(ros_domain), capture_output=True,
+                            text=True, timeout=60)
+    output = result.stdout + result.stderr
+    assert result.returncode == 0, output[-3000:]
+    assert 'converting' in output, output[-3000:]
+    assert 'Traceback' not in output and '[WARN]' not in output, output[-3000:]
