@@ -93,6 +93,14 @@ def stamp_of(header: Optional[bytes]) -> Tuple[int, int]:
     return (0, 0) if header is None else _STAMP.unpack_from(header, 0)
 
 
+#: The ``frame_id`` and ``stamp`` properties of a reading that keeps its header bytes
+#: (NamedTuples cannot share them through a base class): '' and (0, 0) for no header.
+HEADER_FRAME_ID = property(lambda self: frame_id_of(self.header),
+                           doc='The decoded frame id of ``header``.')
+HEADER_STAMP = property(lambda self: stamp_of(self.header),
+                        doc='(sec, nanosec) of ``header``.')
+
+
 class Reading(NamedTuple):
     """
     What a reader takes out of one serialized single-orientation message.
@@ -110,15 +118,8 @@ class Reading(NamedTuple):
     values: Tuple[float, ...]
     covariance0: Optional[float]
 
-    @property
-    def frame_id(self) -> str:
-        """Return the decoded frame id: '' for matrix input."""
-        return frame_id_of(self.header)
-
-    @property
-    def stamp(self) -> Tuple[int, int]:
-        """Return (sec, nanosec) of the header ((0, 0) for matrix input)."""
-        return stamp_of(self.header)
+    frame_id = HEADER_FRAME_ID
+    stamp = HEADER_STAMP
 
 
 def _too_short(type_name: str, n: int, need: int) -> MalformedMessage:
@@ -322,15 +323,8 @@ class PoseArrayView(NamedTuple):
     prefix: bytes
     poses: Any
 
-    @property
-    def frame_id(self) -> str:
-        """Return the decoded frame id."""
-        return frame_id_of(self.header)
-
-    @property
-    def stamp(self) -> Tuple[int, int]:
-        """Return (sec, nanosec) of the header."""
-        return stamp_of(self.header)
+    frame_id = HEADER_FRAME_ID
+    stamp = HEADER_STAMP
 
     def quaternions(self) -> Any:
         """Return the orientations in the core order: (N, 4) rows of w, x, y, z."""
