@@ -1,5 +1,8 @@
 """Run ``rot-convert`` as ``python -m rot_convert``."""
 
-from rot_convert.cli.command import main
+import sys
 
-main()
+from rot_convert.entry import run
+
+sys.exit(run('rot_convert.cli.command', interrupted=130,
+             message='rot-convert: error: interrupted'))

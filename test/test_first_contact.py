@@ -11,8 +11,11 @@ order; a node advertises only the topics its mode publishes.
 from concurrent.futures import ThreadPoolExecutor
 import math
 from pathlib import Path
+import re
+import signal
 import subprocess
 import sys
+import threading
 import time
 from typing import Any, Dict, List
 
@@ -273,3 +276,53 @@ def test_python_m_imports_nothing_from_rclpy_for_the_cli() -> None:
                             timeout=30)
     assert result.stdout.strip() == 'False', result.stderr
     assert wait_for(lambda: True, 0.1)
+
+
+#: (executable, arguments, a module it imports, exit status after Ctrl-C, its stderr then).
+CTRL_C_CASES = [
+    ('converter', [], 'rclpy', 0, ''),
+    ('converter', [], 'numpy', 0, ''),
+    ('demo_source', [], 'rclpy', 0, ''),
+    ('monitor', [], 'rclpy', 0, ''),
+    ('rot-convert', ['--stdin', 'quaternion'], 'numpy', 130,
+     'rot-convert: error: interrupted\n'),
+]
+
+
+@pytest.mark.parametrize('name, args, module, status, stderr', CTRL_C_CASES)
+def test_ctrl_c_while_an_executable_imports_is_quiet(
+        ros_domain: int, name: str, args: List[str], module: str, status: int,
+        stderr: str) -> None:
+    # Python reports each import on stderr as it ends (PYTHONPROFILEIMPORTTIME). Ctrl-C
+    # comes when the import of `module` ends, inside the import of the package's modules.
+    # Python's own start (site, the .pth files of the environment) comes before the first
+    # `rot_convert` import and is not the package's to guard.
+    process = subprocess.Popen(
+        [str(executable(name)), *args],
+        env=ros_env(ros_domain, extra={'PYTHONPROFILEIMPORTTIME': '1'}),
+        stdin=subprocess.PIPE, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    lines: List[str] = []
+    interrupted = threading.Event()
+    imported = re.compile(rf'\|\s+{module}$')
+
+    def read() -> None:
+        package = False
+        for line in process.stderr:
+            lines.append(line)
+            package = package or re.search(r'\|\s+rot_convert', line) is not None
+            if package and not interrupted.is_set() and imported.search(line.rstrip()):
+                process.send_signal(signal.SIGINT)
+                interrupted.set()
+
+    reader = threading.Thread(target=read, daemon=True)
+    reader.start()
+    try:
+        assert interrupted.wait(START_TIMEOUT), ''.join(lines)
+        process.wait(timeout=START_TIMEOUT)
+        reader.join(timeout=5)
+    finally:
+        if process.poll() is None:
+            process.kill()
+            process.wait(timeout=10)
+    err = ''.join(line for line in lines if not line.startswith('import time:'))
+    assert (process.returncode, err) == (status, stderr)

@@ -92,9 +92,9 @@ def test_make_run_shows_conversions_and_stops_on_ctrl_c(ros_domain: int, tmp_pat
                                    stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL,
                                    start_new_session=True)
         try:
-            assert wait_for(lambda: 'euler xyz' in log.read_text(errors='replace')
-                            and 'conversion' in log.read_text(errors='replace'), 90.0), (
-                log.read_text(errors='replace'))
+            # A conversion line of monitor: the source publishes and every process is up.
+            assert wait_for(lambda: re.search(r'^t=\S+ s  euler xyz .* angle ', log.read_text(
+                errors='replace'), flags=re.M) is not None, 90.0), log.read_text(errors='replace')
             os.killpg(process.pid, signal.SIGINT)      # Ctrl-C reaches make and the demo
             # make itself ends by the signal, as it does for any target on Ctrl-C; the demo
             # must have stopped its processes cleanly.
@@ -107,6 +107,33 @@ def test_make_run_shows_conversions_and_stops_on_ctrl_c(ros_domain: int, tmp_pat
     text = log.read_text(errors='replace')
     assert 'Traceback' not in text and 'run_demo: stopped' in text, text
     assert max(len(line) for line in text.splitlines() if line.startswith('t=')) <= 100
+
+
+@pytest.mark.parametrize('after', ['run_demo: t = ', 'converting', 'monitor: '])
+def test_make_run_stopped_while_it_starts_is_quiet(ros_domain: int, after: str) -> None:
+    # Ctrl-C as soon as the demo printed `after`: while the converter, monitor or source is
+    # still starting. Each child must end without a traceback and the demo with 0.
+    env = ros_env(ros_domain)
+    process = subprocess.Popen(
+        [str(ROOT / '.venv' / 'bin' / 'python'), '-m', 'rot_convert.demo.run'], cwd=ROOT,
+        env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL,
+        text=True, start_new_session=True)
+    lines: List[str] = []
+    try:
+        for line in process.stdout:
+            lines.append(line)
+            if after in line:
+                os.killpg(process.pid, signal.SIGINT)
+                break
+        lines.extend(process.stdout)
+        assert process.wait(timeout=30) == 0, ''.join(lines)
+    finally:
+        if process.poll() is None:
+            os.killpg(process.pid, signal.SIGKILL)
+            process.wait(timeout=10)
+    text = ''.join(lines)
+    assert after in text and 'Traceback' not in text, text
+    assert text.rstrip().endswith('run_demo: stopped'), text
 
 
 def test_the_colcon_workspace_lines(ros_domain: int, tmp_path: Path) -> None:

@@ -421,6 +421,9 @@ def run(
     except (UsageError, RotationError) as error:
         stderr.write('rot-convert: error: ' + ' '.join(str(error).split()) + '\n')
         return 2
+    except KeyboardInterrupt:       # Ctrl-C: the lines printed so far stand
+        stderr.write('rot-convert: error: interrupted\n')
+        return 130
     except BrokenPipeError:
         return 0
 

@@ -5,10 +5,12 @@ Each executable runs from the colcon install space (``install/rot_convert/lib/ro
 in its own process, talking over real DDS, the converter with the installed
 ``config/params.yaml``. They start one after the other, each once the one before has
 printed its first line: converter, monitor, then demo_source, so that the source publishes
-to a converter that is there and the start-up lines always come in that order. Ctrl-C
-(SIGINT) or SIGTERM is forwarded to every child, which gets ``STOP_TIMEOUT`` seconds to
-exit before SIGTERM and then SIGKILL; the demo then exits 0. If a child dies on its own,
-the others are stopped and the demo exits 1.
+to a converter that is there and the start-up lines always come in that order. On Ctrl-C
+(SIGINT) or SIGTERM every child gets SIGTERM and ``STOP_TIMEOUT`` seconds to exit before
+SIGKILL; the demo then exits 0. SIGTERM, not SIGINT, because it ends a child quietly at any
+moment: a running node shuts down as on Ctrl-C, and one that is still starting (Python's
+own start-up included) ends at once, where SIGINT would print a ``KeyboardInterrupt``
+traceback. If a child dies on its own, the others are stopped and the demo exits 1.
 
 Everything the children print goes through this process, so that the terminal shows lines
 of at most 100 columns, each event once, with times in seconds since the demo started:
@@ -40,8 +42,8 @@ from typing import Callable, IO, List, Optional
 from rot_convert.cli.display import fit
 from rot_convert.cli.display import relative_time
 
-#: Seconds a child gets to exit after SIGINT, and again after SIGTERM.
-STOP_TIMEOUT = 3.0
+#: Seconds a child gets to exit after SIGTERM, before SIGKILL.
+STOP_TIMEOUT = 5.0
 
 #: Seconds a child gets to print its first line before the next one starts anyway.
 START_TIMEOUT = 10.0
@@ -126,8 +128,8 @@ def wait_until(event: threading.Event, children: List[subprocess.Popen],
 
 
 def stop(children: List[subprocess.Popen], timeout: float = STOP_TIMEOUT) -> None:
-    """Stop every child: SIGINT, then SIGTERM, then SIGKILL, each after ``timeout``."""
-    for sig in (signal.SIGINT, signal.SIGTERM, signal.SIGKILL):
+    """Stop every child: SIGTERM, then SIGKILL after ``timeout`` (see the module docstring)."""
+    for sig in (signal.SIGTERM, signal.SIGKILL):
         alive = [child for child in children if child.poll() is None]
         if not alive:
             return

@@ -698,7 +698,7 @@ def run(argv: Sequence[str], stdout: TextIO, stderr: TextIO) -> int:
         stderr.write('rot-convert: error: ' + ' '.join(str(error).split()) + '\n')
         return 2
     except KeyboardInterrupt:
-        stderr.write('\nrot-convert: error: interrupted; no output bag written\n')
+        stderr.write('rot-convert: error: interrupted; no output bag written\n')
         return 130
     except BrokenPipeError:
         return 0
