@@ -264,7 +264,7 @@ NODE_WIDE_PARAMETERS = ('inputs', 'output_qos', 'output_qos_depth', 'diagnostics
 PER_INPUT_PARAMETERS = tuple(name for name in PARAMETERS if name not in NODE_WIDE_PARAMETERS)
 
 #: What an input name may be: a relative topic name of one token.
-_INPUT_NAME = re.compile(r'[A-Za-z][A-Za-z0-9_]*')
+INPUT_NAME = re.compile(r'[A-Za-z][A-Za-z0-9_]*')
 
 
 def base_name(name: str) -> str:
@@ -384,7 +384,7 @@ def check_value(name: str, value: Any, where: str = '') -> Any:
     ok = True
     if base == 'inputs':
         ok = (isinstance(value, (list, tuple)) and all(
-            isinstance(v, str) and _INPUT_NAME.fullmatch(v) for v in value)
+            isinstance(v, str) and INPUT_NAME.fullmatch(v) for v in value)
             and len(set(value)) == len(value))
     elif kind == _DOUBLE:
         if isinstance(value, int) and not isinstance(value, bool):
