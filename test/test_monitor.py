@@ -37,13 +37,16 @@ from rot_convert.demo import run as run_demo
 from rot_convert.demo.monitor import format_diagnostics
 from rot_convert.demo.monitor import format_live_line
 from rot_convert.demo.monitor import format_singularity
+from rot_convert.demo.monitor import input_label
 from rot_convert.demo.monitor import KindThrottle
+from rot_convert.demo.monitor import LABEL_WIDTH
 from rot_convert.demo.monitor import message_kind
 from rot_convert.demo.monitor import MISSING_AFTER
 from rot_convert.demo.monitor import missing_line
 from rot_convert.demo.monitor import Monitor
 from rot_convert.demo.monitor import status_names
 from rot_convert.demo.monitor import usage
+from rot_convert.node.converter import ConverterNode
 from rot_convert.node.messages import LEVEL_BYTES
 from std_msgs.msg import Header
 from support.ros import executable
@@ -341,6 +344,58 @@ def test_status_names_full_and_bare() -> None:
     assert status_names('/rot_convert') == ('/rot_convert: conversion', 'rot_convert: conversion')
     assert status_names('robot1/imu_conv/') == (
         '/robot1/imu_conv: conversion', 'imu_conv: conversion')
+
+
+@settings(max_examples=200, deadline=None)
+@given(st.lists(st.from_regex(r'[A-Za-z][A-Za-z0-9_]{0,40}', fullmatch=True), unique=True,
+                min_size=1, max_size=12))
+def test_input_labels_are_short_and_tell_inputs_apart(names: List[str]) -> None:
+    labels: List[str] = []
+    for name in names:
+        labels.append(input_label(name, labels))
+    assert len(set(labels)) == len(labels), labels
+    for name, label in zip(names, labels):
+        assert len(label) <= LABEL_WIDTH
+        if len(name) <= LABEL_WIDTH:
+            assert label == name
+        else:
+            assert '~' in label and label[:3] == name[:3]
+
+
+def test_input_label_keeps_head_and_tail() -> None:
+    assert input_label('odom') == 'odom'
+    assert input_label('front_imu') == 'front_imu'
+    assert input_label('front_left_imu') == 'front~_imu'
+    assert input_label('front_left_imu', ['front~_imu']) == 'front_le~2'
+
+
+@pytest.mark.parametrize('seconds', [0.0, 12.35, 1234.567, 99999.999])
+@pytest.mark.parametrize('level', ['OK', 'ERROR'])
+def test_labelled_live_line_stays_one_line(seconds: float, level: str) -> None:
+    h = header(3.0)
+    euler = vector(h, -math.pi, -math.pi / 2, -2.9)
+    aa = vector(h, -0.3, -2.0, -1.0)
+    label = input_label('front_left_imu')
+    lines = format_live_line(euler, aa, 'xyz', 'rad', level, seconds, label)
+    assert len(lines) == 1 and len(lines[0]) <= 100, lines
+    assert lines[0].startswith(
+        f'{relative_time(seconds)}  front~_imu: xyz -180.00  -90.00 -166.16 ')
+    assert lines[0].endswith(f'  {level}') and 'angle' in lines[0] and 'axis -0.13' in lines[0]
+    # The line of a converter without inputs is as it was.
+    assert format_live_line(euler, aa, 'xyz', 'rad', level, seconds)[0].startswith(
+        f'{relative_time(seconds)}  euler xyz  -180.00   -90.00 ')
+
+
+@pytest.mark.parametrize('value', [1e300, -math.inf, 5e-324])
+def test_labelled_lines_fit_for_any_name_and_number(value: float) -> None:
+    label = input_label('n' * 300)
+    h = header(0.0, frame_id='f' * 300)
+    check_lines(format_live_line(vector(h, value, -value, 0.0), vector(h, value, 0.0, -value),
+                                 'x' * 150, 'deg', 'WARN', -1797493413.497, label))
+    lines = format_singularity(status('WARN', GIMBAL + '; ' + NEAR.format(0.0) * 3), 1e300,
+                               hidden=10 ** 30, label=label)
+    check_lines(lines)
+    assert lines[0].startswith(f't=+1.0000e+300 s  {label}: WARN   gimbal lock of xyz')
 
 
 def test_run_demo_formats_child_output() -> None:
@@ -746,3 +801,144 @@ def test_monitor_follows_one_input_or_every_input(ros_context: Any, ros_executor
         assert '/m: front_imu conversion' not in out.getvalue()
     assert '/other: odom conversion' not in out.getvalue()
     check_lines(out.getvalue().splitlines())
+
+
+def labelled(text: str, label: str, what: str) -> List[str]:
+    """Return the entries of ``text``, joined, that start with the time, ``label: what``."""
+    return [joined(entry) for entry in entries(text.splitlines())
+            if re.match(rf't=\S+ s  {re.escape(label)}: {what}', entry[0])]
+
+
+def test_monitor_every_input_found_labelled_and_throttled_apart(
+        ros_context: Any, ros_executor: Any) -> None:
+    out = io.StringIO()
+    monitor = Monitor(out=out, context=ros_context, parameter_overrides=[
+        Parameter('converter', value='/m'), Parameter('input', value='*'),
+        Parameter('lines_per_second', value=2.0)])
+    ros_executor.add_node(monitor)
+    harness = Harness(ros_executor, ros_context)
+    diagnostics = harness.publisher(DiagnosticArray, '/diagnostics')
+    # odom is found in the graph: its topics have publishers before any status of it.
+    odom = [harness.publisher(msg_type, f'/m/odom/{topic}') for msg_type, topic in (
+        (Vector3Stamped, 'euler'), (Vector3Stamped, 'axis_angle'),
+        (DiagnosticArray, 'singularity'))]
+    harness.wait_matched()
+    text = out.getvalue().splitlines()
+    assert text[:3] == [
+        'monitor: /m/*/{euler,axis_angle,singularity} and /diagnostics; Ctrl-C to stop',
+        'monitor: t = time received, s since start; angles in degrees; '
+        '* = every input N, as found',
+        'monitor: lines of input N start N:; at most 2 lines a second per input and kind'], text
+    assert 'monitor: found input odom: /m/odom/{euler,axis_angle,singularity}' in text
+    # front_left_imu is found from its status, before it publishes anything; it appears
+    # after monitor started, as a converter's input whose first message comes later.
+    diagnostics.publish(DiagnosticArray(status=[conversion_status(
+        '/m: front_left_imu conversion', **{'euler sequence': 'ZYX', 'angle unit': 'deg'})]))
+    following = ('monitor: found input front_left_imu as front~_imu: '
+                 '/m/front_left_imu/{euler,axis_angle,singularity}')
+    assert harness.spin_until(lambda: following in out.getvalue(), 5.0), out.getvalue()
+    front = [harness.publisher(msg_type, f'/m/front_left_imu/{topic}') for msg_type, topic in (
+        (Vector3Stamped, 'euler'), (Vector3Stamped, 'axis_angle'),
+        (DiagnosticArray, 'singularity'))]
+    harness.wait_matched()
+
+    # odom floods near gimbal lock, front_left_imu reports it once in the middle: a report
+    # of the same kind, which odom's reports must not hold back or replace.
+    started = time.monotonic()
+    for k in range(200):
+        h = header(0.001 * k)
+        odom[2].publish(DiagnosticArray(header=h, status=[status('WARN', NEAR.format(0.1))]))
+        odom[0].publish(vector(h, 0.1, math.pi / 2 - 1e-3, 0.2))
+        odom[1].publish(vector(h, 0.0, 1.0, 0.0))
+        if k == 100:
+            h = header(7.0)
+            front[2].publish(DiagnosticArray(header=h, status=[status('WARN', NEAR.format(0.7))]))
+            front[0].publish(vector(h, 30.0, 89.3, -10.0))
+            front[1].publish(vector(h, 0.0, 0.0, 2.0))
+        harness.spin_until(lambda: False, 0.002)
+    flooded = time.monotonic() - started
+
+    def shown() -> bool:
+        text = out.getvalue()
+        return (bool(labelled(text, 'front~_imu', r'WARN   near gimbal lock'))
+                and bool(labelled(text, 'front~_imu', 'ZYX '))
+                and any('earlier of this kind' in line
+                        for line in labelled(text, 'odom', 'WARN   near')))
+
+    assert harness.spin_until(shown, 10.0), out.getvalue()
+    text = out.getvalue()
+    check_lines(text.splitlines())
+    # front_left_imu's report as sent, none of its kind hidden; odom's with its hidden count.
+    report = labelled(text, 'front~_imu', 'WARN   near gimbal lock')
+    assert len(report) == 1 and 'middle angle 0.700 deg' in joined(report), report
+    assert 'earlier of this kind' not in report[0]
+    # Its live line in its own sequence and unit, in degrees.
+    live = labelled(text, 'front~_imu', 'ZYX ')
+    assert len(live) == 1 and re.search(r'ZYX +30\.00 +89\.30 +-10\.00 +angle 114\.59 '
+                                        r'axis +0\.00 +0\.00 +1\.00  WARN$', live[0]), live
+    odom_live = labelled(text, 'odom', 'xyz ')
+    assert odom_live and '89.94' in odom_live[-1]
+    # At most one live line of an input per timer tick: 2 a second.
+    assert len(odom_live) <= 2 * (time.monotonic() - started) + 2, (flooded, odom_live)
+    odom_reports = labelled(text, 'odom', 'WARN   near gimbal lock')
+    hidden = sum(int(m.group(1)) for m in re.finditer(
+        r'\(\+(\d+) earlier of this kind not shown\)', joined(odom_reports)))
+    # Best effort: the flood may lose some on a busy machine, never count one twice.
+    assert 1 < len(odom_reports) and len(odom_reports) + hidden <= 200, odom_reports
+    # Nothing unlabelled: no line of a converter without inputs.
+    assert not re.search(r'^t=\S+ s  (euler|WARN|ERROR)', text, re.MULTILINE)
+
+
+def test_monitor_every_input_of_a_converter(ros_context: Any, ros_executor: Any) -> None:
+    converter = ConverterNode('m', context=ros_context, parameter_overrides=[
+        Parameter('inputs', value=['odom', 'front_left_imu']),
+        Parameter('odom.input_type', value='quaternion'),
+        Parameter('front_left_imu.input_type', value='quaternion'),
+        Parameter('front_left_imu.euler_sequence', value='ZYX'),
+        Parameter('diagnostics_period', value=0.5)])
+    ros_executor.add_node(converter)
+    out = io.StringIO()
+    monitor = Monitor(out=out, context=ros_context, parameter_overrides=[
+        Parameter('converter', value='/m'), Parameter('input', value='*')])
+    ros_executor.add_node(monitor)
+    harness = Harness(ros_executor, ros_context, timeout=30.0)
+    publishers = {name: harness.publisher(QuaternionStamped, f'/{name}')
+                  for name in ('odom', 'front_left_imu')}
+    harness.wait_matched()
+    k = [0]
+
+    def publish() -> None:
+        # odom turns about z; front_left_imu pitches through 90 degrees: gimbal lock of ZYX.
+        k[0] += 1
+        stamp = harness.node.get_clock().now().to_msg()
+        yaw = QuaternionStamped(header=Header(stamp=stamp, frame_id='odom'))
+        yaw.quaternion.z, yaw.quaternion.w = math.sin(0.01 * k[0]), math.cos(0.01 * k[0])
+        publishers['odom'].publish(yaw)
+        pitch = QuaternionStamped(header=Header(stamp=stamp, frame_id='imu'))
+        half = math.radians(90.0 + (k[0] % 5 - 2) * 0.5) / 2
+        pitch.quaternion.y, pitch.quaternion.w = math.sin(half), math.cos(half)
+        publishers['front_left_imu'].publish(pitch)
+
+    def shown() -> bool:
+        text = out.getvalue()
+        return (bool(labelled(text, 'odom', 'xyz ')) and bool(labelled(text, 'front~_imu', 'ZYX '))
+                and bool(labelled(text, 'front~_imu', 'WARN   gimbal lock of ZYX'))
+                and '/m: odom conversion' in text and '/m: front_left_imu conversion' in text)
+
+    assert harness.repeat_until(publish, shown, period=0.05), out.getvalue()
+    text = out.getvalue()
+    check_lines(text.splitlines())
+    assert 'monitor: found input odom: /m/odom/{euler,axis_angle,singularity}' in text
+    assert ('monitor: found input front_left_imu as front~_imu: '
+            '/m/front_left_imu/{euler,axis_angle,singularity}') in text
+    # Each input's lines carry its own label: odom never reaches gimbal lock.
+    assert not labelled(text, 'odom', '(WARN|ERROR) ')
+    assert all(line.count('front~_imu: ') == 1 and 'odom' not in line
+               for line in labelled(text, 'front~_imu', ''))
+    # One line each, the axis to 2 decimals; the axis-angle left out of a line when the
+    # latest one came of another message than the Euler angles.
+    live = labelled(text, 'odom', 'xyz ') + labelled(text, 'front~_imu', 'ZYX ')
+    axis_angle = r'  angle +\d+\.\d\d axis( +-?\d\.\d\d){3}'
+    assert all(re.search(rf'( +-?\d+\.\d\d){{3}}({axis_angle})?  (OK|WARN)$', line)
+               for line in live), text
+    assert re.search(axis_angle, '\n'.join(live)), text

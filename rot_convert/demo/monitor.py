@@ -2,16 +2,20 @@
 The ``monitor`` node: print the converter's outputs as readable lines, live.
 
 It subscribes to ``<converter>/euler``, ``<converter>/axis_angle``,
-``<converter>/singularity`` and ``/diagnostics`` and prints, in lines of at most 100
-columns whatever the input (long names, huge numbers), each starting with the time
-(``t=+12.350 s``):
+``<converter>/singularity`` (``<converter>/N/...`` for ``input`` N of a converter with
+several; with ``*``, those of every input it finds, from their statuses on ``/diagnostics``
+and their topics in the graph, also inputs that appear later) and ``/diagnostics`` and
+prints, in lines of at most 100 columns whatever the input (long names, huge numbers), each
+starting with the time (``t=+12.350 s``) and, with ``*``, the input's label (``odom:``; see
+:func:`input_label`):
 
-* at most ``lines_per_second`` lines a second of the latest conversion: Euler angles and
-  axis-angle, both in degrees, and the level of that message's singularity report;
-* each singularity report, throttled per kind (level and the words that name the
-  condition, so gimbal lock never hides near gimbal lock): at most ``lines_per_second`` a
-  second of each kind; the last one held back is printed when its turn comes, with how many
-  of its kind were not shown;
+* at most ``lines_per_second`` lines a second of the latest conversion of each input: Euler
+  angles and axis-angle, both in degrees, and the level of that message's singularity
+  report;
+* each singularity report, throttled per input and kind (level and the words that name the
+  condition, so gimbal lock never hides near gimbal lock, and one busy input never hides
+  another's): at most ``lines_per_second`` a second of each; the last one held back is
+  printed when its turn comes, with how many of its kind were not shown;
 * the converter's conversion status on ``/diagnostics`` (``<converter>: conversion``, or the
   bare ``<node name>: conversion`` of older converters; ``<converter>: N conversion`` for
   ``input`` N of a converter with several, and every input's with ``*``), when it differs
@@ -37,7 +41,8 @@ import math
 import re
 import sys
 import time
-from typing import Any, Callable, Dict, Hashable, List, Optional, TextIO, Tuple
+from typing import (Any, Callable, Collection, Dict, Hashable, List, Optional, TextIO,
+                    Tuple)
 
 from diagnostic_msgs.msg import DiagnosticArray
 from diagnostic_msgs.msg import DiagnosticStatus
@@ -55,6 +60,7 @@ from rot_convert.cli.display import number
 from rot_convert.cli.display import relative_time
 from rot_convert.cli.display import WIDTH
 from rot_convert.node.messages import level_name
+from rot_convert.node.params import INPUT_NAME
 from rot_convert.node.runtime import print_help
 from rot_convert.node.runtime import spin_node
 from rot_convert.node.runtime import wants_help
@@ -83,6 +89,10 @@ SETTING_KEYS = ('input type', 'input topic', 'input publishers', 'euler sequence
 #: Counts shown on the first line of a status summary, zero or not.
 MAIN_KEYS = ('received', 'converted', 'rejected')
 
+#: Most columns of the label that names the input of a line with ``input:=*``, ``:`` not
+#: counted: a live line with a label this long stays one line.
+LABEL_WIDTH = 10
+
 _NUMBER = re.compile(r'[-+]?(\d+\.?\d*|\.\d+)(e[-+]?\d+)?', re.IGNORECASE)
 
 
@@ -91,25 +101,51 @@ def stamp_key(header: Any) -> tuple:
     return (header.stamp.sec, header.stamp.nanosec, header.frame_id)
 
 
+def input_label(name: str, taken: Collection[str] = ()) -> str:
+    """
+    Return the label of input ``name`` on its lines: at most :data:`LABEL_WIDTH` columns.
+
+    A longer name keeps its head and tail around a ``~`` (``front_left_imu`` is
+    ``front~_imu``), which no input name has, so a label never is another input's name; one
+    already in ``taken`` (two long names alike at both ends) ends with ``~2``, ``~3``, ...
+    instead. Status lines and the line that says an input is followed name it in full.
+    """
+    if len(name) <= LABEL_WIDTH:
+        return name
+    head = LABEL_WIDTH // 2
+    label = f'{name[:head]}~{name[head + 1 - LABEL_WIDTH:]}'
+    count = 1
+    while label in taken:
+        count += 1
+        label = f'{name[:LABEL_WIDTH - 1 - len(str(count))]}~{count}'
+    return label
+
+
 def format_live_line(euler: Vector3Stamped, axis_angle: Optional[Vector3Stamped],
-                     sequence: str, unit: str, level: str, seconds: float) -> List[str]:
+                     sequence: str, unit: str, level: str, seconds: float,
+                     label: str = '') -> List[str]:
     """
     Return the live line: ``seconds`` (since the origin), Euler angles, axis-angle, level.
 
     ``unit`` is the unit of ``euler`` (``rad`` or ``deg``); the line is in degrees. The
     axis-angle part is left out when ``axis_angle`` is not of the same message. Any numbers
     fit: one too large for its column is written with an exponent.
+
+    ``label`` names the input (``input:=*``): the line then starts with ``label:`` after
+    the time, and is narrower to make room for it (no word ``euler`` before the sequence,
+    Euler angles in 7 columns, the axis to 2 decimals), so that it stays one line.
     """
     v = euler.vector
     to_deg = 1.0 if unit == 'deg' else 180.0 / math.pi
-    angles = ' '.join(fixed(a * to_deg, 8, 2) for a in (v.x, v.y, v.z))
-    prefix = f'{relative_time(seconds)}  '
-    line = f'{prefix}euler {sequence} {angles}'
+    columns, decimals = (7, 2) if label else (8, 3)
+    angles = ' '.join(fixed(a * to_deg, columns, 2) for a in (v.x, v.y, v.z))
+    prefix = f'{relative_time(seconds)}  ' + (f'{label}: ' if label else '')
+    line = f'{prefix}{"" if label else "euler "}{sequence} {angles}'
     if axis_angle is not None and stamp_key(axis_angle.header) == stamp_key(euler.header):
         r = axis_angle.vector
         theta = math.hypot(r.x, r.y, r.z)
         if 0.0 < theta < math.inf:
-            axis = ' '.join(fixed(c / theta, 6, 3) for c in (r.x, r.y, r.z))
+            axis = ' '.join(fixed(c / theta, decimals + 3, decimals) for c in (r.x, r.y, r.z))
         else:
             axis = 'undefined'
         line += f'  angle {fixed(math.degrees(theta), 6, 2)} axis {axis}'
@@ -171,10 +207,15 @@ class KindThrottle:
         return sum(self._count.values())
 
 
-def format_singularity(status: DiagnosticStatus, seconds: float, hidden: int = 0
-                       ) -> List[str]:
-    """Return the lines of one singularity report, with how many of its kind were hidden."""
-    prefix = f'{relative_time(seconds)}  {level_name(status.level):<5}  '
+def format_singularity(status: DiagnosticStatus, seconds: float, hidden: int = 0,
+                       label: str = '') -> List[str]:
+    """
+    Return the lines of one singularity report, with how many of its kind were hidden.
+
+    ``label`` names the input (``input:=*``): ``label:`` after the time, before the level.
+    """
+    labelled = f'{label}: ' if label else ''
+    prefix = f'{relative_time(seconds)}  {labelled}{level_name(status.level):<5}  '
     text = prefix + status.message
     if status.hardware_id:
         text += f' [{status.hardware_id}]'
@@ -313,16 +354,39 @@ PARAMETERS = (
     ('converter', '/rot_convert', 'fully qualified name of the converter node',
      'fully qualified name of the converter node to watch'),
     ('input', '', 'input of a converter with several to follow: N (its outputs ~/N/... and '
-     "status '<converter>: N conversion'), * (the status of every input), or '' (the "
-     'single input of a converter without inputs)',
-     "input N of a converter with inputs, * for every input's status, '' for none"),
-    ('lines_per_second', 5.0, 'at most this many live lines a second, and as many '
-     'singularity lines of each kind',
-     'live lines and singularity lines per kind a second (0.1 to 1000)'),
+     "status '<converter>: N conversion'), * (every input, found from its status and "
+     "topics, also later; each line names its input 'N:'), or '' (the single input of a "
+     'converter without inputs)',
+     'input N of a converter with inputs; * every input, found also later, each line '
+     "labelled 'N:'; '' none"),
+    ('lines_per_second', 5.0, 'at most this many live lines a second of each input, and as '
+     'many singularity lines of each input and kind',
+     'live lines per input, singularity lines per input and kind, a second (0.1 to 1000)'),
     ('time_origin', 0.0, 'time 0 of the printed times, in seconds of the node clock '
      '(0.0: when the monitor starts)',
      'time 0 of the printed times, s of the node clock (0.0: monitor start)'),
 )
+
+
+class Followed:
+    """
+    One input monitor follows: its topics, label, latest conversion and recent levels.
+
+    ``name`` is '' for the single input of a converter without ``inputs``; ``label`` is ''
+    unless monitor follows every input (``input:=*``).
+    """
+
+    def __init__(self, converter: str, name: str, label: str) -> None:
+        self.name = name
+        self.label = label
+        self.base = f'{converter}/{name}' if name else converter
+        self.topics = tuple(f'{self.base}/{topic}' for topic in OUTPUT_TOPICS)
+        self.sequence = 'xyz'
+        self.unit = 'rad'
+        self.euler: Optional[Tuple[Vector3Stamped, float]] = None
+        self.axis_angle: Optional[Vector3Stamped] = None
+        self.printed_euler: Optional[Vector3Stamped] = None
+        self.levels: Dict[tuple, str] = {}
 
 
 class Monitor(Node):
@@ -347,27 +411,19 @@ class Monitor(Node):
                 f'time_origin {origin} is not a finite number; times count from the start')
             origin = 0.0
         self._origin = origin if origin != 0.0 else self._now()
-        self._sequence = 'xyz'
-        self._unit = 'rad'
-        self._euler: Optional[Tuple[Vector3Stamped, float]] = None
-        self._axis_angle: Optional[Vector3Stamped] = None
-        self._printed_euler: Optional[Vector3Stamped] = None
-        self._levels: Dict[tuple, str] = {}
         self._throttle = KindThrottle(self._min_interval)
         self._settings: Dict[Tuple[str, int], str] = {}
         self._input = self.get_parameter('input').value.strip('/')
+        self._every = self._input == '*'
         self._status_names = status_names(converter, self._input)
         self._others: Dict[str, None] = {}
-        base = converter if self._input in ('', '*') else f'{converter}/{self._input}'
-        self._topics = tuple(f'{base}/{name}' for name in OUTPUT_TOPICS)
         self._last_statuses: Dict[str, List[str]] = {}
         self._last_seen = monotonic()
         self._missing: Optional[List[str]] = None   # the converters named when last missed
-        # Best effort receives from the converter's reliable (or best-effort) publishers.
-        qos = qos_profile_sensor_data
-        self.create_subscription(Vector3Stamped, self._topics[0], self.on_euler, qos)
-        self.create_subscription(Vector3Stamped, self._topics[1], self.on_axis_angle, qos)
-        self.create_subscription(DiagnosticArray, self._topics[2], self.on_singularity, qos)
+        self._followed: Dict[str, Followed] = {}
+        # With ``*``: the outputs of a converter without ``inputs``, unlabelled; every
+        # input's as it is found.
+        self._follow('' if self._every else self._input)
         self.create_subscription(
             DiagnosticArray, '/diagnostics', self.on_diagnostics, QoSProfile(depth=10))
         self._timer = self.create_timer(self._min_interval, self.on_timer)
@@ -375,12 +431,42 @@ class Monitor(Node):
         self._watch = self.create_timer(
             WATCH_PERIOD, self.watch, clock=Clock(clock_type=ClockType.STEADY_TIME))
         rate = number(self.get_parameter('lines_per_second').value, 'g')
-        self._print_lines(fit(
-            f'monitor: {base}/{{euler,axis_angle,singularity}} and /diagnostics; '
-            'Ctrl-C to stop', indent=9))
-        self._print_lines(fit(
-            'monitor: t = time received, s since start; angles in degrees; '
-            f'at most {rate} lines a second per kind', indent=9))
+        if self._every:
+            lines = [f'monitor: {converter}/*/{{euler,axis_angle,singularity}} and /diagnostics; '
+                     'Ctrl-C to stop',
+                     'monitor: t = time received, s since start; angles in degrees; '
+                     '* = every input N, as found',
+                     'monitor: lines of input N start N:; '
+                     f'at most {rate} lines a second per input and kind']
+        else:
+            lines = [f'monitor: {self._followed[self._input].base}'
+                     '/{euler,axis_angle,singularity} and /diagnostics; Ctrl-C to stop',
+                     'monitor: t = time received, s since start; angles in degrees; '
+                     f'at most {rate} lines a second per kind']
+        for line in lines:
+            self._print_lines(fit(line, indent=9))
+
+    def _follow(self, name: str) -> None:
+        """Subscribe to the outputs of input ``name``, once; say so with ``*``."""
+        if name in self._followed:
+            return
+        label = input_label(name, [f.label for f in self._followed.values()]) if (
+            self._every) else ''
+        followed = Followed(self._converter, name, label)
+        self._followed[name] = followed
+        # Best effort receives from the converter's reliable (or best-effort) publishers.
+        qos = qos_profile_sensor_data
+        self.create_subscription(Vector3Stamped, followed.topics[0],
+                                 lambda msg: self.on_euler(msg, name), qos)
+        self.create_subscription(Vector3Stamped, followed.topics[1],
+                                 lambda msg: self.on_axis_angle(msg, name), qos)
+        self.create_subscription(DiagnosticArray, followed.topics[2],
+                                 lambda msg: self.on_singularity(msg, name), qos)
+        if label:
+            named = name if label == name else f'{name} as {label}'
+            self._print_lines(fit(
+                f'monitor: found input {named}: {followed.base}'
+                '/{euler,axis_angle,singularity}', indent=9))
 
     def _now(self) -> float:
         return self.get_clock().now().nanoseconds * 1e-9
@@ -403,43 +489,55 @@ class Monitor(Node):
             self._missing = None
             self._print_lines([f'monitor: found {self._converter}'[:WIDTH]])
 
-    def on_euler(self, msg: Vector3Stamped) -> None:
-        """Keep the latest Euler angles and when they came."""
-        self._euler = (msg, self._received())
+    def on_euler(self, msg: Vector3Stamped, name: str = '') -> None:
+        """Keep the latest Euler angles of input ``name`` and when they came."""
+        self._followed[name].euler = (msg, self._received())
 
-    def on_axis_angle(self, msg: Vector3Stamped) -> None:
-        """Keep the latest rotation vector."""
+    def on_axis_angle(self, msg: Vector3Stamped, name: str = '') -> None:
+        """Keep the latest rotation vector of input ``name``."""
         self._seen()
-        self._axis_angle = msg
+        self._followed[name].axis_angle = msg
 
-    def on_singularity(self, msg: DiagnosticArray) -> None:
+    def on_singularity(self, msg: DiagnosticArray, name: str = '') -> None:
         """Print each singularity report, at most ``lines_per_second`` a second per kind."""
+        followed = self._followed[name]
         key = stamp_key(msg.header)
         seconds = self._received()
         now = self._monotonic()
         for status in msg.status:
             level = level_name(status.level)
-            self._levels[key] = level
-            if len(self._levels) > _RECENT:
-                self._levels.pop(next(iter(self._levels)))
+            followed.levels[key] = level
+            if len(followed.levels) > _RECENT:
+                followed.levels.pop(next(iter(followed.levels)))
+            # Per input too: a busy input never holds back another's report of a kind.
             passed = self._throttle.offer(
-                message_kind(level, status.message), (status, seconds), now)
+                (name, message_kind(level, status.message)), (status, seconds, name), now)
             if passed is not None:
-                (status, seconds), hidden = passed
-                self._print_lines(format_singularity(status, seconds, hidden))
+                self._print_singularity(*passed)
+
+    def _print_singularity(self, item: Tuple[DiagnosticStatus, float, str], hidden: int
+                           ) -> None:
+        status, seconds, name = item
+        self._print_lines(format_singularity(status, seconds, hidden,
+                                             self._followed[name].label))
 
     def on_diagnostics(self, msg: DiagnosticArray) -> None:
         """Print the converter's conversion status when it changes; note other converters."""
         for status in msg.status:
-            if not self._follows(status.name):
+            name = self._input_of(status.name)
+            if name is None:
                 other = converter_of(status.name)
                 if other is not None:
                     self._others[other] = None
                 continue
+            if self._every and INPUT_NAME.fullmatch(name):
+                self._follow(name)
             seconds = self._received()
             values = {kv.key: kv.value for kv in status.values}
-            self._sequence = values.get('euler sequence', self._sequence)
-            self._unit = values.get('angle unit', self._unit)
+            followed = self._followed.get(name)
+            if followed is not None:
+                followed.sequence = values.get('euler sequence', followed.sequence)
+                followed.unit = values.get('angle unit', followed.unit)
             lines = status_lines(status, seconds)
             # One key for the names of the status followed; each input's own with ``*``.
             key = '' if status.name in self._status_names else status.name
@@ -455,17 +553,37 @@ class Monitor(Node):
             self._last_statuses[key] = body
             self._print_lines(lines + changed)
 
-    def _follows(self, status_name: str) -> bool:
-        """Return True for a status of the input (or, with ``*``, the inputs) followed."""
+    def _input_of(self, status_name: str) -> Optional[str]:
+        """
+        Return the input a status followed is of ('' for a converter without inputs).
+
+        None for any other status: of another converter, its summary, or, unless monitor
+        follows every input (``*``), of another input.
+        """
         if status_name in self._status_names:
-            return True
+            return self._input if not self._every else ''
         head = self._converter + ': '
-        return (self._input == '*' and status_name.startswith(head)
-                and status_name.endswith(' conversion'))
+        if self._every and status_name.startswith(head) and status_name.endswith(
+                ' conversion'):
+            return status_name[len(head):-len(' conversion')]
+        return None
+
+    def _find_inputs(self) -> None:
+        """Follow every input whose outputs are in the graph (``*``)."""
+        head = self._converter + '/'
+        for topic, _ in self.get_topic_names_and_types():
+            if not topic.startswith(head):
+                continue
+            name, _, output = topic[len(head):].partition('/')
+            if output in OUTPUT_TOPICS and INPUT_NAME.fullmatch(name):
+                self._follow(name)
 
     def watch(self) -> None:
         """Say in one line when nothing has come from the converter for a while."""
-        if any(self.count_publishers(topic) for topic in self._topics):
+        if self._every:
+            self._find_inputs()
+        if any(self.count_publishers(topic) for followed in self._followed.values()
+               for topic in followed.topics):
             self._seen()
             return
         waited = self._monotonic() - self._last_seen
@@ -475,16 +593,18 @@ class Monitor(Node):
             self._print_lines([missing_line(self._converter, MISSING_AFTER, others)])
 
     def on_timer(self) -> None:
-        """Print the singularity reports whose turn has come, then the latest conversion."""
-        for (status, seconds), hidden in self._throttle.due(self._monotonic()):
-            self._print_lines(format_singularity(status, seconds, hidden))
-        if self._euler is None or self._euler[0] is self._printed_euler:
-            return
-        euler, seconds = self._euler
-        self._printed_euler = euler
-        level = self._levels.get(stamp_key(euler.header), 'OK')
-        self._print_lines(format_live_line(
-            euler, self._axis_angle, self._sequence, self._unit, level, seconds))
+        """Print the singularity reports whose turn has come, then each latest conversion."""
+        for item, hidden in self._throttle.due(self._monotonic()):
+            self._print_singularity(item, hidden)
+        for followed in self._followed.values():
+            if followed.euler is None or followed.euler[0] is followed.printed_euler:
+                continue
+            euler, seconds = followed.euler
+            followed.printed_euler = euler
+            level = followed.levels.get(stamp_key(euler.header), 'OK')
+            self._print_lines(format_live_line(
+                euler, followed.axis_angle, followed.sequence, followed.unit, level, seconds,
+                followed.label))
 
 
 def usage() -> str:
@@ -503,13 +623,16 @@ singularity report, and the converter's status on /diagnostics when it changes. 
 when monitor received each message. After {after} s with nothing from the converter it says so
 in one line, with the converters whose status is on /diagnostics.
 
-topics: <converter>/euler, <converter>/axis_angle, <converter>/singularity, /diagnostics
+topics: <converter>/euler, <converter>/axis_angle, <converter>/singularity, /diagnostics;
+<converter>/N/... for input N; with input:='*' those of every input found, on its status or
+in the graph, also later, each line labelled N: (a long name shortened, e.g. front~_imu)
 
 parameters (default; read-only):
 {parameters}
 
-example:
-  monitor --ros-args -p converter:=/robot1/imu_conv"""
+examples:
+  monitor --ros-args -p converter:=/robot1/imu_conv
+  monitor --ros-args -p input:='*'"""
 
 
 def main(args: Optional[List[str]] = None) -> None:
