@@ -552,6 +552,9 @@ def test_help_lists_every_parameter(ros_context: Any) -> None:
     listed = set(re.findall(r'^  (\w+) \(', text, re.MULTILINE))
     assert listed == names == {'converter', 'input', 'lines_per_second', 'time_origin'}
     check_lines(text.splitlines())
+    # What '*' does, and an example of it.
+    assert "with input:='*' those of every input found" in text
+    assert "monitor --ros-args -p input:='*'" in text
 
 
 # --- make run: run_demo with the installed executables ---------------------------------------
@@ -794,6 +797,11 @@ def test_monitor_follows_one_input_or_every_input(ros_context: Any, ros_executor
     assert harness.spin_until(lambda: '/m: odom conversion' in out.getvalue(), 5.0)
     if follow == '*':
         assert harness.spin_until(lambda: '/m: front_imu conversion' in out.getvalue(), 5.0)
+        # Each input is followed from its status; of another converter, none.
+        found = [line for line in out.getvalue().splitlines()
+                 if line.startswith('monitor: found input')]
+        assert found == [f'monitor: found input {name}: /m/{name}/{{euler,axis_angle,singularity}}'
+                         for name in ('front_imu', 'odom')], found
     else:
         assert '/m/odom/{euler,axis_angle,singularity}' in joined(out.getvalue().splitlines())
         euler.publish(Vector3Stamped())
