@@ -824,6 +824,9 @@ class OrderSink:
 #: depth behind drops the oldest samples without a word (see the README): the node's input
 #: rides out a 5 s stall at 1 kHz, and so does its output for the test's sink.
 SOAK_DEPTH = 5000
+#: A bound on what the histories of a soak converter can add to its resident memory as they
+#: fill: SOAK_DEPTH samples (payload and bookkeeping) for the input and each of 3 outputs.
+SOAK_HISTORY_KIB = 10 * 1024
 #: Rate and duration of the soak in ``make test``; the long variant runs 1 kHz for 10 min.
 SOAK_RATE = 250.0
 SOAK_SECONDS = 20.0
@@ -901,12 +904,16 @@ def _soak(ros_processes, ros_context, tmp_path: Path, types: tuple, rate: float,
     for t in types:
         after = [r for s, r in samples[t] if s >= settled]
         base, end = statistics.median(after[:5]), statistics.median(after[-5:])
+        half = [r for s, r in samples[t] if s >= 0.5 * seconds]
         c = counts(statuses[t])
         figures[t] = {'sent': sent[t], 'warm_up': warm[t], 'publisher_on_time': on_time[t],
                       **sinks[t].check(), 'received': c['received'],
                       'converted': c['converted'], 'rejected': c['rejected'],
                       'lost_reported': c['input messages lost'],
-                      'rss_kib_after_warmup': base, 'rss_growth_kib': end - base}
+                      'rss_kib_after_warmup': base, 'rss_growth_kib': end - base,
+                      'rss_growth_second_half_kib': end - statistics.median(half[:5]),
+                      'rss_kib_every_10_percent': [
+                          r for s, r in samples[t][::max(1, len(samples[t]) // 10)]]}
     write_figures(name, {'seconds': seconds, 'rate_hz': rate, 'types': figures})
     # The node's own counters and memory first: a failure here is the node's.
     for t in types:
@@ -916,7 +923,13 @@ def _soak(ros_processes, ros_context, tmp_path: Path, types: tuple, rate: float,
         assert f['received'] == f['converted'] == f['warm_up'] + f['sent'] * per_message, (
             t, f)
         assert f['rejected'] == 0 and f['lost_reported'] == 0, (t, f)
-        assert f['rss_growth_kib'] < 2048, (t, f)
+        # Memory: the node's writer and reader histories (depth SOAK_DEPTH) take memory as
+        # they fill, up to a few MiB when the sink or the node falls behind on a loaded
+        # machine; that is bounded by the depth and is no leak. A leak grows all the time, so
+        # the second half of the run must not grow. (test_channel_memory_is_flat holds the
+        # node's own code to no growth at all, without DDS.)
+        assert f['rss_growth_kib'] < SOAK_HISTORY_KIB, (t, f)
+        assert f['rss_growth_second_half_kib'] < 1024, (t, f)
         assert nodes[t].popen.poll() is None and 'Traceback' not in nodes[t].output()
     # Then the test's own publisher and sink: a machine too busy for them is no failure of
     # the node, which has just been shown to have converted all it was sent.
@@ -960,6 +973,46 @@ def test_soak_every_input_type_long(ros_processes, ros_context, tmp_path, types)
     seconds = float(os.environ.get('ROT_CONVERT_LONG_LOAD_SECONDS', '600'))
     _soak(ros_processes, ros_context, tmp_path, types, SOAK_RATE_LONG, seconds,
           'soak_long_' + '_'.join(types))
+
+
+#: Messages of the in-process memory test, after as many to warm up.
+FLAT_MESSAGES = 30000
+
+
+@pytest.mark.parametrize('input_type', ['imu', 'pose_with_covariance', 'pose_array'])
+def test_channel_memory_is_flat(ros_context, input_type: str) -> None:
+    """
+    The node's own code keeps no memory per message: bytes in, every output's bytes out.
+
+    The converter's input channel (codec, pipeline, counters, stream state) converts
+    FLAT_MESSAGES distinct messages after as many to warm up; its process's resident
+    memory must not grow by more than 256 KiB, about 8 bytes a message: less than any
+    Python object. The soak over DDS
+    cannot hold the node to this, since the middleware's histories take memory as they fill.
+    """
+    import gc
+
+    from rclpy.parameter import Parameter
+    from rclpy.serialization import serialize_message
+    from rot_convert.node.converter import ConverterNode
+
+    node = ConverterNode(context=ros_context, parameter_overrides=[
+        Parameter('input_type', value=input_type),
+        Parameter('outputs', value=['quaternion', 'euler', 'axis_angle', 'matrix'])])
+    try:
+        channel = node.channels[0]
+        data = [serialize_message(typed_message(input_type, i)) for i in range(1000)]
+        rss = []
+        for _ in range(2):
+            for i in range(FLAT_MESSAGES):
+                channel.handle_bytes(data[i % len(data)])
+            gc.collect()
+            rss.append(memory_kib(os.getpid())['rss'])
+        per_message = POSES_PER_ARRAY if input_type == 'pose_array' else 1   # counted by pose
+        assert channel.counters.received == 2 * FLAT_MESSAGES * per_message
+    finally:
+        node.destroy_node()
+    assert rss[1] - rss[0] < 256, rss
 
 
 def test_helpers_make_every_input_type() -> None:
