@@ -122,11 +122,16 @@ class Harness:
         self.publishers.append(publisher)
         return publisher
 
-    def collect(self, msg_type: type, topic: str, qos: object = None) -> List[object]:
-        """Subscribe to ``topic`` (reliable, depth 50 by default); return the message list."""
+    def collect(self, msg_type: type, topic: str, qos: object = None,
+                raw: bool = False) -> List[object]:
+        """
+        Subscribe to ``topic`` (reliable, depth 50 by default); return the message list.
+
+        With ``raw`` the list holds the serialized bytes, to compare payloads exactly.
+        """
         received: List[object] = []
         self.subscriptions.append(self.node.create_subscription(
-            msg_type, topic, received.append, qos or reliable_qos()))
+            msg_type, topic, received.append, qos or reliable_qos(), raw=raw))
         return received
 
     def spin_until(self, predicate: Callable[[], bool], timeout: Optional[float] = None
