@@ -2,13 +2,15 @@
 One converter with several inputs: each input is a single-input converter of its own.
 
 The node of ``config/multi_input.yaml`` (an Imu in NED / FRD with ``~/N/imu``, an Odometry,
-a PoseArray) is driven without DDS (``handle_bytes``) and over DDS beside three
-single-input converters with the same settings, one per input, fed the same messages (one
-near gimbal lock, one with a zero quaternion): each input publishes the same topics under
-``~/N/`` as its single converter, the same messages in the same order, byte for byte; only
-the ``~/N/singularity`` statuses name another node and input, so their level, message and
-values are compared. Overrides and runtime changes apply per input; a bad ``inputs`` fails
-start-up with one line and exit status 2.
+a PoseArray) is driven without DDS (``handle_bytes``), and over DDS beside three
+single-input converters with the same settings, one per input, all fed the same messages
+(one near gimbal lock, one with a zero quaternion): in-process, and as installed
+executables with the shipped file (only the QoS made reliable and deep, so that nothing is
+lost). Each input publishes the same topics under ``~/N/`` as its single converter, the
+same messages in the same order, byte for byte; only the ``~/N/singularity`` statuses name
+another node and input, so their level, message and values are compared. Overrides and
+runtime changes apply per input; a bad ``inputs`` fails start-up with one line and exit
+status 2.
 """
 
 import math
@@ -70,6 +72,13 @@ def lossless(values: Dict[str, Any]) -> Dict[str, Any]:
         if '.' in name and base in LOSSLESS:
             changes[name] = LOSSLESS[base]
     return {name: value for name, value in changes.items() if values.get(name) != value}
+
+
+def dds_values() -> Dict[str, Any]:
+    """Return the example's parameters, flat, with the QoS of :data:`LOSSLESS`."""
+    values = flat(example())
+    values.update(lossless(values))
+    return values
 
 
 def parameters(values: Dict[str, Any]) -> List[Parameter]:
@@ -282,7 +291,7 @@ def published_topics(harness: Harness, node: str, prefix: str) -> set:
     return {relative(topic, prefix) for topic, _ in found if topic.startswith(prefix + '/')}
 
 
-def check_inputs_like_singles(harness: Harness, multi: str, inputs: List[str]) -> None:
+def check_inputs_like_singles(harness: Harness, multi: str) -> None:
     """
     Feed each input of ``multi`` and its single-input converter the same messages; compare.
 
@@ -292,8 +301,8 @@ def check_inputs_like_singles(harness: Harness, multi: str, inputs: List[str]) -
     keeps the stream state (``continuous``, ``unwrap``) and gives the same outputs, so it
     does not matter how many of them a node got, and the comparison drops them.
     """
-    values = flat(example())
-    values.update(lossless(values))
+    values = dds_values()
+    inputs = values['inputs']
     feeds = [Feed(name, values, harness.node.context) for name in inputs]
     received: Dict[str, Dict[str, List[bytes]]] = {}
     publishers = [harness.publisher(feed.input_type, f'/{feed.name}', reliable_qos(DEPTH))
@@ -352,8 +361,7 @@ def check_inputs_like_singles(harness: Harness, multi: str, inputs: List[str]) -
 
 def test_over_dds_each_input_gives_a_single_converters_bytes(ros_context: Any,
                                                              ros_executor: Any) -> None:
-    values = flat(example())
-    values.update(lossless(values))
+    values = dds_values()
     nodes = [ConverterNode('m', context=ros_context, parameter_overrides=parameters(values))]
     nodes += [ConverterNode(name, namespace=SINGLES, context=ros_context,
                             parameter_overrides=parameters(single_values(name, values)),
@@ -361,7 +369,7 @@ def test_over_dds_each_input_gives_a_single_converters_bytes(ros_context: Any,
               for name in values['inputs']]
     for node in nodes:
         ros_executor.add_node(node)
-    check_inputs_like_singles(Harness(ros_executor, ros_context), '/m', values['inputs'])
+    check_inputs_like_singles(Harness(ros_executor, ros_context), '/m')
 
 
 def _start(ros_processes: Any, *args: str) -> Any:
@@ -387,6 +395,30 @@ def test_installed_converter_with_the_shipped_example(ros_processes: Any, ros_co
     assert harness.spin_until(lambda: any(
         s.name == '/rot_convert: odom conversion' and s.hardware_id == '/robot/odom'
         and s.message == 'converting' for a in diagnostics for s in a.status)), node.output()
+
+
+def test_installed_converters_each_input_gives_a_single_converters_bytes(
+        ros_processes: Any, ros_context: Any, ros_executor: Any, tmp_path: Path) -> None:
+    values = dds_values()
+    singles = tmp_path / 'singles.yaml'
+    # Dumped node by node: rcl reads no YAML aliases, which lists shared by two nodes get.
+    singles.write_text(''.join(yaml.safe_dump({
+        f'{SINGLES}/{name}': {'ros__parameters': single_values(name, values)}})
+        for name in values['inputs']))
+    qos = [arg for name, value in lossless(flat(example())).items()
+           for arg in ('-p', f'{name}:={value}')]
+    nodes = [_start(ros_processes, '--params-file', str(params_file().parent / EXAMPLE.name),
+                    *qos)]
+    nodes += [_start(ros_processes, '--params-file', str(singles), '-r', f'__node:={name}',
+                     '-r', f'__ns:={SINGLES}', '-r', f'input:=/{name}')
+              for name in values['inputs']]
+    harness = Harness(ros_executor, ros_context, timeout=30.0)
+    for node in nodes:
+        assert node.wait_for_output('DDS security', 30.0), node.output()
+    assert 'with reliable QoS' in nodes[0].output() and 'sensor_data' not in nodes[0].output()
+    check_inputs_like_singles(harness, '/rot_convert')
+    for node in nodes:
+        assert node.popen.poll() is None and 'Traceback' not in node.output(), node.output()
 
 
 @pytest.mark.parametrize('args,words', [
