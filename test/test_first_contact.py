@@ -326,3 +326,24 @@ def test_ctrl_c_while_an_executable_imports_is_quiet(
             process.wait(timeout=10)
     err = ''.join(line for line in lines if not line.startswith('import time:'))
     assert (process.returncode, err) == (status, stderr)
+
+
+@pytest.mark.parametrize('name', ['converter', 'monitor', 'demo_source'])
+@pytest.mark.parametrize('args, says', [
+    (['-r', 'badremap'], "Couldn't parse remap rule: '-r badremap'"),
+    (['-p', 'x'], "Couldn't parse parameter override rule: '-p x'"),
+    (['--log-level', 'loud'], "Couldn't parse log level: '--log-level loud'"),
+    (['--params-file', 'ALIASES'], 'Will not support aliasing at line 4'),
+])
+def test_ros_arguments_rcl_refuses_are_one_line_and_exit_2(
+        ros_domain: int, tmp_path: Path, name: str, args: List[str], says: str) -> None:
+    # rcl parses --ros-args itself; YAML aliases are valid YAML that rcl refuses.
+    aliases = tmp_path / 'aliases.yaml'
+    aliases.write_text('/**:\n  ros__parameters:\n    a: &shared [1, 2]\n    b: *shared\n')
+    args = [str(aliases) if a == 'ALIASES' else a for a in args]
+    result = run_executable(name, ['--ros-args', *args], ros_domain)
+    ours = [line for line in result.stderr.splitlines() if not line.startswith('[ERROR] [')]
+    assert result.returncode == 2 and 'Traceback' not in result.stderr, result.stderr
+    assert len(ours) == 1 and says in ours[0], result.stderr
+    assert ours[0].startswith(f'rot_convert {name}: error: invalid ROS arguments: ')
+    assert ' at /' not in ours[0] and not ours[0].endswith(' ')

@@ -17,6 +17,7 @@ the node spins in rclpy's SingleThreadedExecutor instead.
 
 import os
 from pathlib import Path
+import re
 import signal
 import sys
 from typing import Callable, List, Mapping, NamedTuple, Optional, Tuple
@@ -144,7 +145,10 @@ def spin_node(make_node: Callable[[], Node], args: Optional[List[str]] = None) -
         rclpy.init(args=args)
     except RCLError as error:
         exit_if_security_unavailable(error, args)
-        raise
+        # rcl refuses its own arguments here (a remap rule, a -p rule, a log level or a
+        # params file it cannot parse): the user's typo, so one line, as for our parameters.
+        print(rcl_arguments_error_line(error), file=sys.stderr, flush=True)
+        sys.exit(2)
     node = None
     try:
         node = _make_node_or_exit(make_node, args)
@@ -264,6 +268,20 @@ def security_error_line(error: Exception, args: Optional[List[str]] = None,
     return (prefix + f'ROS_SECURITY_ENABLE=true and the middleware failed to set up DDS '
             f'security ({detail}); check the enclave {mode.enclave} with sros2, or unset '
             'ROS_SECURITY_ENABLE')
+
+
+def rcl_arguments_error_line(error: Exception, program: Optional[str] = None) -> str:
+    """
+    Return one line for ``rclpy.init`` refusing the ROS arguments, as rcl words it.
+
+    rcl's text (``failed to initialize rcl: Couldn't parse remap rule: '-r x'. Error: ...,
+    at /project/src/rcl/arguments.c:380``) loses its source locations and line breaks.
+    """
+    name = program or Path(sys.argv[0]).name or 'node'
+    text = ' '.join(str(error).split()) or type(error).__name__
+    text = re.sub(r'\s*,? at /\S+:\d+', '', text)
+    text = re.sub(r'^failed to initialize rcl: ', '', text)
+    return f'rot_convert {name}: error: invalid ROS arguments: {text}'
 
 
 def exit_if_security_unavailable(error: Exception, args: Optional[List[str]] = None) -> None:
