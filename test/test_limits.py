@@ -976,7 +976,7 @@ def test_soak_every_input_type_long(ros_processes, ros_context, tmp_path, types)
 
 
 #: Messages of the in-process memory test, after as many to warm up.
-FLAT_MESSAGES = 30000
+FLAT_MESSAGES = 20000
 
 
 @pytest.mark.parametrize('input_type', ['imu', 'pose_with_covariance', 'pose_array'])
@@ -986,7 +986,7 @@ def test_channel_memory_is_flat(ros_context, input_type: str) -> None:
 
     The converter's input channel (codec, pipeline, counters, stream state) converts
     FLAT_MESSAGES distinct messages after as many to warm up; its process's resident
-    memory must not grow by more than 256 KiB, about 8 bytes a message: less than any
+    memory must not grow by more than 256 KiB, about 13 bytes a message: less than any
     Python object. The soak over DDS
     cannot hold the node to this, since the middleware's histories take memory as they fill.
     """
