@@ -264,7 +264,7 @@ class WaitSetExecutor:
         self._stale = False         # first: a change while gathering makes them stale again
         node = self._node
         self._subscriptions = [
-            (sub.handle, sub.msg_type, sub.raw, sub.callback,
+            (sub.handle.take_message, sub.handle, sub.msg_type, sub.raw, sub.callback,
              max(1, min(DRAIN_LIMIT, sub.qos_profile.depth or DRAIN_LIMIT)))
             for sub in node.subscriptions if _alive(sub)]
         self._timers = [timer for timer in node.timers if _alive(timer)]
@@ -279,7 +279,7 @@ class WaitSetExecutor:
 
     def _gathered(self) -> List[Any]:
         """Return the handles (and QoS event handlers) gathered last."""
-        return ([sub[0] for sub in self._subscriptions] + [t.handle for t in self._timers]
+        return ([sub[1] for sub in self._subscriptions] + [t.handle for t in self._timers]
                 + [s.handle for s in self._services] + list(self._events))
 
     def spin(self) -> None:
@@ -319,7 +319,7 @@ class WaitSetExecutor:
         add_guard = wait_set.add_guard_condition
         wait = wait_set.wait
         is_ready = wait_set.is_ready
-        subscriptions = [(sub[0].take_message,) + sub for sub in self._subscriptions]
+        subscriptions = self._subscriptions
         timers = [(timer, timer.handle) for timer in self._timers]
         services = self._services
         events = self._events
