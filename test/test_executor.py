@@ -4,8 +4,9 @@ Test rot_convert.node.executor.WaitSetExecutor, the converter's default executor
 A converter in a private Context is spun by a WaitSetExecutor in the test thread; the test's
 own node (publishers, collectors, a parameter client) is on a SingleThreadedExecutor, and
 :class:`Alternating` spins the two in turn with short bounded waits. What the node relies on
-from an executor: messages in and out, parameter services, timers, QoS events, a bounded
-take per wake, entities created later, and an end when the context shuts down.
+from an executor: messages in and out, parameter services, timers, QoS events, a take per
+wake bounded by count and time and served round-robin, entities created later, and an end
+when the context shuts down.
 """
 
 import threading
@@ -31,6 +32,7 @@ from rot_convert.node.executor import DRAIN_LIMIT
 from rot_convert.node.executor import RARE_PERIOD
 from rot_convert.node.executor import unsupported
 from rot_convert.node.executor import WaitSetExecutor
+from rot_convert.node.executor import WAKE_BUDGET
 from support.ros import Harness
 
 TIMEOUT = 10.0
@@ -185,6 +187,16 @@ def test_one_wake_takes_at_most_the_drain_limit(make: Callable[..., Any]) -> Non
 
 def test_one_wake_serves_every_input_with_a_bounded_drain(
         make: Callable[..., Any]) -> None:
+    node, executor, harness = flood_and_steady(make, DRAIN_LIMIT * 3, 1)
+    executor.converter.spin_once(timeout_sec=1.0)
+    # The flooded input is served up to the drain limit, and the other in the same wake.
+    assert 0 < node.channel('flood').counters.converted <= DRAIN_LIMIT
+    assert node.channel('steady').counters.converted == 1
+    assert harness.spin_until(lambda: node.channel('flood').counters.converted == 300)
+
+
+def flood_and_steady(make: Callable[..., Any], flooded: int, steadied: int) -> Any:
+    """Return a node with inputs flood and steady, ``flooded`` and ``steadied`` queued."""
     params = {'inputs': ['flood', 'steady'], 'flood.input_type': 'quaternion',
               'steady.input_type': 'quaternion', 'flood.input_qos_depth': 1000,
               'flood.input_qos': 'reliable', 'steady.input_qos': 'reliable'}
@@ -193,16 +205,52 @@ def test_one_wake_serves_every_input_with_a_bounded_drain(
     flood = harness.publisher(QuaternionStamped, '/ws/flood', qos)
     steady = harness.publisher(QuaternionStamped, '/ws/steady', qos)
     harness.wait_matched()
-    count = DRAIN_LIMIT * 3
-    for i in range(count):
+    for i in range(flooded):
         flood.publish(quaternion_msg(i))
-    steady.publish(quaternion_msg(0))
+    for i in range(steadied):
+        steady.publish(quaternion_msg(i))
     time.sleep(0.5)     # every sample in the converter's histories, none taken yet
-    executor.converter.spin_once(timeout_sec=1.0)
-    # The flooded input is served up to the drain limit, and the other in the same wake.
-    assert 0 < node.channel('flood').counters.converted <= DRAIN_LIMIT
-    assert node.channel('steady').counters.converted == 1
-    assert harness.spin_until(lambda: node.channel('flood').counters.converted == count)
+    return node, executor, harness
+
+
+def wrap_callback(node: Any, executor: Alternating, name: str,
+                  before: Callable[[], None]) -> None:
+    """Run ``before`` ahead of each message of input ``name``; the executor gathers anew."""
+    subscription = node.channel(name).subscription
+    callback = subscription.callback
+
+    def wrapped(data: Any) -> None:
+        before()
+        callback(data)
+
+    subscription.callback = wrapped
+    executor.converter.wake()       # its cached callbacks are stale
+
+
+def test_inputs_are_served_round_robin(make: Callable[..., Any]) -> None:
+    node, executor, harness = flood_and_steady(make, DRAIN_LIMIT * 3, 3)
+    order: List[str] = []
+    for name in ('flood', 'steady'):
+        wrap_callback(node, executor, name, lambda name=name: order.append(name))
+    deadline = time.monotonic() + TIMEOUT
+    while node.channel('steady').counters.converted < 3 and time.monotonic() < deadline:
+        executor.converter.spin_once(timeout_sec=1.0)
+    # One message of each ready input in turn: the steady input waits for one flood
+    # message, not for the flood's drain, whatever the wakes' bounds cut.
+    assert order[:6] == ['flood', 'steady'] * 3, order[:10]
+    assert harness.spin_until(lambda: node.channel('flood').counters.converted == 300)
+
+
+def test_one_wake_spends_at_most_the_budget(make: Callable[..., Any]) -> None:
+    node, executor, harness = flood_and_steady(make, DRAIN_LIMIT * 3, 0)
+    step = 0.001
+    wrap_callback(node, executor, 'flood', lambda: time.sleep(step))
+    executor.converter.spin_once(timeout_sec=1.0)       # gathers anew, then one wake
+    taken = node.channel('flood').counters.converted
+    # Each message takes at least ``step``: the wake ends on its budget, long before the
+    # drain limit, after the message during which the budget ran out.
+    assert 0 < taken <= int(WAKE_BUDGET / step) + 1 < DRAIN_LIMIT
+    assert harness.spin_until(lambda: node.channel('flood').counters.converted == 300)
 
 
 def test_entities_created_later_are_served(make: Callable[..., Any]) -> None:

@@ -15,9 +15,13 @@ the wait itself needs:
 
 * one ``rcl`` wait set, sized for the node's subscriptions, timers, services and QoS
   events, refilled before each wait from handles gathered when the entities last changed;
-* every ready subscription is drained in turn: up to :data:`DRAIN_LIMIT` messages (at most its
-  depth) per wake, each passed straight to the callback, so an input flooded past what the
-  node converts delays the others by one bounded drain a wake and never starves them;
+* the subscriptions ready at the wait are served in turn, one message each a round, each
+  passed straight to the callback, until each is empty or has given :data:`DRAIN_LIMIT`
+  messages (at most its depth), or the wake has spent :data:`WAKE_BUDGET` seconds on them.
+  An input flooded past what the node converts therefore delays a message of another input
+  that was ready at the wait by one message of its own, and one that arrived during the
+  wake by the rest of that wake, at most the budget: it never starves the others, and the
+  delay does not grow with the flood's share of the drain;
 * timers, services (the parameter services) and QoS events are run as rclpy's executor runs
   them: ``call_timer`` then the callback; take the request, call back, send the response;
   take the event, call back;
@@ -62,6 +66,9 @@ import rclpy.signals
 
 #: Messages taken from one ready subscription per wake, at most (and at most its depth).
 DRAIN_LIMIT = 100
+
+#: Seconds a wake spends taking messages, at most (plus the callback running when it ends).
+WAKE_BUDGET = 0.005
 
 #: Seconds between two wakes whose wait set holds the services and QoS events, at most.
 RARE_PERIOD = 0.05
@@ -320,6 +327,7 @@ class WaitSetExecutor:
         wait = wait_set.wait
         is_ready = wait_set.is_ready
         subscriptions = self._subscriptions
+        drain = self._drain
         timers = [(timer, timer.handle) for timer in self._timers]
         services = self._services
         events = self._events
@@ -366,15 +374,11 @@ class WaitSetExecutor:
                     timer.callback()
                     if self._stale:
                         return False
-            for index, (take, _, msg_type, raw, callback, limit) in enumerate(subscriptions):
-                if is_ready('subscription', index):
-                    for _ in range(limit):
-                        taken = take(msg_type, raw)
-                        if taken is None:
-                            break
-                        callback(taken[0])
-                        if self._stale:
-                            return False
+            ready = [[sub[0], sub[2], sub[3], sub[4], sub[5]]
+                     for index, sub in enumerate(subscriptions)
+                     if is_ready('subscription', index)]
+            if ready and not drain(ready, monotonic() + WAKE_BUDGET):
+                return False
             if with_services:
                 for index, service in enumerate(services):
                     if is_ready('service', index):
@@ -390,6 +394,36 @@ class WaitSetExecutor:
                             return False
             if once:
                 return True
+
+    def _drain(self, ready: List[List[Any]], deadline: float) -> bool:
+        """
+        Serve the ``ready`` subscriptions round-robin; return False if the handles went stale.
+
+        Each entry is ``[take, msg_type, raw, callback, left]``, ``left`` the messages it may
+        still give in this wake. A round takes one message of each entry in turn; an entry
+        that is empty or has given its share leaves; the rounds end when none is left or
+        when ``deadline`` (``time.monotonic``) has passed. What is not taken waits in the
+        middleware for the next wake.
+        """
+        monotonic = time.monotonic
+        while ready:
+            left_one = False
+            for entry in ready:
+                taken = entry[0](entry[1], entry[2])
+                if taken is None:
+                    entry[4] = 0
+                    left_one = True
+                    continue
+                entry[3](taken[0])
+                if self._stale:
+                    return False
+                entry[4] -= 1
+                left_one = left_one or not entry[4]
+            if monotonic() >= deadline:
+                return True
+            if left_one:
+                ready = [entry for entry in ready if entry[4]]
+        return True
 
 
 def _run_service(service: Any) -> None:
