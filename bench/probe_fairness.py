@@ -154,6 +154,8 @@ def main() -> int:
     parser.add_argument('--seconds', type=float, default=20.0)
     parser.add_argument('--flood-rate', type=float, default=12000.0)
     parser.add_argument('--flood-nice', type=int, default=10)
+    parser.add_argument('--flood-depth', type=int, default=10,
+                        help="the flood input's history depth (the node's default: 10)")
     parser.add_argument('--out', help='write the figures as JSON here')
     args = parser.parse_args()
 
@@ -172,7 +174,8 @@ def main() -> int:
         [sys.executable, __file__, 'node', '--ros-args', '-r', '__node:=fair',
          '-p', 'inputs:=[flood, steady]', '-p', 'flood.input_type:=quaternion',
          '-p', 'steady.input_type:=quaternion', '-p', 'steady.input_qos:=reliable',
-         '-p', 'steady.input_qos_depth:=100', '-r', 'flood:=/fair/in/flood',
+         '-p', 'steady.input_qos_depth:=100',
+         '-p', f'flood.input_qos_depth:={args.flood_depth}', '-r', 'flood:=/fair/in/flood',
          '-r', 'steady:=/fair/in/steady'],
         env=node_env, stdout=open(work / 'node.log', 'w'), stderr=subprocess.STDOUT,
         stdin=subprocess.DEVNULL, start_new_session=True)
@@ -209,6 +212,7 @@ def main() -> int:
             executor.spin_once(timeout_sec=0.05)
         stop(flood)
         stop(node)
+        load = [round(value, 2) for value in os.getloadavg()]
     finally:
         for child in children:
             stop(child, signal.SIGKILL)
@@ -227,9 +231,10 @@ def main() -> int:
             stages[name].append(value)
     figures = {'steady_sent': sent, 'steady_received': len(outputs),
                'flood_rate': args.flood_rate, 'flood_nice': args.flood_nice,
+               'flood_depth': args.flood_depth, 'load_average': load,
                'stages_ms': {name: stats(values) for name, values in stages.items() if values}}
     print(f'steady: {sent} sent, {len(outputs)} received; flood {args.flood_rate:.0f} Hz '
-          f'at nice {args.flood_nice}')
+          f'at nice {args.flood_nice}, depth {args.flood_depth}; load average {load}')
     print('%-14s %8s %8s %8s %8s  (ms)' % ('stage', 'median', 'p95', 'p99', 'max'))
     for name, row in figures['stages_ms'].items():
         print('%-14s %8.2f %8.2f %8.2f %8.2f' % (name, row['median'], row['p95'], row['p99'],

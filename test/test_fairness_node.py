@@ -3,25 +3,35 @@ One converter with two inputs, one of them flooded: the other is served as if al
 
 The installed converter runs with ``inputs: [flood, steady]``. A publisher sends on ``flood``
 at FLOOD_RATE (best effort, about twice what the node converts without loss) for 20 s, and
-the node takes less than it is sent, while another sends
-``steady`` at 50 Hz reliable. The steady input loses nothing, its outputs arrive within
-50 ms of their stamp (the wall time of publication) in 95 % of the messages (the 99th
-percentile and the maximum are in the figures: on a shared 2-core machine they are the
-scheduler's), and the
-parameter services answer within 1 s throughout. The flooding publisher runs at a lower
-CPU priority (``nice``), so on a 2-core machine the latency measured is the converter's,
-not that of a test process waiting for a core; it still sends more than the converter
-takes. Faster still, the flood fills the middleware's transport on this machine and the
-reliable input's samples wait for the writer's next heartbeat to be repaired: that is the
-middleware's latency, not the executor's. Figures are written to
-``log/reliability/fairness.json``.
+the node takes less than it is sent, while another sends ``steady`` at 50 Hz reliable,
+each message stamped with the wall time of its publication. The flooding publisher runs at
+a lower CPU priority (``nice``), so that on a 2-core machine it still sends more than the
+node takes without keeping the node or the test waiting for a core.
+
+Bounded in both variants: the steady input loses nothing, and the parameter services
+answer within 1 s throughout. The latency of a steady message is measured from outside in
+two parts, from the middleware's timestamps at the test's subscription:
+
+* the node's share: the stamp to the output's ``source_timestamp`` (when the converter
+  published it), which holds the publisher's write, the transport to the node, the wait
+  for the node's executor and the conversion;
+* end to end: the stamp to the test's callback, which adds the transport to the test and
+  the wait for the test's own executor.
+
+``make test`` (CI, a 2-core machine that other work loads) bounds the 99th percentile of
+both by 50 ms: there a message now and then waits for a core while other processes run,
+which is the scheduler's latency, not the node's. The long variant (``make test-long``, a
+quiet machine) bounds every message, end to end, by 50 ms. Both write their figures
+(median, p95, p99 and max of both parts) to ``log/reliability/<test>.json``.
+``bench/probe_fairness.py`` splits the node's share further, inside the node.
 """
 
 import signal
 import statistics
 import time
-from typing import List
+from typing import Dict, List
 
+import pytest
 from support.reliability import proc_stats
 from support.reliability import status_values
 from support.ros import Harness
@@ -33,10 +43,24 @@ from test_reliability_node import write_figures
 SECONDS = 20.0
 FLOOD_RATE = 12000.0
 STEADY_RATE = 50.0
+BOUND = 0.050
 
 
-def test_a_flooded_input_does_not_starve_another(ros_processes, ros_executor, ros_context,
-                                                 tmp_path) -> None:
+def latency_figures(name: str, seconds: List[float]) -> Dict[str, float]:
+    """Return the median, p95, p99 and max of latencies in s, in ms, keyed ``name_...``."""
+    ordered = sorted(seconds)
+    last = len(ordered) - 1
+    return {f'{name}_ms_{key}': round(1e3 * value, 2) for key, value in (
+        ('median', statistics.median(ordered)), ('p95', ordered[int(0.95 * last)]),
+        ('p99', ordered[int(0.99 * last)]), ('max', ordered[-1]))}
+
+
+def flood_one_input(ros_processes, ros_executor, ros_context, tmp_path) -> tuple:
+    """
+    Run the scene once; check what both variants bound; return the figures and latencies.
+
+    The latencies are ``(node's share, end to end)`` of each steady message, in seconds.
+    """
     from diagnostic_msgs.msg import DiagnosticArray
     from geometry_msgs.msg import QuaternionStamped
     from rcl_interfaces.srv import GetParameters
@@ -48,13 +72,13 @@ def test_a_flooded_input_does_not_starve_another(ros_processes, ros_executor, ro
         '-r', 'flood:=/fair/in/flood',
         '-r', 'steady:=/fair/in/steady')
     harness = Harness(ros_executor, ros_context, timeout=30.0)
-    latencies: List[float] = []
-    indices: List[int] = []
+    arrivals: Dict[int, tuple] = {}
 
-    def on_steady(msg) -> None:
-        stamp = msg.header.stamp.sec + msg.header.stamp.nanosec * 1e-9
-        latencies.append(time.time() - stamp)
-        indices.append(int(msg.header.frame_id))
+    def on_steady(msg, info) -> None:
+        now = time.time_ns()
+        stamp = msg.header.stamp.sec * 1_000_000_000 + msg.header.stamp.nanosec
+        arrivals[int(msg.header.frame_id)] = (
+            1e-9 * (info['source_timestamp'] - stamp), 1e-9 * (now - stamp))
 
     harness.node.create_subscription(
         QuaternionStamped, '/fair/steady/quaternion', on_steady, reliable_qos(1000))
@@ -81,7 +105,7 @@ def test_a_flooded_input_does_not_starve_another(ros_processes, ros_executor, ro
             harness.spin_until(lambda: False, max(0.0, asked + 1.0 - time.monotonic()))
         assert steady.popen.wait(30) == 0, steady.output()
         sent = steady.sent()
-        harness.spin_until(lambda: len(indices) >= sent, 20.0)
+        harness.spin_until(lambda: len(arrivals) >= sent, 20.0)
         cpu = proc_stats(node.popen.pid)
         flood.kill(signal.SIGINT)       # it prints its count on SIGINT
         flood_sent = flood.sent()
@@ -92,24 +116,40 @@ def test_a_flooded_input_does_not_starve_another(ros_processes, ros_executor, ro
     assert sent >= 0.9 * STEADY_RATE * SECONDS
     steadied = [status_values(s) for a in diagnostics for s in a.status
                 if s.name == '/fair: steady conversion']
-    missing = sorted(set(range(sent)) - set(indices))
+    missing = sorted(set(range(sent)) - set(arrivals))
     assert not missing, ('the steady input lost messages', missing[:3], len(missing),
                          steadied[-1] if steadied else None)
     flooded = [status_values(s) for a in diagnostics for s in a.status
                if s.name == '/fair: flood conversion']
     assert flooded and int(flooded[-1]['converted']) > 0, 'the flood was not converted'
-    ordered = sorted(latencies)
-    p95 = ordered[int(0.95 * (len(ordered) - 1))]
-    p99 = ordered[int(0.99 * (len(ordered) - 1))]
+    shares = [arrivals[index][0] for index in range(sent)]
+    ends = [arrivals[index][1] for index in range(sent)]
     figures = {
-        'steady_sent': sent, 'steady_received': len(indices),
+        'steady_sent': sent, 'steady_received': len(arrivals),
         'flood_sent': flood_sent, 'flood_converted': int(flooded[-1]['converted']),
-        'latency_ms_median': round(1e3 * statistics.median(latencies), 2),
-        'latency_ms_p95': round(1e3 * p95, 2), 'latency_ms_p99': round(1e3 * p99, 2),
-        'latency_ms_max': round(1e3 * ordered[-1], 2),
+        **latency_figures('node_share', shares), **latency_figures('latency', ends),
+        'over_bound_end_to_end': sum(1 for value in ends if value >= BOUND),
         'parameter_answer_s_max': round(max(answers), 3), 'converter': cpu}
-    write_figures('fairness', figures)
-    assert int(flooded[-1]['converted']) < flood_sent, 'the flood was not past what it takes'
-    assert p95 < 0.050, figures
+    assert int(flooded[-1]['converted']) < flood_sent, ('the flood was not past what it takes',
+                                                        figures)
     assert max(answers) < 1.0, figures
     assert node.popen.poll() is None and 'Traceback' not in node.output()
+    return figures, shares, ends
+
+
+def test_a_flooded_input_does_not_starve_another(ros_processes, ros_executor, ros_context,
+                                                 tmp_path) -> None:
+    figures = flood_one_input(ros_processes, ros_executor, ros_context, tmp_path)[0]
+    write_figures('fairness', figures)
+    assert figures['node_share_ms_p99'] < 1e3 * BOUND, figures
+    assert figures['latency_ms_p99'] < 1e3 * BOUND, figures
+
+
+@pytest.mark.long
+def test_a_flooded_input_does_not_starve_another_long(ros_processes, ros_executor,
+                                                      ros_context, tmp_path) -> None:
+    figures, _, ends = flood_one_input(ros_processes, ros_executor, ros_context, tmp_path)
+    write_figures('fairness_long', figures)
+    late = [(index, round(1e3 * value, 1)) for index, value in enumerate(ends)
+            if value >= BOUND]
+    assert not late, ('steady messages over 50 ms end to end (index, ms)', late[:10], figures)
