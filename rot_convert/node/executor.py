@@ -409,12 +409,13 @@ class WaitSetExecutor:
         while ready:
             left_one = False
             for entry in ready:
-                taken = entry[0](entry[1], entry[2])
+                take, msg_type, raw, callback, _ = entry
+                taken = take(msg_type, raw)
                 if taken is None:
                     entry[4] = 0
                     left_one = True
                     continue
-                entry[3](taken[0])
+                callback(taken[0])
                 if self._stale:
                     return False
                 entry[4] -= 1
