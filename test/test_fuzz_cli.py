@@ -22,8 +22,11 @@ import math
 import os
 from pathlib import Path
 import random
+import select
 import subprocess
 import sys
+import tempfile
+import threading
 
 from hypothesis import given
 from hypothesis import HealthCheck
@@ -296,6 +299,50 @@ def check_stream(stdin: str, default_kind, opts: dict, status: int, stdout: str,
     return len(expected) - bad, bad
 
 
+#: Lines only the reading of bytes sees: a CR LF ending, bytes that are not UTF-8, and
+#: characters of two and three bytes that a block may cut.
+RAW_LINES = (b'0 0 0 1\r', b'\xff\xfe 1 0 0', b'euler 0.1 0.2 0.3 \xc3\xa9', b'\xc3(',
+             b'# \xe2\x82\xac', b'quaternion 0 0 0 1\x80')
+
+
+def stream_result(argv: list, stream, size: int, block: int = cli.BLOCK_BYTES) -> tuple:
+    """Run --stdin on ``stream`` in chunks of ``size`` lines; return (status, stdout)."""
+    out = io.StringIO()
+    status = cli.convert_stream(cli.parse_arguments(argv), stream, out, size, block)
+    return status, out.getvalue()
+
+
+@settings(FUZZ, max_examples=max(EXAMPLES // 3, 20))
+@given(st.lists(st.one_of(stdin_lines().map(lambda s: s.encode('utf-8', 'surrogateescape')),
+                          st.sampled_from(RAW_LINES)), max_size=40),
+       options, st.sampled_from([None] + sorted(ARITY)), st.booleans(), st.integers(1, 12),
+       st.integers(1, 64))
+def test_stdin_in_chunks_prints_what_the_whole_input_gives(
+        lines, opts, default_kind, trailing_newline, size, block) -> None:
+    data = b'\n'.join(lines) + (b'\n' if trailing_newline and lines else b'')
+    text = data.decode('utf-8', 'surrogateescape')
+    argv = option_argv(opts) + ['--stdin'] + ([default_kind] if default_kind else [])
+    whole = stream_result(argv, io.StringIO(text), size=10 ** 9)     # one batch of all
+    assert stream_result(argv, io.StringIO(text), size) == whole
+    with tempfile.TemporaryFile() as raw:       # a file: the blocks of bytes, poll, decoding
+        raw.write(data)
+        raw.seek(0)
+        stream = io.TextIOWrapper(raw, encoding='utf-8', errors='strict', newline='\n')
+        assert stream_result(argv, stream, size, block) == whole
+        raw.seek(0)
+        reader = cli.ChunkReader(stream, size, block)
+        read = []
+        while not reader.at_end:
+            first, chunk = reader.read()
+            assert first == len(read) + 1 and len(chunk) <= size
+            assert chunk or reader.at_end, 'only the last chunk is empty'
+            read.extend(chunk)
+    expected = text.split('\n')
+    if expected[-1] == '':
+        expected.pop()
+    assert read == expected
+
+
 @FUZZ
 @given(st.lists(stdin_lines(), max_size=25), options,
        st.sampled_from((None, None, None, 'quaternion', 'euler', 'axis_angle', 'matrix')),
@@ -453,23 +500,38 @@ def test_argument_form_end_to_end_errors() -> None:
 
 
 def test_stdin_end_to_end_closed_pipe() -> None:
-    """A reader that stops early (``| head -1``) ends the command quietly."""
+    """
+    A reader that stops early (``| head -1``) ends the command quietly, status 0.
+
+    The input is written from a thread, as the command before it in a pipeline would: the
+    command prints as it reads, so it waits for its output to be read once the pipe is full.
+    """
     stdin = ('0 0 0 1\n' * 40000).encode()
     env = dict(os.environ, PYTHONPATH=str(ROOT))
     process = subprocess.Popen(
         [sys.executable, '-m', 'rot_convert', '--stdin'], stdin=subprocess.PIPE,
         stdout=subprocess.PIPE, stderr=subprocess.PIPE, env=env, cwd=ROOT)
+
+    def feed() -> None:
+        try:
+            process.stdin.write(stdin)
+            process.stdin.close()
+        except BrokenPipeError:     # the command ended first: it stops when stdout closes
+            pass
+
+    writer = threading.Thread(target=feed, daemon=True)
+    writer.start()
     try:
-        process.stdin.write(stdin)
-        process.stdin.close()
+        assert select.select([process.stdout], [], [], 60.0)[0], 'no output within 60 s'
         first = process.stdout.readline()
         process.stdout.close()
-        stderr = process.stderr.read().decode(errors='replace')
         status = process.wait(timeout=60)
+        stderr = process.stderr.read().decode(errors='replace')
     finally:
         if process.poll() is None:
             process.kill()
             process.wait(timeout=10)
+        writer.join(timeout=10)
+    assert not writer.is_alive()
     assert json.loads(first)['quaternion'] == [0.0, 0.0, 0.0, 1.0]
-    assert 'Traceback' not in stderr, stderr
-    assert status in (0, 1), status
+    assert (status, stderr) == (0, '')
