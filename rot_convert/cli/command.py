@@ -17,6 +17,7 @@ Exit status: 0 on success, 2 for bad arguments or an orientation that cannot be 
 """
 
 import codecs
+import importlib
 import json
 import math
 import select
@@ -559,6 +560,8 @@ def convert_stream(opts: Options, lines: Iterable[str], out: TextIO,
     so far are converted and printed, then KeyboardInterrupt is raised. Return 1 if any
     line was bad, else 0.
     """
+    # Load numpy and the batch path before the first read, not while the first line waits.
+    importlib.import_module('rot_convert.core.batch')
     bad = False
     with ChunkReader(lines, size, block) as reader:
         while not reader.at_end and not reader.interrupted:
