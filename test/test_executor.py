@@ -244,10 +244,16 @@ def test_inputs_are_served_round_robin(make: Callable[..., Any]) -> None:
 def test_one_wake_spends_at_most_the_budget(make: Callable[..., Any]) -> None:
     node, executor, harness = flood_and_steady(make, DRAIN_LIMIT * 3, 0)
     step = 0.001
-    wrap_callback(node, executor, 'flood', lambda: time.sleep(step))
+
+    def busy() -> None:         # the budget is CPU time: spend it, as a conversion does
+        until = time.thread_time() + step
+        while time.thread_time() < until:
+            pass
+
+    wrap_callback(node, executor, 'flood', busy)
     executor.converter.spin_once(timeout_sec=1.0)       # gathers anew, then one wake
     taken = node.channel('flood').counters.converted
-    # Each message takes at least ``step``: the wake ends on its budget, long before the
+    # Each message takes at least ``step`` of CPU: the wake ends on its budget, long before the
     # drain limit, after the message during which the budget ran out.
     assert 0 < taken <= int(WAKE_BUDGET / step) + 1 < DRAIN_LIMIT
     assert harness.spin_until(lambda: node.channel('flood').counters.converted == 300)

@@ -17,7 +17,10 @@ the wait itself needs:
   events, refilled before each wait from handles gathered when the entities last changed;
 * the subscriptions ready at the wait are served in turn, one message each a round, each
   passed straight to the callback, until each is empty or has given :data:`DRAIN_LIMIT`
-  messages (at most its depth), or the wake has spent :data:`WAKE_BUDGET` seconds on them.
+  messages (at most its depth), or the wake has spent :data:`WAKE_BUDGET` seconds of CPU
+  time on them (the thread's own time: a node the scheduler preempts, on a shared machine or
+  at a low priority, still takes a full budget of messages a wake, so that its per-wake
+  overhead does not grow as its share of the CPU falls).
   An input flooded past what the node converts therefore delays a message of another input
   that was ready at the wait by one message of its own, and one that arrived during the
   wake by the rest of that wake, at most the budget: it never starves the others, and the
@@ -67,7 +70,7 @@ import rclpy.signals
 #: Messages taken from one ready subscription per wake, at most (and at most its depth).
 DRAIN_LIMIT = 100
 
-#: Seconds a wake spends taking messages, at most (plus the callback running when it ends).
+#: CPU seconds a wake spends taking messages, at most (plus the callback running when it ends).
 WAKE_BUDGET = 0.005
 
 #: Seconds between two wakes whose wait set holds the services and QoS events, at most.
@@ -318,6 +321,7 @@ class WaitSetExecutor:
         """
         context_ok = self._context.ok
         monotonic = time.monotonic
+        thread_time = time.thread_time
         wait_set = self._wait_set
         clear = wait_set.clear_entities
         add_subscription = wait_set.add_subscription
@@ -377,7 +381,7 @@ class WaitSetExecutor:
             ready = [[sub[0], sub[2], sub[3], sub[4], sub[5]]
                      for index, sub in enumerate(subscriptions)
                      if is_ready('subscription', index)]
-            if ready and not drain(ready, monotonic() + WAKE_BUDGET):
+            if ready and not drain(ready, thread_time() + WAKE_BUDGET):
                 return False
             if with_services:
                 for index, service in enumerate(services):
@@ -402,10 +406,10 @@ class WaitSetExecutor:
         Each entry is ``[take, msg_type, raw, callback, left]``, ``left`` the messages it may
         still give in this wake. A round takes one message of each entry in turn; an entry
         that is empty or has given its share leaves; the rounds end when none is left or
-        when ``deadline`` (``time.monotonic``) has passed. What is not taken waits in the
+        when ``deadline`` (``time.thread_time``) has passed. What is not taken waits in the
         middleware for the next wake.
         """
-        monotonic = time.monotonic
+        thread_time = time.thread_time
         while ready:
             left_one = False
             for entry in ready:
@@ -420,7 +424,7 @@ class WaitSetExecutor:
                     return False
                 entry[4] -= 1
                 left_one = left_one or not entry[4]
-            if monotonic() >= deadline:
+            if thread_time() >= deadline:
                 return True
             if left_one:
                 ready = [entry for entry in ready if entry[4]]
