@@ -104,7 +104,8 @@ def test_help_prints_usage_without_a_node(ros_domain: int) -> None:
                                     extra_env={'ROS_SECURITY_ENABLE': 'true'})
             assert result.returncode == 0, (name, result.stderr)
             assert result.stdout.startswith(f'usage: {name}'), result.stdout
-            assert 'example:' in result.stdout and 'parameters' in result.stdout
+            assert re.search(r'^examples?:$', result.stdout, flags=re.M), result.stdout
+            assert 'parameters' in result.stdout
             assert result.stderr == '', result.stderr
     text = run_executable('converter', ['--help'], ros_domain).stdout
     assert all(name in text for name in ('input_type', 'euler_sequence', 'executor'))

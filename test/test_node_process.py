@@ -12,7 +12,7 @@ import os
 from pathlib import Path
 import signal
 import time
-from typing import Any
+from typing import Any, Dict, List
 
 from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import QuaternionStamped
@@ -164,10 +164,15 @@ def test_params_by_node_name_remap_and_diagnostics(
     assert harness.spin_until(lambda: len(euler) == 1)
     assert vec(euler[0]) == pytest.approx(
         tuple(math.degrees(a) for a in (0.5, 0.25, -0.75)), abs=1e-9)
-    diagnostics.clear()
-    assert harness.spin_until(lambda: any(conversion_status(d) for d in diagnostics))
-    values = diag_values(next(conversion_status(d) for d in diagnostics if conversion_status(d)))
-    assert int(values['converted']) >= 2
+    # A status of a period that has seen both conversions (one published before the second
+    # conversion may still be on its way to this test's reader).
+
+    def statuses() -> List[Dict[str, str]]:
+        return [diag_values(conversion_status(d)) for d in diagnostics if conversion_status(d)]
+
+    assert harness.spin_until(lambda: any(int(v['converted']) >= 2 for v in statuses())), (
+        statuses()[-1:])
+    values = next(v for v in statuses() if int(v['converted']) >= 2)
     assert values['input topic'] == '/imu/data'
     assert values['euler sequence'] == 'ZYX' and values['angle unit'] == 'deg'
     stop_cleanly(process, signal.SIGINT)

@@ -179,14 +179,17 @@ def main(argv: Optional[List[str]] = None) -> int:
             sys.stdout.write(''.join(line + '\n' for line in lines))
             sys.stdout.flush()
 
-    write([f'run_demo: ROS_DOMAIN_ID={env.get("ROS_DOMAIN_ID", "0")}, discovery '
-           f'{env["ROS_AUTOMATIC_DISCOVERY_RANGE"]}; Ctrl-C to stop',
-           'run_demo: t = seconds since the start; rejected inputs are shown by monitor'])
-    previous = {sig: signal.signal(sig, _on_signal) for sig in (signal.SIGINT, signal.SIGTERM)}
+    previous: dict = {}
     children: List[subprocess.Popen] = []
     readers: List[threading.Thread] = []
     status = 0
     try:
+        # The handlers first: Ctrl-C from the first line printed on is a clean stop.
+        for sig in (signal.SIGINT, signal.SIGTERM):
+            previous[sig] = signal.signal(sig, _on_signal)
+        write([f'run_demo: ROS_DOMAIN_ID={env.get("ROS_DOMAIN_ID", "0")}, discovery '
+               f'{env["ROS_AUTOMATIC_DISCOVERY_RANGE"]}; Ctrl-C to stop',
+               'run_demo: t = seconds since the start; rejected inputs are shown by monitor'])
         for cmd in cmds:
             # Own session each: Ctrl-C reaches only this process, which forwards it.
             child = subprocess.Popen(
