@@ -266,6 +266,25 @@ def test_entities_created_later_are_served(make: Callable[..., Any]) -> None:
     assert harness.spin_until(lambda: len(ticks) >= 3)
 
 
+@pytest.mark.parametrize('kind', ['wait_set', 'single'])
+def test_spin_on_a_context_shut_down_while_the_node_was_made(
+        ros_context: Any, kind: str, capfd: pytest.CaptureFixture) -> None:
+    # What Ctrl-C does at start-up: the signal shuts the context down before the executor
+    # exists. spin returns, and no half-built executor prints "Exception ignored".
+    import gc
+
+    from rot_convert.node.runtime import spin
+
+    node = ConverterNode(context=ros_context, namespace='/early')
+    try:
+        rclpy.try_shutdown(context=ros_context)
+        spin(node, kind)
+        gc.collect()
+    finally:
+        node.destroy_node()
+    assert 'Exception ignored' not in capfd.readouterr().err
+
+
 def test_shutdown_ends_spin(ros_context: Any) -> None:
     node = ConverterNode(context=ros_context, namespace='/end')
     executor = WaitSetExecutor(context=ros_context)

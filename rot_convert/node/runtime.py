@@ -110,10 +110,20 @@ def spin(node: Node, kind: str = 'single') -> None:
     node's own context). Shutting the context down wakes each of them.
     """
     kind, _ = check_rclpy(node, kind)
-    if kind == 'wait_set':
-        executor = WaitSetExecutor(context=node.context)
-    else:
-        executor = SingleThreadedExecutor(context=node.context)
+    # A signal may have shut the context down while the node was made. An executor built on
+    # a shut-down context fails half-way, and rclpy's Executor.__del__ then prints an
+    # "Exception ignored" traceback; so check first, with the signals held back until the
+    # executor exists (a signal that comes meanwhile is delivered right after).
+    held = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT, signal.SIGTERM})
+    try:
+        if not node.context.ok():
+            return
+        if kind == 'wait_set':
+            executor = WaitSetExecutor(context=node.context)
+        else:
+            executor = SingleThreadedExecutor(context=node.context)
+    finally:
+        signal.pthread_sigmask(signal.SIG_SETMASK, held)
     try:
         executor.add_node(node)
         if kind == 'wait_set':
