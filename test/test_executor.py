@@ -108,6 +108,32 @@ def test_messages_in_outputs_out(make: Callable[..., Any]) -> None:
     assert node.channel().counters.converted == 5
 
 
+def test_a_callback_that_takes_the_message_info_gets_it(ros_context: Any) -> None:
+    """As in rclpy: a two-argument callback gets the message and its info, raw or not."""
+    node = rclpy.create_node('info', context=ros_context)
+    got: List[Any] = []
+    node.create_subscription(QuaternionStamped, '/info/q', lambda msg, info: got.append(
+        (msg, info)), QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE))
+    node.create_subscription(QuaternionStamped, '/info/q', lambda data, info: got.append(
+        (data, info)), QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE), raw=True)
+    executor = Alternating(ros_context, node)
+    harness = Harness(executor, ros_context, name='peer', timeout=TIMEOUT)
+    try:
+        publisher = harness.publisher(QuaternionStamped, '/info/q')
+        assert harness.spin_until(lambda: publisher.get_subscription_count() == 2)
+        before = time.time_ns()
+        publisher.publish(quaternion_msg(7))
+        assert harness.spin_until(lambda: len(got) == 2)
+    finally:
+        executor.shutdown()
+        harness.node.destroy_node()
+        node.destroy_node()
+    kinds = sorted(type(message).__name__ for message, _ in got)
+    assert kinds == ['QuaternionStamped', 'bytes']
+    for _, info in got:
+        assert before <= info['source_timestamp'] <= info['received_timestamp']
+
+
 def test_parameter_services_answer(make: Callable[..., Any]) -> None:
     _, _, harness = make()
     client = AsyncParameterClient(harness.node, '/ws/rot_convert')
@@ -307,17 +333,13 @@ def test_unsupported_nodes_are_refused(ros_context: Any) -> None:
     try:
         assert unsupported(node) is None
         node.create_subscription(QuaternionStamped, 'q', lambda msg, info: None, 1)
-        assert 'not a plain one-argument one' in unsupported(node)
-        executor = WaitSetExecutor(context=ros_context)
-        with pytest.raises(ValueError, match='cannot spin odd'):
-            executor.add_node(node)
-        executor.shutdown()
-    finally:
-        node.destroy_node()
-    node = rclpy.create_node('client', context=ros_context)
-    try:
+        assert unsupported(node) is None
         node.create_client(GetParameters, 'get')
         assert unsupported(node) == 'the node has service clients'
+        executor = WaitSetExecutor(context=ros_context)
+        with pytest.raises(ValueError, match='cannot spin odd: the node has service clients'):
+            executor.add_node(node)
+        executor.shutdown()
     finally:
         node.destroy_node()
 
@@ -327,7 +349,7 @@ def test_unsupported_nodes_are_refused(ros_context: Any) -> None:
     node = rclpy.create_node('coroutine', context=ros_context)
     try:
         node.create_subscription(QuaternionStamped, 'q', coroutine, 1)
-        assert 'not a plain one-argument one' in unsupported(node)
+        assert unsupported(node) == 'the callback of /q is a coroutine function'
     finally:
         node.destroy_node()
 

@@ -44,7 +44,8 @@ the wake at once, after the callback that made the change, gathers the node's en
 again (those still valid) and goes on. An entity destroyed by its own ``destroy()``, past
 the node, is found when the wait set is next filled, and dropped the same way.
 
-It serves nodes made of subscriptions whose callbacks take the message only, timers,
+It serves nodes made of subscriptions (whose callbacks take the message, or the message and
+its info, as rclpy decides from the callback's signature), timers,
 services and QoS event handlers, all with plain (not ``async``) callbacks: what
 :func:`unsupported` checks. It calls internals of rclpy (:data:`INTERNALS`) verified on
 rclpy :data:`VERIFIED_RCLPY`; :func:`unverified` says when this rclpy may differ, and the
@@ -158,13 +159,25 @@ def unsupported(node: Node) -> Optional[str]:
         if not _is_plain(waitable.callback):
             return 'a QoS event callback is a coroutine function'
     for subscription in node.subscriptions:
-        callback = subscription.callback
-        if not _is_plain(callback) or len(inspect.signature(callback).parameters) != 1:
-            return f'the callback of {subscription.topic_name} is not a plain one-argument one'
+        if not _is_plain(subscription.callback):
+            return f'the callback of {subscription.topic_name} is a coroutine function'
     for entity in list(node.timers) + list(node.services):
         if not _is_plain(entity.callback):
             return 'a timer or service callback is a coroutine function'
     return None
+
+
+def _with_info(subscription: Any) -> bool:
+    """
+    Return True if the callback of ``subscription`` takes the message and its info.
+
+    rclpy's rule: a callback that accepts one argument gets the message only.
+    """
+    try:
+        inspect.signature(subscription.callback).bind(object())
+    except TypeError:
+        return True
+    return False
 
 
 def _valid(handle: Any) -> bool:
@@ -275,7 +288,7 @@ class WaitSetExecutor:
         node = self._node
         self._subscriptions = [
             (sub.handle.take_message, sub.handle, sub.msg_type, sub.raw, sub.callback,
-             max(1, min(DRAIN_LIMIT, sub.qos_profile.depth or DRAIN_LIMIT)))
+             max(1, min(DRAIN_LIMIT, sub.qos_profile.depth or DRAIN_LIMIT)), _with_info(sub))
             for sub in node.subscriptions if _alive(sub)]
         self._timers = [timer for timer in node.timers if _alive(timer)]
         self._services = [service for service in node.services if _alive(service)]
@@ -378,7 +391,7 @@ class WaitSetExecutor:
                     timer.callback()
                     if self._stale:
                         return False
-            ready = [[sub[0], sub[2], sub[3], sub[4], sub[5]]
+            ready = [[sub[0], sub[2], sub[3], sub[4], sub[5], sub[6]]
                      for index, sub in enumerate(subscriptions)
                      if is_ready('subscription', index)]
             if ready and not drain(ready, thread_time() + WAKE_BUDGET):
@@ -403,8 +416,9 @@ class WaitSetExecutor:
         """
         Serve the ``ready`` subscriptions round-robin; return False if the handles went stale.
 
-        Each entry is ``[take, msg_type, raw, callback, left]``, ``left`` the messages it may
-        still give in this wake. A round takes one message of each entry in turn; an entry
+        Each entry is ``[take, msg_type, raw, callback, left, with_info]``, ``left`` the
+        messages it may still give in this wake, ``with_info`` True if the callback also takes
+        the message info. A round takes one message of each entry in turn; an entry
         that is empty or has given its share leaves; the rounds end when none is left or
         when ``deadline`` (``time.thread_time``) has passed. What is not taken waits in the
         middleware for the next wake.
@@ -413,13 +427,16 @@ class WaitSetExecutor:
         while ready:
             left_one = False
             for entry in ready:
-                take, msg_type, raw, callback, _ = entry
+                take, msg_type, raw, callback, _, with_info = entry
                 taken = take(msg_type, raw)
                 if taken is None:
                     entry[4] = 0
                     left_one = True
                     continue
-                callback(taken[0])
+                if with_info:
+                    callback(taken[0], taken[1])
+                else:
+                    callback(taken[0])
                 if self._stale:
                     return False
                 entry[4] -= 1
