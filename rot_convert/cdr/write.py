@@ -10,6 +10,7 @@ leaves padding bytes uninitialised; these are 0). Only :func:`multiarray_n_by_3`
 :func:`pose_array_bytes` import numpy.
 """
 
+import functools
 import struct
 from typing import Any, List, NamedTuple, Sequence, Tuple, Union
 
@@ -123,8 +124,14 @@ class _Buffer:
         return b''.join(self.parts)
 
 
-def _multiarray_prefix(rows: int) -> _Buffer:
-    """Return a buffer holding a Float64MultiArray's layout (dims rows, cols) and count."""
+@functools.lru_cache(maxsize=64)
+def _multiarray_prefix(rows: int) -> bytes:
+    """
+    Return a Float64MultiArray's bytes up to its data: layout (dims rows, cols) and count.
+
+    It depends on ``rows`` only, and a stream's arrays mostly keep their length: each of the
+    last lengths is laid out once.
+    """
     out = _Buffer()
     out.u32(2)
     for label, size, stride in (('rows', rows, 3 * rows), ('cols', 3, 3)):
@@ -135,10 +142,10 @@ def _multiarray_prefix(rows: int) -> _Buffer:
     out.u32(3 * rows)
     if rows:
         out.align(8)
-    return out
+    return out.value()
 
 
-_MATRIX_PREFIX = _multiarray_prefix(3).value()
+_MATRIX_PREFIX = _multiarray_prefix(3)
 
 
 def matrix_3x3(rows: Sequence[Sequence[float]]) -> bytes:
@@ -156,9 +163,8 @@ def matrix_3x3(rows: Sequence[Sequence[float]]) -> bytes:
 def multiarray_n_by_3(values: Any) -> bytes:
     """Return the Float64MultiArray of an (N, 3) array: layout rows (N), cols (3)."""
     import numpy as np
-    out = _multiarray_prefix(int(values.shape[0]))
-    out.raw(np.ascontiguousarray(values, dtype='<f8').tobytes())
-    return out.value()
+    return (_multiarray_prefix(int(values.shape[0]))
+            + np.ascontiguousarray(values, dtype='<f8').tobytes())
 
 
 def pose_array_bytes(view: Any, orientations_xyzw: Any) -> bytes:
