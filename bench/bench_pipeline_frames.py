@@ -10,7 +10,7 @@ in, every output's bytes out, as the node's ``on_raw`` and ``rot-convert bag`` r
   mounted at (0, 0, 90) degrees, then the same with ``output_frame_id``;
 * an Imu to the three default outputs, default and NED/FRD; then with ``~/imu`` too, for a
   quarter-turn mounting (covariances reordered) and for (5, 0, 30) degrees (A S A^T);
-* a PoseArray of 100 poses, default and NED/FRD.
+* a PoseArray of 100 poses, default and NED/FRD, and one of 4 poses, default.
 
 The rows take turns pass by pass (a pass is ``--number`` calls) and each row's figure is its
 best pass, so that load from other work slows every row alike.
@@ -82,8 +82,9 @@ def messages() -> Dict[str, bytes]:
         p = pose.orientation
         p.x, p.y, p.z, p.w = Q
         array.poses.append(pose)
+    small = PoseArray(header=array.header, poses=array.poses[:4])
     return {'quaternion': serialize_message(q), 'imu': serialize_message(imu),
-            'pose_array': serialize_message(array)}
+            'pose_array': serialize_message(array), 'pose_array_4': serialize_message(small)}
 
 
 def cases(default_only: bool = False) -> Dict[str, Callable[[], object]]:
@@ -106,6 +107,8 @@ def cases(default_only: bool = False) -> Dict[str, Callable[[], object]]:
     row('Imu, default', single('imu'), data['imu'], settings())
     row('PoseArray of 100, default', ArrayPipeline(arrays, 'bench', lambda d: d),
         data['pose_array'], settings())
+    row('PoseArray of 4, default', ArrayPipeline(arrays, 'bench', lambda d: d),
+        data['pose_array_4'], settings())
     if default_only:
         return rows
     row('QuaternionStamped, NED/FRD, mounting 0 0 90', single('quaternion'),
