@@ -495,6 +495,18 @@ def _ladder_steps(output: str, arrays: list, node: str) -> list:
     return steps
 
 
+def latency_parts(seconds) -> dict:
+    """
+    Return the worst of each part of the latency over ``overload_sink.py``'s seconds.
+
+    The parts: the node's share (the stamp to the output's write), the output's transport
+    to the sink, and the wait in the sink's history.
+    """
+    seconds = list(seconds)
+    return {f'latency_worst_{part}_s': max((v[3 + k] for v in seconds), default=0.0)
+            for k, part in enumerate(('node_share', 'output_transport', 'at_sink'))}
+
+
 def _parameter_latency(harness: Harness, client) -> float:
     """Return the seconds a get_parameters call to the node takes (inf: no answer in 5 s)."""
     from rcl_interfaces.srv import GetParameters
@@ -541,14 +553,59 @@ def _end_of_run(harness: Harness, diagnostics: list, name: str, sink: 'Script') 
     return status, json.loads(sink.line('result ')[len('result '):])
 
 
+class SplitCpus:
+    """
+    The node under test on a CPU of its own; this process, its threads and children, on the rest.
+
+    On entry every thread of the test process moves to the CPUs but the first (processes it
+    starts inherit that); :attr:`node_prefix` starts the node on the first. On exit the
+    threads get their CPUs back.
+    """
+
+    def __init__(self) -> None:
+        cpus = sorted(os.sched_getaffinity(0))
+        if len(cpus) < 2:
+            pytest.skip('the overload test needs 2 CPUs: one for the node, one for the rest')
+        self.node_cpu, self.others = cpus[0], set(cpus[1:])
+        self.node_prefix = ('taskset', '-c', str(self.node_cpu))
+        self._saved: Dict[int, set] = {}
+
+    def __enter__(self) -> 'SplitCpus':
+        for task in os.listdir('/proc/self/task'):
+            tid = int(task)
+            try:
+                self._saved[tid] = os.sched_getaffinity(tid)
+                os.sched_setaffinity(tid, self.others)
+            except OSError:         # the thread has just ended
+                self._saved.pop(tid, None)
+        return self
+
+    def __exit__(self, *_: object) -> None:
+        for tid, cpus in self._saved.items():
+            try:
+                os.sched_setaffinity(tid, cpus)
+            except OSError:
+                pass
+
+
 def _overload(ros_processes, ros_executor, ros_context, tmp_path: Path, burst: float,
               calm: float, name: str) -> None:
-    # The node runs at nice 19: on two shared cores the test's publisher and sink then always
-    # get the CPU they need, so the node is what is overloaded and the sink keeps up with
-    # whatever the node converts (at normal priority the node's default executor outran the
-    # sink, whose lag then showed as the node's latency).
+    # The node has a CPU to itself, and the test's publisher and sink (and this process)
+    # share the other: the node is what is overloaded, at its own full capacity, and none of
+    # its threads (the middleware's receive thread included) waits for a CPU that the
+    # harness holds. (At nice 19 instead, as this test used to run it, the node's receive
+    # thread was starved while the burst's publisher took the CPU: its shared-memory port
+    # filled, parameter requests were dropped there and sent again seconds later, and its
+    # throughput in the burst fell far below the lossless rate measured before.)
+    with SplitCpus() as split:
+        _overload_split(ros_processes, ros_executor, ros_context, tmp_path, burst, calm, name,
+                        split)
+
+
+def _overload_split(ros_processes, ros_executor, ros_context, tmp_path: Path, burst: float,
+                    calm: float, name: str, split: SplitCpus) -> None:
     node, harness, diagnostics, client = _overloaded_node(
-        ros_processes, ros_executor, ros_context, 'ov', ('nice', '-n', '19'),
+        ros_processes, ros_executor, ros_context, 'ov', split.node_prefix,
         **({'executor': os.environ['ROT_CONVERT_OVERLOAD_EXECUTOR']}
            if 'ROT_CONVERT_OVERLOAD_EXECUTOR' in os.environ else {}))
     domain = ros_processes.domain_id
@@ -640,6 +697,7 @@ def _overload(ros_processes, ros_executor, ros_context, tmp_path: Path, burst: f
         'calm_rates_received_hz': [round(r, 1) for r in calm_rates],
         'latency_worst_s': worst_latency,
         'latency_median_worst_second_s': max(v[1] for v in latencies),
+        **latency_parts(latencies),
         'parameter_call_worst_s': round(slow_params, 3),
         'parameter_calls_over_0_2s': [(round(t, 1), round(v, 3)) for t, v in params
                                       if v > 0.2],
@@ -669,9 +727,10 @@ def test_overload(ros_processes, ros_executor, ros_context, tmp_path) -> None:
     """
     Twice the node's capacity for 30 s, then half of it: responsive, bounded, lossless.
 
-    A rate figure: the node runs at nice 19 so that the test's publisher and sink outrun
-    it, and on a machine that other work loads it gets too little CPU for the 1 s bounds
-    (``make test-long``; ``make test`` runs :func:`test_backlog_after_a_stall`).
+    A rate figure: the node has one CPU to itself and the test's publisher and sink the
+    other, so that they outrun it; on a machine that other work loads, the node's CPU is
+    not its own and the 1 s bounds do not hold (``make test-long``; ``make test`` runs
+    :func:`test_backlog_after_a_stall`).
     """
     _overload(ros_processes, ros_executor, ros_context, tmp_path, 30.0, 20.0, 'overload')
 
@@ -747,6 +806,7 @@ def test_backlog_after_a_stall(ros_processes, ros_executor, ros_context, tmp_pat
         'not_observable': sent - c['received'] - c['input messages lost'],
         'outputs_at_sink': len(got), 'missing_from_2s_after_stall': len(missing),
         'latency_worst_from_2s_after_stall_s': worst_latency,
+        **latency_parts(late_seconds.values()),
         'parameter_calls_s': [(round(t, 1), round(v, 3)) for t, v in params],
         'rss_kib_before': memory[0],
         'rss_growth_kib': max(memory) - memory[0]}

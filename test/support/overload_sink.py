@@ -7,7 +7,12 @@ Usage::
 
 It prints ``subscribed``, then after ``--seconds`` (or SIGINT / SIGTERM) one line
 ``result {json}``: the indices received (from ``header.frame_id``) and, per second of
-reception, the count and the median and largest latency (reception minus the stamp). Its
+reception: the count, the median and largest latency (reception minus the stamp), and
+the largest of its three parts, read from the middleware's timestamps: the node's share (the
+stamp to the output's ``source_timestamp``: the input's transport, the wait in the node's
+input history, the conversion), the output's transport (to the sink's ``received_timestamp``,
+a sample dropped in a full shared-memory port and sent again included) and the wait in the
+sink's own history. Its
 history (2000: a quarter of a second at the calm rate) rides out a scheduling stall of this
 process without dropping outputs, and adds at most that to the latency it measures. It has
 to keep up with the converter at its lossless rate (up to 16,000 outputs a second here): the
@@ -39,14 +44,14 @@ def main() -> int:
 
     node, stop = start_node('overload_sink')
     indices: List[int] = []
-    latencies: Dict[int, List[float]] = {}
+    latencies: Dict[int, List[tuple]] = {}
     start = time.time()
 
     received = []
     clock = time.time
 
-    def on_message(data: bytes) -> None:
-        received.append((clock(), data))
+    def on_message(data: bytes, info: dict) -> None:
+        received.append((clock(), data, info))
 
     node.create_subscription(
         QuaternionStamped, args.topic, on_message,
@@ -61,13 +66,17 @@ def main() -> int:
             executor.spin_once(timeout_sec=0.1)
     finally:
         executor.shutdown()
-        for now, data in received:
+        for now, data, info in received:
             sec, nanosec, length = head(data, 4)
             frame_id = data[16:16 + length - 1].decode()
             indices.append(int(frame_id))
-            latencies.setdefault(int(now - start), []).append(now - sec - nanosec * 1e-9)
-        seconds = {str(t): [len(v), round(statistics.median(v), 4), round(max(v), 4)]
-                   for t, v in sorted(latencies.items())}
+            stamp = sec + nanosec * 1e-9
+            written, arrived = info['source_timestamp'] * 1e-9, info['received_timestamp'] * 1e-9
+            latencies.setdefault(int(now - start), []).append(
+                (now - stamp, written - stamp, arrived - written, now - arrived))
+        seconds = {str(t): [len(v), round(statistics.median(x[0] for x in v), 4)] + [
+            round(max(x[k] for x in v), 4) for k in range(4)]
+            for t, v in sorted(latencies.items())}
         print('result ' + json.dumps({'start': start, 'indices': indices,
                                       'seconds': seconds}), flush=True)
         node.destroy_node()
