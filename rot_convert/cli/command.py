@@ -30,13 +30,14 @@ from rot_convert import __version__
 from rot_convert.cli.display import fit
 from rot_convert.cli.display import no_negative_zero
 from rot_convert.cli.display import number
+from rot_convert.cli.options import FRAME_OPTIONS
+from rot_convert.cli.options import scan
+from rot_convert.cli.options import sequence_option
+from rot_convert.cli.options import sign_option
+from rot_convert.cli.options import UsageError
 from rot_convert.core.convert import Conversion
 from rot_convert.core.convert import CONVERTERS
 from rot_convert.core.errors import RotationError
-from rot_convert.core.euler import parse_sequence
-from rot_convert.core.frames import check_body_frame
-from rot_convert.core.frames import check_mounting
-from rot_convert.core.frames import check_world_frame
 from rot_convert.core.frames import frame_correction
 from rot_convert.core.frames import FrameCorrection
 from rot_convert.core.frames import IDENTITY_CORRECTION
@@ -89,10 +90,6 @@ ARITY = {'quaternion': 4, 'euler': 3, 'axis_angle': 3, 'matrix': 9}
 SIGNS = ('keep', 'positive_w')
 
 
-class UsageError(Exception):
-    """Raise for command-line arguments that do not fit the usage."""
-
-
 class Options:
     """The parsed command line."""
 
@@ -111,55 +108,31 @@ def parse_arguments(argv: Sequence[str]) -> Optional[Options]:
     """
     Parse ``argv`` (without the program name); return None after --help or --version.
 
-    Hand-written rather than argparse so that numbers such as -1e-3 or -inf are never
-    mistaken for options, and every error is exactly one line.
+    The options are scanned as :mod:`rot_convert.cli.options` says: numbers such as -1e-3 or
+    -inf are never mistaken for options, and every error is exactly one line.
     """
     opts = Options()
     positional: List[str] = []
     frames = {}
-    args = list(argv)
-    i = 0
-    while i < len(args):
-        arg = args[i]
-        i += 1
-        if arg in ('-h', '--help'):
+    for name, value in scan(argv, ('--json', '--degrees', '--stdin', '--version'),
+                            ('--sequence', '--quaternion-sign'), 'rot-convert --help'):
+        if name is None:
+            positional.append(value)
+        elif name == '--help':
             sys.stdout.write(USAGE)
             return None
-        if arg == '--version':
+        elif name == '--version':
             print(f'rot-convert {__version__}')
             return None
-        if arg == '--':     # the end of the options, as in every POSIX command
-            positional.extend(args[i:])
-            break
-        if not arg.startswith('--'):
-            positional.append(arg)
-            continue
-        name, has_value, value = arg.partition('=')
-        if name in ('--json', '--degrees', '--stdin'):
-            if has_value:
-                raise UsageError(f'option {name} takes no value, got {arg!r}')
-            setattr(opts, name[2:], True)
-            continue
-        if name in FRAME_OPTIONS:
-            i = frame_option(name, arg, args, i, frames)
-            continue
-        if name not in ('--sequence', '--quaternion-sign'):
-            raise UsageError(f'unknown option {arg!r} (see rot-convert --help)')
-        if not has_value:
-            if i >= len(args):
-                raise UsageError(f'option {name} needs a value')
-            value = args[i]
-            i += 1
-        if name == '--sequence':
-            try:
-                opts.sequence = parse_sequence(value).name
-            except RotationError as error:
-                raise UsageError(str(error)) from None
-        elif value not in SIGNS:
-            raise UsageError(
-                f'--quaternion-sign must be one of {", ".join(SIGNS)}, got {value!r}')
+        elif name in FRAME_OPTIONS:
+            key, checked = value
+            frames[key] = checked
+        elif name == '--sequence':
+            opts.sequence = sequence_option(value)
+        elif name == '--quaternion-sign':
+            opts.sign = sign_option(value, SIGNS)
         else:
-            opts.sign = value
+            setattr(opts, name[2:], True)
     if frames:
         opts.frames = frame_correction(**frames)
     if positional:
@@ -174,45 +147,6 @@ def parse_arguments(argv: Sequence[str]) -> Optional[Options]:
     elif opts.kind is None:
         raise UsageError('expected a KIND and its numbers, or --stdin (see rot-convert --help)')
     return opts
-
-
-#: The frame options: their keyword of frame_correction, how many values, their check.
-FRAME_OPTIONS = {
-    '--input-world-frame': ('input_world_frame', 1, check_world_frame),
-    '--input-body-frame': ('input_body_frame', 1, check_body_frame),
-    '--mounting-rpy-deg': ('mounting_rpy_deg', 3, check_mounting),
-}
-
-
-def frame_option(name: str, arg: str, args: List[str], i: int, frames: dict) -> int:
-    """Check the value(s) of a frame option from ``args[i]`` on into ``frames``; return next i."""
-    key, count, check = FRAME_OPTIONS[name]
-    _, has_value, value = arg.partition('=')
-    if count == 1:
-        if not has_value:
-            if i >= len(args):
-                raise UsageError(f'option {name} needs a value')
-            value = args[i]
-            i += 1
-    else:
-        if has_value:
-            raise UsageError(
-                f'option {name} takes {count} numbers after a space ({name} R P Y), got {arg!r}')
-        if i + count > len(args):
-            raise UsageError(f'option {name} takes {count} numbers ({name} R P Y), got '
-                             f'{len(args) - i}: {" ".join(args[i:])!r}')
-        value = []
-        for token in args[i:i + count]:
-            try:
-                value.append(float(token))
-            except ValueError:
-                raise UsageError(f'{name}: not a number: {token!r}') from None
-        i += count
-    try:
-        frames[key] = check(value, name)
-    except RotationError as error:
-        raise UsageError(str(error)) from None
-    return i
 
 
 def parse_numbers(kind: str, tokens: Sequence[str]) -> List[float]:

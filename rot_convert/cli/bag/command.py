@@ -36,15 +36,14 @@ from rot_convert.cdr.read import MalformedMessage
 from rot_convert.cdr.read import stamp_of
 from rot_convert.cli.bag import topics
 from rot_convert.cli.display import no_negative_zero
-from rot_convert.core.errors import RotationError
-from rot_convert.core.euler import parse_sequence
-from rot_convert.core.frames import check_body_frame
-from rot_convert.core.frames import check_mounting
-from rot_convert.core.frames import check_world_frame
+from rot_convert.cli.options import FRAME_OPTIONS
+from rot_convert.cli.options import scan
+from rot_convert.cli.options import sequence_option
+from rot_convert.cli.options import sign_option
+from rot_convert.cli.options import UsageError
 from rot_convert.core.frames import describe_correction
 from rot_convert.core.frames import frame_correction
 from rot_convert.core.frames import FrameCorrection
-from rot_convert.core.quaternion import SIGN_POLICIES
 from rot_convert.core.stream import StreamOptions
 from rot_convert.pipeline.status import describe_convention
 
@@ -98,7 +97,7 @@ BAG_VERSION = 8
 
 
 class BagError(Exception):
-    """Raise for anything that makes the command stop with exit status 2."""
+    """Raise for what makes the command stop with exit status 2 (beside a UsageError)."""
 
 
 class BagOptions:
@@ -145,38 +144,6 @@ _FLAGS = ('--degrees', '--unwrap', '--json', '--force')
 _VALUED = ('--topic', '--sequence', '--quaternion-sign', '--storage', '--plot', '--csv',
            '--output-frame-id')
 
-#: The frame options: their keyword of frame_correction, how many values, their check.
-_FRAME_OPTIONS = {
-    '--input-world-frame': ('input_world_frame', 1, check_world_frame),
-    '--input-body-frame': ('input_body_frame', 1, check_body_frame),
-    '--mounting-rpy-deg': ('mounting_rpy_deg', 3, check_mounting),
-}
-
-
-def parse_frame_option(arg: str, args: Sequence[str], i: int, opts: BagOptions) -> int:
-    """Check the value(s) of a frame option from ``args[i]`` on into ``opts``; return next i."""
-    name, has_value, value = arg.partition('=')
-    key, count, check = _FRAME_OPTIONS[name]
-    if count == 1 and not has_value:
-        if i >= len(args):
-            raise BagError(f'option {name} needs a value')
-        value, i = args[i], i + 1
-    elif count > 1:
-        if has_value or i + count > len(args):
-            raise BagError(f'option {name} takes {count} numbers after a space '
-                           f'({name} R P Y), got {" ".join([arg, *args[i:i + count]])!r}')
-        try:
-            value = [float(token) for token in args[i:i + count]]
-        except ValueError:
-            raise BagError(f'{name}: expected {count} numbers, got '
-                           f'{" ".join(args[i:i + count])!r}') from None
-        i += count
-    try:
-        opts.frames[key] = check(value, name)
-    except RotationError as error:
-        raise BagError(str(error)) from None
-    return i
-
 
 def parse_topic(value: str) -> Tuple[str, Optional[str]]:
     """Return (topic, input_type or None) of a ``--topic`` value."""
@@ -193,51 +160,30 @@ def parse_topic(value: str) -> Tuple[str, Optional[str]]:
 
 
 def parse_arguments(argv: Sequence[str]) -> Optional[BagOptions]:
-    """Parse the arguments after ``bag``; return None after --help."""
+    """
+    Parse the arguments after ``bag``; return None after --help.
+
+    The options are scanned as :mod:`rot_convert.cli.options` says, as ``rot-convert``'s are.
+    """
     opts = BagOptions()
     positional: List[str] = []
-    args = list(argv)
-    i = 0
-    while i < len(args):
-        arg = args[i]
-        i += 1
-        if arg in ('-h', '--help'):
+    for name, value in scan(argv, _FLAGS, _VALUED, 'rot-convert bag --help'):
+        if name is None:
+            positional.append(value)
+        elif name == '--help':
             sys.stdout.write(USAGE)
             return None
-        if arg == '--':     # the end of the options: a path may then start with --
-            positional.extend(args[i:])
-            break
-        if not arg.startswith('--'):
-            positional.append(arg)
-            continue
-        name, has_value, value = arg.partition('=')
-        if name in _FRAME_OPTIONS:
-            i = parse_frame_option(arg, args, i, opts)
-            continue
-        if name in _FLAGS:
-            if has_value:
-                raise BagError(f'option {name} takes no value, got {arg!r}')
+        elif name in FRAME_OPTIONS:
+            key, checked = value
+            opts.frames[key] = checked
+        elif name in _FLAGS:
             setattr(opts, name[2:], True)
-            continue
-        if name not in _VALUED:
-            raise BagError(f'unknown option {arg!r} (see rot-convert bag --help)')
-        if not has_value:
-            if i >= len(args):
-                raise BagError(f'option {name} needs a value')
-            value = args[i]
-            i += 1
-        if name == '--topic':
+        elif name == '--topic':
             opts.topics.append(parse_topic(value))
         elif name == '--sequence':
-            try:
-                opts.sequence = parse_sequence(value).name
-            except RotationError as error:
-                raise BagError(str(error)) from None
+            opts.sequence = sequence_option(value)
         elif name == '--quaternion-sign':
-            if value not in SIGN_POLICIES:
-                raise BagError(f'--quaternion-sign must be one of {", ".join(SIGN_POLICIES)}, '
-                               f'got {value!r}')
-            opts.sign = value
+            opts.sign = sign_option(value)
         elif name == '--storage':
             if value not in STORAGES:
                 raise BagError(f'--storage must be mcap or sqlite3, got {value!r}')
@@ -694,7 +640,7 @@ def run(argv: Sequence[str], stdout: TextIO, stderr: TextIO) -> int:
         if opts is None:
             return 0
         return convert_bag(opts, stdout, stderr)
-    except BagError as error:
+    except (BagError, UsageError) as error:
         stderr.write('rot-convert: error: ' + ' '.join(str(error).split()) + '\n')
         return 2
     except KeyboardInterrupt:
