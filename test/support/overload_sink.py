@@ -7,12 +7,13 @@ Usage::
 
 It prints ``subscribed``, then after ``--seconds`` (or SIGINT / SIGTERM) one line
 ``result {json}``: the indices received (from ``header.frame_id``) and, per second of
-reception: the count, the median and largest latency (reception minus the stamp), and
-the largest of its three parts, read from the middleware's timestamps: the node's share (the
+reception: the count, the median and largest latency (reception minus the stamp), the
+largest of its three parts, read from the middleware's timestamps: the node's share (the
 stamp to the output's ``source_timestamp``: the input's transport, the wait in the node's
 input history, the conversion), the output's transport (to the sink's ``received_timestamp``,
 a sample dropped in a full shared-memory port and sent again included) and the wait in the
-sink's own history. Its
+sink's own history; and the largest delivery latency (the stamp to ``received_timestamp``:
+the first two parts, what the node and the middleware took). Its
 history (2000: a quarter of a second at the calm rate) rides out a scheduling stall of this
 process without dropping outputs, and adds at most that to the latency it measures. It has
 to keep up with the converter at its lossless rate (up to 16,000 outputs a second here): the
@@ -73,9 +74,10 @@ def main() -> int:
             stamp = sec + nanosec * 1e-9
             written, arrived = info['source_timestamp'] * 1e-9, info['received_timestamp'] * 1e-9
             latencies.setdefault(int(now - start), []).append(
-                (now - stamp, written - stamp, arrived - written, now - arrived))
+                (now - stamp, written - stamp, arrived - written, now - arrived,
+                 arrived - stamp))
         seconds = {str(t): [len(v), round(statistics.median(x[0] for x in v), 4)] + [
-            round(max(x[k] for x in v), 4) for k in range(4)]
+            round(max(x[k] for x in v), 4) for k in range(5)]
             for t, v in sorted(latencies.items())}
         print('result ' + json.dumps({'start': start, 'indices': indices,
                                       'seconds': seconds}), flush=True)
