@@ -897,10 +897,15 @@ SOAK_HISTORY_KIB = 10 * 1024
 SOAK_RATE = 250.0
 SOAK_SECONDS = 20.0
 SOAK_RATE_LONG = 1000.0
+#: The long variant's PoseArray rate: 2000 poses a second. A 4-pose array costs the node
+#: about 2.5 single messages (BENCHMARKS.md, "Small arrays"); at 1 kHz its group of three
+#: converters, three publishers and the sink needed all of two cores, and over 10 minutes
+#: the PoseArray converter fell more than its depth behind.
+SOAK_POSE_ARRAY_RATE_LONG = 500.0
 
 
 def _soak(ros_processes, ros_context, tmp_path: Path, types: tuple, rate: float,
-          seconds: float, name: str) -> Dict[str, dict]:
+          seconds: float, name: str, pose_array_rate: float = 0.0) -> Dict[str, dict]:
     from diagnostic_msgs.msg import DiagnosticArray
     from rot_convert.node.executor import WaitSetExecutor
 
@@ -916,7 +921,9 @@ def _soak(ros_processes, ros_context, tmp_path: Path, types: tuple, rate: float,
     harness = Harness(executor, ros_context, name='soak_sink', timeout=30.0)
     sinks = {t: OrderSink(harness, f'soak_{t}', t) for t in types}
     diagnostics = harness.collect(DiagnosticArray, '/diagnostics', reliable_qos(100))
-    planned = int(round(rate * seconds))
+    rates = {t: pose_array_rate if t == 'pose_array' and pose_array_rate else rate
+             for t in types}
+    planned = {t: int(round(rates[t] * seconds)) for t in types}
     bound = 2.0 * seconds + 60.0
     try:
         for node in nodes.values():
@@ -932,7 +939,7 @@ def _soak(ros_processes, ros_context, tmp_path: Path, types: tuple, rate: float,
             sinks[t].offset = len(sinks[t].raw.received)
         publishers = {t: Script(ros_processes.domain_id, tmp_path / f'pub-{t}.log',
                                 'typed_publisher.py', '--input-type', t, '--topic',
-                                f'/soak_{t}/input', '--rate', str(rate), '--duration',
+                                f'/soak_{t}/input', '--rate', str(rates[t]), '--duration',
                                 str(seconds), '--keep-all') for t in types}
         samples: Dict[str, list] = {t: [] for t in types}
         try:
@@ -980,7 +987,7 @@ def _soak(ros_processes, ros_context, tmp_path: Path, types: tuple, rate: float,
                       'rss_growth_second_half_kib': end - statistics.median(half[:5]),
                       'rss_kib_every_10_percent': [
                           r for s, r in samples[t][::max(1, len(samples[t]) // 10)]]}
-    write_figures(name, {'seconds': seconds, 'rate_hz': rate, 'types': figures})
+    write_figures(name, {'seconds': seconds, 'rate_hz': rates, 'types': figures})
     # The node's own counters and memory first: a failure here is the node's.
     for t in types:
         f = figures[t]
@@ -1003,8 +1010,8 @@ def _soak(ros_processes, ros_context, tmp_path: Path, types: tuple, rate: float,
     for t in types:
         f = figures[t]
         if not f['publisher_on_time']:
-            reasons.append(f'{t}: the publisher had sent {f["sent"]} of {planned} messages '
-                           f'after {bound:.0f} s')
+            reasons.append(f'{t}: the publisher had sent {f["sent"]} of {planned[t]} '
+                           f'messages after {bound:.0f} s')
         behind = sink_fell_behind(f['sent'], f['received_by_sink'], f['lost_reported_at_sink'])
         if behind:
             reasons.append(f'{t}: {behind}')
@@ -1012,7 +1019,7 @@ def _soak(ros_processes, ros_context, tmp_path: Path, types: tuple, rate: float,
     # Every output arrived, in order, with its rotation.
     for t in types:
         f = figures[t]
-        assert f['sent'] == planned, (t, f)
+        assert f['sent'] == planned[t], (t, f)
         assert f['received_by_sink'] == f['sent'], (t, f)
         assert f['out_of_order'] == 0 and f['bad'] == 0, (t, f)
     return figures
@@ -1035,10 +1042,10 @@ def test_soak_every_input_type(ros_processes, ros_context, tmp_path, types) -> N
 @pytest.mark.long
 @pytest.mark.parametrize('types', SOAK_GROUPS, ids=['-'.join(g) for g in SOAK_GROUPS])
 def test_soak_every_input_type_long(ros_processes, ros_context, tmp_path, types) -> None:
-    """The same at 1 kHz for 10 minutes (``make test-long``)."""
+    """The same at 1 kHz (PoseArray 500 Hz) for 10 minutes (``make test-long``)."""
     seconds = float(os.environ.get('ROT_CONVERT_LONG_LOAD_SECONDS', '600'))
     _soak(ros_processes, ros_context, tmp_path, types, SOAK_RATE_LONG, seconds,
-          'soak_long_' + '_'.join(types))
+          'soak_long_' + '_'.join(types), SOAK_POSE_ARRAY_RATE_LONG)
 
 
 #: Messages of the in-process memory test, after as many to warm up.

@@ -9,7 +9,9 @@ representation of ``--input-type`` (:func:`support.limits.typed_message`), with 
         --duration 60 [--start 0] [--qos reliable|best_effort] [--keep-all] [--depth N]
 
 It waits (bounded) for a subscriber, prints ``publishing`` and at the end ``sent N``;
-SIGINT and SIGTERM end it early, still printing ``sent N``. With ``--phases R:S,R:S`` it
+SIGINT and SIGTERM end it early, still printing ``sent N``. With ``--keep-all`` a publish
+that the reader's acknowledgements hold back is retried (:func:`publish_blocking`), and
+before ``sent N`` it prints ``blocked S s`` if any was. With ``--phases R:S,R:S`` it
 publishes at rate R for S seconds, phase after phase (``--rate`` and ``--duration`` are
 then ignored; rate 0 is a pause), and prints ``phase K sent N in T s, ended at WALL``
 after each. ``--stamp-now`` stamps each message with the wall clock instead of its index,
@@ -24,7 +26,7 @@ from pathlib import Path
 import struct
 import sys
 import time
-from typing import List, Tuple
+from typing import Any, List, Tuple
 
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
@@ -33,6 +35,32 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 def parse_phases(text: str) -> List[Tuple[float, float]]:
     """Return [(rate, seconds), ...] of a ``R:S,R:S`` string."""
     return [(float(r), float(s)) for r, s in (part.split(':') for part in text.split(','))]
+
+
+#: Seconds a keep-all publish may stay blocked by a reader that does not acknowledge.
+BLOCKED_LIMIT = 30.0
+
+
+def publish_blocking(publisher: Any, msg: Any) -> float:
+    """
+    Publish ``msg`` on a keep-all reliable ``publisher``; return the seconds it was blocked.
+
+    A keep-all writer whose history is full of samples a reader has not acknowledged blocks
+    the publish for rmw's max_blocking_time, then fails it ("cannot publish data") without
+    sending: flow control, which a stream that must lose nothing waits out, up to
+    BLOCKED_LIMIT seconds.
+    """
+    from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy
+
+    started, refused = time.monotonic(), False
+    while True:
+        try:
+            publisher.publish(msg)
+            return time.monotonic() - started if refused else 0.0
+        except _rclpy.RCLError:
+            refused = True
+            if time.monotonic() - started > BLOCKED_LIMIT:
+                raise
 
 
 def main() -> int:
@@ -77,6 +105,7 @@ def main() -> int:
         return (head(b'\x00\x01\x00\x00', sec, nanosec, len(text)) + text
                 + b'\x00' * ((4 - end) & 7) + body)
     sent = 0
+    blocked = 0.0
     try:
         deadline = time.monotonic() + args.match_timeout
         while publisher.get_subscription_count() == 0 and not stop:
@@ -112,12 +141,17 @@ def main() -> int:
                 if args.stamp_now:
                     now = time.time_ns()
                     msg.header.stamp.sec, msg.header.stamp.nanosec = divmod(now, 10 ** 9)
-                publisher.publish(msg)
+                if args.keep_all:
+                    blocked += publish_blocking(publisher, msg)
+                else:
+                    publisher.publish(msg)
                 sent += 1
             print(f'phase {number} sent {sent} in {time.monotonic() - start:.3f} s, ended at '
                   f'{time.time():.3f}', flush=True)
         time.sleep(0.5)   # let reliable delivery of the tail finish
     finally:
+        if blocked:
+            print(f'blocked {blocked:.3f} s', flush=True)
         print(f'sent {sent}', flush=True)
         node.destroy_node()
         rclpy.try_shutdown()
