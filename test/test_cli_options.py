@@ -87,8 +87,13 @@ def test_scan_yields_the_arguments_in_order() -> None:
 
 
 def test_double_dash_ends_the_options_of_both_commands(tmp_path: Path) -> None:
-    status, out, _ = run_command('--', '-0.5')
-    assert status == 2          # euler takes 3 numbers: the 4th came after --
+    out, err = io.StringIO(), io.StringIO()
+    status = cli.run(['--json', '--', 'quaternion', '-0.5', '0.5', '0.5', '0.5'],
+                     io.StringIO(), out, err)
+    assert (status, err.getvalue()) == (0, '')
+    assert '"quaternion"' in out.getvalue()
+    _, _, err = run_command('--', '--json')     # after --, even --json is a number: bad
+    assert err == "rot-convert: error: euler takes 3 numbers, got 4: '0 0 0 --json'\n"
     opts = bag.parse_arguments(['--degrees', '--', '--in.mcap', '--out'])
     assert (opts.input, opts.output, opts.degrees) == (Path('--in.mcap'), Path('--out'), True)
     with pytest.raises(UsageError, match='needs a value'):
