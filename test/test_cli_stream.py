@@ -4,8 +4,8 @@ Tests of ``rot-convert --stdin`` as a stream: output follows input, and Ctrl-C k
 A live source (``source | rot-convert --stdin``) must get each line's JSON as soon as the
 line is read, not at the end of the input; Ctrl-C must print what was read, then one line
 on stderr and status 130. The process tests run the installed executable on pipes, each
-read bounded; the in-process tests drive :func:`rot_convert.cli.command.run` and the
-``ChunkReader`` directly.
+read bounded; the in-process tests drive :func:`rot_convert.cli.command.run` and
+:mod:`rot_convert.cli.stdin`'s ``ChunkReader`` directly.
 """
 
 import io
@@ -19,6 +19,7 @@ from typing import Iterator, List
 
 import pytest
 from rot_convert.cli import command as cli
+from rot_convert.cli import stdin as cli_stdin
 from support.ros import executable
 from support.ros import INSTALL_BASE
 from support.ros import python_site_packages
@@ -153,7 +154,7 @@ def test_ctrl_c_while_reading_converts_the_lines_read() -> None:
 
 
 def test_ctrl_c_while_converting_finishes_the_chunk(monkeypatch) -> None:
-    convert = cli.convert_chunk
+    convert = cli_stdin.convert_chunk
     calls = []
 
     def convert_with_ctrl_c(opts, first, lines):
@@ -162,11 +163,11 @@ def test_ctrl_c_while_converting_finishes_the_chunk(monkeypatch) -> None:
             os.kill(os.getpid(), signal.SIGINT)     # Ctrl-C in the middle of the chunk
         return convert(opts, first, lines)
 
-    monkeypatch.setattr(cli, 'convert_chunk', convert_with_ctrl_c)
+    monkeypatch.setattr(cli_stdin, 'convert_chunk', convert_with_ctrl_c)
     opts = cli.parse_arguments(['--stdin'])
     out = io.StringIO()
     with pytest.raises(KeyboardInterrupt):
-        cli.convert_stream(opts, io.StringIO('0 0 0 1\n' * 10), out, size=4)
+        cli_stdin.convert_stream(opts, io.StringIO('0 0 0 1\n' * 10), out, size=4)
     assert calls == [1], 'reading stops after the interrupted chunk'
     assert len(out.getvalue().splitlines()) == 4, 'the whole chunk is printed'
     assert signal.getsignal(signal.SIGINT) is signal.default_int_handler
@@ -183,7 +184,7 @@ def test_ignored_sigint_stays_ignored() -> None:
 
 # -- the chunks ------------------------------------------------------------------------------
 
-def all_chunks(reader: 'cli.ChunkReader') -> List[tuple]:
+def all_chunks(reader: 'cli_stdin.ChunkReader') -> List[tuple]:
     """Return every chunk of ``reader`` (first line number, lines), to the end of its input."""
     out = []
     while not reader.at_end:
@@ -195,7 +196,7 @@ def test_a_file_is_read_in_chunks_of_the_chunk_size(tmp_path) -> None:
     path = tmp_path / 'in.txt'
     path.write_bytes(b''.join(b'%d 0 0 1\r\n' % k for k in range(10)) + b'last')
     with open(path, encoding='utf-8', errors='strict', newline='\n') as stream:
-        got = all_chunks(cli.ChunkReader(stream, size=4, block=7))
+        got = all_chunks(cli_stdin.ChunkReader(stream, size=4, block=7))
     assert [(first, len(lines)) for first, lines in got] == [(1, 4), (5, 4), (9, 3)]
     assert got[0][1][0] == '0 0 0 1\r' and got[-1][1][-1] == 'last'
 
@@ -204,7 +205,7 @@ def test_a_pipe_chunk_ends_when_no_more_input_is_waiting() -> None:
     read_fd, write_fd = os.pipe()
     with os.fdopen(read_fd, encoding='utf-8', newline='\n') as stream, \
             os.fdopen(write_fd, 'wb', buffering=0) as writer:
-        reader = cli.ChunkReader(stream, size=100, block=4096)
+        reader = cli_stdin.ChunkReader(stream, size=100, block=4096)
         writer.write(b'a\nb\nc')
         assert reader.read() == (1, ['a', 'b']), 'a burst is one chunk, without its half line'
         writer.write(b'\xc3')                   # half of a two-byte character

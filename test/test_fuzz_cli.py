@@ -34,6 +34,7 @@ from hypothesis import settings
 from hypothesis import strategies as st
 import numpy as np
 from rot_convert.cli import command as cli
+from rot_convert.cli import stdin as cli_stdin
 from scipy.spatial.transform import Rotation
 from support.fuzz_strategies import canonical_sequence
 from support.fuzz_strategies import EDGE_FLOATS
@@ -305,10 +306,10 @@ RAW_LINES = (b'0 0 0 1\r', b'\xff\xfe 1 0 0', b'euler 0.1 0.2 0.3 \xc3\xa9', b'\
              b'# \xe2\x82\xac', b'quaternion 0 0 0 1\x80')
 
 
-def stream_result(argv: list, stream, size: int, block: int = cli.BLOCK_BYTES) -> tuple:
+def stream_result(argv: list, stream, size: int, block: int = cli_stdin.BLOCK_BYTES) -> tuple:
     """Run --stdin on ``stream`` in chunks of ``size`` lines; return (status, stdout)."""
     out = io.StringIO()
-    status = cli.convert_stream(cli.parse_arguments(argv), stream, out, size, block)
+    status = cli_stdin.convert_stream(cli.parse_arguments(argv), stream, out, size, block)
     return status, out.getvalue()
 
 
@@ -330,7 +331,7 @@ def test_stdin_in_chunks_prints_what_the_whole_input_gives(
         stream = io.TextIOWrapper(raw, encoding='utf-8', errors='strict', newline='\n')
         assert stream_result(argv, stream, size, block) == whole
         raw.seek(0)
-        reader = cli.ChunkReader(stream, size, block)
+        reader = cli_stdin.ChunkReader(stream, size, block)
         read = []
         while not reader.at_end:
             first, chunk = reader.read()
