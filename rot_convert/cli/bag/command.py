@@ -16,187 +16,36 @@ name beside OUTPUT and renamed at the end. Exit status: 0, 1 when any orientatio
 was rejected (everything else is still converted and written), 2 when the input cannot be
 used (one line on stderr).
 
-This command imports rosbags (and, for ``--plot``, matplotlib); neither ROS nor rclpy.
+The command line is parsed in :mod:`rot_convert.cli.bag.options`; the CSV files and the
+progress bar are :mod:`rot_convert.cli.bag.sinks`; this module is the run itself: reading,
+converting, writing and the summary. This command imports rosbags (and, for ``--plot``,
+matplotlib); neither ROS nor rclpy.
 """
 
-import csv
 import json
 import os
 from pathlib import Path
 import shutil
 import sqlite3
 import struct
-import sys
 import tempfile
-import time
 from typing import Any, Callable, Dict, List, Optional, Sequence, TextIO, Tuple
 
-from rot_convert.cdr.read import frame_id_of
 from rot_convert.cdr.read import MalformedMessage
-from rot_convert.cdr.read import stamp_of
 from rot_convert.cli.bag import topics
+from rot_convert.cli.bag.options import BagError
+from rot_convert.cli.bag.options import BagOptions
+from rot_convert.cli.bag.options import parse_arguments
+from rot_convert.cli.bag.sinks import CsvSink
+from rot_convert.cli.bag.sinks import file_name
+from rot_convert.cli.bag.sinks import Progress
 from rot_convert.cli.display import no_negative_zero
-from rot_convert.cli.options import FRAME_OPTIONS
-from rot_convert.cli.options import scan
-from rot_convert.cli.options import sequence_option
-from rot_convert.cli.options import sign_option
 from rot_convert.cli.options import UsageError
 from rot_convert.core.frames import describe_correction
 from rot_convert.core.frames import frame_correction
-from rot_convert.core.frames import FrameCorrection
-from rot_convert.core.stream import StreamOptions
-from rot_convert.pipeline.status import describe_convention
-
-USAGE = """\
-usage: rot-convert bag INPUT OUTPUT [--topic TOPIC[:INPUT_TYPE]]... [--sequence SEQ]
-                       [--degrees] [--quaternion-sign keep|positive_w|continuous] [--unwrap]
-                       [--storage mcap|sqlite3] [--plot DIR] [--csv DIR] [--json] [--force]
-                       [--input-world-frame F] [--input-body-frame F]
-                       [--mounting-rpy-deg R P Y] [--output-frame-id ID]
-
-Convert every orientation of a rosbag2 bag as the converter node would, into a new bag.
-
-arguments:
-  INPUT                      a bag directory (with metadata.yaml), or a .mcap or .db3 file
-  OUTPUT                     the bag to write: every input topic unchanged, plus for each
-                             converted topic T: T/quaternion, T/euler, T/axis_angle and
-                             T/singularity (PoseArray: T/quaternions, T/euler_array,
-                             T/axis_angle_array, T/singularity; TFMessage: T/<child frame>/...)
-
-options:
-  --topic TOPIC[:TYPE]       convert only the named topics (repeat it); TYPE is the node's
-                             input_type, needed for Vector3Stamped (euler or axis_angle) and
-                             Float64MultiArray (matrix). Default: every topic of a type the
-                             node accepts, and tf2_msgs/msg/TFMessage
-  --sequence SEQ             Euler sequence (default xyz; lower case extrinsic, upper case
-                             intrinsic, alias rpy)
-  --degrees                  Euler angles in degrees (output and euler input)
-  --quaternion-sign POLICY   keep (default), positive_w or continuous
-  --unwrap                   keep each Euler angle continuous instead of wrapping at +-pi
-  --input-world-frame FRAME  world axes of the input: enu (default), ned or nwu
-  --input-body-frame FRAME   body axes of the input: flu (default) or frd
-  --mounting-rpy-deg R P Y   roll, pitch, yaw in degrees (extrinsic x, y, z) of the sensor
-                             relative to the output body (default 0 0 0)
-  --output-frame-id ID       frame_id of every output (default: the input's)
-                             With any of these four, every output is in ENU and the output
-                             body frame as the node's, and each Imu topic T also gets T/imu:
-                             the whole Imu in those frames
-  --storage mcap|sqlite3     storage of OUTPUT (default mcap)
-  --plot DIR                 one PNG per converted topic in DIR
-  --csv DIR                  one CSV per converted topic in DIR
-  --json                     print the summary as one JSON object
-  --force                    replace an existing OUTPUT
-  -h, --help                 show this help and exit
-  --                         end of the options: every later argument is INPUT or OUTPUT
-"""
-
-STORAGES = ('mcap', 'sqlite3')
 
 #: Version of the rosbag2 metadata written: 8, what Jazzy's rosbag2 writes.
 BAG_VERSION = 8
-
-
-class BagError(Exception):
-    """Raise for what makes the command stop with exit status 2 (beside a UsageError)."""
-
-
-class BagOptions:
-    """The parsed command line of ``rot-convert bag``."""
-
-    def __init__(self) -> None:
-        self.input: Optional[Path] = None
-        self.output: Optional[Path] = None
-        self.topics: List[Tuple[str, Optional[str]]] = []
-        self.sequence = 'xyz'
-        self.degrees = False
-        self.sign = 'keep'
-        self.unwrap = False
-        self.storage = 'mcap'
-        self.plot: Optional[Path] = None
-        self.csv: Optional[Path] = None
-        self.json = False
-        self.force = False
-        self.frames: Dict[str, Any] = {}    # frame_correction's keywords given
-        self.output_frame_id = ''
-
-    @property
-    def frames_given(self) -> bool:
-        """Return True when a frame option was given: Imu topics then also get T/imu."""
-        return bool(self.frames) or self.output_frame_id != ''
-
-    def correction(self) -> FrameCorrection:
-        """Return the frame correction of the frame options (the identity by default)."""
-        return frame_correction(**self.frames)
-
-    def stream_options(self) -> StreamOptions:
-        """Return the conversion settings, as the node's parameters would give them."""
-        correction = self.correction()
-        return StreamOptions(sequence=self.sequence, sign=self.sign, unwrap=self.unwrap,
-                             angle_unit='deg' if self.degrees else 'rad',
-                             frames=None if correction.is_identity else correction)
-
-    def convention(self) -> str:
-        """Describe the settings in one line, as the node does."""
-        return describe_convention(self.stream_options())
-
-
-_FLAGS = ('--degrees', '--unwrap', '--json', '--force')
-_VALUED = ('--topic', '--sequence', '--quaternion-sign', '--storage', '--plot', '--csv',
-           '--output-frame-id')
-
-
-def parse_topic(value: str) -> Tuple[str, Optional[str]]:
-    """Return (topic, input_type or None) of a ``--topic`` value."""
-    topic, colon, input_type = value.rpartition(':')
-    if not colon:
-        topic, input_type = value, ''
-    elif input_type not in topics.MESSAGE_TYPES:
-        raise BagError(
-            f'--topic {value}: unknown input type {input_type!r}; expected one of '
-            f'{", ".join(topics.MESSAGE_TYPES)}')
-    if not topic:
-        raise BagError(f'--topic {value!r}: expected a topic name')
-    return topic, input_type or None
-
-
-def parse_arguments(argv: Sequence[str]) -> Optional[BagOptions]:
-    """
-    Parse the arguments after ``bag``; return None after --help.
-
-    The options are scanned as :mod:`rot_convert.cli.options` says, as ``rot-convert``'s are.
-    """
-    opts = BagOptions()
-    positional: List[str] = []
-    for name, value in scan(argv, _FLAGS, _VALUED, 'rot-convert bag --help'):
-        if name is None:
-            positional.append(value)
-        elif name == '--help':
-            sys.stdout.write(USAGE)
-            return None
-        elif name in FRAME_OPTIONS:
-            key, checked = value
-            opts.frames[key] = checked
-        elif name in _FLAGS:
-            setattr(opts, name[2:], True)
-        elif name == '--topic':
-            opts.topics.append(parse_topic(value))
-        elif name == '--sequence':
-            opts.sequence = sequence_option(value)
-        elif name == '--quaternion-sign':
-            opts.sign = sign_option(value)
-        elif name == '--storage':
-            if value not in STORAGES:
-                raise BagError(f'--storage must be mcap or sqlite3, got {value!r}')
-            opts.storage = value
-        elif name == '--output-frame-id':
-            opts.output_frame_id = value
-        else:
-            setattr(opts, name[2:], Path(value))
-    if len(positional) != 2:
-        raise BagError(f'expected INPUT and OUTPUT, got {len(positional)} arguments '
-                       '(see rot-convert bag --help)')
-    opts.input, opts.output = Path(positional[0]), Path(positional[1])
-    return opts
 
 
 # --- reading errors -------------------------------------------------------------------------
@@ -287,89 +136,6 @@ def select_topics(reader: Any, opts: BagOptions) -> Dict[str, Tuple[str, str]]:
                            f'{input_type} needs {topics.MESSAGE_TYPES[input_type]}')
         chosen[topic] = (msgtype, input_type)
     return chosen
-
-
-# --- sinks ------------------------------------------------------------------------------------
-
-def file_name(topic: str, suffix: str) -> str:
-    """Return the file name of a topic: ``/`` replaced by ``_``."""
-    return topic.replace('/', '_') + suffix
-
-
-class CsvSink:
-    """
-    One CSV file of a stream: a header row, then one row per orientation.
-
-    Numbers are written with every digit (``repr``) and a zero never as ``-0.0``, as in the
-    ``rot-convert`` table and JSON (:func:`rot_convert.cli.display.no_negative_zero`).
-    """
-
-    def __init__(self, path: Path, sequence: str, degrees: bool, indexed: bool) -> None:
-        self.path = path
-        self._file = open(path, 'w', newline='', encoding='utf-8')
-        self._writer = csv.writer(self._file, lineterminator='\n')
-        self.indexed = indexed
-        unit = 'deg' if degrees else 'rad'
-        euler = [f'euler_{k}_{axis.lower()}_{unit}' for k, axis in enumerate(sequence, 1)]
-        self._writer.writerow(
-            ['log_time_ns', 'stamp', 'frame_id'] + (['index'] if indexed else [])
-            + ['qx', 'qy', 'qz', 'qw'] + euler + ['rx', 'ry', 'rz', 'level', 'message'])
-        self._frames: Dict[bytes, str] = {}
-
-    def row(self, t: int, header: bytes, index: Optional[int], q: Any, euler: Any, rv: Any,
-            level: str, message: str) -> None:
-        """
-        Write the row of one orientation; ``q`` is (w, x, y, z), None when rejected.
-
-        ``header``: the serialized Header of the orientation's outputs.
-        """
-        frame = self._frames.get(header[8:])
-        if frame is None:
-            frame = self._frames[header[8:]] = frame_id_of(header)
-        head = [t, topics.stamp_text(*stamp_of(header)), frame]
-        if self.indexed:
-            head.append(index)
-        if q is None:
-            numbers = [''] * 10
-        else:
-            numbers = [repr(v) for v in no_negative_zero(
-                [float(v) for v in (q[1], q[2], q[3], q[0], *euler, *rv)])]
-        self._writer.writerow(head + numbers + [level, message])
-
-    def close(self) -> None:
-        """Close the file."""
-        self._file.close()
-
-
-class Progress:
-    """A one-line progress bar on a terminal: messages done, rate, time left."""
-
-    def __init__(self, total: int, out: TextIO) -> None:
-        self.total = max(total, 1)
-        self.out = out
-        self.start = time.monotonic()
-        self._last = 0.0
-
-    def update(self, done: int, force: bool = False) -> None:
-        """Redraw the bar, at most ten times a second."""
-        now = time.monotonic()
-        if not force and now - self._last < 0.1:
-            return
-        self._last = now
-        elapsed = max(now - self.start, 1e-9)
-        rate = done / elapsed
-        fraction = min(done / self.total, 1.0)
-        left = (self.total - done) / rate if rate > 0 else 0.0
-        bar = '#' * int(30 * fraction)
-        self.out.write(f'\r[{bar:<30}] {done}/{self.total} messages, {rate:,.0f} msg/s, '
-                       f'{int(left) // 60}:{int(left) % 60:02d} left ')
-        self.out.flush()
-
-    def finish(self, done: int) -> None:
-        """Draw the final state and end the line."""
-        self.update(done, force=True)
-        self.out.write('\n')
-        self.out.flush()
 
 
 # --- the conversion ---------------------------------------------------------------------------

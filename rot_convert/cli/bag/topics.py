@@ -97,7 +97,7 @@ class Stream:
     :param write: writes one output message.
     :param options: the conversion settings.
     :param reencode: turns bytes of another CDR encoding into little-endian plain CDR.
-    :param table: a CSV sink (:class:`rot_convert.cli.bag.command.CsvSink`) or None.
+    :param table: a CSV sink (:class:`rot_convert.cli.bag.sinks.CsvSink`) or None.
     :param plot: a :class:`rot_convert.cli.bag.plot.PlotData` or None.
     :param output_frame_id: when not empty, the frame_id of every output.
     """
