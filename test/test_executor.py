@@ -9,6 +9,8 @@ wake bounded by count and time and served round-robin, entities created later, a
 when the context shuts down.
 """
 
+import subprocess
+import sys
 import threading
 import time
 from typing import Any, Callable, List, Optional
@@ -568,7 +570,8 @@ def test_entities_changed_inside_callbacks(
 
 # --- an rclpy whose internals cannot be relied on ---------------------------------------------
 
-@pytest.mark.parametrize('case', ['version', 'executor internal', 'publish_raw'])
+@pytest.mark.parametrize('case', ['version', 'executor internal', 'publish_raw',
+                                  'extension moved'])
 def test_unverified_rclpy_falls_back(ros_context: Any, ros_executor: Any,
                                      monkeypatch: pytest.MonkeyPatch, capfd: Any,
                                      case: str) -> None:
@@ -580,15 +583,21 @@ def test_unverified_rclpy_falls_back(ros_context: Any, ros_executor: Any,
         monkeypatch.setattr(executor_module, 'rclpy_version', lambda: '7.2.0')
     elif case == 'executor internal':
         monkeypatch.setattr(runtime, 'INTERNALS', (*runtime.INTERNALS, '_rclpy.WaitSet.gone'))
-    else:
+    elif case == 'publish_raw':
         monkeypatch.setattr(runtime, 'RAW_PUBLISH', ('_rclpy.Publisher.gone',))
     capfd.readouterr()
-    node = ConverterNode(context=ros_context, namespace='/old', parameter_overrides=[
-        Parameter('input_qos', value='reliable')])
+    with monkeypatch.context() as moved:
+        if case == 'extension moved':   # an rclpy that keeps its C extension elsewhere
+            moved.setitem(sys.modules, executor_module.EXTENSION_MODULE, None)
+        node = ConverterNode(context=ros_context, namespace='/old', parameter_overrides=[
+            Parameter('input_qos', value='reliable')])
     warnings = [line for line in capfd.readouterr().err.splitlines() if '[WARN]' in line]
     assert len(warnings) == 1, warnings
     if case == 'version':
         assert 'rclpy 7.2.0 is not the verified 7.1.6' in warnings[0]
+    elif case == 'extension moved':
+        assert ('rclpy has no rclpy.impl.implementation_singleton.rclpy_implementation: '
+                in warnings[0]), warnings
     else:
         assert 'rclpy has no _rclpy.' in warnings[0] and '.gone' in warnings[0]
     assert ('publishing through Publisher.publish' in warnings[0]) == (case != 'executor '
@@ -609,6 +618,32 @@ def test_unverified_rclpy_falls_back(ros_context: Any, ros_executor: Any,
     finally:
         spinner.stop()
         node.destroy_node()
+
+
+def test_modules_import_where_rclpy_moved_its_extension() -> None:
+    """The private extension module is imported inside the guard, never at import time."""
+    code = (
+        'import sys\n'
+        'import rclpy.node\n'     # rclpy itself has its extension
+        'sys.modules["rclpy.impl.implementation_singleton"] = None\n'
+        'import rot_convert.node.converter\n'
+        'from rot_convert.node import executor, runtime\n'
+        'print(executor.unverified())\n'
+        'print(executor.unverified(executor.RAW_PUBLISH))\n'
+        'print(runtime.RCLError is RuntimeError)\n')
+    result = subprocess.run([sys.executable, '-c', code], capture_output=True, text=True,
+                            timeout=60)
+    assert result.returncode == 0, result.stderr
+    missing = 'rclpy has no rclpy.impl.implementation_singleton.rclpy_implementation'
+    assert result.stdout.splitlines() == [missing, missing, 'True'], result.stdout
+
+
+def test_rcl_error_is_rclpy_s() -> None:
+    from rclpy.impl.implementation_singleton import rclpy_implementation
+
+    from rot_convert.node.executor import rcl_error
+    from rot_convert.node.runtime import RCLError
+    assert rcl_error() is RCLError is rclpy_implementation.RCLError
 
 
 def test_rclpy_version_is_the_installed_one() -> None:

@@ -32,9 +32,9 @@ import numpy as np
 import pytest
 from rot_convert import cdr
 from rot_convert.core.errors import RotationError
-from rot_convert.node.runtime import enclave_from_args
-from rot_convert.node.runtime import security_error_line
-from rot_convert.node.runtime import security_mode
+from rot_convert.node.security import enclave_from_args
+from rot_convert.node.security import security_error_line
+from rot_convert.node.security import security_mode
 from support import typed as messages
 from support.limits import converter_args
 from support.limits import identity_poses

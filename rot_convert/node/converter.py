@@ -48,9 +48,9 @@ from rot_convert.node.params import PER_INPUT_PARAMETERS
 from rot_convert.node.params import settings_from_values
 from rot_convert.node.runtime import check_rclpy
 from rot_convert.node.runtime import print_help
-from rot_convert.node.runtime import security_mode
 from rot_convert.node.runtime import spin_node
 from rot_convert.node.runtime import wants_help
+from rot_convert.node.security import security_mode
 from rot_convert.node.usage import usage
 from rot_convert.pipeline.single import Published
 

@@ -52,6 +52,7 @@ rclpy :data:`VERIFIED_RCLPY`; :func:`unverified` says when this rclpy may differ
 node then spins in rclpy's SingleThreadedExecutor instead.
 """
 
+import importlib
 import inspect
 import os
 from pathlib import Path
@@ -64,7 +65,6 @@ from rclpy.event_handler import EventHandler
 from rclpy.exceptions import InvalidHandle
 from rclpy.executors import ExternalShutdownException
 from rclpy.guard_condition import GuardCondition
-from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy
 from rclpy.node import Node
 import rclpy.signals
 
@@ -84,8 +84,8 @@ SERVICE_HOLD = 1.0
 VERIFIED_RCLPY = '7.1.6'
 
 #: The internals of rclpy that :class:`WaitSetExecutor` calls: ``_rclpy`` is rclpy's C
-#: extension; ``Node._wake_executor`` is how a node tells its executor of a new or
-#: destroyed entity.
+#: extension (:func:`rclpy_extension`); ``Node._wake_executor`` is how a node tells its
+#: executor of a new or destroyed entity.
 INTERNALS = (
     '_rclpy.WaitSet.clear_entities', '_rclpy.WaitSet.add_subscription',
     '_rclpy.WaitSet.add_timer', '_rclpy.WaitSet.add_service',
@@ -98,7 +98,33 @@ INTERNALS = (
 #: The internal the converter publishes its serialized outputs with.
 RAW_PUBLISH = ('_rclpy.Publisher.publish_raw',)
 
-_ROOTS = {'_rclpy': _rclpy, 'signals': rclpy.signals, 'Node': Node}
+#: Where rclpy 7.1.6 keeps its C extension: an internal module, imported only when asked for.
+EXTENSION_MODULE = 'rclpy.impl.implementation_singleton'
+
+
+def rclpy_extension() -> Any:
+    """
+    Return rclpy's C extension (``rclpy_implementation``), or None if this rclpy moved it.
+
+    The import is an internal of rclpy; a release that moves it makes :func:`unverified`
+    say so, and the node falls back to rclpy's public API instead of failing at import.
+    """
+    try:
+        module = importlib.import_module(EXTENSION_MODULE)
+    except ImportError:
+        return None
+    return getattr(module, 'rclpy_implementation', None)
+
+
+def rcl_error() -> type:
+    """
+    Return rclpy's ``RCLError``, what rcl failures raise, to catch them by.
+
+    Where the extension cannot be found (:func:`rclpy_extension`), its base class
+    RuntimeError: the same errors are caught, and a few more.
+    """
+    error = getattr(rclpy_extension(), 'RCLError', None)
+    return error if isinstance(error, type) and issubclass(error, Exception) else RuntimeError
 
 
 def rclpy_version() -> Optional[str]:
@@ -132,9 +158,12 @@ def unverified(internals: Sequence[str] = INTERNALS) -> Optional[str]:
     if version != VERIFIED_RCLPY:
         return (f'rclpy {version or "of unknown version"} is not the verified '
                 f'{VERIFIED_RCLPY}')
+    roots = {'_rclpy': rclpy_extension(), 'signals': rclpy.signals, 'Node': Node}
     for dotted in internals:
         root, *path = dotted.split('.')
-        found: Any = _ROOTS[root]
+        found: Any = roots[root]
+        if found is None:
+            return f'rclpy has no {EXTENSION_MODULE}.rclpy_implementation'
         for name in path:
             found = getattr(found, name, None)
             if found is None:
@@ -214,6 +243,7 @@ class WaitSetExecutor:
     """
 
     def __init__(self, *, context: Any) -> None:
+        self._rclpy = rclpy_extension()     # present: unverified() said so before spinning
         self._context = context
         self._node: Optional[Node] = None
         self._wake = GuardCondition(None, None, context=context)
@@ -295,7 +325,7 @@ class WaitSetExecutor:
         self._events = [waitable for waitable in node.waitables
                         if waitable.callback and _alive(waitable)]
         events = sum(waitable.get_num_entities().num_events for waitable in self._events)
-        self._wait_set = _rclpy.WaitSet(
+        self._wait_set = self._rclpy.WaitSet(
             len(self._subscriptions), 2, len(self._timers), 0, len(self._services), events,
             self._context.handle)
         self._signature = self._entity_signature()
@@ -349,6 +379,7 @@ class WaitSetExecutor:
         services = self._services
         events = self._events
         guards = (self._wake.handle, self._sigint.handle)
+        rcl_failure = self._rclpy.RCLError
         while True:
             if self._stale:
                 return False
@@ -377,7 +408,7 @@ class WaitSetExecutor:
                 if rare:
                     for waitable in events:
                         waitable.add_to_wait_set(wait_set)
-            except (InvalidHandle, _rclpy.RCLError):
+            except (InvalidHandle, rcl_failure):
                 # An entity destroyed past the node (its own destroy()): gather again.
                 if all(_valid(handle) for handle in self._gathered()):
                     raise

@@ -5,10 +5,10 @@ What every executable of the package shares at run time: QoS profiles and how to
 * :func:`spin`: spin a node in the executor its ``executor`` parameter names (the
   converter's default is :class:`rot_convert.node.executor.WaitSetExecutor`);
 * :func:`spin_node`: initialise rclpy, spin until SIGINT or SIGTERM, clean up, exit 0;
-* :func:`security_mode`: whether DDS security is off, enforced or permissive, as ROS
-  reads it from the environment and the ``--enclave`` argument; :func:`spin_node` ends
-  with one line on stderr and exit status 2 when security was requested and the
-  middleware cannot provide it (the Fast DDS of the PyPI wheels is built without it).
+  it ends with one line on stderr and exit status 2 when rcl refuses the ROS arguments or
+  DDS security was requested and the middleware cannot provide it
+  (:mod:`rot_convert.node.security`);
+* :func:`wants_help`, :func:`print_help`: ``--help`` outside ``--ros-args``.
 
 The default executor, :class:`rot_convert.node.executor.WaitSetExecutor`, calls internals of
 rclpy; on an rclpy it was not verified on, :func:`check_rclpy` says so in one WARN line and
@@ -20,13 +20,12 @@ from pathlib import Path
 import re
 import signal
 import sys
-from typing import Callable, List, Mapping, NamedTuple, Optional, Tuple
+from typing import Callable, List, Optional, Tuple
 import warnings
 
 import rclpy
 from rclpy.executors import ExternalShutdownException
 from rclpy.executors import SingleThreadedExecutor
-from rclpy.impl.implementation_singleton import rclpy_implementation
 from rclpy.node import Node
 from rclpy.qos import HistoryPolicy
 from rclpy.qos import qos_profile_sensor_data
@@ -34,13 +33,16 @@ from rclpy.qos import QoSProfile
 from rclpy.qos import ReliabilityPolicy
 from rot_convert.node.executor import INTERNALS
 from rot_convert.node.executor import RAW_PUBLISH
+from rot_convert.node.executor import rcl_error
 from rot_convert.node.executor import unverified
 from rot_convert.node.executor import WaitSetExecutor
 from rot_convert.node.params import ConfigurationError
 from rot_convert.node.params import QOS_NAMES
 from rot_convert.node.params import split_ros_arguments
+from rot_convert.node.security import exit_if_security_unavailable
 
-RCLError = rclpy_implementation.RCLError
+#: What rcl failures raise (rclpy's RCLError; see :func:`rot_convert.node.executor.rcl_error`).
+RCLError = rcl_error()
 
 
 def qos_profile(name: str, depth: int) -> QoSProfile:
@@ -189,97 +191,6 @@ def print_help(text: str) -> None:
         os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
 
 
-# --- DDS security ---------------------------------------------------------------------------
-
-#: What rcl reads to decide on DDS security (rcl/security.h).
-SECURITY_VARIABLES = ('ROS_SECURITY_ENABLE', 'ROS_SECURITY_STRATEGY', 'ROS_SECURITY_KEYSTORE',
-                      'ROS_SECURITY_ENCLAVE_OVERRIDE')
-
-
-class SecurityMode(NamedTuple):
-    """DDS security as ROS will apply it: ``mode`` off, enforce or permissive."""
-
-    mode: str
-    enclave: str
-    secure_root: Optional[Path]     # keystore/enclaves/<enclave> if that directory exists
-
-    def describe(self) -> str:
-        """Describe the mode in one line (the start-up log and ``/diagnostics``)."""
-        if self.mode == 'off':
-            return 'off (ROS_SECURITY_ENABLE is not true): unsecured'
-        if self.secure_root is not None:
-            return f'{self.mode}: enclave {self.enclave} from {self.secure_root}'
-        if self.mode == 'enforce':
-            return f'enforce: no enclave {self.enclave} found, the node cannot start'
-        return (f'permissive: no enclave {self.enclave} found in ROS_SECURITY_KEYSTORE, '
-                'running UNSECURED')
-
-
-def enclave_from_args(args: Optional[List[str]]) -> Optional[str]:
-    """Return the ``--enclave`` (``-e``) value of the ``--ros-args`` part of ``args``."""
-    enclave = None
-    _, tokens = split_ros_arguments(args or ())
-    for index, token in enumerate(tokens):
-        if token in ('--enclave', '-e') and index + 1 < len(tokens):
-            enclave = tokens[index + 1]
-        elif token.startswith('--enclave='):
-            enclave = token.split('=', 1)[1]
-    return enclave
-
-
-def security_mode(args: Optional[List[str]] = None,
-                  environ: Optional[Mapping[str, str]] = None) -> SecurityMode:
-    """
-    Return DDS security as rcl decides it from the environment and ``args``.
-
-    Security is on only for ``ROS_SECURITY_ENABLE=true``. ``ROS_SECURITY_STRATEGY=Enforce``
-    refuses to start without the enclave's directory
-    ``$ROS_SECURITY_KEYSTORE/enclaves/<enclave>``; any other strategy (Permissive, the
-    default) runs unsecured without it, silently. ``ROS_SECURITY_ENCLAVE_OVERRIDE`` wins
-    over ``--enclave``, whose default is ``/``. ``args`` defaults to ``sys.argv``.
-    """
-    env = os.environ if environ is None else environ
-    enclave = (env.get('ROS_SECURITY_ENCLAVE_OVERRIDE')
-               or enclave_from_args(sys.argv if args is None else args) or '/')
-    if env.get('ROS_SECURITY_ENABLE') != 'true':
-        return SecurityMode('off', enclave, None)
-    mode = 'enforce' if env.get('ROS_SECURITY_STRATEGY') == 'Enforce' else 'permissive'
-    keystore = env.get('ROS_SECURITY_KEYSTORE')
-    root = None
-    if keystore:
-        candidate = Path(keystore) / 'enclaves' / enclave.lstrip('/')
-        root = candidate if candidate.is_dir() else None
-    return SecurityMode(mode, enclave, root)
-
-
-def security_error_line(error: Exception, args: Optional[List[str]] = None,
-                        program: Optional[str] = None) -> Optional[str]:
-    """
-    Return the one-line error for an rclpy start-up failure caused by DDS security, or None.
-
-    None when security was not requested (``error`` is then not about security).
-    """
-    mode = security_mode(args)
-    if mode.mode == 'off':
-        return None
-    name = program or Path(sys.argv[0]).name or 'node'
-    prefix = f'rot_convert {name}: error: '
-    if 'security libraries' in str(error):
-        return (prefix + 'ROS_SECURITY_ENABLE=true but this ROS middleware (Fast DDS from the '
-                'PyPI wheels) has no DDS security; unset ROS_SECURITY_ENABLE or use a ROS 2 '
-                'build with security (sros2)')
-    if mode.mode == 'enforce' and mode.secure_root is None:
-        keystore = os.environ.get('ROS_SECURITY_KEYSTORE') or 'unset'
-        return (prefix + f'ROS_SECURITY_STRATEGY=Enforce but no enclave {mode.enclave} in '
-                f'ROS_SECURITY_KEYSTORE ({keystore}); create it with sros2 on a ROS 2 build '
-                'with security (the Fast DDS of the PyPI wheels has none), or unset '
-                'ROS_SECURITY_ENABLE')
-    detail = str(error).splitlines()[0] if str(error) else type(error).__name__
-    return (prefix + f'ROS_SECURITY_ENABLE=true and the middleware failed to set up DDS '
-            f'security ({detail}); check the enclave {mode.enclave} with sros2, or unset '
-            'ROS_SECURITY_ENABLE')
-
-
 def rcl_arguments_error_line(error: Exception, program: Optional[str] = None) -> str:
     """
     Return one line for ``rclpy.init`` refusing the ROS arguments, as rcl words it.
@@ -292,14 +203,6 @@ def rcl_arguments_error_line(error: Exception, program: Optional[str] = None) ->
     text = re.sub(r'\s*,? at /\S+:\d+', '', text)
     text = re.sub(r'^failed to initialize rcl: ', '', text)
     return f'rot_convert {name}: error: invalid ROS arguments: {text}'
-
-
-def exit_if_security_unavailable(error: Exception, args: Optional[List[str]] = None) -> None:
-    """Print the security error line and exit with status 2 if ``error`` is one."""
-    line = security_error_line(error, sys.argv if args is None else args)
-    if line is not None:
-        print(line, file=sys.stderr, flush=True)
-        sys.exit(2)
 
 
 def _make_node_or_exit(make_node: Callable[[], Node], args: Optional[List[str]]) -> Node:
