@@ -653,3 +653,84 @@ def test_rclpy_version_is_the_installed_one() -> None:
     from rot_convert.node.executor import unverified
     assert rclpy_version() == metadata.version('ros-jazzy-rclpy')
     assert unverified() is None     # this environment is the verified one
+
+
+# --- a destroy while a message is in flight ---------------------------------------------------
+
+#: Bytes of the message in flight: large enough that one call lasts milliseconds.
+IN_FLIGHT_BYTES = 20_000_000
+
+
+def _in_flight_call(node: Any, entity: str) -> tuple:
+    """Return (the call the node makes without ``with handle:``, the entity to destroy)."""
+    from rclpy.serialization import serialize_message
+    from std_msgs.msg import UInt8MultiArray
+
+    payload = serialize_message(UInt8MultiArray(data=bytes(IN_FLIGHT_BYTES)))
+    publisher = node.create_publisher(UInt8MultiArray, 'in_flight', 10)
+    if entity == 'publisher':
+        handle = publisher.handle
+        return (lambda: handle.publish_raw(payload)), publisher
+    subscription = node.create_subscription(UInt8MultiArray, 'in_flight', lambda _: None,
+                                            10, raw=True)
+    handle = subscription.handle
+
+    def take() -> Any:
+        """Take one message; publish one first, so that there is one to take."""
+        deadline = time.monotonic() + TIMEOUT
+        taken = None
+        while taken is None and time.monotonic() < deadline:
+            taken = handle.take_message(UInt8MultiArray, True)
+        assert taken is not None and len(taken[0]) == len(payload), 'no message to take'
+        return taken
+
+    for _ in range(4):      # one for each take below (calibration, the one in flight)
+        publisher.publish(payload)
+    return take, subscription
+
+
+@pytest.mark.parametrize('entity', ['publisher', 'subscription'])
+def test_a_destroy_cannot_land_while_a_call_is_in_flight(ros_context: Any, entity: str) -> None:
+    """
+    ``publish_raw`` and ``take_message`` hold the GIL for the whole call: a destroy waits.
+
+    The node calls both without rclpy's ``with handle:`` (BENCHMARKS.md has its cost), since
+    no thread can destroy the entity while one runs; and an entity destroyed before a call
+    makes that call raise RCLError, a clean error. This fails if an rclpy releases the GIL
+    in either: the destroy would then start while the call runs.
+    """
+    from rot_convert.node.runtime import RCLError
+
+    node = rclpy.create_node('in_flight', context=ros_context)
+    try:
+        call, target = _in_flight_call(node, entity)
+        durations = []
+        for _ in range(3):
+            start = time.monotonic()
+            call()
+            durations.append(time.monotonic() - start)
+        shortest = min(durations)
+        assert shortest > 0.002, f'a call of {shortest * 1e3:.2f} ms is too short to tell'
+        started = threading.Event()
+        destroyed_at = []
+
+        def destroy() -> None:
+            started.wait(TIMEOUT)
+            destroyed_at.append(time.monotonic())
+            target.destroy()
+
+        thread = threading.Thread(target=destroy)
+        thread.start()
+        start = time.monotonic()
+        started.set()
+        call()      # in flight when the other thread asks to destroy: it completes
+        thread.join(TIMEOUT)
+        assert destroyed_at, 'the destroying thread did not run'
+        waited = destroyed_at[0] - start
+        assert waited >= 0.5 * shortest, (
+            f'the destroy started {waited * 1e3:.2f} ms into a call of at least '
+            f'{shortest * 1e3:.2f} ms')
+        with pytest.raises(RCLError, match='invalid'):
+            call()
+    finally:
+        node.destroy_node()

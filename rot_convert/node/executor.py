@@ -459,6 +459,8 @@ class WaitSetExecutor:
             left_one = False
             for entry in ready:
                 take, msg_type, raw, callback, _, with_info = entry
+                # Without rclpy's `with handle:`: the take holds the GIL throughout, so no
+                # thread destroys the subscription during it (BENCHMARKS.md, test_executor).
                 taken = take(msg_type, raw)
                 if taken is None:
                     entry[4] = 0
