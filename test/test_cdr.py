@@ -33,6 +33,8 @@ from rclpy.serialization import deserialize_message
 from rclpy.serialization import serialize_message
 from rot_convert import cdr
 from rot_convert.core.errors import RotationError
+from rot_convert.node.reencode import deserialize
+from rot_convert.node.reencode import reencode
 from sensor_msgs.msg import Imu
 from std_msgs.msg import Float64MultiArray
 from std_msgs.msg import Header
@@ -326,9 +328,9 @@ def big_endian_quaternion(sec: int, nanosec: int, frame_id: bytes, q: tuple) -> 
 def test_big_endian_goes_to_the_typed_path() -> None:
     data = big_endian_quaternion(-7, 9, b'map', (0.1, 0.2, 0.3, 0.4))
     assert cdr.read_quaternion_stamped(data) is None
-    msg = cdr.deserialize(data, QuaternionStamped)
+    msg = deserialize(data, QuaternionStamped)
     assert msg.header.frame_id == 'map' and msg.quaternion.w == 0.4
-    reading = cdr.read_quaternion_stamped(cdr.reencode(data, QuaternionStamped))
+    reading = cdr.read_quaternion_stamped(reencode(data, QuaternionStamped))
     assert reading.values == (0.1, 0.2, 0.3, 0.4)
     assert reading.header == header_of(-7, 9, 'map')
 
@@ -341,10 +343,10 @@ def test_other_encapsulations_return_none(input_type: str) -> None:
 
 def test_typed_path_reports_unreadable_bytes_as_malformed() -> None:
     with pytest.raises(cdr.MalformedMessage) as raised:
-        cdr.deserialize(b'\x00\x00\x00\x00\x00\x00', QuaternionStamped)
+        deserialize(b'\x00\x00\x00\x00\x00\x00', QuaternionStamped)
     assert raised.value.reason == 'malformed'
     with pytest.raises(cdr.MalformedMessage):
-        cdr.reencode(b'\x00\x00\x00\x00\x00\x00', QuaternionStamped)
+        reencode(b'\x00\x00\x00\x00\x00\x00', QuaternionStamped)
 
 
 # --- malformed payloads ----------------------------------------------------------------------

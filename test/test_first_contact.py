@@ -279,6 +279,52 @@ def test_python_m_imports_nothing_from_rclpy_for_the_cli() -> None:
     assert wait_for(lambda: True, 0.1)
 
 
+#: The sub-packages that run without ROS installed, and what they may never import.
+ROS_FREE = ('core', 'cdr', 'pipeline', 'cli')
+ROS_PACKAGES = ('rclpy', 'rcl_interfaces', 'rosidl_runtime_py', 'rosidl_parser', 'rpyutils',
+                'builtin_interfaces', 'service_msgs', 'std_msgs', 'geometry_msgs',
+                'sensor_msgs', 'nav_msgs', 'diagnostic_msgs', 'tf2_msgs')
+
+
+def ros_imports(path: Path) -> List[str]:
+    """Return '<line>: <module>' for each import of a ROS package in ``path``, nested too."""
+    import ast
+
+    found = []
+    for node in ast.walk(ast.parse(path.read_text(), str(path))):
+        if isinstance(node, ast.Import):
+            names = [alias.name for alias in node.names]
+        elif isinstance(node, ast.ImportFrom) and not node.level:
+            names = [node.module or '']
+        elif (isinstance(node, ast.Call) and getattr(node.func, 'attr', None) == 'import_module'
+              and node.args and isinstance(node.args[0], ast.Constant)):
+            names = [str(node.args[0].value)]
+        else:
+            continue
+        found += [f'{node.lineno}: {name}' for name in names
+                  if name.split('.')[0] in ROS_PACKAGES]
+    return found
+
+
+@pytest.mark.parametrize('package', ROS_FREE)
+def test_the_ros_free_packages_import_nothing_of_ros(package: str) -> None:
+    """Not at import time, nor inside a function: every import statement of the package."""
+    root = Path(__file__).resolve().parents[1] / 'rot_convert' / package
+    files = sorted(root.rglob('*.py'))
+    assert files, root
+    found = {str(path.relative_to(root.parent)): ros_imports(path) for path in files}
+    assert not {path: lines for path, lines in found.items() if lines}
+
+
+def test_the_ros_import_check_finds_a_nested_import(tmp_path: Path) -> None:
+    module = tmp_path / 'lazy.py'
+    module.write_text('def f():\n    from rclpy.serialization import serialize_message\n'
+                      '    import geometry_msgs.msg\n'
+                      '    return importlib.import_module("sensor_msgs.msg")\n')
+    assert ros_imports(module) == [
+        '2: rclpy.serialization', '3: geometry_msgs.msg', '4: sensor_msgs.msg']
+
+
 #: (executable, arguments, a module it imports, exit status after Ctrl-C, its stderr then).
 CTRL_C_CASES = [
     ('converter', [], 'rclpy', 0, ''),

@@ -26,6 +26,7 @@ from rclpy.serialization import serialize_message
 from rot_convert import cdr
 from rot_convert.cdr import SINGLE_INPUT_TYPES
 from rot_convert.core.stream import StreamOptions
+from rot_convert.node.reencode import reencode
 from rot_convert.pipeline.pose_array import ArrayPipeline
 from rot_convert.pipeline.single import SinglePipeline
 from support.raw_path import exact
@@ -56,7 +57,7 @@ def pipeline(input_type: str) -> SinglePipeline:
     """Return a pipeline whose targets are the output names."""
     msg_type = cdr.INPUTS[input_type].msg_type
     return SinglePipeline(input_type, {name: name for name in OUTPUTS + ('singularity',)},
-                          '<node>: singularity', lambda data: cdr.reencode(data, msg_type))
+                          '<node>: singularity', lambda data: reencode(data, msg_type))
 
 
 def no_header() -> bytes:

@@ -4,11 +4,11 @@ The ROS-free CDR codec: serialized messages in, values out; values in, serialize
 * :mod:`rot_convert.cdr.read`: the readers of every input type (one set of length rules,
   :class:`MalformedMessage` for bytes that are none);
 * :mod:`rot_convert.cdr.write`: the writers of every output, DiagnosticArray included;
-* :mod:`rot_convert.cdr.inputs`: the input-type table;
-* :mod:`rot_convert.cdr.reencode`: other encodings to little-endian plain CDR, via rclpy
-  (imported on first use).
+* :mod:`rot_convert.cdr.inputs`: the input-type table.
 
-Nothing here imports ROS on import, nor numpy outside the PoseArray functions.
+Nothing here imports ROS (another encoding is re-encoded by the caller: rclpy in the node,
+:mod:`rot_convert.node.reencode`; rosbags in the bag), nor numpy outside the PoseArray
+functions.
 """
 
 from rot_convert.cdr.inputs import BATCH_INPUT_TYPES
@@ -39,8 +39,6 @@ from rot_convert.cdr.read import read_vector3_stamped
 from rot_convert.cdr.read import Reading
 from rot_convert.cdr.read import stamp_of
 from rot_convert.cdr.read import Transform
-from rot_convert.cdr.reencode import deserialize
-from rot_convert.cdr.reencode import reencode
 from rot_convert.cdr.write import diagnostic_array
 from rot_convert.cdr.write import EMPTY_HEADER
 from rot_convert.cdr.write import ENCAPSULATION
@@ -57,7 +55,7 @@ from rot_convert.cdr.write import vector3_stamped
 from rot_convert.cdr.write import with_frame_id
 
 __all__ = [
-    'BATCH_INPUT_TYPES', 'BY_TYPE', 'CDR_LE', 'deserialize', 'diagnostic_array',
+    'BATCH_INPUT_TYPES', 'BY_TYPE', 'CDR_LE', 'diagnostic_array',
     'EMPTY_HEADER', 'ENCAPSULATION', 'frame_id_of', 'header_bytes', 'ImuMessage',
     'imu_bytes', 'INPUTS', 'InputType',
     'MalformedMessage', 'matrix_3x3', 'MESSAGE_TYPES', 'multiarray_n_by_3',
@@ -67,7 +65,7 @@ __all__ = [
     'read_odometry',
     'read_pose_array', 'read_pose_stamped', 'read_pose_with_covariance_stamped',
     'read_quaternion_stamped', 'read_tf_message', 'read_transform_stamped',
-    'read_vector3_stamped', 'Reading', 'READERS', 'reencode', 'SINGLE_INPUT_TYPES',
+    'read_vector3_stamped', 'Reading', 'READERS', 'SINGLE_INPUT_TYPES',
     'stamp_of', 'stamped_prefix', 'Status', 'Transform', 'vector3_stamped',
     'with_frame_id',
 ]

@@ -17,7 +17,6 @@ from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rot_convert.cdr.inputs import BATCH_INPUT_TYPES
 from rot_convert.cdr.inputs import INPUTS
-from rot_convert.cdr.reencode import reencode
 from rot_convert.cdr.write import EMPTY_HEADER
 from rot_convert.cdr.write import header_bytes
 from rot_convert.core.errors import RotationError
@@ -31,6 +30,7 @@ from rot_convert.node.params import Settings
 from rot_convert.node.params import settings_from_values
 from rot_convert.node.params import SETTINGS_PARAMETERS
 from rot_convert.node.qos_events import QosEvents
+from rot_convert.node.reencode import reencode
 from rot_convert.node.topics import create_topics
 from rot_convert.pipeline.pose_array import ArrayPipeline
 from rot_convert.pipeline.single import Published

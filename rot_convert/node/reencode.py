@@ -3,8 +3,9 @@ Re-encode a payload in another CDR encoding as little-endian plain CDR, through 
 
 The readers of :mod:`rot_convert.cdr.read` read little-endian plain CDR, which is what
 rmw_fastrtps writes on every common CPU; a payload in another encoding (big endian) is
-deserialized by rclpy and serialized again, and then takes the one path. rclpy is imported
-when this first runs, so that the codec stays importable without ROS.
+deserialized by rclpy and serialized again, and then takes the one path. The node's
+re-encoding (``rot-convert bag`` re-encodes with rosbags instead, without ROS); rclpy is
+imported when this first runs, as most messages never need it.
 """
 
 from typing import Any
