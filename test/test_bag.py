@@ -20,13 +20,13 @@ import pytest
 from rot_convert import cdr
 from rot_convert.cdr import MESSAGE_TYPES
 from rot_convert.cli.bag import command
+from rot_convert.core.convention import in_ros_order
 from rot_convert.core.errors import RotationError
 from rot_convert.core.quaternion import quaternion_from_xyzw
 from rot_convert.core.report import Level
 from rot_convert.core.stream import euler_in_unit
 from rot_convert.core.stream import OrientationStream
 from rot_convert.core.stream import StreamOptions
-from rot_convert.pipeline.status import in_ros_order
 from rot_convert.pipeline.status import rejection_fields
 from rot_convert.pipeline.status import singularity_fields
 from scipy.spatial.transform import Rotation

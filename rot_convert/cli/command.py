@@ -30,6 +30,7 @@ from rot_convert.cli.options import scan
 from rot_convert.cli.options import sequence_option
 from rot_convert.cli.options import sign_option
 from rot_convert.cli.options import UsageError
+from rot_convert.core.convention import in_ros_order
 from rot_convert.core.convert import Conversion
 from rot_convert.core.convert import CONVERTERS
 from rot_convert.core.errors import RotationError
@@ -39,7 +40,6 @@ from rot_convert.core.frames import IDENTITY_CORRECTION
 from rot_convert.core.quaternion import quaternion_from_xyzw
 from rot_convert.core.quaternion import xyzw_from_quaternion
 from rot_convert.core.report import SingularityReport
-from rot_convert.pipeline.status import in_ros_order
 
 USAGE = """\
 usage: rot-convert [--json] [--sequence SEQ] [--degrees] [--quaternion-sign keep|positive_w]

@@ -22,9 +22,9 @@ from rot_convert.cli.command import as_json
 from rot_convert.cli.command import Options
 from rot_convert.cli.command import parse_numbers
 from rot_convert.cli.options import UsageError
+from rot_convert.core.convention import in_ros_order
 from rot_convert.core.errors import RotationError
 from rot_convert.core.quaternion import quaternion_from_xyzw
-from rot_convert.pipeline.status import in_ros_order
 
 
 def parse_line(line: str, default_kind: Optional[str]) -> tuple:

@@ -5,7 +5,10 @@ The scalar path (this package's modules, re-exported here) works on plain floats
 ``math`` module and is what the node calls per message. The batch path,
 :mod:`rot_convert.core.batch`, is the numpy backend: the same converters on arrays of N
 rotations (``batch.CONVERTERS``, keyed as :data:`rot_convert.core.convert.CONVERTERS`); it
-is not imported here, so that importing the scalar core does not import numpy.
+is not imported here, so that importing the scalar core does not import numpy. Neither
+are :mod:`rot_convert.core.stream` (the state between messages), :mod:`~.frames` (world and
+body frames, the mounting) and :mod:`~.convention` (the settings and quaternions as a ROS
+user reads them).
 
 Functions are named ``<to>_from_<from>``; quaternions are Hamilton and scalar first,
 ``Quaternion(w, x, y, z)``. Every convention is stated in ``docs/conventions.md``.

@@ -28,6 +28,7 @@ from rot_convert.cdr.write import pose_array_bytes
 from rot_convert.cdr.write import pose_array_prefix
 from rot_convert.cdr.write import Status
 from rot_convert.cdr.write import with_frame_id
+from rot_convert.core.convention import in_ros_order
 from rot_convert.core.errors import RotationError
 from rot_convert.core.stream import OrientationStream
 from rot_convert.pipeline.counts import Counts
@@ -36,7 +37,6 @@ from rot_convert.pipeline.single import Published
 from rot_convert.pipeline.single import status
 from rot_convert.pipeline.status import element_statuses
 from rot_convert.pipeline.status import ElementStatus
-from rot_convert.pipeline.status import in_ros_order
 from rot_convert.pipeline.status import rejection_fields
 
 

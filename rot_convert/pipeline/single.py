@@ -32,6 +32,7 @@ from rot_convert.cdr.write import matrix_3x3
 from rot_convert.cdr.write import stamped_prefix
 from rot_convert.cdr.write import Status
 from rot_convert.cdr.write import with_frame_id
+from rot_convert.core.convention import in_ros_order
 from rot_convert.core.errors import RotationError
 from rot_convert.core.frames import IDENTITY_CORRECTION
 from rot_convert.core.frames import output_covariance_from_input
@@ -41,7 +42,6 @@ from rot_convert.core.report import Level
 from rot_convert.core.stream import euler_in_unit
 from rot_convert.core.stream import OrientationStream
 from rot_convert.pipeline.counts import Counts
-from rot_convert.pipeline.status import in_ros_order
 from rot_convert.pipeline.status import rejection_fields
 from rot_convert.pipeline.status import singularity_fields
 from rot_convert.pipeline.status import StatusFields

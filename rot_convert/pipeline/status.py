@@ -6,12 +6,13 @@ The ``converter`` node wraps these in diagnostic_msgs/DiagnosticStatus on ``~/si
 statuses, so a live topic and its recording report the same words and figures.
 """
 
-from typing import Any, List, NamedTuple, Optional, Sequence, Tuple
+from typing import Any, List, NamedTuple, Optional, Tuple
 
+from rot_convert.core.convention import describe_convention  # noqa: F401 (node/params.py)
+from rot_convert.core.convention import in_ros_order
 from rot_convert.core.errors import RotationError
 from rot_convert.core.report import Level
 from rot_convert.core.report import SingularityReport
-from rot_convert.core.stream import StreamOptions
 
 
 class StatusFields(NamedTuple):
@@ -20,13 +21,6 @@ class StatusFields(NamedTuple):
     level: Level
     message: str
     values: List[Tuple[str, str]]
-
-
-def describe_convention(options: StreamOptions) -> str:
-    """Describe the conversion settings in one line (node log and diagnostics, bag summary)."""
-    kind = 'extrinsic' if options.sequence.islower() else 'intrinsic'
-    return (f'euler {options.sequence} ({kind}) in {options.angle_unit}, '
-            f'quaternion sign {options.sign}, unwrap {options.unwrap}')
 
 
 def singularity_fields(report: SingularityReport, input_type: str) -> StatusFields:
@@ -58,30 +52,6 @@ def rejection_fields(error: RotationError, input_type: str) -> StatusFields:
     """Return the ERROR status of an input that was rejected."""
     return StatusFields(Level.ERROR, f'input rejected ({error.reason}): {error}', [
         ('input_type', input_type), ('reason', error.reason), ('error', str(error))])
-
-
-def _rendering(values: Sequence[float]) -> str:
-    """Write numbers as the core's error messages do: ``(1.0, nan, 0.0, 0.0)``."""
-    return '(' + ', '.join(repr(float(v)) for v in values) + ')'
-
-
-def in_ros_order(error: RotationError, q_wxyz: Sequence[float]) -> RotationError:
-    """
-    Return ``error`` about the quaternion ``q_wxyz`` with the quaternion written x, y, z, w.
-
-    The core works in w, x, y, z and says so in its messages; ROS messages and the
-    command line give quaternions as x, y, z, w, so that is how a user must read them back.
-    """
-    text = str(error)
-    try:
-        w, x, y, z = (float(c) for c in q_wxyz)
-    except (TypeError, ValueError):
-        return error
-    text = text.replace(_rendering((w, x, y, z)), _rendering((x, y, z, w)))
-    text = text.replace('(w, x, y, z)', '(x, y, z, w)')
-    if '(x, y, z, w)' not in text:
-        text = text.replace('quaternion', 'quaternion (x, y, z, w)', 1)
-    return RotationError(text, error.reason)
 
 
 class ElementStatus(NamedTuple):

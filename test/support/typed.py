@@ -23,6 +23,7 @@ from geometry_msgs.msg import Vector3
 from geometry_msgs.msg import Vector3Stamped
 from rot_convert.cdr import INPUTS as TABLE
 from rot_convert.cdr import SINGLE_INPUT_TYPES
+from rot_convert.core.convention import in_ros_order
 from rot_convert.core.convert import Conversion
 from rot_convert.core.errors import RotationError
 from rot_convert.core.matrix import matrix_from_row_major
@@ -37,7 +38,6 @@ from rot_convert.core.stream import StreamOptions
 from rot_convert.node.messages import level_byte
 from rot_convert.node.messages import LEVEL_BYTES
 from rot_convert.pipeline.counts import Counts
-from rot_convert.pipeline.status import in_ros_order
 from rot_convert.pipeline.status import rejection_fields
 from rot_convert.pipeline.status import singularity_fields
 from rot_convert.pipeline.status import StatusFields

@@ -15,10 +15,10 @@ from rot_convert.cli.options import FRAME_OPTIONS
 from rot_convert.cli.options import scan
 from rot_convert.cli.options import sequence_option
 from rot_convert.cli.options import sign_option
+from rot_convert.core.convention import describe_convention
 from rot_convert.core.frames import frame_correction
 from rot_convert.core.frames import FrameCorrection
 from rot_convert.core.stream import StreamOptions
-from rot_convert.pipeline.status import describe_convention
 
 USAGE = """\
 usage: rot-convert bag INPUT OUTPUT [--topic TOPIC[:INPUT_TYPE]]... [--sequence SEQ]
