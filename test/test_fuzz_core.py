@@ -436,7 +436,7 @@ def _at_zero_norm(kind: str, row: Any, batch_reason: str, scalar_reason: str) ->
     """
     Return True for a quaternion whose norm is within 2 ulp of ZERO_NORM.
 
-    The backends compute the norm 1 ulp apart (core/batch.py says so), so at that boundary
+    The backends compute the norm 1 ulp apart (core/batch/ says so), so at that boundary
     one may say ``zero_norm`` and the other ``norm_error``: both reject the row.
     """
     from rot_convert.core.quaternion import ZERO_NORM
