@@ -11,12 +11,12 @@ from pathlib import Path
 from typing import Any, List
 
 import pytest
-from rot_convert.node.params import check_command_line
-from rot_convert.node.params import check_start_up
+from rot_convert.node.command_line import parameter_sources
 from rot_convert.node.params import check_value
 from rot_convert.node.params import ConfigurationError
-from rot_convert.node.params import parameter_sources
 from rot_convert.node.params import PARAMETERS
+from rot_convert.node.settings import check_command_line
+from rot_convert.node.settings import check_start_up
 from support.params_cases import BAD_VALUES
 import yaml
 
@@ -53,7 +53,8 @@ def test_bad_value_from_a_params_file(tmp_path: Path, name: str, text: str,
     assert f'--params-file {path}' in str(info.value)
 
 
-@pytest.mark.parametrize('name', [n for n, (d, _) in PARAMETERS.items() if isinstance(d, float)])
+@pytest.mark.parametrize('name', [n for n, row in PARAMETERS.items()
+                                  if isinstance(row.default, float)])
 def test_an_integer_is_a_number(name: str) -> None:
     value = check_value(name, 1)
     assert value == 1.0 and isinstance(value, float)
@@ -135,7 +136,7 @@ def test_unreadable_params_files(tmp_path: Path, content: str, expected: str) ->
 
 def test_an_empty_outputs_list_is_refused_by_every_path(tmp_path: Path) -> None:
     from rot_convert.node.params import RUNTIME_PARAMETERS
-    from rot_convert.node.params import settings_from_values
+    from rot_convert.node.settings import settings_from_values
     expected = 'outputs: got []'
     for argv in (['-p', 'outputs:=[]'],
                  ['--params-file', params_file(tmp_path, {'outputs': []})]):

@@ -18,7 +18,7 @@ def test_params_file_has_every_parameter_with_its_default() -> None:
     values = data['/**']['ros__parameters']
     assert set(values) == set(PARAMETERS) - {'inputs'}
     assert '# inputs: [' in PARAMS_FILE.read_text()
-    for name, (default, _) in PARAMETERS.items():
+    for name, (default, *_) in PARAMETERS.items():
         if name == 'inputs':
             continue
         assert values[name] == default, name

@@ -9,13 +9,13 @@ parameter as ``N.<parameter>``, from ``-p`` or a params file written with nested
 from pathlib import Path
 
 import pytest
-from rot_convert.node.params import check_command_line
-from rot_convert.node.params import check_start_up
 from rot_convert.node.params import ConfigurationError
 from rot_convert.node.params import input_values
 from rot_convert.node.params import per_input_descriptor
 from rot_convert.node.params import PER_INPUT_PARAMETERS
-from rot_convert.node.params import settings_from_values
+from rot_convert.node.settings import check_command_line
+from rot_convert.node.settings import check_start_up
+from rot_convert.node.settings import settings_from_values
 from support.params_cases import BAD_VALUES
 import yaml
 

@@ -27,8 +27,8 @@ from rot_convert.core.frames import describe_correction
 from rot_convert.core.frames import frame_correction
 from rot_convert.core.stream import StreamOptions
 from rot_convert.node.params import PARAMETERS
-from rot_convert.node.params import settings_from_values
 from rot_convert.node.params import SETTINGS_PARAMETERS
+from rot_convert.node.settings import settings_from_values
 from rot_convert.pipeline.pose_array import ArrayPipeline
 from rot_convert.pipeline.single import SinglePipeline
 from scipy.spatial.transform import Rotation

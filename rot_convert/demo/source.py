@@ -39,7 +39,7 @@ from rot_convert.core.euler import quaternion_from_euler
 from rot_convert.core.quaternion import matrix_from_quaternion
 from rot_convert.core.quaternion import Quaternion
 from rot_convert.core.stream import euler_in_unit
-from rot_convert.node.params import QOS_NAMES
+from rot_convert.node.parameters import QOS_NAMES
 from rot_convert.node.runtime import print_help
 from rot_convert.node.runtime import qos_profile
 from rot_convert.node.runtime import spin_node

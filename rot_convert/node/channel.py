@@ -27,10 +27,10 @@ from rot_convert.node.diagnostics import TaskStatus
 from rot_convert.node.graph import GraphWatch
 from rot_convert.node.params import OUTPUT_NAMES
 from rot_convert.node.params import PER_INPUT_PARAMETERS
-from rot_convert.node.params import Settings
-from rot_convert.node.params import settings_from_values
 from rot_convert.node.params import SETTINGS_PARAMETERS
 from rot_convert.node.qos_events import QosEvents
+from rot_convert.node.settings import Settings
+from rot_convert.node.settings import settings_from_values
 from rot_convert.node.topics import create_topics
 from rot_convert.pipeline.pose_array import ArrayPipeline
 from rot_convert.pipeline.single import Published

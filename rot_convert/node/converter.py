@@ -20,10 +20,10 @@ pipeline, so a recording converts as the live node does. A payload in another en
 little-endian plain CDR is re-encoded by rclpy first; bytes that are no serialized message
 of the input type are rejected with reason ``malformed``. :meth:`ConverterNode.handle_bytes`
 returns what a message publishes, so tests drive the node without DDS.
-Parameters (:mod:`rot_convert.node.params`) are validated in an on-set callback and applied in
-a post-set callback that swaps each input's immutable settings object. The topics are created
-in :mod:`rot_convert.node.topics`, their QoS events handled in
-:mod:`rot_convert.node.qos_events`, spinning and QoS profiles are in
+Parameters (:mod:`rot_convert.node.params`, checked in :mod:`rot_convert.node.settings`) are
+validated in an on-set callback and applied in a post-set callback that swaps each input's
+immutable settings object. The topics are created in :mod:`rot_convert.node.topics`, their
+QoS events handled in :mod:`rot_convert.node.qos_events`, spinning and QoS profiles are in
 :mod:`rot_convert.node.runtime`, ``--help`` in :mod:`rot_convert.node.usage`.
 """
 
@@ -35,22 +35,26 @@ from rcl_interfaces.msg import SetParametersResult
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rot_convert.node.channel import Channel
+from rot_convert.node.command_line import run
 from rot_convert.node.diagnostics import TaskStatus
 from rot_convert.node.diagnostics import Updater
+from rot_convert.node.parameters import coerce_parameter
+from rot_convert.node.parameters import ConfigurationError
+from rot_convert.node.parameters import declare
+from rot_convert.node.parameters import give_checked_overrides
+from rot_convert.node.parameters import node_overrides
 from rot_convert.node.params import base_name
-from rot_convert.node.params import check_command_line
-from rot_convert.node.params import check_start_up
-from rot_convert.node.params import ConfigurationError
-from rot_convert.node.params import known_parameter
 from rot_convert.node.params import PARAMETERS
 from rot_convert.node.params import per_input_descriptor
 from rot_convert.node.params import PER_INPUT_PARAMETERS
-from rot_convert.node.params import settings_from_values
+from rot_convert.node.params import row_of
 from rot_convert.node.runtime import check_rclpy
 from rot_convert.node.runtime import print_help
 from rot_convert.node.runtime import security_mode
-from rot_convert.node.runtime import spin_node
 from rot_convert.node.runtime import wants_help
+from rot_convert.node.settings import check_command_line
+from rot_convert.node.settings import check_start_up
+from rot_convert.node.settings import settings_from_values
 from rot_convert.node.usage import usage
 from rot_convert.pipeline.single import Published
 
@@ -95,20 +99,14 @@ class ConverterNode(Node):
         turns into one line on stderr and exit status 2. Return the names of ``inputs``;
         each gets its ``N.<name>`` parameters, whose default is the node-wide value.
         """
-        overrides = self._parameter_overrides
+        overrides = node_overrides(self) or {}
         inputs = list(overrides['inputs'].value or []) if 'inputs' in overrides else []
-        given = {name: parameter.value for name, parameter in overrides.items()
-                 if known_parameter(name, inputs)}
-        for name, value in check_start_up(given).items():
-            if value is not given[name]:
-                overrides[name] = Parameter(name, value=value)
-        for name, (default, descriptor) in PARAMETERS.items():
-            if name == 'inputs':
-                # No default: an empty list has no type for rclpy.
-                self.declare_parameter(name, Parameter.Type.STRING_ARRAY,
-                                       copy.deepcopy(descriptor))
-            else:
-                self.declare_parameter(name, default, copy.deepcopy(descriptor))
+        give_checked_overrides(self, PARAMETERS, check_start_up,
+                               lambda name: row_of(name, inputs))
+        # No default for inputs: an empty list has no type for rclpy.
+        self.declare_parameter('inputs', Parameter.Type.STRING_ARRAY,
+                               copy.deepcopy(PARAMETERS['inputs'].descriptor))
+        declare(self, PARAMETERS, skip=('inputs',))
         for input_name in inputs:
             for name in PER_INPUT_PARAMETERS:
                 self.declare_parameter(f'{input_name}.{name}', self.get_parameter(name).value,
@@ -144,11 +142,8 @@ class ConverterNode(Node):
         return SetParametersResult(successful=True)
 
     def before_set_parameters(self, parameters: List[Parameter]) -> List[Parameter]:
-        """Take an integer given for a floating-point parameter as that number."""
-        return [Parameter(p.name, value=float(p.value))
-                if p.type_ == Parameter.Type.INTEGER and base_name(p.name) in PARAMETERS
-                and PARAMETERS[base_name(p.name)][1].type == Parameter.Type.DOUBLE.value
-                else p for p in parameters]
+        """Take an integer for a floating-point parameter as that number, [] as its type's."""
+        return [coerce_parameter(PARAMETERS, p, base_name(p.name)) for p in parameters]
 
     def on_parameters_set(self, parameters: List[Parameter]) -> None:
         """Swap in each input's new settings (its next message is converted with them)."""
@@ -202,16 +197,11 @@ class ConverterNode(Node):
 
 def main(args: Optional[List[str]] = None) -> None:
     """Run the converter node until SIGINT or SIGTERM; exit with status 0 either way."""
-    argv = sys.argv if args is None else args
-    if wants_help(argv):
+    if wants_help(sys.argv if args is None else args):
         print_help(usage())
         return
-    try:
-        warnings = check_command_line(argv)
-        spin_node(lambda: ConverterNode(start_up_warnings=warnings), args)
-    except ConfigurationError as error:
-        print(f'rot_convert converter: invalid parameter {error}', file=sys.stderr)
-        sys.exit(2)
+    run('converter', lambda warnings: ConverterNode(start_up_warnings=warnings),
+        check_command_line, args)
 
 
 if __name__ == '__main__':

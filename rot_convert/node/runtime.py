@@ -32,13 +32,13 @@ from rclpy.qos import HistoryPolicy
 from rclpy.qos import qos_profile_sensor_data
 from rclpy.qos import QoSProfile
 from rclpy.qos import ReliabilityPolicy
+from rot_convert.node.command_line import split_ros_arguments
 from rot_convert.node.executor import INTERNALS
 from rot_convert.node.executor import RAW_PUBLISH
 from rot_convert.node.executor import unverified
 from rot_convert.node.executor import WaitSetExecutor
-from rot_convert.node.params import ConfigurationError
-from rot_convert.node.params import QOS_NAMES
-from rot_convert.node.params import split_ros_arguments
+from rot_convert.node.parameters import ConfigurationError
+from rot_convert.node.parameters import QOS_NAMES
 
 RCLError = rclpy_implementation.RCLError
 

@@ -6,7 +6,6 @@ Printed by ``converter --help`` (or ``-h``) before rclpy starts, so it needs no 
 
 import textwrap
 
-from rot_convert.node.params import expected_value
 from rot_convert.node.params import PARAMETERS
 
 
@@ -38,13 +37,13 @@ def usage() -> str:
         '',
         'parameters (default):',
     ]
-    for name, (default, descriptor) in PARAMETERS.items():
+    for name, (default, descriptor, expected, _) in PARAMETERS.items():
         shown = ('[' + ', '.join(map(str, default)) + ']' if isinstance(default, list)
                  else str(default))
         flag = ', read-only' if descriptor.read_only else ''
         lines.append(f'  {name} ({shown}{flag})')
         lines.extend(textwrap.wrap(
-            f'{descriptor.description}; {expected_value(name)}', 88,
+            f'{descriptor.description}; {expected}', 88,
             initial_indent=' ' * 6, subsequent_indent=' ' * 6))
     lines += [
         '',
