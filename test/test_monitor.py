@@ -34,18 +34,18 @@ from rot_convert.cli.display import no_negative_zero
 from rot_convert.cli.display import number
 from rot_convert.cli.display import relative_time
 from rot_convert.demo import run as run_demo
-from rot_convert.demo.monitor import format_diagnostics
-from rot_convert.demo.monitor import format_live_line
-from rot_convert.demo.monitor import format_singularity
-from rot_convert.demo.monitor import input_label
-from rot_convert.demo.monitor import KindThrottle
-from rot_convert.demo.monitor import LABEL_WIDTH
-from rot_convert.demo.monitor import message_kind
 from rot_convert.demo.monitor import MISSING_AFTER
-from rot_convert.demo.monitor import missing_line
 from rot_convert.demo.monitor import Monitor
-from rot_convert.demo.monitor import status_names
 from rot_convert.demo.monitor import usage
+from rot_convert.demo.monitor_format import format_diagnostics
+from rot_convert.demo.monitor_format import format_live_line
+from rot_convert.demo.monitor_format import format_singularity
+from rot_convert.demo.monitor_format import input_label
+from rot_convert.demo.monitor_format import KindThrottle
+from rot_convert.demo.monitor_format import LABEL_WIDTH
+from rot_convert.demo.monitor_format import message_kind
+from rot_convert.demo.monitor_format import missing_line
+from rot_convert.demo.monitor_format import status_names
 from rot_convert.node.converter import ConverterNode
 from rot_convert.node.messages import LEVEL_BYTES
 from std_msgs.msg import Header
@@ -469,6 +469,8 @@ def test_monitor_in_process(ros_context: Any, ros_executor: Any) -> None:
     times = [float(m.group(1)) for m in (re.match(r't=([-+]\d+\.\d{3}) s  ', line)
                                          for line in text) if m]
     assert times and all(0.0 <= t < 60.0 for t in times), text
+    # In time order: the time is when a line is shown, the live line's too.
+    assert times == sorted(times), text
     events = [line for line in text if re.match(r't=\S+ s  (WARN|ERROR) ', line)]
     assert sum('gimbal lock of xyz: third angle' in line for line in events) == 1
     assert sum('input rejected (non_finite)' in line for line in events) == 1
@@ -552,9 +554,13 @@ def test_help_lists_every_parameter(ros_context: Any) -> None:
     listed = set(re.findall(r'^  (\w+) \(', text, re.MULTILINE))
     assert listed == names == {'converter', 'input', 'lines_per_second', 'time_origin'}
     check_lines(text.splitlines())
-    # What '*' does, and an example of it.
-    assert "with input:='*' those of every input found" in text
-    assert "monitor --ros-args -p input:='*'" in text
+    # How to watch any converter, every input of it or one; '*' is not needed for that.
+    words = ' '.join(text.split())
+    assert 'Watch any converter by its node name: -p converter:=/NAMESPACE/NAME.' in words
+    assert 'Without input, monitor follows every input of it' in words
+    assert '-p input:=N follows input N only' in words
+    assert 'monitor --ros-args -p converter:=/robot1/imu_conv -p input:=front_imu' in text
+    assert "'*'" not in text
 
 
 # --- make run: run_demo with the installed executables ---------------------------------------
@@ -780,12 +786,14 @@ def test_readme_monitor_line_beside_a_renamed_converter(
     assert not any(line.startswith('t=') for line in text), text
 
 
-@pytest.mark.parametrize('follow', ['odom', '*'])
+@pytest.mark.parametrize('follow', ['odom', '*', None])
 def test_monitor_follows_one_input_or_every_input(ros_context: Any, ros_executor: Any,
                                                   follow: str) -> None:
     out = io.StringIO()
+    # No input (None) is every input, as '*' is.
+    given = [] if follow is None else [Parameter('input', value=follow)]
     monitor = Monitor(out=out, context=ros_context, parameter_overrides=[
-        Parameter('converter', value='/m'), Parameter('input', value=follow)])
+        Parameter('converter', value='/m'), *given])
     ros_executor.add_node(monitor)
     harness = Harness(ros_executor, ros_context)
     diagnostics = harness.publisher(DiagnosticArray, '/diagnostics')
@@ -795,7 +803,7 @@ def test_monitor_follows_one_input_or_every_input(ros_context: Any, ros_executor
         conversion_status('/m: front_imu conversion'), conversion_status('/m: odom conversion'),
         conversion_status('/other: odom conversion')]))
     assert harness.spin_until(lambda: '/m: odom conversion' in out.getvalue(), 5.0)
-    if follow == '*':
+    if follow != 'odom':
         assert harness.spin_until(lambda: '/m: front_imu conversion' in out.getvalue(), 5.0)
         # Each input is followed from its status; of another converter, none.
         found = [line for line in out.getvalue().splitlines()
@@ -821,8 +829,7 @@ def test_monitor_every_input_found_labelled_and_throttled_apart(
         ros_context: Any, ros_executor: Any) -> None:
     out = io.StringIO()
     monitor = Monitor(out=out, context=ros_context, parameter_overrides=[
-        Parameter('converter', value='/m'), Parameter('input', value='*'),
-        Parameter('lines_per_second', value=2.0)])
+        Parameter('converter', value='/m'), Parameter('lines_per_second', value=2.0)])
     ros_executor.add_node(monitor)
     harness = Harness(ros_executor, ros_context)
     diagnostics = harness.publisher(DiagnosticArray, '/diagnostics')
@@ -832,12 +839,13 @@ def test_monitor_every_input_found_labelled_and_throttled_apart(
         (DiagnosticArray, 'singularity'))]
     harness.wait_matched()
     text = out.getvalue().splitlines()
-    assert text[:3] == [
-        'monitor: /m/*/{euler,axis_angle,singularity} and /diagnostics; Ctrl-C to stop',
-        'monitor: t = time received, s since start; angles in degrees; '
-        '* = every input N, as found',
-        'monitor: lines of input N start N:; at most 2 lines a second per input and kind'], text
-    assert 'monitor: found input odom: /m/odom/{euler,axis_angle,singularity}' in text
+    assert text[:4] == [
+        'monitor: /m/{euler,axis_angle,singularity} and /diagnostics; Ctrl-C to stop',
+        'monitor: t = time shown, s since start; angles in degrees; '
+        'at most 2 lines a second per kind',
+        'monitor: /m has inputs: lines of input N start N:; at most 2 lines a second per '
+        'input and kind',
+        'monitor: found input odom: /m/odom/{euler,axis_angle,singularity}'], text
     # front_left_imu is found from its status, before it publishes anything; it appears
     # after monitor started, as a converter's input whose first message comes later.
     diagnostics.publish(DiagnosticArray(status=[conversion_status(
@@ -893,6 +901,9 @@ def test_monitor_every_input_found_labelled_and_throttled_apart(
         r'\(\+(\d+) earlier of this kind not shown\)', joined(odom_reports)))
     # Best effort: the flood may lose some on a busy machine, never count one twice.
     assert 1 < len(odom_reports) and len(odom_reports) + hidden <= 200, odom_reports
+    times = [float(m.group(1))
+             for m in re.finditer(r'^t=([-+]\d+\.\d{3}) s  ', text, re.MULTILINE)]
+    assert times == sorted(times), text
     # Nothing unlabelled: no line of a converter without inputs.
     assert not re.search(r'^t=\S+ s  (euler|WARN|ERROR)', text, re.MULTILINE)
 

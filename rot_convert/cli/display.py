@@ -123,13 +123,18 @@ def _pack(text: str, level: int, lines: List[str], width: int, indent: str) -> N
         elif level + 1 < len(_BREAKS):
             _pack(piece, level + 1, lines, width, indent)
         else:
-            # One word longer than a line: cut it.
+            # One word longer than a line: cut it, after a / or , where one is in reach
+            # (a topic name breaks between its parts, never inside one).
             if started:
                 lines.append(indent)
-            room = width - len(lines[-1])
-            lines[-1] += piece[:room]
-            for k in range(room, len(piece), width - len(indent)):
-                lines.append(indent + piece[k:k + width - len(indent)])
+            while piece:
+                room = width - len(lines[-1])
+                cut = room if len(piece) <= room else (
+                    max(piece.rfind('/', 1, room), piece.rfind(',', 1, room)) + 1 or room)
+                lines[-1] += piece[:cut]
+                piece = piece[cut:]
+                if piece:
+                    lines.append(indent)
 
 
 def fit(text: str, width: int = WIDTH, indent: int = 4) -> List[str]:

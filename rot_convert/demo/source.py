@@ -11,13 +11,18 @@ Each cycle of ``cycle_period`` seconds has two halves:
 
 Every ``bad_input_every`` messages (0: never) one deliberately bad message is sent (NaN
 values, or a matrix of the wrong length) to show how the converter rejects input.
-The topic is the relative ``input``, so it connects to the converter's ``input``.
+The topic is the relative ``input``, so it connects to the converter's ``input``; remapped
+(``-r input:=/imu/data``) it feeds any topic, in any ``input_type`` the converter takes:
+``pose_array`` messages carry ``poses`` orientations, the tumble turned about z by a
+different angle for each pose.
 """
 
 import math
 import sys
 from typing import Any, List, Optional, Sequence
 
+from geometry_msgs.msg import Pose
+from geometry_msgs.msg import PoseArray
 from geometry_msgs.msg import PoseStamped
 from geometry_msgs.msg import PoseWithCovarianceStamped
 from geometry_msgs.msg import Quaternion as QuaternionMsg
@@ -26,23 +31,30 @@ from geometry_msgs.msg import TransformStamped
 from geometry_msgs.msg import Vector3
 from geometry_msgs.msg import Vector3Stamped
 from nav_msgs.msg import Odometry
-from rcl_interfaces.msg import FloatingPointRange
-from rcl_interfaces.msg import IntegerRange
-from rcl_interfaces.msg import ParameterDescriptor
 from rclpy.node import Node
 from rot_convert.cdr.inputs import INPUTS
-from rot_convert.cdr.inputs import SINGLE_INPUT_TYPES
+from rot_convert.cdr.inputs import NODE_INPUT_TYPES
 from rot_convert.core.axis_angle import rotation_vector_from_quaternion
 from rot_convert.core.euler import euler_from_quaternion
 from rot_convert.core.euler import parse_sequence
 from rot_convert.core.euler import quaternion_from_euler
 from rot_convert.core.quaternion import matrix_from_quaternion
 from rot_convert.core.quaternion import Quaternion
+from rot_convert.core.quaternion import quaternion_multiply
+from rot_convert.core.stream import ANGLE_UNITS
 from rot_convert.core.stream import euler_in_unit
+from rot_convert.node.command_line import check_arguments
+from rot_convert.node.command_line import run
+from rot_convert.node.parameters import choice
+from rot_convert.node.parameters import declare_checked
+from rot_convert.node.parameters import help_rows
+from rot_convert.node.parameters import number
 from rot_convert.node.parameters import QOS_NAMES
+from rot_convert.node.parameters import text
+from rot_convert.node.parameters import whole
+from rot_convert.node.params import PARAMETERS as CONVERTER_PARAMETERS
 from rot_convert.node.runtime import print_help
 from rot_convert.node.runtime import qos_profile
-from rot_convert.node.runtime import spin_node
 from rot_convert.node.runtime import wants_help
 from sensor_msgs.msg import Imu
 from std_msgs.msg import Float64MultiArray
@@ -91,8 +103,26 @@ def _matrix(rows: Sequence[Sequence[float]]) -> Float64MultiArray:
 
 
 def make_message(input_type: str, header: Header, q: Quaternion, sequence: str,
-                 angle_unit: str, bad: bool = False) -> Any:
-    """Return ``q`` as a message of ``input_type``; ``bad`` makes it one to be rejected."""
+                 angle_unit: str, bad: bool = False, poses: int = 3) -> Any:
+    """
+    Return ``q`` as a message of ``input_type``; ``bad`` makes it one to be rejected.
+
+    A ``pose_array`` has ``poses`` orientations: ``q`` turned about z by 360/poses degrees
+    more for each pose (``bad``: its last pose is NaN).
+    """
+    if input_type == 'pose_array':
+        msg = PoseArray(header=header)
+        for k in range(poses):
+            half = math.pi * k / poses
+            turned = quaternion_multiply((math.cos(half), 0.0, 0.0, math.sin(half)), q)
+            if bad and k == poses - 1:
+                turned = Quaternion(math.nan, 0.0, 0.0, 1.0)
+            pose = Pose()
+            pose.orientation = QuaternionMsg(x=turned[1], y=turned[2], z=turned[3],
+                                             w=turned[0])
+            pose.position.x = float(k)
+            msg.poses.append(pose)
+        return msg
     if bad:
         q = Quaternion(math.nan, 0.0, 0.0, 1.0)
     orientation = QuaternionMsg(x=q[1], y=q[2], z=q[3], w=q[0])
@@ -128,44 +158,43 @@ def make_message(input_type: str, header: Header, q: Quaternion, sequence: str,
             return Float64MultiArray(data=[1.0, 0.0, 0.0, 0.0, 1.0, 0.0])
         return _matrix(matrix_from_quaternion(q))
     raise ValueError(f'unknown input_type {input_type!r}; expected one of '
-                     f'{SINGLE_INPUT_TYPES}')
+                     f'{NODE_INPUT_TYPES}')
+
+
+#: The parameters of the node: all read-only but ``bad_input_every``. The Euler sequence and
+#: the angle unit take what the converter's take.
+PARAMETERS = {
+    'rate': number(20.0, 'messages per second', 0.1, 1000.0, read_only=True),
+    'input_type': choice(
+        'quaternion', 'message type to publish: any input_type of the converter',
+        NODE_INPUT_TYPES, read_only=True),
+    'euler_sequence': CONVERTER_PARAMETERS['euler_sequence']._replace(
+        default='xyz', descriptor=text(
+            'xyz', 'Euler sequence whose gimbal lock the tumble goes through (and of euler '
+            'output)', read_only=True).descriptor),
+    'angle_unit': choice('rad', 'unit of euler output', ANGLE_UNITS, read_only=True),
+    'cycle_period': number(12.0, 'seconds per tumble cycle', 0.1, 3600.0, read_only=True),
+    'bad_input_every': whole(
+        0, 'send one bad message every this many messages (0: never)', 0, 1000000),
+    'frame_id': text('odom', 'header.frame_id of the published messages', read_only=True),
+    'qos': choice('sensor_data', 'publisher QoS', QOS_NAMES, read_only=True),
+    'poses': whole(3, 'orientations in each message of input_type pose_array', 1, 100000,
+                   read_only=True),
+}
 
 
 class DemoSource(Node):
     """Publish the tumbling body on ``input`` at ``rate`` Hz."""
 
-    def __init__(self, node_name: str = 'demo_source', **kwargs: Any) -> None:
+    def __init__(self, node_name: str = 'demo_source', *,
+                 start_up_warnings: Sequence[str] = (), **kwargs: Any) -> None:
         super().__init__(node_name, **kwargs)
-        self.declare_parameter('rate', 20.0, ParameterDescriptor(
-            description='messages per second', read_only=True,
-            floating_point_range=[FloatingPointRange(from_value=0.1, to_value=1000.0)]))
-        self.declare_parameter('input_type', 'quaternion', ParameterDescriptor(
-            description='message type to publish', read_only=True,
-            additional_constraints='one of ' + ', '.join(SINGLE_INPUT_TYPES)))
-        self.declare_parameter('euler_sequence', 'xyz', ParameterDescriptor(
-            description='Euler sequence whose gimbal lock the tumble goes through (and of '
-                        'euler output)', read_only=True))
-        self.declare_parameter('angle_unit', 'rad', ParameterDescriptor(
-            description='unit of euler output', read_only=True,
-            additional_constraints='rad or deg'))
-        self.declare_parameter('cycle_period', 12.0, ParameterDescriptor(
-            description='seconds per tumble cycle', read_only=True,
-            floating_point_range=[FloatingPointRange(from_value=0.1, to_value=3600.0)]))
-        self.declare_parameter('bad_input_every', 0, ParameterDescriptor(
-            description='send one bad message every this many messages (0: never)',
-            integer_range=[IntegerRange(from_value=0, to_value=1000000, step=1)]))
-        self.declare_parameter('frame_id', 'odom', ParameterDescriptor(
-            description='header.frame_id of the published messages', read_only=True))
-        self.declare_parameter('qos', 'sensor_data', ParameterDescriptor(
-            description='publisher QoS', read_only=True,
-            additional_constraints=', '.join(QOS_NAMES)))
+        declare_checked(self, PARAMETERS, start_up_warnings)
         self._input_type = self.get_parameter('input_type').value
-        if self._input_type not in SINGLE_INPUT_TYPES:
-            raise ValueError(f'input_type: expected one of {SINGLE_INPUT_TYPES}, '
-                             f'got {self._input_type!r}')
         self._sequence = parse_sequence(self.get_parameter('euler_sequence').value).name
         self._angle_unit = self.get_parameter('angle_unit').value
         self._frame_id = self.get_parameter('frame_id').value
+        self._poses = self.get_parameter('poses').value
         rate = self.get_parameter('rate').value
         samples = round(rate * self.get_parameter('cycle_period').value / 8.0) * 8
         self._samples = max(samples, 8)
@@ -187,38 +216,46 @@ class DemoSource(Node):
         header = Header(stamp=self.get_clock().now().to_msg(), frame_id=self._frame_id)
         q = tumbling_quaternion(k, self._samples, self._sequence)
         bad = every > 0 and k % every == every - 1
-        self._publisher.publish(
-            make_message(self._input_type, header, q, self._sequence, self._angle_unit, bad))
+        self._publisher.publish(make_message(
+            self._input_type, header, q, self._sequence, self._angle_unit, bad, self._poses))
+
+
+def usage() -> str:
+    """Return the ``--help`` text, with every parameter of :data:`PARAMETERS`."""
+    return USAGE.format(parameters='\n'.join(help_rows(PARAMETERS)))
 
 
 USAGE = """\
-usage: demo_source [-h] [--ros-args [-p NAME:=VALUE]... [-r input:=TOPIC]]
+usage: demo_source [-h] [--ros-args [-p NAME:=VALUE]... [--params-file FILE] [-r input:=TOPIC]]
 
 Publish a synthetic tumbling body on the topic `input`, as the message type of input_type,
 for the converter to convert: each cycle goes through gimbal lock of euler_sequence and
 through a rotation angle of pi.
 
-parameters (default; all read-only but bad_input_every):
-  rate (20.0)               messages per second
-  input_type (quaternion)   message type: quaternion, imu, pose, pose_with_covariance,
-                            odometry, transform, euler, axis_angle, matrix
-  euler_sequence (xyz)      the sequence whose gimbal lock the tumble goes through
-  angle_unit (rad)          unit of euler output: rad or deg
-  cycle_period (12.0)       seconds per tumble cycle
-  bad_input_every (0)       send one bad message every this many messages (0: never)
-  frame_id (odom)           header.frame_id of the published messages
-  qos (sensor_data)         publisher QoS: sensor_data, reliable, system_default
+Feed any topic with any input type the converter takes: -r input:=TOPIC publishes on TOPIC,
+-p input_type:=TYPE as TYPE (a converter with several inputs subscribes to each input's
+name N: -r input:=N, or the topic N is remapped to).
 
-example:
-  demo_source --ros-args -p input_type:=imu -p rate:=50.0 -r input:=/imu/data"""
+parameters (default):
+{parameters}
+
+examples:
+  demo_source --ros-args -p input_type:=imu -p rate:=50 -r input:=/imu/data
+  demo_source --ros-args -p input_type:=pose_array -p poses:=10 -r input:=objects"""
+
+
+def check_command_line(argv: Sequence[str]) -> List[str]:
+    """Check demo_source's command line with its table; return the warnings for its log."""
+    return check_arguments(PARAMETERS, argv, 'demo_source')
 
 
 def main(args: Optional[List[str]] = None) -> None:
-    """Run the node until SIGINT or SIGTERM; exit with status 0 either way."""
+    """Run the node until SIGINT or SIGTERM; exit 0 either way, 2 for a bad parameter."""
     if wants_help(sys.argv if args is None else args):
-        print_help(USAGE)
+        print_help(usage())
         return
-    spin_node(DemoSource, args)
+    run('demo_source', lambda warnings: DemoSource(start_up_warnings=warnings),
+        check_command_line, args)
 
 
 if __name__ == '__main__':

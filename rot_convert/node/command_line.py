@@ -205,6 +205,18 @@ def check_sources(table: Table, sources: Sequence[ParameterSource], *,
     return warnings
 
 
+def check_arguments(table: Table, argv: Sequence[str], node_name: str) -> List[str]:
+    """
+    Check the command line of the node ``node_name`` with ``table``; return warnings.
+
+    What ``main`` of an executable with one plain table (``monitor``, ``demo_source``)
+    checks before rclpy starts.
+
+    :raises ConfigurationError: for the first bad value.
+    """
+    return check_sources(table, parameter_sources(argv, node_name))
+
+
 def run(program: str, make_node: Callable[[List[str]], Any],
         check: Callable[[Sequence[str]], List[str]], args: Optional[List[str]] = None) -> None:
     """

@@ -20,6 +20,7 @@ Nothing here needs a node but the last two, which take one.
 
 import copy
 import math
+import textwrap
 from typing import Any, Callable, Dict, List, Mapping, NamedTuple, Optional, Sequence
 
 from rcl_interfaces.msg import FloatingPointRange
@@ -197,6 +198,38 @@ def declare(node: Any, table: Table, skip: Sequence[str] = ()) -> None:
     for name, entry in table.items():
         if name not in skip:
             node.declare_parameter(name, entry.default, copy.deepcopy(entry.descriptor))
+
+
+def declare_checked(node: Any, table: Table, warnings: Sequence[str] = ()) -> None:
+    """
+    Check the values ``node`` starts with, declare every parameter of ``table``, log warnings.
+
+    :raises ConfigurationError: for a value the table does not take.
+    """
+    give_checked_overrides(node, table, lambda given: check_values(table, given))
+    declare(node, table)
+    for warning in warnings:
+        node.get_logger().warning(warning)
+
+
+def help_rows(table: Table, width: int = 88) -> List[str]:
+    """
+    Return the parameters of ``table`` for a ``--help`` text, each with what it takes.
+
+    Each is ``  name (default[, read-only])``, then its description and the words of what
+    it takes, wrapped to ``width`` columns under it.
+    """
+    lines = []
+    for name, entry in table.items():
+        default = entry.default
+        shown = ('[' + ', '.join(map(str, default)) + ']' if isinstance(default, list)
+                 else str(default))
+        flag = ', read-only' if entry.descriptor.read_only else ''
+        lines.append(f'  {name} ({shown}{flag})')
+        lines.extend(textwrap.wrap(
+            f'{entry.descriptor.description}; {entry.expected}', width,
+            initial_indent=' ' * 6, subsequent_indent=' ' * 6))
+    return lines
 
 
 def node_overrides(node: Any) -> Optional[Dict[str, Any]]:

@@ -4,8 +4,7 @@ The ``converter --help`` text, built from the parameter table so that it cannot 
 Printed by ``converter --help`` (or ``-h``) before rclpy starts, so it needs no DDS.
 """
 
-import textwrap
-
+from rot_convert.node.parameters import help_rows
 from rot_convert.node.params import PARAMETERS
 
 
@@ -37,15 +36,7 @@ def usage() -> str:
         '',
         'parameters (default):',
     ]
-    for name, (default, descriptor, expected, _) in PARAMETERS.items():
-        shown = ('[' + ', '.join(map(str, default)) + ']' if isinstance(default, list)
-                 else str(default))
-        flag = ', read-only' if descriptor.read_only else ''
-        lines.append(f'  {name} ({shown}{flag})')
-        lines.extend(textwrap.wrap(
-            f'{descriptor.description}; {expected}', 88,
-            initial_indent=' ' * 6, subsequent_indent=' ' * 6))
-    lines += [
+    lines += help_rows(PARAMETERS) + [
         '',
         'Parameter sources apply in command-line order: the later one wins.',
         '',
