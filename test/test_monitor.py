@@ -21,6 +21,8 @@ from builtin_interfaces.msg import Time
 from diagnostic_msgs.msg import DiagnosticArray
 from diagnostic_msgs.msg import DiagnosticStatus
 from diagnostic_msgs.msg import KeyValue
+from geometry_msgs.msg import Pose
+from geometry_msgs.msg import PoseArray
 from geometry_msgs.msg import QuaternionStamped
 from geometry_msgs.msg import Vector3Stamped
 from hypothesis import given
@@ -46,6 +48,7 @@ from rot_convert.demo.monitor_format import LABEL_WIDTH
 from rot_convert.demo.monitor_format import message_kind
 from rot_convert.demo.monitor_format import missing_line
 from rot_convert.demo.monitor_format import status_names
+from rot_convert.demo.monitor_format import topic_group
 from rot_convert.node.converter import ConverterNode
 from rot_convert.node.messages import LEVEL_BYTES
 from std_msgs.msg import Header
@@ -917,8 +920,9 @@ def test_monitor_every_input_of_a_converter(ros_context: Any, ros_executor: Any)
         Parameter('diagnostics_period', value=0.5)])
     ros_executor.add_node(converter)
     out = io.StringIO()
+    # No input: every input of the converter.
     monitor = Monitor(out=out, context=ros_context, parameter_overrides=[
-        Parameter('converter', value='/m'), Parameter('input', value='*')])
+        Parameter('converter', value='/m')])
     ros_executor.add_node(monitor)
     harness = Harness(ros_executor, ros_context, timeout=30.0)
     publishers = {name: harness.publisher(QuaternionStamped, f'/{name}')
@@ -961,3 +965,115 @@ def test_monitor_every_input_of_a_converter(ros_context: Any, ros_executor: Any)
     assert all(re.search(rf'( +-?\d+\.\d\d){{3}}({axis_angle})?  (OK|WARN)$', line)
                for line in live), text
     assert re.search(axis_angle, '\n'.join(live)), text
+    # The converter is there: never said to be missing.
+    assert not any(line.startswith('monitor: no ') for line in text.splitlines()), text
+
+
+def test_monitor_shows_reports_only_of_a_pose_array_input(ros_context: Any,
+                                                          ros_executor: Any) -> None:
+    converter = ConverterNode('m', context=ros_context, parameter_overrides=[
+        Parameter('inputs', value=['odom', 'objects']),
+        Parameter('odom.input_type', value='quaternion'),
+        Parameter('objects.input_type', value='pose_array'),
+        Parameter('diagnostics_period', value=0.5)])
+    ros_executor.add_node(converter)
+    out = io.StringIO()
+    monitor = Monitor(out=out, context=ros_context, parameter_overrides=[
+        Parameter('converter', value='/m')])
+    ros_executor.add_node(monitor)
+    harness = Harness(ros_executor, ros_context, timeout=30.0)
+    objects = harness.publisher(PoseArray, '/objects')
+    harness.wait_matched()
+
+    def publish() -> None:
+        msg = PoseArray(header=Header(frame_id='map'))
+        for k in range(3):
+            pose = Pose()
+            # Pose 1 pitches through 90 degrees: gimbal lock of xyz.
+            half = math.radians(90.0 if k == 1 else 10.0 * k) / 2
+            pose.orientation.y, pose.orientation.w = math.sin(half), math.cos(half)
+            msg.poses.append(pose)
+        objects.publish(msg)
+
+    note = ('monitor: input objects of /m converts pose_array: shown are its singularity '
+            'reports and status, not its arrays /m/objects/{quaternions,euler_array,'
+            'axis_angle_array}')
+
+    def shown() -> bool:
+        text = out.getvalue()
+        return (note in joined(text.splitlines()) and '/m: objects conversion' in text
+                and bool(labelled(text, 'objects', 'WARN ')))
+
+    assert harness.repeat_until(publish, shown, period=0.1), out.getvalue()
+    text = out.getvalue()
+    check_lines(text.splitlines())
+    assert joined(text.splitlines()).count(note) == 1, text
+    # Never claimed to follow Euler angles that do not exist, never a live line of it.
+    assert '/m/objects/{euler' not in text
+    assert not labelled(text, 'objects', r'xyz ')
+    assert not any(line.startswith('monitor: no ') for line in text.splitlines()), text
+
+
+@pytest.mark.parametrize('statuses,says', [
+    (('/m: front_imu conversion', '/m: odom conversion'),
+     'monitor: /m has no input nosuch; its inputs: front_imu, odom (-p input:=NAME follows '
+     'one, no input all); waiting for input nosuch'),
+    (('/m: conversion',),
+     'monitor: /m has no input nosuch: it has a single input, followed without -p input'),
+])
+def test_monitor_names_the_inputs_that_exist(ros_context: Any, ros_executor: Any,
+                                             statuses: tuple, says: str) -> None:
+    clock = [0.0]
+    out = io.StringIO()
+    monitor = Monitor(out=out, context=ros_context, monotonic=lambda: clock[0],
+                      parameter_overrides=[Parameter('converter', value='/m'),
+                                           Parameter('input', value='nosuch')])
+    ros_executor.add_node(monitor)
+    harness = Harness(ros_executor, ros_context)
+    diagnostics = harness.publisher(DiagnosticArray, '/diagnostics')
+    harness.wait_matched()
+    array = DiagnosticArray(status=[conversion_status(name) for name in statuses])
+    assert harness.repeat_until(lambda: diagnostics.publish(array),
+                                lambda: says in joined(out.getvalue().splitlines()),
+                                period=0.2, timeout=10.0), out.getvalue()
+    # Statuses keep coming: said once, and the converter is never said to be missing.
+    for _ in range(5):
+        clock[0] += 1.0
+        diagnostics.publish(array)
+        harness.spin_until(lambda: False, 0.3)
+    lines = out.getvalue().splitlines()
+    check_lines(lines)
+    assert joined(lines).count(says) == 1, lines
+    assert not any(line.startswith('monitor: no ') for line in lines), lines
+    assert not any(re.match(r't=\S+ s  /m: ', line) for line in lines), lines
+
+
+def test_a_single_pose_array_input_is_said_once(ros_context: Any, ros_executor: Any) -> None:
+    out = io.StringIO()
+    monitor = Monitor(out=out, context=ros_context)
+    ros_executor.add_node(monitor)
+    harness = Harness(ros_executor, ros_context)
+    diagnostics = harness.publisher(DiagnosticArray, '/diagnostics')
+    harness.wait_matched()
+    array = DiagnosticArray(status=[conversion_status(**{'input type': 'pose_array'})])
+    note = ('monitor: /rot_convert converts pose_array: shown are its singularity reports and '
+            'status, not its arrays /rot_convert/{quaternions,euler_array,axis_angle_array}')
+    assert harness.repeat_until(lambda: diagnostics.publish(array),
+                                lambda: note in joined(out.getvalue().splitlines()),
+                                period=0.2, timeout=10.0), out.getvalue()
+    diagnostics.publish(array)
+    harness.spin_until(lambda: False, 0.5)
+    assert joined(out.getvalue().splitlines()).count(note) == 1
+
+
+@pytest.mark.parametrize('base', [
+    '/robot_with_a_long_name/namespace_of_the_fleet/converter_node_name/front_left_imu_sensor',
+    '/fleet/' + 'r' * 60 + '/conv/' + 'i' * 40,
+])
+def test_a_long_topic_breaks_between_its_names(base: str) -> None:
+    text = f'monitor: found input x: {topic_group(base)}'
+    lines = fit(text, indent=9)
+    check_lines(lines)
+    assert ''.join(''.join(lines).split()) == ''.join(text.split())
+    # Each line ends after a / or , (or the : before the topic), never inside a name.
+    assert all(line[-1] in '/,:' for line in lines[:-1]), lines
