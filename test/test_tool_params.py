@@ -16,12 +16,16 @@ from typing import Any, List, Optional
 
 import pytest
 from rclpy.parameter import Parameter
+from rclpy.serialization import serialize_message
+from rot_convert.cdr.inputs import NODE_INPUT_TYPES
 from rot_convert.demo import monitor
 from rot_convert.demo import source
+from rot_convert.node.converter import ConverterNode
 from rot_convert.node.parameters import check_value
 from rot_convert.node.parameters import coerce_parameter
 from rot_convert.node.parameters import ConfigurationError
 from rot_convert.node.params import PARAMETERS as CONVERTER
+from std_msgs.msg import Header
 from support.ros import ProcessLauncher
 from test_first_contact import run_executable
 import yaml
@@ -190,3 +194,38 @@ def test_integers_and_every_input_type_start(ros_processes: ProcessLauncher, pro
     process.send_signal(signal.SIGINT)
     assert process.wait(10.0) == 0, process.output()
     assert 'Traceback' not in process.output()
+
+
+@pytest.mark.parametrize('input_type', NODE_INPUT_TYPES)
+def test_demo_source_feeds_every_input_type_of_the_converter(ros_context: Any,
+                                                             input_type: str) -> None:
+    node = ConverterNode(context=ros_context, parameter_overrides=[
+        Parameter('input_type', value=input_type)])
+    try:
+        euler = '/rot_convert/euler_array' if input_type == 'pose_array' else (
+            '/rot_convert/euler')
+        for k, bad in ((5, False), (6, True)):
+            msg = source.make_message(input_type, Header(frame_id='odom'),
+                                      source.tumbling_quaternion(k, 240, 'xyz'), 'xyz', 'rad',
+                                      bad, poses=4)
+            topics = [target.topic_name
+                      for target, _ in node.handle_bytes(serialize_message(msg))]
+            if bad:
+                # Rejected (every pose of an array but the bad one is still converted).
+                assert '/rot_convert/singularity' in topics, topics
+            else:
+                assert euler in topics and '/rot_convert/singularity' not in topics, topics
+    finally:
+        node.destroy_node()
+
+
+def test_an_empty_list_set_at_run_time_gets_our_reason(ros_context: Any) -> None:
+    node = ConverterNode(context=ros_context)
+    try:
+        (result,) = node.set_parameters([Parameter('outputs', Parameter.Type.BOOL_ARRAY, [])])
+        assert not result.successful
+        assert result.reason.startswith('outputs: got []; expected a list of quaternion'), (
+            result.reason)
+        assert node.get_parameter('outputs').value == ['quaternion', 'euler', 'axis_angle']
+    finally:
+        node.destroy_node()
