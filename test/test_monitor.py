@@ -15,7 +15,7 @@ import string
 import subprocess
 import sys
 import time
-from typing import Any, List
+from typing import Any, List, Tuple
 
 from builtin_interfaces.msg import Time
 from diagnostic_msgs.msg import DiagnosticArray
@@ -489,13 +489,21 @@ def test_monitor_in_process(ros_context: Any, ros_executor: Any) -> None:
     assert not any(line.startswith('monitor: no ') for line in text)
 
 
-def test_monitor_changed_settings_only(ros_context: Any, ros_executor: Any) -> None:
+def monitor_of_diagnostics(ros_context: Any, ros_executor: Any, *overrides: Parameter,
+                           **kwargs: Any) -> Tuple[io.StringIO, Harness, Any]:
+    """Start a Monitor with these parameters; return its output, a harness, /diagnostics."""
     out = io.StringIO()
-    monitor = Monitor(out=out, context=ros_context)
+    monitor = Monitor(out=out, context=ros_context, parameter_overrides=list(overrides),
+                      **kwargs)
     ros_executor.add_node(monitor)
     harness = Harness(ros_executor, ros_context)
     diagnostics = harness.publisher(DiagnosticArray, '/diagnostics')
     harness.wait_matched()
+    return out, harness, diagnostics
+
+
+def test_monitor_changed_settings_only(ros_context: Any, ros_executor: Any) -> None:
+    out, harness, diagnostics = monitor_of_diagnostics(ros_context, ros_executor)
     sent = [conversion_status(), conversion_status(**{'input publishers': '2'}),
             conversion_status(**{'input publishers': '2', 'received': '40'})]
     for array in sent:
@@ -518,12 +526,7 @@ def test_monitor_changed_settings_only(ros_context: Any, ros_executor: Any) -> N
 
 def test_monitor_says_when_its_converter_is_missing(
         ros_context: Any, ros_executor: Any) -> None:
-    out = io.StringIO()
-    monitor = Monitor(out=out, context=ros_context)
-    ros_executor.add_node(monitor)
-    harness = Harness(ros_executor, ros_context)
-    diagnostics = harness.publisher(DiagnosticArray, '/diagnostics')
-    harness.wait_matched()
+    out, harness, diagnostics = monitor_of_diagnostics(ros_context, ros_executor)
     started = time.monotonic()
 
     def said(prefix: str) -> List[str]:
@@ -911,20 +914,29 @@ def test_monitor_every_input_found_labelled_and_throttled_apart(
     assert not re.search(r'^t=\S+ s  (euler|WARN|ERROR)', text, re.MULTILINE)
 
 
-def test_monitor_every_input_of_a_converter(ros_context: Any, ros_executor: Any) -> None:
+def watch_converter(ros_context: Any, ros_executor: Any, input_types: dict,
+                    *overrides: Parameter) -> Tuple[io.StringIO, Harness]:
+    """
+    Start a converter /m with these inputs and a monitor of it without input (every input).
+
+    Return what monitor prints and a harness on the same executor.
+    """
     converter = ConverterNode('m', context=ros_context, parameter_overrides=[
-        Parameter('inputs', value=['odom', 'front_left_imu']),
-        Parameter('odom.input_type', value='quaternion'),
-        Parameter('front_left_imu.input_type', value='quaternion'),
-        Parameter('front_left_imu.euler_sequence', value='ZYX'),
-        Parameter('diagnostics_period', value=0.5)])
+        Parameter('inputs', value=list(input_types)),
+        *(Parameter(f'{name}.input_type', value=kind) for name, kind in input_types.items()),
+        *overrides, Parameter('diagnostics_period', value=0.5)])
     ros_executor.add_node(converter)
     out = io.StringIO()
-    # No input: every input of the converter.
     monitor = Monitor(out=out, context=ros_context, parameter_overrides=[
         Parameter('converter', value='/m')])
     ros_executor.add_node(monitor)
-    harness = Harness(ros_executor, ros_context, timeout=30.0)
+    return out, Harness(ros_executor, ros_context, timeout=30.0)
+
+
+def test_monitor_every_input_of_a_converter(ros_context: Any, ros_executor: Any) -> None:
+    out, harness = watch_converter(
+        ros_context, ros_executor, {'odom': 'quaternion', 'front_left_imu': 'quaternion'},
+        Parameter('front_left_imu.euler_sequence', value='ZYX'))
     publishers = {name: harness.publisher(QuaternionStamped, f'/{name}')
                   for name in ('odom', 'front_left_imu')}
     harness.wait_matched()
@@ -971,17 +983,8 @@ def test_monitor_every_input_of_a_converter(ros_context: Any, ros_executor: Any)
 
 def test_monitor_shows_reports_only_of_a_pose_array_input(ros_context: Any,
                                                           ros_executor: Any) -> None:
-    converter = ConverterNode('m', context=ros_context, parameter_overrides=[
-        Parameter('inputs', value=['odom', 'objects']),
-        Parameter('odom.input_type', value='quaternion'),
-        Parameter('objects.input_type', value='pose_array'),
-        Parameter('diagnostics_period', value=0.5)])
-    ros_executor.add_node(converter)
-    out = io.StringIO()
-    monitor = Monitor(out=out, context=ros_context, parameter_overrides=[
-        Parameter('converter', value='/m')])
-    ros_executor.add_node(monitor)
-    harness = Harness(ros_executor, ros_context, timeout=30.0)
+    out, harness = watch_converter(ros_context, ros_executor,
+                                   {'odom': 'quaternion', 'objects': 'pose_array'})
     objects = harness.publisher(PoseArray, '/objects')
     harness.wait_matched()
 
@@ -1024,14 +1027,9 @@ def test_monitor_shows_reports_only_of_a_pose_array_input(ros_context: Any,
 def test_monitor_names_the_inputs_that_exist(ros_context: Any, ros_executor: Any,
                                              statuses: tuple, says: str) -> None:
     clock = [0.0]
-    out = io.StringIO()
-    monitor = Monitor(out=out, context=ros_context, monotonic=lambda: clock[0],
-                      parameter_overrides=[Parameter('converter', value='/m'),
-                                           Parameter('input', value='nosuch')])
-    ros_executor.add_node(monitor)
-    harness = Harness(ros_executor, ros_context)
-    diagnostics = harness.publisher(DiagnosticArray, '/diagnostics')
-    harness.wait_matched()
+    out, harness, diagnostics = monitor_of_diagnostics(
+        ros_context, ros_executor, Parameter('converter', value='/m'),
+        Parameter('input', value='nosuch'), monotonic=lambda: clock[0])
     array = DiagnosticArray(status=[conversion_status(name) for name in statuses])
     assert harness.repeat_until(lambda: diagnostics.publish(array),
                                 lambda: says in joined(out.getvalue().splitlines()),
@@ -1049,12 +1047,7 @@ def test_monitor_names_the_inputs_that_exist(ros_context: Any, ros_executor: Any
 
 
 def test_a_single_pose_array_input_is_said_once(ros_context: Any, ros_executor: Any) -> None:
-    out = io.StringIO()
-    monitor = Monitor(out=out, context=ros_context)
-    ros_executor.add_node(monitor)
-    harness = Harness(ros_executor, ros_context)
-    diagnostics = harness.publisher(DiagnosticArray, '/diagnostics')
-    harness.wait_matched()
+    out, harness, diagnostics = monitor_of_diagnostics(ros_context, ros_executor)
     array = DiagnosticArray(status=[conversion_status(**{'input type': 'pose_array'})])
     note = ('monitor: /rot_convert converts pose_array: shown are its singularity reports and '
             'status, not its arrays /rot_convert/{quaternions,euler_array,axis_angle_array}')

@@ -31,12 +31,8 @@ from rcl_interfaces.msg import ParameterType
 #: QoS names accepted by every ``*_qos`` parameter (the profiles of ``runtime.qos_profile``).
 QOS_NAMES = ('sensor_data', 'reliable', 'system_default')
 
-_STRING = ParameterType.PARAMETER_STRING
-_DOUBLE = ParameterType.PARAMETER_DOUBLE
-_INTEGER = ParameterType.PARAMETER_INTEGER
-_BOOL = ParameterType.PARAMETER_BOOL
-_STRING_ARRAY = ParameterType.PARAMETER_STRING_ARRAY
-_DOUBLE_ARRAY = ParameterType.PARAMETER_DOUBLE_ARRAY
+#: The descriptor types of the arrays an empty list may be given for.
+_ARRAYS = (ParameterType.PARAMETER_STRING_ARRAY, ParameterType.PARAMETER_DOUBLE_ARRAY)
 
 
 class ConfigurationError(ValueError):
@@ -79,7 +75,7 @@ def number(default: float, description: str, low: float, high: float, *,
         return value if value is not None and math.isfinite(value) and (
             low <= value <= high) else None
     return Row(default, _descriptor(
-        description, _DOUBLE, read_only, '',
+        description, ParameterType.PARAMETER_DOUBLE, read_only, '',
         floating_point_range=[FloatingPointRange(from_value=low, to_value=high, step=0.0)]),
         expected or f'a number from {low:g} to {high:g}', check)
 
@@ -91,15 +87,15 @@ def whole(default: int, description: str, low: int, high: int, *,
         ok = isinstance(value, int) and not isinstance(value, bool) and low <= value <= high
         return value if ok else None
     return Row(default, _descriptor(
-        description, _INTEGER, read_only, '',
+        description, ParameterType.PARAMETER_INTEGER, read_only, '',
         integer_range=[IntegerRange(from_value=low, to_value=high, step=1)]),
         f'a whole number from {low} to {high}', check)
 
 
 def flag(default: bool, description: str, *, read_only: bool = False) -> Row:
     """Return a boolean parameter."""
-    return Row(default, _descriptor(description, _BOOL, read_only, ''), 'true or false',
-               lambda value: value if isinstance(value, bool) else None)
+    return Row(default, _descriptor(description, ParameterType.PARAMETER_BOOL, read_only, ''),
+               'true or false', lambda value: value if isinstance(value, bool) else None)
 
 
 def text(default: str, description: str, *, read_only: bool = False, constraints: str = '',
@@ -118,8 +114,8 @@ def text(default: str, description: str, *, read_only: bool = False, constraints
             return check(value)
         except ValueError:
             return None
-    return Row(default, _descriptor(description, _STRING, read_only, constraints), expected,
-               checked)
+    return Row(default, _descriptor(description, ParameterType.PARAMETER_STRING, read_only,
+                                    constraints), expected, checked)
 
 
 def choice(default: str, description: str, choices: Sequence[str], *,
@@ -144,8 +140,8 @@ def text_list(default: List[str], description: str, expected: str, *,
         if not isinstance(value, (list, tuple)) or not all(isinstance(v, str) for v in value):
             return None
         return list(value) if check(list(value)) else None
-    return Row(default, _descriptor(description, _STRING_ARRAY, read_only, constraints),
-               expected, checked)
+    return Row(default, _descriptor(description, ParameterType.PARAMETER_STRING_ARRAY,
+                                    read_only, constraints), expected, checked)
 
 
 def number_list(default: List[float], description: str, length: int, expected: str, *,
@@ -157,8 +153,8 @@ def number_list(default: List[float], description: str, length: int, expected: s
         numbers = [_as_number(v) for v in value]
         ok = all(v is not None and math.isfinite(v) for v in numbers)
         return numbers if ok else None
-    return Row(default, _descriptor(description, _DOUBLE_ARRAY, read_only, constraints),
-               expected, check)
+    return Row(default, _descriptor(description, ParameterType.PARAMETER_DOUBLE_ARRAY,
+                                    read_only, constraints), expected, check)
 
 
 def show(value: Any) -> str:
@@ -290,9 +286,9 @@ def coerce_parameter(table: Table, parameter: Any, row: Optional[str] = None) ->
     if entry is None:
         return parameter
     kind = entry.descriptor.type
-    if kind == _DOUBLE and parameter.type_ == Parameter.Type.INTEGER:
+    if kind == ParameterType.PARAMETER_DOUBLE and parameter.type_ == Parameter.Type.INTEGER:
         return Parameter(parameter.name, value=float(parameter.value))
-    if (kind in (_STRING_ARRAY, _DOUBLE_ARRAY) and parameter.type_ != Parameter.Type(kind)
+    if (kind in _ARRAYS and parameter.type_ != Parameter.Type(kind)
             and isinstance(parameter.value, (list, tuple)) and len(parameter.value) == 0):
         return Parameter(parameter.name, type_=Parameter.Type(kind), value=[])
     return parameter
