@@ -977,6 +977,9 @@ def test_monitor_every_input_of_a_converter(ros_context: Any, ros_executor: Any)
     assert all(re.search(rf'( +-?\d+\.\d\d){{3}}({axis_angle})?  (OK|WARN)$', line)
                for line in live), text
     assert re.search(axis_angle, '\n'.join(live)), text
+    # The node's DDS security once, each input's settings each.
+    assert sum('converter: DDS security' in line for line in text.splitlines()) == 1, text
+    assert sum('converter: outputs' in line for line in text.splitlines()) == 2, text
     # The converter is there: never said to be missing.
     assert not any(line.startswith('monitor: no ') for line in text.splitlines()), text
 

@@ -100,6 +100,9 @@ WATCH_PERIOD = 0.5
 #: A node's fully qualified name, its leading ``/`` optional: tokens of a ROS name.
 NODE_NAME = re.compile(r'/?[A-Za-z_][A-Za-z0-9_]*(/[A-Za-z_][A-Za-z0-9_]*)*/?')
 
+#: How the settings line of the converter's DDS security starts: one line for all inputs.
+SECURITY_LINE = 'converter: DDS security '
+
 #: What ``input`` takes besides an input name: every input ('' or ``*``).
 EVERY_INPUT = ('', '*')
 
@@ -174,7 +177,7 @@ class Monitor(Node):
         origin = self.get_parameter('time_origin').value
         self._origin = origin if origin != 0.0 else self._now()
         self._throttle = KindThrottle(self._min_interval)
-        self._settings: Dict[Tuple[str, int], str] = {}
+        self._settings: Dict[Tuple[str, str], str] = {}
         self._input = self.get_parameter('input').value.strip('/')
         self._every = self._input in EVERY_INPUT
         self._rate = number(rate, 'g')
@@ -325,9 +328,11 @@ class Monitor(Node):
         key = '' if input_of_status(self._converter, status.name) == '' else status.name
         body = [lines[0].split('  ', 1)[-1]] + lines[1:]
         changed = []
-        for index, line in enumerate(settings_lines(values)):
-            if self._settings.get((key, index)) != line:
-                self._settings[(key, index)] = line
+        for line in settings_lines(values):
+            # Each input's own, but DDS security, which is the node's: shown once.
+            kind = ('', line) if line.startswith(SECURITY_LINE) else (key, line.split()[1])
+            if self._settings.get(kind) != line:
+                self._settings[kind] = line
                 changed.extend(indented(line, seconds))
         if body == self._last_statuses.get(key) and not changed:
             return
