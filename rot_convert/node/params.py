@@ -149,7 +149,7 @@ PARAMETERS: Dict[str, Row] = {
         'BENCHMARKS.md', EXECUTORS, read_only=True),
     'max_batch_size': whole(
         100000, 'largest PoseArray (poses) converted; a larger one is rejected as too_large '
-        'unconverted (pose_array input; its memory per pose is in BENCHMARKS.md)', 1,
+        'unconverted (pose_array input; memory grows with the poses: docs/node.md)', 1,
         10000000, read_only=True),
 }
 
