@@ -233,8 +233,8 @@ for the converter to convert: each cycle goes through gimbal lock of euler_seque
 through a rotation angle of pi.
 
 Feed any topic with any input type the converter takes: -r input:=TOPIC publishes on TOPIC,
--p input_type:=TYPE as TYPE (a converter with several inputs subscribes to each input's
-name N: -r input:=N, or the topic N is remapped to).
+-p input_type:=TYPE as TYPE. A converter with inputs [N, ...] subscribes to the topic N of
+each input: -r input:=N feeds input N (with its N.input_type).
 
 parameters (default):
 {parameters}
