@@ -38,7 +38,7 @@ BAD = [
     ('monitor', 'time_origin', '-5', 'a number from 0 to 1e+12'),
     ('monitor', 'time_origin', '.nan', 'a number from 0 to 1e+12'),
     ('monitor', 'time_origin', 'now', 'a number from 0 to 1e+12'),
-    ('monitor', 'input', '1abc', 'an input name of letters, digits and _'),
+    ('monitor', 'input', '1abc', 'an input name of letters, digits and _ starting with'),
     ('monitor', 'input', 'bad name', 'an input name of letters, digits and _'),
     ('monitor', 'input', '[a, b]', 'an input name'),
     ('monitor', 'converter', '/a//b', 'a node name such as /rot_convert'),

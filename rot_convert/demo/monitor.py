@@ -119,16 +119,15 @@ def _input(value: str) -> Optional[str]:
 #: The parameters of the node, all read-only.
 PARAMETERS = {
     'converter': text(
-        '/rot_convert', 'node name of the converter to watch, with its namespace',
+        '/rot_convert', 'the converter to watch, by its node name with its namespace',
         read_only=True, check=_node_name,
         expected='a node name such as /rot_convert or /robot1/imu_conv (names of letters, '
         'digits and _, not starting with a digit, between single /)'),
     'input': text(
-        '', 'input of the converter to follow: an empty string for every input (of a '
-        'converter with several, each line labelled N:), or the name N of one',
+        '', "the converter's input to follow: N, input N only; unset (''), every input, "
+        'each line labelled N: when it has several',
         read_only=True, check=_input,
-        expected='an empty string for every input, or an input name of letters, digits and _ '
-        'starting with a letter'),
+        expected="an input name of letters, digits and _ starting with a letter, or ''"),
     'lines_per_second': number_row(
         5.0, 'at most this many live lines a second of each input, and as many singularity '
         'lines of each input and kind', 0.1, 1000.0, read_only=True),
@@ -413,7 +412,7 @@ a converter with several, found on its status or in the graph, also later, each 
 labelled N: (a long name shortened, e.g. front~_imu). -p input:=N follows input N only. A
 pose_array input shows its singularity reports and status only.
 
-parameters (default; read-only):
+parameters (default):
 {parameters}
 
 examples:

@@ -219,7 +219,7 @@ def help_rows(table: Table, width: int = 88) -> List[str]:
     for name, entry in table.items():
         default = entry.default
         shown = ('[' + ', '.join(map(str, default)) + ']' if isinstance(default, list)
-                 else str(default))
+                 else str(default) if default != '' else "''")
         flag = ', read-only' if entry.descriptor.read_only else ''
         lines.append(f'  {name} ({shown}{flag})')
         lines.extend(textwrap.wrap(
