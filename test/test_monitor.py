@@ -15,12 +15,14 @@ import string
 import subprocess
 import sys
 import time
-from typing import Any, List
+from typing import Any, List, Tuple
 
 from builtin_interfaces.msg import Time
 from diagnostic_msgs.msg import DiagnosticArray
 from diagnostic_msgs.msg import DiagnosticStatus
 from diagnostic_msgs.msg import KeyValue
+from geometry_msgs.msg import Pose
+from geometry_msgs.msg import PoseArray
 from geometry_msgs.msg import QuaternionStamped
 from geometry_msgs.msg import Vector3Stamped
 from hypothesis import given
@@ -34,18 +36,19 @@ from rot_convert.cli.display import no_negative_zero
 from rot_convert.cli.display import number
 from rot_convert.cli.display import relative_time
 from rot_convert.demo import run as run_demo
-from rot_convert.demo.monitor import format_diagnostics
-from rot_convert.demo.monitor import format_live_line
-from rot_convert.demo.monitor import format_singularity
-from rot_convert.demo.monitor import input_label
-from rot_convert.demo.monitor import KindThrottle
-from rot_convert.demo.monitor import LABEL_WIDTH
-from rot_convert.demo.monitor import message_kind
 from rot_convert.demo.monitor import MISSING_AFTER
-from rot_convert.demo.monitor import missing_line
 from rot_convert.demo.monitor import Monitor
-from rot_convert.demo.monitor import status_names
 from rot_convert.demo.monitor import usage
+from rot_convert.demo.monitor_format import format_diagnostics
+from rot_convert.demo.monitor_format import format_live_line
+from rot_convert.demo.monitor_format import format_singularity
+from rot_convert.demo.monitor_format import input_label
+from rot_convert.demo.monitor_format import KindThrottle
+from rot_convert.demo.monitor_format import LABEL_WIDTH
+from rot_convert.demo.monitor_format import message_kind
+from rot_convert.demo.monitor_format import missing_line
+from rot_convert.demo.monitor_format import status_names
+from rot_convert.demo.monitor_format import topic_group
 from rot_convert.node.converter import ConverterNode
 from rot_convert.node.messages import LEVEL_BYTES
 from std_msgs.msg import Header
@@ -469,6 +472,8 @@ def test_monitor_in_process(ros_context: Any, ros_executor: Any) -> None:
     times = [float(m.group(1)) for m in (re.match(r't=([-+]\d+\.\d{3}) s  ', line)
                                          for line in text) if m]
     assert times and all(0.0 <= t < 60.0 for t in times), text
+    # In time order: the time is when a line is shown, the live line's too.
+    assert times == sorted(times), text
     events = [line for line in text if re.match(r't=\S+ s  (WARN|ERROR) ', line)]
     assert sum('gimbal lock of xyz: third angle' in line for line in events) == 1
     assert sum('input rejected (non_finite)' in line for line in events) == 1
@@ -484,13 +489,21 @@ def test_monitor_in_process(ros_context: Any, ros_executor: Any) -> None:
     assert not any(line.startswith('monitor: no ') for line in text)
 
 
-def test_monitor_changed_settings_only(ros_context: Any, ros_executor: Any) -> None:
+def monitor_of_diagnostics(ros_context: Any, ros_executor: Any, *overrides: Parameter,
+                           **kwargs: Any) -> Tuple[io.StringIO, Harness, Any]:
+    """Start a Monitor with these parameters; return its output, a harness, /diagnostics."""
     out = io.StringIO()
-    monitor = Monitor(out=out, context=ros_context)
+    monitor = Monitor(out=out, context=ros_context, parameter_overrides=list(overrides),
+                      **kwargs)
     ros_executor.add_node(monitor)
     harness = Harness(ros_executor, ros_context)
     diagnostics = harness.publisher(DiagnosticArray, '/diagnostics')
     harness.wait_matched()
+    return out, harness, diagnostics
+
+
+def test_monitor_changed_settings_only(ros_context: Any, ros_executor: Any) -> None:
+    out, harness, diagnostics = monitor_of_diagnostics(ros_context, ros_executor)
     sent = [conversion_status(), conversion_status(**{'input publishers': '2'}),
             conversion_status(**{'input publishers': '2', 'received': '40'})]
     for array in sent:
@@ -513,12 +526,7 @@ def test_monitor_changed_settings_only(ros_context: Any, ros_executor: Any) -> N
 
 def test_monitor_says_when_its_converter_is_missing(
         ros_context: Any, ros_executor: Any) -> None:
-    out = io.StringIO()
-    monitor = Monitor(out=out, context=ros_context)
-    ros_executor.add_node(monitor)
-    harness = Harness(ros_executor, ros_context)
-    diagnostics = harness.publisher(DiagnosticArray, '/diagnostics')
-    harness.wait_matched()
+    out, harness, diagnostics = monitor_of_diagnostics(ros_context, ros_executor)
     started = time.monotonic()
 
     def said(prefix: str) -> List[str]:
@@ -552,9 +560,13 @@ def test_help_lists_every_parameter(ros_context: Any) -> None:
     listed = set(re.findall(r'^  (\w+) \(', text, re.MULTILINE))
     assert listed == names == {'converter', 'input', 'lines_per_second', 'time_origin'}
     check_lines(text.splitlines())
-    # What '*' does, and an example of it.
-    assert "with input:='*' those of every input found" in text
-    assert "monitor --ros-args -p input:='*'" in text
+    # How to watch any converter, every input of it or one; '*' is not needed for that.
+    words = ' '.join(text.split())
+    assert 'Watch any converter by its node name: -p converter:=/NAMESPACE/NAME.' in words
+    assert 'Without input, monitor follows every input of it' in words
+    assert '-p input:=N follows input N only' in words
+    assert 'monitor --ros-args -p converter:=/robot1/imu_conv -p input:=front_imu' in text
+    assert "'*'" not in text
 
 
 # --- make run: run_demo with the installed executables ---------------------------------------
@@ -780,12 +792,14 @@ def test_readme_monitor_line_beside_a_renamed_converter(
     assert not any(line.startswith('t=') for line in text), text
 
 
-@pytest.mark.parametrize('follow', ['odom', '*'])
+@pytest.mark.parametrize('follow', ['odom', '*', None])
 def test_monitor_follows_one_input_or_every_input(ros_context: Any, ros_executor: Any,
                                                   follow: str) -> None:
     out = io.StringIO()
+    # No input (None) is every input, as '*' is.
+    given = [] if follow is None else [Parameter('input', value=follow)]
     monitor = Monitor(out=out, context=ros_context, parameter_overrides=[
-        Parameter('converter', value='/m'), Parameter('input', value=follow)])
+        Parameter('converter', value='/m'), *given])
     ros_executor.add_node(monitor)
     harness = Harness(ros_executor, ros_context)
     diagnostics = harness.publisher(DiagnosticArray, '/diagnostics')
@@ -795,7 +809,7 @@ def test_monitor_follows_one_input_or_every_input(ros_context: Any, ros_executor
         conversion_status('/m: front_imu conversion'), conversion_status('/m: odom conversion'),
         conversion_status('/other: odom conversion')]))
     assert harness.spin_until(lambda: '/m: odom conversion' in out.getvalue(), 5.0)
-    if follow == '*':
+    if follow != 'odom':
         assert harness.spin_until(lambda: '/m: front_imu conversion' in out.getvalue(), 5.0)
         # Each input is followed from its status; of another converter, none.
         found = [line for line in out.getvalue().splitlines()
@@ -821,8 +835,7 @@ def test_monitor_every_input_found_labelled_and_throttled_apart(
         ros_context: Any, ros_executor: Any) -> None:
     out = io.StringIO()
     monitor = Monitor(out=out, context=ros_context, parameter_overrides=[
-        Parameter('converter', value='/m'), Parameter('input', value='*'),
-        Parameter('lines_per_second', value=2.0)])
+        Parameter('converter', value='/m'), Parameter('lines_per_second', value=2.0)])
     ros_executor.add_node(monitor)
     harness = Harness(ros_executor, ros_context)
     diagnostics = harness.publisher(DiagnosticArray, '/diagnostics')
@@ -832,12 +845,13 @@ def test_monitor_every_input_found_labelled_and_throttled_apart(
         (DiagnosticArray, 'singularity'))]
     harness.wait_matched()
     text = out.getvalue().splitlines()
-    assert text[:3] == [
-        'monitor: /m/*/{euler,axis_angle,singularity} and /diagnostics; Ctrl-C to stop',
-        'monitor: t = time received, s since start; angles in degrees; '
-        '* = every input N, as found',
-        'monitor: lines of input N start N:; at most 2 lines a second per input and kind'], text
-    assert 'monitor: found input odom: /m/odom/{euler,axis_angle,singularity}' in text
+    assert text[:4] == [
+        'monitor: /m/{euler,axis_angle,singularity} and /diagnostics; Ctrl-C to stop',
+        'monitor: t = time shown, s since start; angles in degrees; '
+        'at most 2 lines a second per kind',
+        'monitor: /m has inputs: lines of input N start N:; at most 2 lines a second per '
+        'input and kind',
+        'monitor: found input odom: /m/odom/{euler,axis_angle,singularity}'], text
     # front_left_imu is found from its status, before it publishes anything; it appears
     # after monitor started, as a converter's input whose first message comes later.
     diagnostics.publish(DiagnosticArray(status=[conversion_status(
@@ -893,23 +907,36 @@ def test_monitor_every_input_found_labelled_and_throttled_apart(
         r'\(\+(\d+) earlier of this kind not shown\)', joined(odom_reports)))
     # Best effort: the flood may lose some on a busy machine, never count one twice.
     assert 1 < len(odom_reports) and len(odom_reports) + hidden <= 200, odom_reports
+    times = [float(m.group(1))
+             for m in re.finditer(r'^t=([-+]\d+\.\d{3}) s  ', text, re.MULTILINE)]
+    assert times == sorted(times), text
     # Nothing unlabelled: no line of a converter without inputs.
     assert not re.search(r'^t=\S+ s  (euler|WARN|ERROR)', text, re.MULTILINE)
 
 
-def test_monitor_every_input_of_a_converter(ros_context: Any, ros_executor: Any) -> None:
+def watch_converter(ros_context: Any, ros_executor: Any, input_types: dict,
+                    *overrides: Parameter) -> Tuple[io.StringIO, Harness]:
+    """
+    Start a converter /m with these inputs and a monitor of it without input (every input).
+
+    Return what monitor prints and a harness on the same executor.
+    """
     converter = ConverterNode('m', context=ros_context, parameter_overrides=[
-        Parameter('inputs', value=['odom', 'front_left_imu']),
-        Parameter('odom.input_type', value='quaternion'),
-        Parameter('front_left_imu.input_type', value='quaternion'),
-        Parameter('front_left_imu.euler_sequence', value='ZYX'),
-        Parameter('diagnostics_period', value=0.5)])
+        Parameter('inputs', value=list(input_types)),
+        *(Parameter(f'{name}.input_type', value=kind) for name, kind in input_types.items()),
+        *overrides, Parameter('diagnostics_period', value=0.5)])
     ros_executor.add_node(converter)
     out = io.StringIO()
     monitor = Monitor(out=out, context=ros_context, parameter_overrides=[
-        Parameter('converter', value='/m'), Parameter('input', value='*')])
+        Parameter('converter', value='/m')])
     ros_executor.add_node(monitor)
-    harness = Harness(ros_executor, ros_context, timeout=30.0)
+    return out, Harness(ros_executor, ros_context, timeout=30.0)
+
+
+def test_monitor_every_input_of_a_converter(ros_context: Any, ros_executor: Any) -> None:
+    out, harness = watch_converter(
+        ros_context, ros_executor, {'odom': 'quaternion', 'front_left_imu': 'quaternion'},
+        Parameter('front_left_imu.euler_sequence', value='ZYX'))
     publishers = {name: harness.publisher(QuaternionStamped, f'/{name}')
                   for name in ('odom', 'front_left_imu')}
     harness.wait_matched()
@@ -950,3 +977,99 @@ def test_monitor_every_input_of_a_converter(ros_context: Any, ros_executor: Any)
     assert all(re.search(rf'( +-?\d+\.\d\d){{3}}({axis_angle})?  (OK|WARN)$', line)
                for line in live), text
     assert re.search(axis_angle, '\n'.join(live)), text
+    # The node's DDS security once, each input's settings each.
+    assert sum('converter: DDS security' in line for line in text.splitlines()) == 1, text
+    assert sum('converter: outputs' in line for line in text.splitlines()) == 2, text
+    # The converter is there: never said to be missing.
+    assert not any(line.startswith('monitor: no ') for line in text.splitlines()), text
+
+
+def test_monitor_shows_reports_only_of_a_pose_array_input(ros_context: Any,
+                                                          ros_executor: Any) -> None:
+    out, harness = watch_converter(ros_context, ros_executor,
+                                   {'odom': 'quaternion', 'objects': 'pose_array'})
+    objects = harness.publisher(PoseArray, '/objects')
+    harness.wait_matched()
+
+    def publish() -> None:
+        msg = PoseArray(header=Header(frame_id='map'))
+        for k in range(3):
+            pose = Pose()
+            # Pose 1 pitches through 90 degrees: gimbal lock of xyz.
+            half = math.radians(90.0 if k == 1 else 10.0 * k) / 2
+            pose.orientation.y, pose.orientation.w = math.sin(half), math.cos(half)
+            msg.poses.append(pose)
+        objects.publish(msg)
+
+    note = ('monitor: input objects of /m converts pose_array: shown are its singularity '
+            'reports and status, not its arrays /m/objects/{quaternions,euler_array,'
+            'axis_angle_array}')
+
+    def shown() -> bool:
+        text = out.getvalue()
+        return (note in joined(text.splitlines()) and '/m: objects conversion' in text
+                and bool(labelled(text, 'objects', 'WARN ')))
+
+    assert harness.repeat_until(publish, shown, period=0.1), out.getvalue()
+    text = out.getvalue()
+    check_lines(text.splitlines())
+    assert joined(text.splitlines()).count(note) == 1, text
+    # Never claimed to follow Euler angles that do not exist, never a live line of it.
+    assert '/m/objects/{euler' not in text
+    assert not labelled(text, 'objects', r'xyz ')
+    assert not any(line.startswith('monitor: no ') for line in text.splitlines()), text
+
+
+@pytest.mark.parametrize('statuses,says', [
+    (('/m: front_imu conversion', '/m: odom conversion'),
+     'monitor: /m has no input nosuch; its inputs: front_imu, odom (-p input:=NAME follows '
+     'one, no input all); waiting for input nosuch'),
+    (('/m: conversion',),
+     'monitor: /m has no input nosuch: it has a single input, followed without -p input'),
+])
+def test_monitor_names_the_inputs_that_exist(ros_context: Any, ros_executor: Any,
+                                             statuses: tuple, says: str) -> None:
+    clock = [0.0]
+    out, harness, diagnostics = monitor_of_diagnostics(
+        ros_context, ros_executor, Parameter('converter', value='/m'),
+        Parameter('input', value='nosuch'), monotonic=lambda: clock[0])
+    array = DiagnosticArray(status=[conversion_status(name) for name in statuses])
+    assert harness.repeat_until(lambda: diagnostics.publish(array),
+                                lambda: says in joined(out.getvalue().splitlines()),
+                                period=0.2, timeout=10.0), out.getvalue()
+    # Statuses keep coming: said once, and the converter is never said to be missing.
+    for _ in range(5):
+        clock[0] += 1.0
+        diagnostics.publish(array)
+        harness.spin_until(lambda: False, 0.3)
+    lines = out.getvalue().splitlines()
+    check_lines(lines)
+    assert joined(lines).count(says) == 1, lines
+    assert not any(line.startswith('monitor: no ') for line in lines), lines
+    assert not any(re.match(r't=\S+ s  /m: ', line) for line in lines), lines
+
+
+def test_a_single_pose_array_input_is_said_once(ros_context: Any, ros_executor: Any) -> None:
+    out, harness, diagnostics = monitor_of_diagnostics(ros_context, ros_executor)
+    array = DiagnosticArray(status=[conversion_status(**{'input type': 'pose_array'})])
+    note = ('monitor: /rot_convert converts pose_array: shown are its singularity reports and '
+            'status, not its arrays /rot_convert/{quaternions,euler_array,axis_angle_array}')
+    assert harness.repeat_until(lambda: diagnostics.publish(array),
+                                lambda: note in joined(out.getvalue().splitlines()),
+                                period=0.2, timeout=10.0), out.getvalue()
+    diagnostics.publish(array)
+    harness.spin_until(lambda: False, 0.5)
+    assert joined(out.getvalue().splitlines()).count(note) == 1
+
+
+@pytest.mark.parametrize('base', [
+    '/robot_with_a_long_name/namespace_of_the_fleet/converter_node_name/front_left_imu_sensor',
+    '/fleet/' + 'r' * 60 + '/conv/' + 'i' * 40,
+])
+def test_a_long_topic_breaks_between_its_names(base: str) -> None:
+    text = f'monitor: found input x: {topic_group(base)}'
+    lines = fit(text, indent=9)
+    check_lines(lines)
+    assert ''.join(''.join(lines).split()) == ''.join(text.split())
+    # Each line ends after a / or , (or the : before the topic), never inside a name.
+    assert all(line[-1] in '/,:' for line in lines[:-1]), lines

@@ -4,7 +4,10 @@ The ROS side: everything that imports rclpy, around the ROS-free pipeline.
 * :mod:`rot_convert.node.converter`: the ``converter`` node;
 * :mod:`rot_convert.node.channel`: one input of the node, its topics, pipeline and counts;
 * :mod:`rot_convert.node.topics`: the raw subscription and the output publishers;
-* :mod:`rot_convert.node.params`: its parameter table, validation and ``Settings``;
+* :mod:`rot_convert.node.params`: its parameter table; :mod:`rot_convert.node.settings`: its
+  values checked together into ``Settings``;
+* :mod:`rot_convert.node.parameters`: the parameter tables of every executable, their checks;
+  :mod:`rot_convert.node.command_line`: ``-p`` and params files, checked by table;
 * :mod:`rot_convert.node.usage`: the ``converter --help`` text;
 * :mod:`rot_convert.node.diagnostics`: ``/diagnostics``, the counters and the rate meter;
 * :mod:`rot_convert.node.qos_events`: incompatible QoS and lost messages, counted and logged;

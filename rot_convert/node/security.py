@@ -16,7 +16,7 @@ from pathlib import Path
 import sys
 from typing import List, Mapping, NamedTuple, Optional
 
-from rot_convert.node.params import split_ros_arguments
+from rot_convert.node.command_line import split_ros_arguments
 
 #: What rcl reads to decide on DDS security (rcl/security.h).
 SECURITY_VARIABLES = ('ROS_SECURITY_ENABLE', 'ROS_SECURITY_STRATEGY', 'ROS_SECURITY_KEYSTORE',

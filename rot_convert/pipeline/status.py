@@ -8,7 +8,6 @@ statuses, so a live topic and its recording report the same words and figures.
 
 from typing import Any, List, NamedTuple, Optional, Tuple
 
-from rot_convert.core.convention import describe_convention  # noqa: F401 (node/params.py)
 from rot_convert.core.convention import in_ros_order
 from rot_convert.core.errors import RotationError
 from rot_convert.core.report import Level
