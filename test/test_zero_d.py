@@ -68,6 +68,21 @@ VALIDATING = {
         frame_correction('ned', 'frd'), [(x, 0.0, 0.0, 0.0)]).tolist(),
     'OrientationStream.convert_array': lambda x: stream.OrientationStream(
         'quaternion').convert_array([(x, 0.0, 0.0, 0.0)]).quaternion.tolist(),
+    'check_rotation_covariance': lambda x: core.check_rotation_covariance(
+        (x, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0)),
+    'check_angular_velocity': lambda x: core.check_angular_velocity((0.0, x, 0.0)),
+    'covariance_state': lambda x: [core.covariance_state((x,) + (0.0,) * 8) == 'usable'],
+    'euler_jacobian': lambda x: core.euler_jacobian((0.0, x, 0.0, 0.0)).values,
+    'euler_covariance_from_rotation_covariance': lambda x: (
+        core.euler_covariance_from_rotation_covariance(
+            (0.0, 0.0, x, 0.0), (1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0)).values),
+    'euler_covariance_from_rotation_covariance covariance': lambda x: (
+        core.euler_covariance_from_rotation_covariance(
+            Q1, (1.0, 0.0, 0.0, 0.0, x, 0.0, 0.0, 0.0, 1.0)).values),
+    'euler_rates_from_angular_velocity': lambda x: core.euler_rates_from_angular_velocity(
+        (x, 0.0, 0.0, 0.0), (0.0, 0.0, 1.0)).values,
+    'euler_rates_from_angular_velocity omega': lambda x: (
+        core.euler_rates_from_angular_velocity(Q1, (0.0, 0.0, x)).values),
 }
 
 #: Entry points documented to take checked input (or no number): name -> call, or None.
@@ -102,6 +117,7 @@ CHECKED_INPUT = {
     # No number taken: names, results and the error type.
     'parse_sequence': None, 'Conversion': None, 'Level': None, 'Quaternion': None,
     'RotationError': None, 'SingularityReport': None, 'BatchConversion': None,
+    'EulerResult': None, 'euler_stddev_from_euler_covariance': None,
 }
 
 ACCEPTED = {'0-d float': np.array(1.0), '0-d float32': np.array(1.0, dtype=np.float32),

@@ -37,6 +37,14 @@ from rot_convert.core.euler import quaternion_from_euler
 from rot_convert.core.euler import SEQUENCE_ALIASES
 from rot_convert.core.euler import SEQUENCES
 from rot_convert.core.euler import unwrap_euler
+from rot_convert.core.euler_uncertainty import check_angular_velocity
+from rot_convert.core.euler_uncertainty import check_rotation_covariance
+from rot_convert.core.euler_uncertainty import covariance_state
+from rot_convert.core.euler_uncertainty import euler_covariance_from_rotation_covariance
+from rot_convert.core.euler_uncertainty import euler_jacobian
+from rot_convert.core.euler_uncertainty import euler_rates_from_angular_velocity
+from rot_convert.core.euler_uncertainty import euler_stddev_from_euler_covariance
+from rot_convert.core.euler_uncertainty import EulerResult
 from rot_convert.core.matrix import check_matrix
 from rot_convert.core.matrix import determinant
 from rot_convert.core.matrix import hat
@@ -78,4 +86,7 @@ __all__ = [
     'quaternion_from_rotation_vector', 'quaternion_inverse', 'quaternion_multiply',
     'quaternion_norm', 'right_compound_matrix', 'rotate_vector', 'rotation_vector_from_matrix',
     'rotation_vector_from_quaternion', 'unwrap_euler', 'vee',
+    'EulerResult', 'check_angular_velocity', 'check_rotation_covariance', 'covariance_state',
+    'euler_covariance_from_rotation_covariance', 'euler_jacobian',
+    'euler_rates_from_angular_velocity', 'euler_stddev_from_euler_covariance',
 ]
