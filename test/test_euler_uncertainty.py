@@ -449,6 +449,9 @@ def test_singular_and_rounding_covariances_are_accepted():
         1.0, 1.0, 0.0, 1.0, 1.0, 0.0, 0.0, 0.0, 0.0)
     s = eu.check_rotation_covariance((1.0, 0.3, 0, 0.3 * (1 + 1e-12), 1.0, 0, 0, 0, 1.0))
     assert s[1] == s[3]
+    for scale in (1e-200, 1e200):
+        correlated = tuple(scale * c for c in (1.0, 0.5, 0.0, 0.5, 1.0, 0.5, 0.0, 0.5, 1.0))
+        assert eu.check_rotation_covariance(correlated) == correlated
 
 
 def test_bad_arguments_raise(backend):
@@ -534,3 +537,13 @@ def test_batch_keeps_only_the_middle_in_undefined_rows():
     rates = beu.euler_rates_from_angular_velocities(q, np.array([[1.0, 2.0, 3.0]]), 'xyz')
     assert rates.values[0, 0] == 0.0 and rates.values[0, 2] == 0.0
     assert rates.values[0, 1] == rates.middle[0] != 0.0
+
+
+def test_batch_of_no_rows_gives_empty_figures():
+    """N = 0 is a valid batch: every figure has 0 rows and its usual row shape."""
+    none = np.zeros((0, 4))
+    covariances = beu.euler_covariances_from_rotation_covariances(none, np.zeros((0, 9)))
+    assert covariances.values.shape == (0, 9) and len(covariances) == 0
+    assert beu.euler_stddevs_from_euler_covariances(covariances).values.shape == (0, 3)
+    assert beu.euler_jacobians(none).values.shape == (0, 3, 3)
+    assert beu.euler_rates_from_angular_velocities(none, np.zeros((0, 3))).values.shape == (0, 3)

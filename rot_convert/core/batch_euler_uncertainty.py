@@ -24,12 +24,14 @@ sequence or side raise for the whole call.
 """
 
 from dataclasses import dataclass
-import functools
 
 import numpy as np
 
 from rot_convert.core import euler_uncertainty as _scalar
 from rot_convert.core.batch import _as_rows
+from rot_convert.core.batch import _quiet
+from rot_convert.core.batch import _raise_row
+from rot_convert.core.batch import _scalar_error
 from rot_convert.core.batch import convert_quaternions
 from rot_convert.core.errors import RotationError
 from rot_convert.core.euler import sequence_plan
@@ -61,25 +63,12 @@ class BatchEulerResult:
         return self.margin.shape[0]
 
 
-def _quiet(function):
-    """Run a function with numpy's floating-point warnings off (those rows are handled)."""
-    @functools.wraps(function)
-    def wrapper(*args, **kwargs):
-        with np.errstate(invalid='ignore', divide='ignore', over='ignore'):
-            return function(*args, **kwargs)
-    return wrapper
-
-
 def _raise_first(bad: np.ndarray, check, rows: np.ndarray) -> None:
     """Raise the scalar check's error for the first bad row, prefixed ``row <i>:``."""
-    if not bad.any():
-        return
-    index = int(np.argmax(bad))
-    try:
-        check(rows[index].tolist())
-    except RotationError as error:
-        raise RotationError(f'row {index}: {error}', error.reason) from None
-    raise AssertionError(f'the scalar check accepted row {index}: {rows[index]}')
+    if bad.any():
+        index = int(np.argmax(bad))
+        error = _scalar_error(check, rows[index])
+        _raise_row(index, str(error), error.reason)
 
 
 def _place(rows: tuple, i: int, j: int, k: int, p: int) -> np.ndarray:
@@ -164,7 +153,8 @@ def _check_covariances(covariances) -> np.ndarray:
     with np.errstate(invalid='ignore', over='ignore'):
         diag = s[:, [0, 4, 8]]
         bad = (s[:, 0] == -1.0) | (diag < 0.0).any(axis=1) | ~s.any(axis=1)
-        scales = np.sqrt(diag[:, [0, 0, 1]] * diag[:, [1, 2, 2]])
+        root = np.sqrt(diag)
+        scales = root[:, [0, 0, 1]] * root[:, [1, 2, 2]]
         upper = s[:, [1, 2, 5]]
         lower = s[:, [3, 6, 7]]
         bad |= (np.abs(upper - lower) > SYMMETRY_TOLERANCE * scales).any(axis=1)
@@ -191,8 +181,8 @@ def _quadratic(row: np.ndarray, s: np.ndarray, other: np.ndarray) -> np.ndarray:
 
 
 def _check_result(values: np.ndarray, what: str) -> None:
-    """Raise RotationError 'non_finite' for the first row of a figure that overflowed."""
-    bad = ~np.isfinite(values.reshape(values.shape[0], -1)).all(axis=1)
+    """Raise RotationError 'non_finite' for the first row of an (N, m) figure that overflowed."""
+    bad = ~np.isfinite(values).all(axis=1)
     if bad.any():
         raise RotationError(
             f'row {int(np.argmax(bad))}: {what} overflows a float: the input is too large to '

@@ -210,21 +210,28 @@ def check_rotation_covariance(covariance) -> tuple:
         raise _covariance_error(values, 'a variance on the diagonal is negative')
     if not any(values):
         raise _covariance_error(values, 'REP 145 "unknown" (all zeros)')
-    scales = (sqrt(s00 * s11), sqrt(s00 * s22), sqrt(s11 * s22))
-    pairs = ((s01, s10), (s02, s20), (s12, s21))
-    for scale, (upper, lower) in zip(scales, pairs):
-        if abs(upper - lower) > SYMMETRY_TOLERANCE * scale:
-            raise _covariance_error(values, 'not symmetric')
+    if not (s01 or s10 or s02 or s20 or s12 or s21):
+        return values      # diagonal: nothing more to check
+    # sqrt(S_ii) sqrt(S_jj), not sqrt(S_ii S_jj): no underflow or overflow of the product.
+    d0 = sqrt(s00)
+    d1 = sqrt(s11)
+    d2 = sqrt(s22)
+    g01 = d0 * d1
+    g02 = d0 * d2
+    g12 = d1 * d2
+    if (abs(s01 - s10) > SYMMETRY_TOLERANCE * g01 or abs(s02 - s20) > SYMMETRY_TOLERANCE * g02
+            or abs(s12 - s21) > SYMMETRY_TOLERANCE * g12):
+        raise _covariance_error(values, 'not symmetric')
     a = 0.5 * (s01 + s10)
     b = 0.5 * (s02 + s20)
     c = 0.5 * (s12 + s21)
     limit = 1.0 + PSD_TOLERANCE
-    if abs(a) > limit * scales[0] or abs(b) > limit * scales[1] or abs(c) > limit * scales[2]:
+    if abs(a) > limit * g01 or abs(b) > limit * g02 or abs(c) > limit * g12:
         raise _covariance_error(values, 'not positive semi-definite (a correlation above 1)')
-    if scales[0] and scales[1] and scales[2]:
-        r01 = a / scales[0]
-        r02 = b / scales[1]
-        r12 = c / scales[2]
+    if g01 and g02 and g12:
+        r01 = a / g01
+        r02 = b / g02
+        r12 = c / g12
         det = 1.0 + 2.0 * r01 * r02 * r12 - r01 * r01 - r02 * r02 - r12 * r12
         if det < -PSD_TOLERANCE:
             raise _covariance_error(values, 'not positive semi-definite (negative determinant)')
