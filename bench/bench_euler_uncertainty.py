@@ -10,11 +10,14 @@ Scalar: the cost of one call (Python tuples in, as a message gives them) of each
 ``euler_from_quaternion`` of a checked quaternion (``check_quaternion`` then the conversion:
 every function here validates its quaternion and converts it), and the ratio. Batch: the
 same on N = 10^5 rows with ``rot_convert.core.batch_euler_uncertainty``, against
-``batch.convert_quaternions``. Times are the minimum over repeats of ``timeit``.
+``batch.convert_quaternions``. Times are CPU times of the process (``time.process_time``,
+so that the other processes of a busy machine do not count), the minimum over repeats of
+``timeit``: 60 runs of 250 calls for the scalar functions, 7 runs for the batch ones.
 """
 
 import os
 import sys
+import time
 import timeit
 
 import numpy as np
@@ -29,14 +32,17 @@ from rot_convert.core import euler  # noqa: E402
 from rot_convert.core import euler_uncertainty as eu  # noqa: E402
 from rot_convert.core import quaternion  # noqa: E402
 
-SCALAR_CALLS = 2000
+SCALAR_CALLS = 250
 REPEATS = 7
+#: Scalar timings: the minimum over many short runs, which a busy machine disturbs least.
+SCALAR_REPEATS = 60
 BATCH_N = 10 ** 5
 
 
-def best(function, number: int) -> float:
-    """Return the minimum over the repeats of the time of ``number`` calls, per call."""
-    return min(timeit.repeat(function, number=number, repeat=REPEATS)) / number
+def best(function, number: int, repeats: int = REPEATS) -> float:
+    """Return the minimum over the repeats of the CPU time of ``number`` calls, per call."""
+    return min(timeit.repeat(function, number=number, repeat=repeats,
+                             timer=time.process_time)) / number
 
 
 def main() -> int:
@@ -69,7 +75,7 @@ def main() -> int:
          lambda: [(eu.covariance_state(sigma), eu.check_rotation_covariance(sigma))
                   for _ in qs]),
     ]
-    base = best(reference, 1) / SCALAR_CALLS
+    base = best(reference, 1, SCALAR_REPEATS) / SCALAR_CALLS
     print('# Euler uncertainty benchmark')
     print(f'cpu: {cpu_model()}; load average {os.getloadavg()[0]:.2f}')
     print()
@@ -77,7 +83,7 @@ def main() -> int:
     print('| function | us / call | check_quaternion + euler_from_quaternion (us) | ratio |')
     print('| --- | ---: | ---: | ---: |')
     for name, function in cases:
-        cost = best(function, 1) / SCALAR_CALLS
+        cost = best(function, 1, SCALAR_REPEATS) / SCALAR_CALLS
         print(f'| {name} | {cost * 1e6:.2f} | {base * 1e6:.2f} | {cost / base:.2f} |')
     print()
 

@@ -172,12 +172,17 @@ def _check_covariances(covariances) -> np.ndarray:
     return out
 
 
-def _quadratic(row: np.ndarray, s: np.ndarray, other: np.ndarray) -> np.ndarray:
-    """Return ``row S other^T`` per row, S (N, 9) symmetric row-major, rows (N, 3)."""
-    r0, r1, r2 = other[:, 0], other[:, 1], other[:, 2]
-    return (row[:, 0] * (s[:, 0] * r0 + s[:, 1] * r1 + s[:, 2] * r2)
-            + row[:, 1] * (s[:, 3] * r0 + s[:, 4] * r1 + s[:, 5] * r2)
-            + row[:, 2] * (s[:, 6] * r0 + s[:, 7] * r1 + s[:, 8] * r2))
+def _times(s: np.ndarray, row: np.ndarray) -> tuple:
+    """Return the columns of ``S row^T`` per row, S (N, 9) symmetric row-major, rows (N, 3)."""
+    r0, r1, r2 = row[:, 0], row[:, 1], row[:, 2]
+    return (s[:, 0] * r0 + s[:, 1] * r1 + s[:, 2] * r2,
+            s[:, 3] * r0 + s[:, 4] * r1 + s[:, 5] * r2,
+            s[:, 6] * r0 + s[:, 7] * r1 + s[:, 8] * r2)
+
+
+def _dot(row: np.ndarray, columns: tuple) -> np.ndarray:
+    """Return the dot products of rows (N, 3) with three (N,) columns."""
+    return row[:, 0] * columns[0] + row[:, 1] * columns[1] + row[:, 2] * columns[2]
 
 
 def _check_result(values: np.ndarray, what: str) -> None:
@@ -210,13 +215,14 @@ def euler_covariances_from_rotation_covariances(
         raise RotationError(
             f'expected as many covariances as quaternions, got {s.shape[0]} and '
             f'{first.shape[0]}', 'shape')
-    vm = _quadratic(mid, s, mid)
-    c01 = _quadratic(first, s, mid)
-    c12 = _quadratic(mid, s, third)
-    values = np.stack((
-        _quadratic(first, s, first), c01, _quadratic(first, s, third),
-        c01, vm, c12,
-        _quadratic(first, s, third), c12, _quadratic(third, s, third)), axis=1)
+    a = _times(s, first)
+    b = _times(s, mid)
+    vm = _dot(mid, b)
+    c01 = _dot(mid, a)
+    c02 = _dot(third, a)
+    c12 = _dot(third, b)
+    values = np.stack((_dot(first, a), c01, c02, c01, vm, c12, c02, c12,
+                       _dot(third, _times(s, third))), axis=1)
     _check_result(values, 'the Euler covariance')
     return BatchEulerResult(values, vm, name, margin, ~near)
 

@@ -40,6 +40,8 @@ canonical      world side (rows for a, b, c)              body side (rows for a,
 for ``R = R_z(c) R_y(b) R_x(a)`` (``xyz``) or ``R = R_x(c) R_y(b) R_x(a)`` (``xyx``), with
 ``sa = sin a`` and so on, ``d = cos b`` (Tait-Bryan) or ``sin b`` (proper Euler), computed
 as ``sin(gimbal_margin)`` (accurate near lock), ``t = sin b / d`` and ``u = cos b / d``.
+In the canonical frame a Tait-Bryan sequence's third angle is ``p`` times its own (so its
+row is multiplied by ``p``), and each row's components are put back on x, y, z.
 For the xyz rates this is the familiar ``roll' = wx + tan(pitch) (sin(roll) wy +
 cos(roll) wz)``, ``pitch' = cos(roll) wy - sin(roll) wz``, ``yaw' = (sin(roll) wy +
 cos(roll) wz) / cos(pitch)``.
@@ -332,6 +334,9 @@ def _original(row: tuple, i: int, j: int, k: int, p: int) -> tuple:
 
 def _finite(values, what: str) -> None:
     """Raise RotationError 'non_finite' if a computed figure overflowed."""
+    total = sum(values)
+    if total - total == 0.0:
+        return          # all finite (an inf or NaN makes the sum inf or NaN)
     for value in values:
         if value - value != 0.0:
             raise RotationError(
@@ -358,12 +363,12 @@ def euler_jacobian(q, sequence: str = 'xyz', side: str = 'world',
     return _new(EulerResult, ((first, mid, third), mid, name, margin, ''))
 
 
-def _quadratic(row: tuple, s: tuple, other: tuple) -> float:
-    """Return ``row S other^T`` for a symmetric S given as 9 floats row-major."""
-    r0, r1, r2 = other
-    return (row[0] * (s[0] * r0 + s[1] * r1 + s[2] * r2)
-            + row[1] * (s[3] * r0 + s[4] * r1 + s[5] * r2)
-            + row[2] * (s[6] * r0 + s[7] * r1 + s[8] * r2))
+def _times(s: tuple, row: tuple) -> tuple:
+    """Return ``S row^T`` for a symmetric S given as 9 floats row-major."""
+    r0, r1, r2 = row
+    return (s[0] * r0 + s[1] * r1 + s[2] * r2,
+            s[3] * r0 + s[4] * r1 + s[5] * r2,
+            s[6] * r0 + s[7] * r1 + s[8] * r2)
 
 
 def euler_covariance_from_rotation_covariance(
@@ -390,16 +395,21 @@ def euler_covariance_from_rotation_covariance(
     """
     s = check_rotation_covariance(covariance)
     name, margin, first, mid, third = _rows(q, sequence, side, thresholds)
-    vm = _quadratic(mid, s, mid)
+    m0, m1, m2 = mid
+    b0, b1, b2 = _times(s, mid)
+    vm = m0 * b0 + m1 * b1 + m2 * b2
     if first is None:
         _finite((vm,), 'the Euler covariance')
         return _new(EulerResult, (None, vm, name, margin, NEAR_LOCK))
-    v0 = _quadratic(first, s, first)
-    v2 = _quadratic(third, s, third)
-    c01 = _quadratic(first, s, mid)
-    c02 = _quadratic(first, s, third)
-    c12 = _quadratic(mid, s, third)
-    values = (v0, c01, c02, c01, vm, c12, c02, c12, v2)
+    f0, f1, f2 = first
+    h0, h1, h2 = third
+    a0, a1, a2 = _times(s, first)
+    c0, c1, c2 = _times(s, third)
+    c01 = m0 * a0 + m1 * a1 + m2 * a2
+    c02 = h0 * a0 + h1 * a1 + h2 * a2
+    c12 = h0 * b0 + h1 * b1 + h2 * b2
+    values = (f0 * a0 + f1 * a1 + f2 * a2, c01, c02, c01, vm, c12, c02, c12,
+              h0 * c0 + h1 * c1 + h2 * c2)
     _finite(values, 'the Euler covariance')
     return _new(EulerResult, (values, vm, name, margin, ''))
 
