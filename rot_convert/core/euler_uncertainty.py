@@ -80,7 +80,7 @@ versions of every function, on N rows, are in
 """
 
 from math import cos, sin, sqrt
-from typing import NamedTuple, Optional
+from typing import NamedTuple, Optional, Union
 
 from rot_convert.core.errors import RotationError
 from rot_convert.core.euler import euler_from_quaternion_with_margin
@@ -135,7 +135,7 @@ class EulerResult(NamedTuple):
     """
 
     values: Optional[tuple]
-    middle: object
+    middle: Union[float, tuple]
     sequence: str
     margin: float
     reason: str
