@@ -9,7 +9,7 @@ Scalar: the cost of one call (Python tuples in, as a message gives them) of each
 ``rot_convert.core.euler_uncertainty``, in the default sequence ``xyz``, side by side with
 ``euler_from_quaternion`` of a checked quaternion (``check_quaternion`` then the conversion:
 every function here validates its quaternion and converts it), and the ratio. Batch: the
-same on N = 10^5 rows with ``rot_convert.core.batch_euler_uncertainty``, against
+same on N = 10^5 rows with ``rot_convert.core.batch.euler_uncertainty``, against
 ``batch.convert_quaternions``. Times are CPU times of the process (``time.process_time``,
 so that the other processes of a busy machine do not count), the minimum over repeats of
 ``timeit``: 60 runs of 250 calls for the scalar functions, 7 runs for the batch ones.
@@ -27,7 +27,7 @@ sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 
 from bench_core import cpu_model  # noqa: E402, I100
 from rot_convert.core import batch  # noqa: E402, I100
-from rot_convert.core import batch_euler_uncertainty as beu  # noqa: E402
+from rot_convert.core.batch import euler_uncertainty as beu  # noqa: E402
 from rot_convert.core import euler  # noqa: E402
 from rot_convert.core import euler_uncertainty as eu  # noqa: E402
 from rot_convert.core import quaternion  # noqa: E402

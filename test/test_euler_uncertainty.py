@@ -2,7 +2,7 @@
 Tests of the Euler angles' Jacobian, covariance and rates, over both backends.
 
 Each property test runs on the scalar functions of ``rot_convert.core.euler_uncertainty``
-and on the numpy ones of ``rot_convert.core.batch_euler_uncertainty`` (the ``backend``
+and on the numpy ones of ``rot_convert.core.batch.euler_uncertainty`` (the ``backend``
 fixture), against independent references: central finite differences of scipy's
 ``as_euler`` for J, a Monte Carlo sample for the covariance, finite differences of the
 angles of ``R exp(+-omega dt)`` for the rates. scipy is never imported by rot_convert.
@@ -15,7 +15,7 @@ from hypothesis import given, HealthCheck, settings
 from hypothesis import strategies as st
 import numpy as np
 import pytest
-from rot_convert.core import batch_euler_uncertainty as beu
+from rot_convert.core.batch import euler_uncertainty as beu
 from rot_convert.core import euler_uncertainty as eu
 from rot_convert.core.errors import RotationError
 from rot_convert.core.euler import parse_sequence

@@ -83,6 +83,12 @@ VALIDATING = {
         (x, 0.0, 0.0, 0.0), (0.0, 0.0, 1.0)).values,
     'euler_rates_from_angular_velocity omega': lambda x: (
         core.euler_rates_from_angular_velocity(Q1, (0.0, 0.0, x)).values),
+    'batch.euler_jacobians': lambda x: batch.euler_jacobians([(0.0, x, 0.0, 0.0)]).values,
+    'batch.euler_covariances_from_rotation_covariances': lambda x: (
+        batch.euler_covariances_from_rotation_covariances(
+            [(0.0, 0.0, x, 0.0)], [(1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0)]).values),
+    'batch.euler_rates_from_angular_velocities': lambda x: (
+        batch.euler_rates_from_angular_velocities([Q1], [(0.0, 0.0, x)]).values),
 }
 
 #: Entry points documented to take checked input (or no number): name -> call, or None.
@@ -118,6 +124,7 @@ CHECKED_INPUT = {
     'parse_sequence': None, 'Conversion': None, 'Level': None, 'Quaternion': None,
     'RotationError': None, 'SingularityReport': None, 'BatchConversion': None,
     'EulerResult': None, 'euler_stddev_from_euler_covariance': None,
+    'batch.BatchEulerResult': None, 'batch.euler_stddevs_from_euler_covariances': None,
 }
 
 ACCEPTED = {'0-d float': np.array(1.0), '0-d float32': np.array(1.0, dtype=np.float32),

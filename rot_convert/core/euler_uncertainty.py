@@ -76,7 +76,7 @@ Result values are in radians (squared for a covariance, per second for rates); t
 functions never return NaN or an infinity: a result that would not fit a float raises
 :class:`~rot_convert.core.errors.RotationError` with reason ``'non_finite'``. The numpy
 versions of every function, on N rows, are in
-:mod:`rot_convert.core.batch_euler_uncertainty`.
+:mod:`rot_convert.core.batch.euler_uncertainty`.
 """
 
 from math import cos, sin, sqrt

@@ -18,6 +18,8 @@ the scalar ones:
   :mod:`~rot_convert.core.axis_angle`, :mod:`~rot_convert.core.matrix` and
   :mod:`~rot_convert.core.frames`;
 * :mod:`~rot_convert.core.batch.convert`: the conversions, as :mod:`rot_convert.core.convert`;
+* :mod:`~rot_convert.core.batch.euler_uncertainty`: Euler Jacobians, covariances and rates, as
+  :mod:`rot_convert.core.euler_uncertainty`;
 * :mod:`~rot_convert.core.batch.shared`: turning values into arrays, norms, reason codes.
 
 Arrays are
@@ -78,6 +80,11 @@ from rot_convert.core.batch.euler import _euler_from_matrix_with_margin
 from rot_convert.core.batch.euler import _euler_from_quaternion
 from rot_convert.core.batch.euler import _euler_from_quaternion_with_margin
 from rot_convert.core.batch.euler import _quaternion_from_euler
+from rot_convert.core.batch.euler_uncertainty import BatchEulerResult
+from rot_convert.core.batch.euler_uncertainty import euler_covariances_from_rotation_covariances
+from rot_convert.core.batch.euler_uncertainty import euler_jacobians
+from rot_convert.core.batch.euler_uncertainty import euler_rates_from_angular_velocities
+from rot_convert.core.batch.euler_uncertainty import euler_stddevs_from_euler_covariances
 from rot_convert.core.batch.frames import output_quaternions_from_input
 from rot_convert.core.batch.matrix import _check_matrices
 from rot_convert.core.batch.matrix import _determinant
@@ -91,9 +98,11 @@ from rot_convert.core.batch.shared import ON_ERROR
 from rot_convert.core.quaternion import SIGN_POLICIES
 
 __all__ = [
-    'BatchConversion', 'CONVERTERS', 'ON_ERROR', 'SIGN_POLICIES', 'apply_sign_policy',
-    'convert_eulers', 'convert_matrices', 'convert_quaternions', 'convert_rotation_vectors',
-    'output_quaternions_from_input',
+    'BatchConversion', 'BatchEulerResult', 'CONVERTERS', 'ON_ERROR', 'SIGN_POLICIES',
+    'apply_sign_policy', 'convert_eulers', 'convert_matrices', 'convert_quaternions',
+    'convert_rotation_vectors', 'euler_covariances_from_rotation_covariances',
+    'euler_jacobians', 'euler_rates_from_angular_velocities',
+    'euler_stddevs_from_euler_covariances', 'output_quaternions_from_input',
 ]
 
 # The maps between representations and the checks, private to the package, are reached here

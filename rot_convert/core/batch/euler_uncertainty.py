@@ -28,11 +28,11 @@ from dataclasses import dataclass
 import numpy as np
 
 from rot_convert.core import euler_uncertainty as _scalar
-from rot_convert.core.batch import _as_rows
-from rot_convert.core.batch import _quiet
-from rot_convert.core.batch import _raise_row
-from rot_convert.core.batch import _scalar_error
-from rot_convert.core.batch import convert_quaternions
+from rot_convert.core.batch.convert import convert_quaternions
+from rot_convert.core.batch.shared import _as_rows
+from rot_convert.core.batch.shared import _quiet
+from rot_convert.core.batch.shared import _raise_row
+from rot_convert.core.batch.shared import _scalar_error
 from rot_convert.core.errors import RotationError
 from rot_convert.core.euler import sequence_plan
 from rot_convert.core.euler_uncertainty import check_side
