@@ -9,7 +9,9 @@
 # topic) and the node-wide `<node>: summary`.
 # Every conversion parameter has a per-input N.<parameter>; one left out takes the node-wide
 # value below. output_qos, output_qos_depth, diagnostics_period and executor are node-wide.
-rot_convert:
+# `/**:` applies to any node name (also with -r __node:=imu_conv or a namespace); to target
+# one node of several, key by its name instead (`imu_conv:`, or `/robot1/imu_conv:`).
+/**:
   ros__parameters:
     inputs: [front_imu, odom, objects]
     # node-wide values: the default of every input's own parameter

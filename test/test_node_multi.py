@@ -50,7 +50,7 @@ LOSSLESS = {'input_qos': 'reliable', 'input_qos_depth': DEPTH, 'output_qos_depth
 
 def example() -> Dict[str, Any]:
     """Return the example's parameters: node-wide ones, and {input: its own} for each."""
-    return yaml.safe_load(EXAMPLE.read_text())['rot_convert']['ros__parameters']
+    return yaml.safe_load(EXAMPLE.read_text())['/**']['ros__parameters']
 
 
 def flat(values: Dict[str, Any]) -> Dict[str, Any]:

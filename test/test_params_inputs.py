@@ -32,7 +32,7 @@ def argv(*params: str) -> list:
 def test_the_shipped_example_is_accepted_and_overrides_per_input() -> None:
     assert check_command_line(['converter', '--ros-args', '--params-file', str(EXAMPLE)]) == []
     values = {}
-    for name, value in yaml.safe_load(EXAMPLE.read_text())['rot_convert'][
+    for name, value in yaml.safe_load(EXAMPLE.read_text())['/**'][
             'ros__parameters'].items():
         if isinstance(value, dict):
             values.update({f'{name}.{k}': v for k, v in value.items()})
