@@ -12,6 +12,9 @@ setup(
         ('share/ament_index/resource_index/packages', ['resource/' + package_name]),
         ('share/' + package_name, ['package.xml']),
         ('share/' + package_name + '/config', glob('config/*.yaml')),
+        # The command a user types also goes to bin/, which colcon's setup.bash puts on
+        # PATH: `rot-convert ...` works once the workspace is sourced, without `ros2 run`.
+        ('bin', ['scripts/rot-convert']),
     ],
     install_requires=['setuptools', 'numpy'],
     zip_safe=True,
