@@ -103,9 +103,9 @@ def test_params_yaml_names_every_input_type() -> None:
     assert set(ALL_INPUT_TYPES) <= named, set(ALL_INPUT_TYPES) - named
 
 
-def test_readme_says_where_colcon_comes_from() -> None:
-    readme = (ROOT / 'README.md').read_text()
-    paragraph = next(p for p in readme.split('\n\n') if 'catkin_pkg' in p)
+def test_the_node_page_says_where_colcon_comes_from() -> None:
+    page = (ROOT / 'docs' / 'node.md').read_text()
+    paragraph = next(p for p in page.split('\n\n') if 'catkin_pkg' in p)
     requirements = {
         name: (ROOT / name).read_text().lower()
         for name in ('requirements.txt', 'requirements-dev.txt')}
@@ -117,7 +117,7 @@ def test_readme_says_where_colcon_comes_from() -> None:
     assert 'requirements-dev.txt' in paragraph
 
 
-def test_readme_documents_every_monitor_parameter(ros_context: Any) -> None:
+def test_the_monitor_page_documents_every_monitor_parameter(ros_context: Any) -> None:
     from rot_convert.demo.monitor import Monitor
 
     node = Monitor(out=io.StringIO(), context=ros_context)
@@ -126,11 +126,11 @@ def test_readme_documents_every_monitor_parameter(ros_context: Any) -> None:
                       if name not in RCLPY_PARAMETERS}
     finally:
         node.destroy_node()
-    readme = (ROOT / 'README.md').read_text()
+    page = (ROOT / 'docs' / 'monitor.md').read_text()
     assert set(parameters) == {'converter', 'input', 'lines_per_second', 'time_origin'}
     for name, value in parameters.items():
-        row = re.search(rf'^\| `{name}` \| `?([^|`]+)`? \|', readme, re.MULTILINE)
-        assert row, f'monitor parameter {name} is not in the README'
+        row = re.search(rf'^\| `{name}` \| `?([^|`]+)`? \|', page, re.MULTILINE)
+        assert row, f'monitor parameter {name} is not in docs/monitor.md'
         shown = str(value) if value != '' else "''"
         assert row.group(1).strip() == shown, (name, row.group(1), value)
 
@@ -147,13 +147,14 @@ def table_rows(text: str, heading: str) -> List[Tuple[str, ...]]:
     return rows[2:]      # past the header and the alignment row
 
 
-def test_readme_figures_are_benchmarks_figures_of_today() -> None:
-    readme = table_rows((ROOT / 'README.md').read_text(), '## Performance')
+def test_performance_figures_are_benchmarks_figures_of_today() -> None:
+    readme = table_rows((ROOT / 'docs' / 'performance.md').read_text(),
+                        '## The figures in short')
     today = {row[0]: row[1] for row in
              table_rows((ROOT / 'BENCHMARKS.md').read_text(), "## Today's figures")}
     assert readme and today
     for figure, value in readme:
-        assert figure in today, f'README figure {figure!r} is not in BENCHMARKS.md'
+        assert figure in today, f'figure {figure!r} is not in BENCHMARKS.md'
         assert today[figure] == value, (figure, value, today[figure])
 
 
@@ -163,3 +164,46 @@ def test_benchmarks_opens_with_todays_figures() -> None:
     assert headings[0] == "Today's figures", headings
     rows = table_rows(text, "## Today's figures")
     assert all(len(row) == 4 and row[2] and row[3] for row in rows), rows
+
+
+# --- the README as the user's path -----------------------------------------------------------
+
+#: The README's sections, in the order a new user needs them.
+README_SECTIONS = ['Two commands', 'The converter on your topic', 'Inputs, outputs, parameters',
+                   'Frames, several inputs, the command, bags, tf_transformations',
+                   'From tf_transformations', 'Limits and security', 'Documentation',
+                   'License']
+
+#: The topics of one paragraph each, in order: (its bold lead or heading, the page it links).
+README_TOPICS = [('**Frames.**', 'docs/frames.md'), ('**Several inputs.**', 'docs/multi-input.md'),
+                 ('**The command.**', 'docs/command.md'), ('**Bags.**', 'docs/bags.md'),
+                 ('## From tf_transformations', 'docs/transformations.md')]
+
+
+def test_readme_is_short_and_the_converter_comes_early() -> None:
+    data = (ROOT / 'README.md').read_bytes()
+    assert len(data) <= 15 * 1024, len(data)
+    first_run = data.find(b'\nros2 run rot_convert converter ')
+    assert 0 <= first_run < 4 * 1024, first_run
+
+
+def test_readme_sections_come_in_the_users_order() -> None:
+    text = (ROOT / 'README.md').read_text()
+    assert re.findall(r'^## (.+)$', text, re.MULTILINE) == README_SECTIONS
+    intro = text[text.index('\n') + 1:text.index('\n## ')].strip().splitlines()
+    assert 0 < len(intro) <= 5, intro
+    # Two commands, then where ros2 comes from, near the top.
+    assert text.index('make run') < text.index('Where `ros2` comes from') < 4 * 1024
+
+
+@pytest.mark.parametrize('lead,page', README_TOPICS)
+def test_each_readme_topic_is_one_paragraph_one_example_and_a_link(lead: str,
+                                                                   page: str) -> None:
+    text = (ROOT / 'README.md').read_text()
+    start = text.index(lead) + (len(lead) + 1 if lead.startswith('#') else 0)
+    ends = [text.find(mark, start + 1) for mark in ('\n**', '\n## ')]
+    part = text[start:min(e for e in ends if e >= 0)]
+    prose = [p for p in re.split(r'```.*?```', part, flags=re.S) if p.strip()]
+    assert len(prose[0].strip().split('\n\n')) == 1, prose[0]
+    assert f']({page})' in prose[0], (lead, page)
+    assert len(re.findall(r'```(?:bash|python)\n', part)) == 1, part

@@ -559,10 +559,14 @@ def test_help_lists_every_parameter(ros_context: Any) -> None:
 
 # --- make run: run_demo with the installed executables ---------------------------------------
 
-def readme_sample() -> List[str]:
-    """Return the lines of the README's sample of what ``make run`` shows."""
-    readme = (ROOT / 'README.md').read_text()
-    section = readme[readme.index('### What `make run` shows'):]
+#: The page that shows what ``make run`` prints.
+MONITOR_PAGE = ROOT / 'docs' / 'monitor.md'
+
+
+def docs_sample() -> List[str]:
+    """Return the lines of docs/monitor.md's sample of what ``make run`` shows."""
+    page = MONITOR_PAGE.read_text()
+    section = page[page.index('## What `make run` shows'):]
     return re.search(r'```text\n(.*?)```', section, re.S).group(1).splitlines()
 
 
@@ -632,20 +636,27 @@ def first_unmatched(sample: List[str], output: List[str]) -> Any:
     Return the first entry of ``sample`` not found in ``output``, in order; else None.
 
     The order is that of each :func:`source`'s entries: how the lines of two sources
-    interleave depends on the machine's load.
+    interleave depends on the machine's load, and so does the number of live lines between
+    two reports.
     """
     found: dict = {}
     for shape in shapes(output):
         found.setdefault(source(shape), []).append(shape)
     remaining = {name: iter(shapes) for name, shapes in found.items()}
+    last: dict = {}
     for entry in shapes(sample):
+        # How many live lines or statuses of one form come in a row depends on the timing:
+        # a repeat of the entry before it, of the same source, asks for nothing more.
+        if last.get(source(entry)) == entry:
+            continue
+        last[source(entry)] = entry
         if not any(entry == candidate for candidate in remaining.get(source(entry), ())):
             return entry
     return None
 
 
-def test_readme_sample_comparison_fails_on_drift() -> None:
-    sample = readme_sample()
+def test_monitor_page_sample_comparison_fails_on_drift() -> None:
+    sample = docs_sample()
     assert len(entries(sample)) > 10
     assert first_unmatched(sample, sample) is None
 
@@ -654,7 +665,7 @@ def test_readme_sample_comparison_fails_on_drift() -> None:
         return sample[:index] + new + sample[index + 1:]
 
     security = next(line for line in sample if 'converter: DDS security' in line)
-    counts = next(line for line in sample if line.strip().startswith('raw CDR messages'))
+    counts = next(line for line in sample if line.strip().startswith('axis-angle near 0'))
     drifted = {
         'a setting written otherwise': changed('converter: outputs ', [
             '            converter: outputs euler']),
@@ -722,10 +733,11 @@ def test_run_demo_output(ros_domain: int, tmp_path: Path) -> None:
     assert sum('DDS security' in line for line in text) == 1, text
     assert sum('converter: outputs' in line for line in text) == 1, text
     assert sum('converter: input quaternion on /input' in line for line in text) <= 2, text
-    # The README shows what it prints: the same entries in the same order (of each process),
-    # numbers masked.
-    missing = first_unmatched(readme_sample(), text)
-    assert missing is None, ('README sample entry not printed:', missing, '\n'.join(text))
+    # docs/monitor.md shows what it prints: the same entries in the same order (of each
+    # process), numbers masked.
+    missing = first_unmatched(docs_sample(), text)
+    assert missing is None, ('docs/monitor.md sample entry not printed:', missing,
+                             '\n'.join(text))
 
 
 def test_make_run_is_run_demo() -> None:
@@ -735,10 +747,11 @@ def test_make_run_is_run_demo() -> None:
     assert '-m rot_convert.demo.run' in result.stdout
 
 
-def test_readme_monitor_line_beside_a_renamed_converter(
+def test_docs_monitor_line_beside_a_renamed_converter(
         ros_processes: Any, ros_context: Any, ros_executor: Any) -> None:
-    readme = (ROOT / 'README.md').read_text()
-    line = re.search(r'`(install/rot_convert/lib/rot_convert/monitor [^`]+)`', readme).group(1)
+    page = MONITOR_PAGE.read_text()
+    line = re.search(r'^(install/rot_convert/lib/rot_convert/monitor .+)$', page,
+                     re.MULTILINE).group(1)
     args = line.split()[1:]
     assert args == ['--ros-args', '-p', 'converter:=/robot1/imu_conv']
     ros_processes.start('converter', '--ros-args', '--params-file', str(params_file()),

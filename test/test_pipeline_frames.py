@@ -3,7 +3,7 @@ Frame corrections through the one pipeline of the node and the bag, with no DDS.
 
 For every input type, with random world and body frames and mountings, the outputs are the
 orientation ``R_out = W R_in B`` that scipy composes from the frames' axes as written in
-the README; singularity reports are those of the output orientation; ``output_frame_id``
+docs/frames.md; singularity reports are those of the output orientation; ``output_frame_id``
 replaces the frame_id of every output; the ``imu`` output republishes a whole Imu with its
 vectors and covariances rotated, keeps the REP 145 flags, and is published for an Imu
 without orientation; a non-finite Imu vector is rejected (``non_finite``) and counted.
@@ -39,7 +39,7 @@ SETTINGS = settings(max_examples=60, deadline=None, derandomize=True,
                     suppress_health_check=[HealthCheck.too_slow])
 OUTPUTS = ('quaternion', 'euler', 'axis_angle', 'matrix', 'imu')
 
-#: The world frames' x, y, z axes in ENU coordinates, as the README draws them.
+#: The world frames' x, y, z axes in ENU coordinates, as docs/frames.md draws them.
 EAST, NORTH, UP = (1, 0, 0), (0, 1, 0), (0, 0, 1)
 WEST, DOWN = (-1, 0, 0), (0, 0, -1)
 WORLD = {'enu': (EAST, NORTH, UP), 'ned': (NORTH, EAST, DOWN), 'nwu': (NORTH, WEST, UP)}
@@ -330,19 +330,19 @@ def test_the_default_settings_carry_no_correction() -> None:
     assert ned.frames() == 'input NED/FLU, mounting rpy (0, 0, 0) deg -> output ENU/FLU'
 
 
-# --- the README's worked example ---------------------------------------------------------
+# --- the worked example of docs/frames.md -----------------------------------------------
 
 def readme_number(value: float, digits: int) -> str:
-    """Write a number as the README's table does: fixed digits, a true minus sign."""
+    """Write a number as docs/frames.md's table does: fixed digits, a true minus sign."""
     text = f'{value:.{digits}f}'
     return '\u2212' + text[1:] if text.startswith('-') else text
 
 
-def test_the_readme_px4_example_is_what_the_pipeline_publishes() -> None:
+def test_the_docs_px4_example_is_what_the_pipeline_publishes() -> None:
     from support.ros import ROOT
-    readme = (ROOT / 'README.md').read_text()
-    example = readme[readme.index('**Worked example: PX4 in, robot_localization out.**'):]
-    example = example[:example.index('\n###')]
+    page = (ROOT / 'docs' / 'frames.md').read_text()
+    example = page[page.index('**Worked example: PX4 in, robot_localization out.**'):]
+    example = example[:example.index('\n## ')]
     # At rest, heading east, nose up 5 degrees, right wing 2 degrees down, in NED/FRD.
     q_in = Rotation.from_euler('xyz', [2.0, 5.0, 90.0], degrees=True).as_quat()
     assert '(' + ', '.join(readme_number(c, 6) for c in q_in) + ')' in example
