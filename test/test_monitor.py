@@ -631,14 +631,49 @@ def source(shape: tuple) -> str:
     return 'live' if shape[0].startswith('t=# s euler ') else 'monitor'
 
 
+def count_keys(lines: List[str]) -> List[str]:
+    """
+    Return the name of every count a conversion status of ``lines`` shows, in order.
+
+    The counts are the lines from ``received`` to the first ``converter:`` setting; each
+    count is its words without its number (``near gimbal lock 5``: ``near gimbal lock``;
+    ``input rate 2.667 Hz`` and ``input rate unknown``: ``input rate``).
+    """
+    keys: List[str] = []
+    for entry in entries(lines):
+        if not re.match(r't=\S+ s  \S+: (\w+ )?conversion ', entry[0]):
+            continue
+        body = [line.strip() for line in entry[1:]]
+        first = next((k for k, line in enumerate(body) if line.startswith('received ')), None)
+        if first is None:
+            continue
+        counts = []
+        for line in body[first:]:
+            if line.startswith('converter:'):
+                break
+            counts.append(line)
+        for part in ', '.join(counts).split(','):
+            key = re.sub(r'\s+[-+]?\d+(\.\d+)?( Hz)?$', '', ' '.join(part.split()))
+            key = re.sub(r'^input rate unknown$', 'input rate', key)
+            if key and key not in keys:
+                keys.append(key)
+    return keys
+
+
 def first_unmatched(sample: List[str], output: List[str]) -> Any:
     """
     Return the first entry of ``sample`` not found in ``output``, in order; else None.
 
     The order is that of each :func:`source`'s entries: how the lines of two sources
     interleave depends on the machine's load, and so does the number of live lines between
-    two reports.
+    two reports. Which counts a status shows depends on the
+    run too, so the counts are compared by name: a count the sample shows that no status of
+    ``output`` has is returned as ``('count', name)``.
     """
+    printed = count_keys(output)
+    for key in count_keys(sample):
+        if key not in printed:
+            return ('count', key)
     found: dict = {}
     for shape in shapes(output):
         found.setdefault(source(shape), []).append(shape)
@@ -666,7 +701,11 @@ def test_monitor_page_sample_comparison_fails_on_drift() -> None:
 
     security = next(line for line in sample if 'converter: DDS security' in line)
     counts = next(line for line in sample if line.strip().startswith('axis-angle near 0'))
+    status = next(k for k, line in enumerate(sample) if line.strip().startswith('received 0'))
     drifted = {
+        'a count the code does not print': changed(counts, [
+            counts, '            raw CDR messages 17']),
+        'a count word changed': changed(counts, ['            axis angle near 0 1']),
         'a setting written otherwise': changed('converter: outputs ', [
             '            converter: outputs euler']),
         'a line wrapped elsewhere': changed('  WARN   gimbal lock of xyz: third angle', [
@@ -678,6 +717,12 @@ def test_monitor_page_sample_comparison_fails_on_drift() -> None:
     }
     for name, lines in drifted.items():
         assert first_unmatched(lines, sample) is not None, name
+    # The first status may say the rate is unknown, or give it.
+    for rate in ('input rate unknown', 'input rate 0.000 Hz'):
+        lines = list(sample)
+        lines[status] = re.sub(r'input rate (unknown|\S+ Hz)', rate, lines[status])
+        assert first_unmatched(lines, sample) is None, rate
+        assert first_unmatched(sample, lines) is None, rate
     # The entries in another order do not match.
     grouped = entries(sample)
     swapped = [line for entry in grouped[:3] + grouped[3:5][::-1] + grouped[5:]
@@ -734,7 +779,7 @@ def test_run_demo_output(ros_domain: int, tmp_path: Path) -> None:
     assert sum('converter: outputs' in line for line in text) == 1, text
     assert sum('converter: input quaternion on /input' in line for line in text) <= 2, text
     # docs/monitor.md shows what it prints: the same entries in the same order (of each
-    # process), numbers masked.
+    # process), numbers masked, and the counts by name.
     missing = first_unmatched(docs_sample(), text)
     assert missing is None, ('docs/monitor.md sample entry not printed:', missing,
                              '\n'.join(text))
