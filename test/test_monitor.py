@@ -571,10 +571,14 @@ def test_help_lists_every_parameter(ros_context: Any) -> None:
 
 # --- make run: run_demo with the installed executables ---------------------------------------
 
-def readme_sample() -> List[str]:
-    """Return the lines of the README's sample of what ``make run`` shows."""
-    readme = (ROOT / 'README.md').read_text()
-    section = readme[readme.index('### What `make run` shows'):]
+#: The page that shows what ``make run`` prints.
+MONITOR_PAGE = ROOT / 'docs' / 'monitor.md'
+
+
+def docs_sample() -> List[str]:
+    """Return the lines of docs/monitor.md's sample of what ``make run`` shows."""
+    page = MONITOR_PAGE.read_text()
+    section = page[page.index('## What `make run` shows'):]
     return re.search(r'```text\n(.*?)```', section, re.S).group(1).splitlines()
 
 
@@ -639,25 +643,67 @@ def source(shape: tuple) -> str:
     return 'live' if shape[0].startswith('t=# s euler ') else 'monitor'
 
 
+def count_keys(lines: List[str]) -> List[str]:
+    """
+    Return the name of every count a conversion status of ``lines`` shows, in order.
+
+    The counts are the lines from ``received`` to the first ``converter:`` setting; each
+    count is its words without its number (``near gimbal lock 5``: ``near gimbal lock``;
+    ``input rate 2.667 Hz`` and ``input rate unknown``: ``input rate``).
+    """
+    keys: List[str] = []
+    for entry in entries(lines):
+        if not re.match(r't=\S+ s  \S+: (\w+ )?conversion ', entry[0]):
+            continue
+        body = [line.strip() for line in entry[1:]]
+        first = next((k for k, line in enumerate(body) if line.startswith('received ')), None)
+        if first is None:
+            continue
+        counts = []
+        for line in body[first:]:
+            if line.startswith('converter:'):
+                break
+            counts.append(line)
+        for part in ', '.join(counts).split(','):
+            key = re.sub(r'\s+[-+]?\d+(\.\d+)?( Hz)?$', '', ' '.join(part.split()))
+            key = re.sub(r'^input rate unknown$', 'input rate', key)
+            if key and key not in keys:
+                keys.append(key)
+    return keys
+
+
 def first_unmatched(sample: List[str], output: List[str]) -> Any:
     """
     Return the first entry of ``sample`` not found in ``output``, in order; else None.
 
     The order is that of each :func:`source`'s entries: how the lines of two sources
-    interleave depends on the machine's load.
+    interleave depends on the machine's load, and so does the number of live lines between
+    two reports. Which counts a status shows depends on the
+    run too, so the counts are compared by name: a count the sample shows that no status of
+    ``output`` has is returned as ``('count', name)``.
     """
+    printed = count_keys(output)
+    for key in count_keys(sample):
+        if key not in printed:
+            return ('count', key)
     found: dict = {}
     for shape in shapes(output):
         found.setdefault(source(shape), []).append(shape)
     remaining = {name: iter(shapes) for name, shapes in found.items()}
+    last: dict = {}
     for entry in shapes(sample):
+        # How many live lines or statuses of one form come in a row depends on the timing:
+        # a repeat of the entry before it, of the same source, asks for nothing more.
+        if last.get(source(entry)) == entry:
+            continue
+        last[source(entry)] = entry
         if not any(entry == candidate for candidate in remaining.get(source(entry), ())):
             return entry
     return None
 
 
-def test_readme_sample_comparison_fails_on_drift() -> None:
-    sample = readme_sample()
+def test_monitor_page_sample_comparison_fails_on_drift() -> None:
+    sample = docs_sample()
     assert len(entries(sample)) > 10
     assert first_unmatched(sample, sample) is None
 
@@ -666,8 +712,12 @@ def test_readme_sample_comparison_fails_on_drift() -> None:
         return sample[:index] + new + sample[index + 1:]
 
     security = next(line for line in sample if 'converter: DDS security' in line)
-    counts = next(line for line in sample if line.strip().startswith('raw CDR messages'))
+    counts = next(line for line in sample if line.strip().startswith('axis-angle near 0'))
+    status = next(k for k, line in enumerate(sample) if line.strip().startswith('received 0'))
     drifted = {
+        'a count the code does not print': changed(counts, [
+            counts, '            raw CDR messages 17']),
+        'a count word changed': changed(counts, ['            axis angle near 0 1']),
         'a setting written otherwise': changed('converter: outputs ', [
             '            converter: outputs euler']),
         'a line wrapped elsewhere': changed('  WARN   gimbal lock of xyz: third angle', [
@@ -679,6 +729,12 @@ def test_readme_sample_comparison_fails_on_drift() -> None:
     }
     for name, lines in drifted.items():
         assert first_unmatched(lines, sample) is not None, name
+    # The first status may say the rate is unknown, or give it.
+    for rate in ('input rate unknown', 'input rate 0.000 Hz'):
+        lines = list(sample)
+        lines[status] = re.sub(r'input rate (unknown|\S+ Hz)', rate, lines[status])
+        assert first_unmatched(lines, sample) is None, rate
+        assert first_unmatched(sample, lines) is None, rate
     # The entries in another order do not match.
     grouped = entries(sample)
     swapped = [line for entry in grouped[:3] + grouped[3:5][::-1] + grouped[5:]
@@ -734,10 +790,11 @@ def test_run_demo_output(ros_domain: int, tmp_path: Path) -> None:
     assert sum('DDS security' in line for line in text) == 1, text
     assert sum('converter: outputs' in line for line in text) == 1, text
     assert sum('converter: input quaternion on /input' in line for line in text) <= 2, text
-    # The README shows what it prints: the same entries in the same order (of each process),
-    # numbers masked.
-    missing = first_unmatched(readme_sample(), text)
-    assert missing is None, ('README sample entry not printed:', missing, '\n'.join(text))
+    # docs/monitor.md shows what it prints: the same entries in the same order (of each
+    # process), numbers masked, and the counts by name.
+    missing = first_unmatched(docs_sample(), text)
+    assert missing is None, ('docs/monitor.md sample entry not printed:', missing,
+                             '\n'.join(text))
 
 
 def test_make_run_is_run_demo() -> None:
@@ -747,10 +804,11 @@ def test_make_run_is_run_demo() -> None:
     assert '-m rot_convert.demo.run' in result.stdout
 
 
-def test_readme_monitor_line_beside_a_renamed_converter(
+def test_docs_monitor_line_beside_a_renamed_converter(
         ros_processes: Any, ros_context: Any, ros_executor: Any) -> None:
-    readme = (ROOT / 'README.md').read_text()
-    line = re.search(r'`(install/rot_convert/lib/rot_convert/monitor [^`]+)`', readme).group(1)
+    page = MONITOR_PAGE.read_text()
+    line = re.search(r'^(install/rot_convert/lib/rot_convert/monitor .+)$', page,
+                     re.MULTILINE).group(1)
     args = line.split()[1:]
     assert args == ['--ros-args', '-p', 'converter:=/robot1/imu_conv']
     ros_processes.start('converter', '--ros-args', '--params-file', str(params_file()),
