@@ -8,11 +8,15 @@ The fixtures of the tests that talk over DDS; their helpers are in the ``support
   ``ros_executor`` a SingleThreadedExecutor on it; both torn down after the test.
 * ``ros_processes``: a :class:`support.ros.ProcessLauncher` for installed executables that
   kills whatever is left.
+
+Every test that uses one of these fixtures (each needs ``ros_domain``), and every test under
+``test/integration/``, is marked ``ros``: ``make test-fast`` leaves them out and runs the
+ROS-free rest, the loop a developer runs after every change.
 """
 
 import os
 from pathlib import Path
-from typing import Iterator
+from typing import Iterator, List
 
 import pytest
 from support.domain import DomainLock
@@ -33,6 +37,15 @@ def ros_domain(monkeypatch: pytest.MonkeyPatch) -> Iterator[int]:
         yield lock.domain_id
     finally:
         lock.release()
+
+
+def pytest_collection_modifyitems(config: pytest.Config, items: List[pytest.Item]) -> None:
+    """Mark ``ros`` the tests that use DDS or run the installed executables over it."""
+    integration = Path(__file__).resolve().parent / 'integration'
+    for item in items:
+        if 'ros_domain' in getattr(item, 'fixturenames', ()) or integration in Path(
+                item.path).parents:
+            item.add_marker(pytest.mark.ros)
 
 
 # --- in-process rclpy ------------------------------------------------------------------------
