@@ -1,10 +1,11 @@
 """
-The rotation functions of ``tf_transformations``, on this package's core, numpy only.
+``tf_transformations`` on this package's core, numpy only: every one of its public names.
 
-A drop-in for the functions of ``tf_transformations`` 1.1 (the ROS 2 port of Christoph
-Gohlke's ``transformations.py``) that people use for orientations and poses: switch with one
-line, ``from rot_convert import transformations as tf_transformations``. Same names, argument
-order and defaults; no ROS import, no transforms3d; numpy 2.
+A drop-in for ``tf_transformations`` 1.1 (the ROS 2 port of Christoph Gohlke's
+``transformations.py``): switch with one line, ``from tf_transformations import ...`` becoming
+``from rot_convert.transformations import ...`` (or ``from rot_convert import transformations
+as tf_transformations``). Same names, argument order and defaults, its module constants and
+its axes tables ``_AXES2TUPLE`` and ``_TUPLE2AXES``; no ROS import, no transforms3d; numpy 2.
 
 Conventions (those of ``tf_transformations``):
 
@@ -41,11 +42,38 @@ quaternion: a zero, NaN or infinite quaternion, a zero axis or direction, a matr
 not a rotation (a reflection, a scaled matrix, one far from orthonormal), an unknown axes
 string, random numbers outside ``[0, 1]``.
 
-Left out (not rotation or pose helpers): ``projection_matrix``, ``shear_matrix``,
-``scale_matrix``, ``reflection_matrix`` and their ``*_from_matrix``, ``clip_matrix``,
-``decompose_matrix``, ``compose_matrix``, ``orthogonalization_matrix``,
-``superimposition_matrix``, ``random_vector`` and ``Arcball`` with its ``arcball_*``
-functions.
+Affine and projective transforms (``reflection_matrix``, ``scale_matrix``, ``shear_matrix``,
+``projection_matrix``, ``clip_matrix``, ``compose_matrix``, ``orthogonalization_matrix``,
+``superimposition_matrix`` and their inverses) follow ``tf_transformations``' definitions:
+4x4 matrices acting on column vectors (x, y, z, 1), ``compose_matrix`` building
+``T R Z S`` (translation, rotation by static x, y, z Euler angles, scale, then the upper
+unit-triangular shear of x-y, x-z and y-z factors) as transforms3d does. Where
+``tf_transformations`` is different on purpose:
+
+* ``compose_matrix`` applies ``perspective`` (the last row becomes ``perspective (T R Z S)``;
+  ``tf_transformations`` ignores it) and ``decompose_matrix`` returns it where the last row
+  is not (0, 0, 0, 1), where ``tf_transformations`` returns None; with no perspective both
+  agree.
+* The ``*_from_matrix`` functions return one canonical answer where many rebuild the matrix:
+  a normal or direction with its largest component positive (with ``shear_from_matrix`` an
+  angle in ``[0, pi/2)``), the point of the plane nearest the origin; an orthogonal
+  projection has ``direction`` None; the identity is a shear by 0 and a uniform scaling by
+  1. ``tf_transformations`` returns an eigenvector of ``numpy.linalg.eig``'s choosing.
+* :class:`~rot_convert.core.errors.RotationError` (a ``ValueError``) where
+  ``tf_transformations`` returns NaN, a matrix of another kind or parameters that rebuild
+  something else: a zero normal or direction; a shear direction not perpendicular to the
+  normal (within 1e-6); a projection direction parallel to the plane, or a perspective point
+  on it; a ``*_from_matrix`` of a matrix that is not of that kind (rebuilt to within 1e-6 of
+  its largest entry); ``decompose_matrix`` of a singular matrix; ``superimposition_matrix``
+  of fewer than 3 points or of points on one line (the rotation about the line is
+  undetermined); ``orthogonalization_matrix`` of a length <= 0 or angles of no cell; an
+  invalid frustum in ``clip_matrix`` (a ``ValueError`` there too).
+* Lists and tuples are accepted everywhere: on numpy 2, ``tf_transformations``'
+  ``projection_matrix``, ``projection_from_matrix``, ``superimposition_matrix`` and
+  ``arcball_nearest_axis`` raise for them (``numpy.array(..., copy=False)``), which fails two
+  of its own tests.
+* :class:`Arcball` also starts from a 3x3 matrix or an ``x, y, z, w`` object, and
+  ``setconstrain`` takes any true value (``tf_transformations``: only ``True``).
 """
 
 from math import atan2, cos, hypot, inf, pi, sin, sqrt, tan
@@ -57,23 +85,29 @@ from rot_convert.core import euler
 from rot_convert.core import quaternion as quat
 from rot_convert.core.errors import RotationError
 from rot_convert.core.matrix import check_matrix
+from rot_convert.core.matrix import nearest_rotation
 from rot_convert.core.validation import describe
 from rot_convert.core.validation import length_error
 from rot_convert.core.validation import reals
 
 __all__ = [
-    'AXES_TUPLES', 'concatenate_matrices', 'euler_from_matrix', 'euler_from_quaternion',
-    'euler_matrix', 'identity_matrix', 'inverse_matrix', 'is_same_transform',
-    'quaternion_about_axis', 'quaternion_conjugate', 'quaternion_from_euler',
-    'quaternion_from_matrix', 'quaternion_inverse', 'quaternion_matrix', 'quaternion_multiply',
-    'quaternion_slerp', 'random_quaternion', 'random_rotation_matrix', 'rotation_from_matrix',
-    'rotation_matrix', 'translation_from_matrix', 'translation_matrix', 'unit_vector',
-    'vector_norm',
+    'Arcball', 'AXES_TUPLES', 'ROTATION_IDENTITY', 'SHEAR_IDENTITY', 'TRANSLATION_IDENTITY',
+    'ZOOM_IDENTITY', 'arcball_constrain_to_axis', 'arcball_map_to_sphere',
+    'arcball_nearest_axis', 'clip_matrix', 'compose_matrix', 'concatenate_matrices',
+    'decompose_matrix', 'euler_from_matrix', 'euler_from_quaternion', 'euler_matrix',
+    'identity_matrix', 'inverse_matrix', 'is_same_transform', 'orthogonalization_matrix',
+    'projection_from_matrix', 'projection_matrix', 'quaternion_about_axis',
+    'quaternion_conjugate', 'quaternion_from_euler', 'quaternion_from_matrix',
+    'quaternion_inverse', 'quaternion_matrix', 'quaternion_multiply', 'quaternion_slerp',
+    'random_quaternion', 'random_rotation_matrix', 'random_vector', 'reflection_from_matrix',
+    'reflection_matrix', 'rotation_from_matrix', 'rotation_matrix', 'scale_from_matrix',
+    'scale_matrix', 'shear_from_matrix', 'shear_matrix', 'superimposition_matrix',
+    'translation_from_matrix', 'translation_matrix', 'unit_vector', 'vector_norm',
 ]
 
 #: The 24 axes strings and their encoded tuples (firstaxis, parity, repetition, frame), as
-#: ``tf_transformations`` defines them.
-AXES_TUPLES = {
+#: ``tf_transformations`` defines them, under its name ``_AXES2TUPLE`` too.
+_AXES2TUPLE = AXES_TUPLES = {
     'sxyz': (0, 0, 0, 0), 'sxyx': (0, 0, 1, 0), 'sxzy': (0, 1, 0, 0),
     'sxzx': (0, 1, 1, 0), 'syzx': (1, 0, 0, 0), 'syzy': (1, 0, 1, 0),
     'syxz': (1, 1, 0, 0), 'syxy': (1, 1, 1, 0), 'szxy': (2, 0, 0, 0),
@@ -82,6 +116,10 @@ AXES_TUPLES = {
     'rxzx': (0, 1, 1, 1), 'rxzy': (1, 0, 0, 1), 'ryzy': (1, 0, 1, 1),
     'rzxy': (1, 1, 0, 1), 'ryxy': (1, 1, 1, 1), 'ryxz': (2, 0, 0, 1),
     'rzxz': (2, 0, 1, 1), 'rxyz': (2, 1, 0, 1), 'rzyz': (2, 1, 1, 1)}
+#: The axes string of each encoded tuple.
+_TUPLE2AXES = {code: name for name, code in _AXES2TUPLE.items()}
+#: ``tf_transformations``' table of the axis after each (for its encoded tuples).
+_NEXT_AXIS = [1, 2, 0, 1]
 
 #: ``tf_transformations``' epsilon: 4 ulp of 1.
 _EPS = 4.0 * 2.0 ** -52
@@ -711,3 +749,802 @@ def unit_vector(data, axis=None, out=None):
         return result
     out[...] = result
     return None
+
+
+def random_vector(size) -> numpy.ndarray:
+    """
+    Return an array of random floats in ``[0, 1)`` of shape ``size``.
+
+    Drawn from ``numpy.random.random``, so that ``numpy.random.seed`` repeats it, as for
+    ``tf_transformations``.
+    """
+    return numpy.random.random(size)
+
+
+# -- affine and projective 4x4 transforms ------------------------------------------------------
+#
+# Matrices act on column vectors (x, y, z, 1), as everywhere in this module. Each *_from_matrix
+# finds the parameters from the matrix's algebra (the rank-one part I - A, the perspective row)
+# and rebuilds the matrix from them: a matrix that is not of the kind asked for raises
+# RotationError instead of returning parameters that rebuild something else.
+
+#: How far (relative to the largest entry) a matrix may be from the one rebuilt from the
+#: parameters found, or a vector from orthogonal or parallel, to count as of the kind asked.
+_FIT = 1e-6
+_VECTOR_FORM = '3 finite numbers (x, y, z)'
+
+
+def _vector(value, name: str) -> tuple:
+    """Return a vector argument as 3 floats, or raise RotationError naming the argument."""
+    return reals(_values(value), 3, f'{name}: {_VECTOR_FORM}')
+
+
+def _unit(value, name: str) -> tuple:
+    """Return a direction argument as a unit 3-vector; a zero one raises 'zero_norm'."""
+    x, y, z = _vector(value, name)
+    norm = hypot(x, y, z)
+    if not norm > 0.0:
+        raise RotationError(
+            f'expected {name} of non-zero norm, got {describe(value)}: it has no direction',
+            'zero_norm')
+    return x / norm, y / norm, z / norm
+
+
+def _dot(a, b) -> float:
+    """Return the dot product of two 3-vectors."""
+    return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+
+
+def _affine(block, column) -> numpy.ndarray:
+    """Return the 4x4 matrix of a 3x3 block (3 rows) and a translation column (3 numbers)."""
+    matrix = numpy.identity(4)
+    matrix[:3, :3] = block
+    matrix[:3, 3] = column
+    return matrix
+
+
+def _identity_minus(scale: float, u, v) -> list:
+    """Return the 3x3 block ``I - scale u v^T`` as 3 row lists."""
+    return [[(1.0 if i == j else 0.0) - scale * u[i] * v[j] for j in range(3)]
+            for i in range(3)]
+
+
+def _canonical(v) -> tuple:
+    """Return the vector or its opposite, whichever has its largest component positive."""
+    largest = max(v, key=abs)
+    return tuple(-c for c in v) if largest < 0.0 else tuple(v)
+
+
+def _normalised(v) -> tuple:
+    """Return a non-zero 3-vector divided by its norm."""
+    norm = hypot(*v)
+    return tuple(c / norm for c in v)
+
+
+def _not_of_kind(matrix, kind: str, why: str) -> RotationError:
+    """Return the 'shape' error of a 4x4 matrix that is not a matrix of ``kind``."""
+    return RotationError(f'expected {kind}, got {describe(matrix)}: {why}', 'shape')
+
+
+def _check_rebuilt(matrix, given: numpy.ndarray, rebuilt: numpy.ndarray, kind: str) -> None:
+    """Raise the 'shape' error unless ``rebuilt`` is ``given`` within ``_FIT``."""
+    error = float(numpy.abs(rebuilt - given).max())
+    if error > _FIT * max(1.0, float(numpy.abs(given).max())):
+        raise _not_of_kind(matrix, kind, f'it is not one (off by {error:.3g})')
+
+
+def _rank_one(block) -> tuple:
+    """
+    Return ``(column, row)`` with ``block = column row^T`` for a 3x3 block of rank one.
+
+    Both are read through the largest entry; the column is unit with its largest component
+    positive. None for a block of zeros.
+    """
+    i, j = max(((i, j) for i in range(3) for j in range(3)), key=lambda k: abs(block[k[0]][k[1]]))
+    pivot = block[i][j]
+    if pivot == 0.0:
+        return None
+    column = _canonical(_normalised([block[k][j] for k in range(3)]))
+    # block = column row^T: row_k = block[i][k] / column_i
+    row = tuple(block[i][k] / column[i] for k in range(3))
+    return column, row
+
+
+def reflection_matrix(point, normal) -> numpy.ndarray:
+    """
+    Return the 4x4 matrix of the mirror at the plane through ``point`` with ``normal``.
+
+    ``I - 2 n n^T`` with ``n`` the unit normal, and the translation ``2 (point . n) n``.
+    ``point`` is (x, y, z) or (x, y, z, 1).
+
+    :raises RotationError: a normal that is not 3 finite numbers or is zero, a bad point.
+    """
+    n = _unit(normal, 'normal')
+    offset = 2.0 * _dot(_point(point), n)
+    return _affine(_identity_minus(2.0, n, n), [offset * c for c in n])
+
+
+def reflection_from_matrix(matrix) -> tuple:
+    """
+    Return ``(point, normal)`` of a reflection matrix: the arguments of :func:`reflection_matrix`.
+
+    ``normal`` is the unit normal with its largest component positive (``tf_transformations``
+    takes either sign), ``point`` (x, y, z) the point of the plane nearest the origin (any
+    point of the plane is a valid answer).
+
+    :raises RotationError: anything but a 4x4 matrix of finite numbers, or one that is no
+        mirror at a plane (``'shape'``).
+    """
+    given = _matrix4x4(matrix)
+    block = given[:3, :3].tolist()
+    twice = [[(1.0 if i == j else 0.0) - block[i][j] for j in range(3)] for i in range(3)]
+    parts = _rank_one(twice)
+    if parts is None:
+        raise _not_of_kind(matrix, 'a reflection matrix', 'it mirrors nothing')
+    n = parts[0]
+    offset = 0.5 * _dot(given[:3, 3].tolist(), n)
+    point = numpy.array([offset * c for c in n])
+    _check_rebuilt(matrix, given, reflection_matrix(point, n), 'a reflection matrix')
+    return point, numpy.array(n)
+
+
+def scale_matrix(factor, origin=None, direction=None) -> numpy.ndarray:
+    """
+    Return the 4x4 matrix of a scaling by ``factor`` about ``origin``, along ``direction``.
+
+    Without ``direction`` the scaling is uniform, ``factor I``; with it only along that
+    direction, ``I - (1 - factor) d d^T`` with ``d`` the unit direction. ``origin`` (default
+    the origin) is the fixed point, (x, y, z) or (x, y, z, 1). A factor of -1 is the point
+    reflection.
+
+    :raises RotationError: a factor that is not a finite number, a bad origin, a direction
+        that is not 3 finite numbers or is zero.
+    """
+    factor = _fraction(factor, 'factor')
+    o = (0.0, 0.0, 0.0) if origin is None else _point(origin)
+    if direction is None:
+        block = [[factor if i == j else 0.0 for j in range(3)] for i in range(3)]
+        column = [(1.0 - factor) * c for c in o]
+    else:
+        d = _unit(direction, 'direction')
+        block = _identity_minus(1.0 - factor, d, d)
+        offset = (1.0 - factor) * _dot(o, d)
+        column = [offset * c for c in d]
+    return _affine(block, column)
+
+
+def scale_from_matrix(matrix) -> tuple:
+    """
+    Return ``(factor, origin, direction)`` of a scaling matrix: :func:`scale_matrix`'s arguments.
+
+    ``direction`` is None for a uniform scaling, else the unit direction with its largest
+    component positive. ``origin`` (x, y, z) is the fixed point nearest the origin (for a
+    directional scaling any point of a plane is fixed); (0, 0, 0) for the identity.
+
+    :raises RotationError: anything but a 4x4 matrix of finite numbers, or one that is not a
+        uniform or directional scaling (``'shape'``).
+    """
+    kind = 'a scaling matrix'
+    given = _matrix4x4(matrix)
+    block = given[:3, :3].tolist()
+    t = given[:3, 3].tolist()
+    trace = block[0][0] + block[1][1] + block[2][2]
+    uniform = trace / 3.0
+    spread = max(abs(block[i][j] - (uniform if i == j else 0.0))
+                 for i in range(3) for j in range(3))
+    if spread <= _FIT * max(1.0, abs(uniform)):
+        factor, direction = uniform, None
+        origin = [c / (1.0 - factor) for c in t] if factor != 1.0 else [0.0, 0.0, 0.0]
+    else:
+        factor = trace - 2.0
+        rest = [[(1.0 if i == j else 0.0) - block[i][j] for j in range(3)] for i in range(3)]
+        direction = _rank_one(rest)[0]
+        offset = _dot(t, direction) / (1.0 - factor)
+        origin = [offset * c for c in direction]
+        direction = numpy.array(direction)
+    origin = numpy.array(origin)
+    if not numpy.isfinite(origin).all():
+        raise _not_of_kind(matrix, kind, 'its fixed point is too far to be represented')
+    _check_rebuilt(matrix, given, scale_matrix(factor, origin, direction), kind)
+    return factor, origin, direction
+
+
+def shear_matrix(angle, direction, point, normal) -> numpy.ndarray:
+    """
+    Return the 4x4 matrix of a shear by ``angle`` along ``direction`` on a plane.
+
+    The plane goes through ``point`` with ``normal``, which must be perpendicular to
+    ``direction``: a point at distance ``h`` from the plane moves by ``tan(angle) h`` along
+    the unit direction, ``I + tan(angle) d n^T``. The determinant is 1.
+
+    :raises RotationError: an angle that is not a finite number, a direction or normal that is
+        not 3 finite numbers, is zero, or the two not perpendicular (within 1e-6), a bad point.
+    """
+    angle = _fraction(angle, 'angle')
+    d = _unit(direction, 'direction')
+    n = _unit(normal, 'normal')
+    if abs(_dot(d, n)) > _FIT:
+        raise RotationError(
+            f'expected a direction perpendicular to the normal, got direction '
+            f'{describe(direction)} and normal {describe(normal)} at '
+            f'{_degrees_between(d, n):.6g} degrees', 'shape')
+    slope = tan(angle)
+    offset = -slope * _dot(_point(point), n)
+    return _affine(_identity_minus(-slope, d, n), [offset * c for c in d])
+
+
+def _degrees_between(a, b) -> float:
+    """Return the angle in degrees between two unit 3-vectors."""
+    return numpy.degrees(atan2(hypot(*numpy.cross(a, b)), _dot(a, b)))
+
+
+def shear_from_matrix(matrix) -> tuple:
+    """
+    Return ``(angle, direction, point, normal)`` of a shear matrix (see :func:`shear_matrix`).
+
+    ``angle`` is in ``[0, pi/2)``; ``direction`` is the unit direction with its largest
+    component positive and ``normal`` the unit normal of that sign; ``point`` (x, y, z) the
+    point of the plane nearest the origin. The identity is a shear by 0 (direction (1, 0, 0),
+    normal (0, 0, 1)).
+
+    :raises RotationError: anything but a 4x4 matrix of finite numbers, or one that is not a
+        shear (``'shape'``).
+    """
+    kind = 'a shear matrix'
+    given = _matrix4x4(matrix)
+    block = given[:3, :3].tolist()
+    t = given[:3, 3].tolist()
+    rest = [[block[i][j] - (1.0 if i == j else 0.0) for j in range(3)] for i in range(3)]
+    parts = _rank_one(rest)
+    if parts is None:
+        angle, d, n, point = 0.0, (1.0, 0.0, 0.0), (0.0, 0.0, 1.0), (0.0, 0.0, 0.0)
+    else:
+        d, row = parts
+        slope = hypot(*row)
+        n = tuple(c / slope for c in row)
+        if abs(_dot(d, n)) > _FIT:
+            raise _not_of_kind(matrix, kind, 'its direction is not in its plane')
+        angle = atan2(slope, 1.0)
+        offset = -_dot(t, d) / slope
+        point = tuple(offset * c for c in n)
+    rebuilt = shear_matrix(angle, d, point, n)
+    _check_rebuilt(matrix, given, rebuilt, kind)
+    return angle, numpy.array(d), numpy.array(point), numpy.array(n)
+
+
+def projection_matrix(point, normal, direction=None, perspective=None,
+                      pseudo=False) -> numpy.ndarray:
+    """
+    Return the 4x4 matrix of a projection onto the plane through ``point`` with ``normal``.
+
+    With neither ``direction`` nor ``perspective`` the projection is orthogonal; with
+    ``direction`` parallel along it; with ``perspective`` (the eye point) central, from that
+    point. With ``pseudo`` a perspective projection keeps the relative depth, so that the
+    perspective matrix is the orthogonal one times the pseudo-perspective one. ``point`` and
+    ``perspective`` are (x, y, z) or (x, y, z, 1); ``normal`` and ``direction`` (x, y, z), of
+    any non-zero norm.
+
+    :raises RotationError: a vector or point that is not 3 finite numbers, a zero normal or
+        direction, a direction parallel to the plane, an eye point on the plane.
+    """
+    p = _point(point)
+    n = _unit(normal, 'normal')
+    height = _dot(p, n)
+    if perspective is not None:
+        e = _point(perspective)
+        depth = _dot(e, n) - height
+        if abs(depth) <= _FIT * max(1.0, hypot(*e), abs(height)):
+            raise RotationError(
+                f'expected a perspective point off the plane, got {describe(perspective)} '
+                f'at distance {depth:.3g} from the plane through {describe(point)} with '
+                f'normal {describe(normal)}', 'shape')
+        block = [[(depth if i == j else 0.0) - e[i] * n[j] for j in range(3)]
+                 for i in range(3)]
+        if pseudo:
+            block = [[block[i][j] - n[i] * n[j] for j in range(3)] for i in range(3)]
+            column = [height * (a + b) for a, b in zip(e, n)]
+        else:
+            column = [height * a for a in e]
+        matrix = _affine(block, column)
+        matrix[3, :3] = [-c for c in n]
+        matrix[3, 3] = _dot(e, n)
+        return matrix
+    if direction is not None:
+        d = _unit(direction, 'direction')
+        across = _dot(d, n)
+        if abs(across) <= _FIT:
+            raise RotationError(
+                f'expected a direction not parallel to the plane, got {describe(direction)} '
+                f'with the normal {describe(normal)}', 'shape')
+        return _affine(_identity_minus(1.0 / across, d, n), [height / across * c for c in d])
+    return _affine(_identity_minus(1.0, n, n), [height * c for c in n])
+
+
+def projection_from_matrix(matrix, pseudo=False) -> tuple:
+    """
+    Return ``(point, normal, direction, perspective, pseudo)`` of a projection matrix.
+
+    These are the arguments of :func:`projection_matrix` that rebuild it (up to the factor of
+    a homogeneous matrix): ``point`` the point (x, y, z, 1) of the plane nearest the origin,
+    ``normal`` unit; ``direction`` None for an orthogonal projection, else unit with a positive
+    dot product with ``normal``; ``perspective`` the eye point (x, y, z) or None. Whether the
+    perspective projection is a pseudo one cannot be read from the matrix: say it with
+    ``pseudo``, as in ``tf_transformations``.
+
+    :raises RotationError: anything but a 4x4 matrix of finite numbers, or one that is not a
+        projection of the kind asked for (``'shape'``).
+    """
+    given = _matrix4x4(matrix)
+    last = given[3].tolist()
+    kind = ('a pseudo-perspective projection matrix' if pseudo
+            else 'a projection matrix')
+    size = hypot(*last[:3])
+    if size <= _FIT * max(1.0, float(numpy.abs(given[:3]).max())) and not pseudo:
+        if last[3] == 0.0:
+            raise _not_of_kind(matrix, kind, 'M[3, 3] is 0 and M[3, :3] too')
+        scaled = given / last[3]
+        block = scaled[:3, :3].tolist()
+        t = scaled[:3, 3].tolist()
+        rest = [[(1.0 if i == j else 0.0) - block[i][j] for j in range(3)] for i in range(3)]
+        parts = _rank_one(rest)
+        if parts is None:
+            raise _not_of_kind(matrix, kind, 'it projects nothing')
+        d, row = parts
+        n = _canonical(_normalised(row))
+        across = _dot(d, n)
+        if across < 0.0:
+            d, across = tuple(-c for c in d), -across
+        if across == 0.0:
+            raise _not_of_kind(matrix, kind, 'its direction is in its plane')
+        height = _dot(t, d) * across
+        point = numpy.array([height * c for c in n] + [1.0])
+        parallel = max(abs(a - b) for a, b in zip(d, n)) > 1e-9
+        direction = numpy.array(d) if parallel else None
+        rebuilt = projection_matrix(point, n, direction)
+        _check_rebuilt(matrix, scaled, rebuilt, kind)
+        return point, numpy.array(n), direction, None, False
+    if size == 0.0:
+        raise _not_of_kind(matrix, kind, 'its last row has no perspective part')
+    scaled = given / size
+    block = scaled[:3, :3].tolist()
+    t = scaled[:3, 3].tolist()
+    n = tuple(-c for c in scaled[3, :3].tolist())
+    eye_height = float(scaled[3, 3])
+    trace = block[0][0] + block[1][1] + block[2][2]
+    shift = 1.0 if pseudo else 0.0
+    # block = depth I - e n^T (- n n^T): block n = depth n - e (- n), trace = 3 depth - e.n (- 1)
+    depth = (trace + eye_height + shift) / 3.0
+    across = [sum(block[i][j] * n[j] for j in range(3)) for i in range(3)]
+    e = [(depth - shift) * a - b for a, b in zip(n, across)]
+    height = eye_height - depth
+    point = numpy.array([height * c for c in n] + [1.0])
+    perspective = numpy.array(e)
+    try:
+        rebuilt = projection_matrix(point, n, perspective=perspective, pseudo=pseudo)
+    except RotationError:
+        raise _not_of_kind(matrix, kind, 'its eye point is on its plane') from None
+    _check_rebuilt(matrix, scaled, rebuilt, kind)
+    return point, numpy.array(n), None, perspective, bool(pseudo)
+
+
+def clip_matrix(left, right, bottom, top, near, far, perspective=False) -> numpy.ndarray:
+    """
+    Return the 4x4 matrix from the frustum to normalised device coordinates in ``[-1, 1]``.
+
+    The frustum's bounds are along x (``left``, ``right``), y (``bottom``, ``top``) and z
+    (``near``, ``far``). Without ``perspective`` it is a box; with it a truncated pyramid with
+    the eye at the origin, the near plane at z = ``near`` > 0, whose results are to be divided
+    by their w coordinate.
+
+    :raises RotationError: a bound that is not a finite number, ``left >= right``,
+        ``bottom >= top``, ``near >= far``, or ``near`` not above 4 ulp for a perspective.
+    """
+    left, right, bottom, top, near, far = reals(
+        [_plain(v) for v in (left, right, bottom, top, near, far)], 6,
+        'frustum bounds: 6 finite numbers')
+    if left >= right or bottom >= top or near >= far:
+        raise RotationError(
+            f'expected a frustum with left < right, bottom < top, near < far, got left '
+            f'{left!r}, right {right!r}, bottom {bottom!r}, top {top!r}, near {near!r}, far '
+            f'{far!r}', 'shape')
+    width, height, length = right - left, top - bottom, far - near
+    if perspective:
+        if near <= _EPS:
+            raise RotationError(
+                f'expected a perspective frustum with near > 0, got near {near!r}', 'shape')
+        twice = 2.0 * near
+        rows = ((-twice / width, 0.0, (right + left) / width, 0.0),
+                (0.0, -twice / height, (top + bottom) / height, 0.0),
+                (0.0, 0.0, -(far + near) / length, twice * far / length),
+                (0.0, 0.0, -1.0, 0.0))
+    else:
+        rows = ((2.0 / width, 0.0, 0.0, -(right + left) / width),
+                (0.0, 2.0 / height, 0.0, -(top + bottom) / height),
+                (0.0, 0.0, 2.0 / length, -(far + near) / length),
+                (0.0, 0.0, 0.0, 1.0))
+    return numpy.array(rows)
+
+
+# -- composition of affine transforms -----------------------------------------------------------
+
+#: The parts of an identity transform, as ``tf_transformations`` names them.
+TRANSLATION_IDENTITY = [0.0, 0.0, 0.0]
+ROTATION_IDENTITY = numpy.identity(3, dtype=numpy.float64)
+ZOOM_IDENTITY = [1.0, 1.0, 1.0]
+SHEAR_IDENTITY = TRANSLATION_IDENTITY
+
+
+def _orthogonal_triangular(columns) -> tuple:
+    """
+    Return ``(Q columns, U)``, ``A = Q U`` with ``U`` upper triangular, ``U[i][i] >= 0``.
+
+    Gram-Schmidt on the columns of ``A``, each orthogonalised twice so that ``Q`` is orthonormal
+    to rounding. None where a column lies in the span of the ones before (``A`` singular, to
+    1e-12 of its largest column).
+    """
+    largest = max(hypot(*c) for c in columns)
+    q = []
+    u = [[0.0] * 3 for _ in range(3)]
+    for k, column in enumerate(columns):
+        v = list(column)
+        for _ in range(2):
+            for i, b in enumerate(q):
+                r = _dot(b, v)
+                u[i][k] += r
+                v = [a - r * c for a, c in zip(v, b)]
+        norm = hypot(*v)
+        if not norm > 1e-12 * largest:
+            return None
+        u[k][k] = norm
+        q.append(tuple(c / norm for c in v))
+    return q, u
+
+
+def decompose_matrix(matrix) -> tuple:
+    """
+    Return ``(scale, shear, angles, translate, perspective)`` of a 4x4 transformation matrix.
+
+    The inverse of :func:`compose_matrix`, with its conventions: the top three rows are
+    ``T R Z S`` (translation, rotation, scale, shear), ``angles`` the static x, y, z Euler
+    angles of ``R``; where ``det < 0`` the first scale factor is negative. ``perspective`` is
+    None where the last row is (0, 0, 0, 1), as in ``tf_transformations``; otherwise the row
+    ``p`` with ``last row = p (T R Z S)`` (``tf_transformations`` ignores the last row and
+    returns None). The matrix is taken as given, not divided by ``M[3, 3]``.
+
+    :raises RotationError: anything but a 4x4 matrix of finite numbers, or one whose 3x3 block
+        is singular (``'determinant'``: no rotation, scale and shear).
+    """
+    given = _matrix4x4(matrix)
+    block = given[:3, :3]
+    parts = _orthogonal_triangular(block.T.tolist())
+    if parts is None:
+        raise RotationError(
+            f'expected a transformation matrix with an invertible 3x3 block, got '
+            f'{describe(matrix)}: it is singular', 'determinant')
+    q, u = parts
+    scale = [u[0][0], u[1][1], u[2][2]]
+    shear = numpy.array((u[0][1] / u[0][0], u[0][2] / u[0][0], u[1][2] / u[1][1]))
+    if _dot(q[0], numpy.cross(q[1], q[2]).tolist()) < 0.0:
+        scale[0] = -scale[0]
+        q[0] = tuple(-c for c in q[0])
+    angles = euler_from_matrix(tuple(zip(*q)))
+    translate = given[:3, 3].copy()
+    last = given[3]
+    perspective = None
+    if last[0] != 0.0 or last[1] != 0.0 or last[2] != 0.0 or last[3] != 1.0:
+        inverse = numpy.linalg.inv(_affine(block, translate))
+        perspective = last @ inverse
+    return numpy.array(scale), shear, angles, translate, perspective
+
+
+def compose_matrix(scale=None, shear=None, angles=None, translate=None,
+                   perspective=None) -> numpy.ndarray:
+    """
+    Return the 4x4 matrix ``P T R Z S`` of a sequence of transformations.
+
+    ``scale`` (3 factors, ``Z``), ``shear`` (the x-y, x-z and y-z factors of the upper unit
+    triangle ``S``), ``angles`` (static x, y, z Euler angles, ``R``), ``translate`` (``T``);
+    each None is the identity. ``perspective`` (4 numbers, ``P`` the identity with it as last
+    row) is applied: ``tf_transformations`` ignores it; None or (0, 0, 0, 1) give its result.
+    The inverse of :func:`decompose_matrix`.
+
+    :raises RotationError: a part that is not 3 (``perspective``: 4) finite numbers.
+    """
+    z = ZOOM_IDENTITY if scale is None else _vector(scale, 'scale')
+    s = SHEAR_IDENTITY if shear is None else _vector(shear, 'shear')
+    upper = numpy.array(((z[0], z[0] * s[0], z[0] * s[1]), (0.0, z[1], z[1] * s[2]),
+                         (0.0, 0.0, z[2])))
+    if angles is None:
+        block = upper
+    else:
+        a = _vector(angles, 'angles')
+        block = numpy.array(euler.matrix_from_euler(a, 'xyz')) @ upper
+    matrix = _affine(block, TRANSLATION_IDENTITY if translate is None
+                     else _vector(translate, 'translate'))
+    if perspective is not None:
+        p = numpy.array(reals(_values(perspective), 4, 'perspective: 4 finite numbers'))
+        matrix[3] = p @ matrix
+    return matrix
+
+
+def orthogonalization_matrix(lengths, angles) -> numpy.ndarray:
+    """
+    Return the 4x4 orthogonalisation matrix of a crystallographic cell.
+
+    ``lengths`` a, b, c and ``angles`` alpha, beta, gamma in degrees. The matrix takes
+    fractional cell coordinates to Cartesian ones (its inverse the other way).
+
+    :raises RotationError: not 3 finite numbers each, a length that is not positive, angles
+        that make no cell (an angle of 0 or 180 degrees, or the three not those of a
+        parallelepiped).
+    """
+    a, b, c = reals(_values(lengths), 3, 'cell lengths: 3 finite numbers')
+    alpha, beta, gamma = (x * pi / 180.0 for x in reals(
+        _values(angles), 3, 'cell angles: 3 finite numbers (degrees)'))
+    if not (a > 0.0 and b > 0.0 and c > 0.0):
+        raise RotationError(
+            f'expected cell lengths above 0, got {describe(lengths)}', 'shape')
+    sin_a, sin_b = sin(alpha), sin(beta)
+    cos_a, cos_b, cos_g = cos(alpha), cos(beta), cos(gamma)
+    # the cosine of the reciprocal angle gamma*
+    co = (cos_a * cos_b - cos_g) / (sin_a * sin_b) if sin_a * sin_b != 0.0 else inf
+    if not abs(co) < 1.0:
+        raise RotationError(
+            f'expected the angles of a cell, got {describe(angles)} degrees: they make no '
+            f'parallelepiped', 'shape')
+    return numpy.array(((a * sin_b * sqrt(1.0 - co * co), 0.0, 0.0, 0.0),
+                        (-a * sin_b * co, b * sin_a, 0.0, 0.0),
+                        (a * cos_b, b * cos_a, c, 0.0),
+                        (0.0, 0.0, 0.0, 1.0)))
+
+
+# -- point-set registration ---------------------------------------------------------------------
+
+_POINTS_FORM = 'a (3, N) or (4, N) array of N >= 3 points of finite numbers (one per column)'
+
+
+def _point_set(points) -> numpy.ndarray:
+    """Return the (3, N) float64 coordinates of a (3, N) or (4, N) set of points."""
+    array = _finite_array(points, _POINTS_FORM)
+    if array.ndim != 2 or array.shape[0] not in (3, 4) or array.shape[1] < 3:
+        raise RotationError(
+            f'expected {_POINTS_FORM}, got {describe(points)} of shape {array.shape}', 'shape')
+    return array[:3]
+
+
+def _horn_rotation(covariance: numpy.ndarray) -> tuple:
+    """
+    Return the rotation that best turns one centred point set onto another (Horn 1987).
+
+    ``covariance[a][b]`` is the sum of ``v0_a v1_b``; the unit quaternion (w, x, y, z) is the
+    eigenvector of the largest eigenvalue of Horn's symmetric 4x4 matrix ``N``.
+    """
+    (xx, xy, xz), (yx, yy, yz), (zx, zy, zz) = covariance.tolist()
+    horn = numpy.array((
+        (xx + yy + zz, yz - zy, zx - xz, xy - yx),
+        (yz - zy, xx - yy - zz, xy + yx, zx + xz),
+        (zx - xz, xy + yx, yy - xx - zz, yz + zy),
+        (xy - yx, zx + xz, yz + zy, zz - xx - yy)))
+    _, vectors = numpy.linalg.eigh(horn)
+    return quat.matrix_from_quaternion(quat.check_quaternion(
+        tuple(vectors[:, 3].tolist()), max_norm_error=inf)[0])
+
+
+def _kabsch_rotation(covariance: numpy.ndarray) -> tuple:
+    """
+    Return the rotation ``R`` maximising ``trace(R^T H)``, ``H = covariance^T`` (Kabsch).
+
+    For a well-conditioned ``H`` with ``det H > 0`` it is the polar factor of ``H``, the
+    core's nearest rotation; otherwise (points in a plane, a reflected set)
+    ``U diag(1, 1, sign det(U V^T)) V^T`` of the SVD ``H = U S V^T``, the rotation rather
+    than the reflection.
+    """
+    h = covariance.T
+    size = float(numpy.sum(h * h))
+    if numpy.linalg.det(h) > 1e-6 * size * sqrt(size):
+        return nearest_rotation(h.tolist())
+    u, _, vt = numpy.linalg.svd(h)
+    if numpy.linalg.det(u @ vt) < 0.0:
+        u[:, 2] = -u[:, 2]
+    return tuple(map(tuple, (u @ vt).tolist()))
+
+
+def superimposition_matrix(v0, v1, scaling=False, usesvd=True) -> numpy.ndarray:
+    """
+    Return the 4x4 matrix that best maps the points ``v0`` onto the points ``v1``.
+
+    ``v0`` and ``v1`` are (3, N) or (4, N) arrays of the same N >= 3 points, one per column
+    (a fourth row, homogeneous 1, is ignored). The matrix is a rotation about the centroid and
+    the translation between the centroids that minimise the sum of squared distances, with
+    ``scaling`` times the uniform factor ``sqrt(sum |v1 - c1|^2 / sum |v0 - c0|^2)``. The
+    rotation is Kabsch's from the SVD (``usesvd``) or Horn's from quaternions; both give
+    the same matrix.
+
+    :raises RotationError: point sets of another shape, or of different shapes, or with NaN
+        or Inf (``'shape'``, ``'non_finite'``); points that do not fix a rotation, all on one
+        line or at one point (``'shape'``).
+    """
+    p0 = _point_set(v0)
+    p1 = _point_set(v1)
+    if p0.shape != p1.shape:
+        raise RotationError(
+            f'expected two point sets of the same shape, got {p0.shape[1]} and {p1.shape[1]} '
+            f'points', 'shape')
+    c0 = p0.mean(axis=1)
+    c1 = p1.mean(axis=1)
+    d0 = p0 - c0[:, None]
+    d1 = p1 - c1[:, None]
+    covariance = d0 @ d1.T
+    # rank >= 2 (the rotation is fixed) iff the adjugate is not 0: |adj H| ~ s1 s2 vs |H|^2
+    size = float(numpy.sum(covariance * covariance))
+    minors = numpy.cross(covariance[:, None, :], covariance[None, :, :])
+    if not float(numpy.sum(minors * minors)) > 1e-20 * size * size:
+        raise RotationError(
+            f'expected point sets that fix a rotation, got {p0.shape[1]} points: they lie on '
+            f'one line or at one point (in v0 or v1)', 'shape')
+    rotation = numpy.array(_kabsch_rotation(covariance) if usesvd
+                           else _horn_rotation(covariance))
+    if scaling:
+        rotation = rotation * sqrt(float(numpy.sum(d1 * d1)) / float(numpy.sum(d0 * d0)))
+    return _affine(rotation, c1 - rotation @ c0)
+
+
+# -- the virtual trackball ----------------------------------------------------------------------
+
+def _window_point(point) -> tuple:
+    """Return the first 2 numbers of a window point (x, y, ...) as floats."""
+    form = 'a window point of 2 finite numbers (x, y)'
+    try:
+        values = tuple(_values(point))[:2]
+    except TypeError:
+        raise length_error(point, form, 2) from None
+    return reals(values, 2, form)
+
+
+def arcball_map_to_sphere(point, center, radius) -> numpy.ndarray:
+    """
+    Return the point of the unit sphere under window coordinates ``point``.
+
+    ``center`` and ``radius`` are the trackball's in window coordinates (y down); a point
+    outside the ball maps to the sphere's rim.
+
+    :raises RotationError: a point or center that is not 2 finite numbers, a radius that is
+        not a finite number above 0.
+    """
+    px, py = _window_point(point)
+    cx, cy = reals(_values(center), 2, 'a center of 2 finite numbers')
+    radius = _fraction(radius, 'radius')
+    if not radius > 0.0:
+        raise RotationError(f'expected a radius above 0, got {radius!r}', 'shape')
+    x = (px - cx) / radius
+    y = (cy - py) / radius
+    n = x * x + y * y
+    if n > 1.0:
+        root = sqrt(n)
+        return numpy.array((x / root, y / root, 0.0))
+    return numpy.array((x, y, sqrt(1.0 - n)))
+
+
+def arcball_constrain_to_axis(point, axis) -> numpy.ndarray:
+    """
+    Return the unit sphere point nearest ``point`` on the great circle perpendicular to ``axis``.
+
+    ``axis`` is a unit vector. Of the two candidates the one with ``z >= 0`` is taken; where
+    ``point`` is along the axis, a fixed point of the circle.
+
+    :raises RotationError: a point or axis that is not 3 finite numbers.
+    """
+    v = numpy.array(_vector(point, 'point'))
+    a = numpy.array(_vector(axis, 'axis'))
+    v = v - a * (a @ v)
+    n = hypot(*v.tolist())
+    if n > _EPS:
+        if v[2] < 0.0:
+            v = -v
+        return v / n
+    if a[2] == 1.0:
+        return numpy.array((1.0, 0.0, 0.0))
+    return unit_vector([-a[1], a[0], 0.0])
+
+
+def arcball_nearest_axis(point, axes):
+    """
+    Return the one of ``axes`` whose great circle passes nearest the sphere point ``point``.
+
+    :raises RotationError: a point or an axis that is not 3 finite numbers, no axes.
+    """
+    v = numpy.array(_vector(point, 'point'))
+    nearest = None
+    best = -1.0
+    for axis in axes:
+        closeness = float(arcball_constrain_to_axis(v, axis) @ v)
+        if closeness > best:
+            nearest, best = axis, closeness
+    if nearest is None:
+        raise RotationError('expected at least one axis to constrain to, got none', 'shape')
+    return nearest
+
+
+class Arcball:
+    """
+    The virtual trackball: turn a rotation by dragging the mouse over a window (Shoemake).
+
+    ``place`` the ball in window coordinates, then ``down`` where the drag starts and
+    ``drag`` to each new cursor position; ``matrix`` is the 4x4 rotation so far, ``next``
+    continues the last drag's motion. With ``setaxes`` and ``setconstrain(True)`` a drag turns
+    about the given axis whose circle is nearest the point of ``down``.
+    """
+
+    def __init__(self, initial=None) -> None:
+        """
+        Start at ``initial``: a quaternion (x, y, z, w), a 3x3 or 4x4 rotation, or the identity.
+
+        :raises RotationError: anything else, or a quaternion of zero norm.
+        """
+        self._axis = None
+        self._axes = None
+        self._radius = 1.0
+        self._center = [0.0, 0.0]
+        self._vdown = numpy.array((0.0, 0.0, 1.0))
+        self._constrain = False
+        if initial is None:
+            q = numpy.array(_IDENTITY_XYZW)
+        elif numpy.shape(initial) in ((3, 3), (4, 4)):
+            q = quaternion_from_matrix(initial)
+        else:
+            q = _xyzw_array(_rotation_quaternion(initial))
+        self._qdown = self._qpre = self._qnow = q
+
+    def place(self, center, radius) -> None:
+        """Place the ball at window coordinates ``center`` with ``radius`` (window resized)."""
+        self._center = list(reals(_values(center), 2, 'a center of 2 finite numbers'))
+        radius = _fraction(radius, 'radius')
+        if not radius > 0.0:
+            raise RotationError(f'expected a radius above 0, got {radius!r}', 'shape')
+        self._radius = radius
+
+    def setaxes(self, *axes) -> None:
+        """Set the axes to constrain drags to (none: unconstrained); each is normalised."""
+        self._axes = [unit_vector(axis) for axis in axes] if axes else None
+
+    def setconstrain(self, constrain) -> None:
+        """Turn the constraint to the nearest axis on or off."""
+        self._constrain = bool(constrain)
+
+    def getconstrain(self) -> bool:
+        """Return whether drags are constrained to the nearest axis."""
+        return self._constrain
+
+    def down(self, point) -> None:
+        """Start a drag at window coordinates ``point``; pick the axis if constrained."""
+        self._vdown = arcball_map_to_sphere(point, self._center, self._radius)
+        self._qdown = self._qpre = self._qnow
+        if self._constrain and self._axes is not None:
+            self._axis = arcball_nearest_axis(self._vdown, self._axes)
+            self._vdown = arcball_constrain_to_axis(self._vdown, self._axis)
+        else:
+            self._axis = None
+
+    def drag(self, point) -> None:
+        """Move the drag to window coordinates ``point``: the rotation from down's point to it."""
+        vnow = arcball_map_to_sphere(point, self._center, self._radius)
+        if self._axis is not None:
+            vnow = arcball_constrain_to_axis(vnow, self._axis)
+        self._qpre = self._qnow
+        t = numpy.cross(self._vdown, vnow)
+        if float(t @ t) < _EPS:
+            self._qnow = self._qdown
+        else:
+            # the quaternion of twice the angle between the two points, about their normal
+            q = (t[0], t[1], t[2], float(self._vdown @ vnow))
+            self._qnow = quaternion_multiply(q, self._qdown)
+
+    def next(self, acceleration=0.0) -> None:  # noqa: A003 (tf_transformations' name)
+        """Continue the rotation in the direction of the last drag."""
+        q = quaternion_slerp(self._qpre, self._qnow, 2.0 + _fraction(acceleration,
+                                                                     'acceleration'))
+        self._qpre, self._qnow = self._qnow, q
+
+    def matrix(self) -> numpy.ndarray:
+        """Return the 4x4 rotation matrix of the ball."""
+        return quaternion_matrix(self._qnow)
