@@ -622,7 +622,7 @@ def test_lists_tuples_ints_float32_and_0d_arrays() -> None:
 
 
 def test_objects_with_x_y_z_w_are_quaternions() -> None:
-    from geometry_msgs.msg import Quaternion
+    Quaternion = pytest.importorskip('geometry_msgs.msg').Quaternion
 
     message = Quaternion(x=0.1, y=0.2, z=0.3, w=0.9)
     values = [0.1, 0.2, 0.3, 0.9]
@@ -650,13 +650,14 @@ def test_the_module_imports_no_ros_and_no_transforms3d() -> None:
     assert result.stdout.strip() == '[]'
 
 
-def test_the_module_docstring_states_conventions_and_what_is_left_out() -> None:
+def test_the_module_docstring_states_conventions_and_differences() -> None:
     doc = tft.__doc__
     for word in ('x, y, z, w', "'sxyz'", "'rzyx'", 'static', 'rotating', '[-pi, 0]',
-                 'projection_matrix', 'shear_matrix', 'scale_matrix', 'reflection_matrix',
-                 'clip_matrix', 'decompose_matrix', 'compose_matrix',
-                 'superimposition_matrix', 'Arcball'):
+                 'from rot_convert.transformations import', 'compose_matrix',
+                 'decompose_matrix', 'perspective', 'superimposition_matrix', 'Arcball',
+                 'different on purpose', 'RotationError', 'numpy 2'):
         assert word in doc, word
+    assert 'Left out' not in doc
     assert set(tft.__all__) >= {
         'quaternion_from_euler', 'euler_from_quaternion', 'euler_matrix', 'euler_from_matrix',
         'quaternion_matrix', 'quaternion_from_matrix', 'quaternion_multiply',
@@ -667,21 +668,28 @@ def test_the_module_docstring_states_conventions_and_what_is_left_out() -> None:
         'is_same_transform', 'unit_vector', 'vector_norm'}
 
 
-# -- the README ------------------------------------------------------------------------------
+# -- the user page ---------------------------------------------------------------------------
 
-def readme_section() -> str:
-    """Return the README's section "From tf_transformations"."""
-    text = (ROOT / 'README.md').read_text()
-    match = re.search(r'^## From tf_transformations\n(.*?)(?=^## )', text, re.M | re.S)
-    assert match, 'the README has no section "From tf_transformations"'
-    return match.group(1)
+PAGE = ROOT / 'docs' / 'transformations.md'
 
 
-def test_the_readme_example_runs_as_written() -> None:
-    blocks = re.findall(r'```python\n(.*?)```', readme_section(), re.S)
-    assert blocks, 'the section has no python example'
+def test_the_page_example_runs_as_written() -> None:
+    blocks = re.findall(r'```python\n(.*?)```', PAGE.read_text(), re.S)
+    assert blocks, 'docs/transformations.md has no python example'
     for block in blocks:
         result = subprocess.run([sys.executable, '-c', block], cwd=ROOT, capture_output=True,
                                 text=True, timeout=60)
         assert result.returncode == 0, result.stderr
         assert 'Traceback' not in result.stdout + result.stderr
+
+
+def test_the_page_shows_the_one_line_switch_and_every_difference() -> None:
+    text = PAGE.read_text()
+    assert 'from tf_transformations import' in text
+    assert 'from rot_convert.transformations import' in text
+    # every function the module docstring names as different on purpose has its row
+    for name in ('compose_matrix', 'decompose_matrix', 'shear_matrix', 'projection_matrix',
+                 'superimposition_matrix', 'orthogonalization_matrix', 'quaternion_slerp',
+                 'rotation_from_matrix', 'Arcball.setconstrain', 'reflection_from_matrix',
+                 'scale_from_matrix', 'shear_from_matrix', 'projection_from_matrix'):
+        assert f'`{name}' in text, name
