@@ -18,17 +18,36 @@ Accuracy: rotations at 1e-8, 1e-10 and 1e-12 rad from gimbal lock in all 24 sequ
 into Euler angles by ``transforms3d.euler.quat2euler`` (what ``tf_transformations``'
 ``euler_from_quaternion`` computes) and by ours, and rebuilt; the worst rotation angle between
 input and rebuilt rotation.
+
+The affine, projective and registration functions that ``tf_transformations`` adds (the
+reflection, scale, shear, projection and clip matrices, compose/decompose, superimposition,
+Arcball) are timed against ``tf_transformations``' own functions when its module is given:
+
+    env -u OPENBLAS_CORETYPE -u OPENBLAS_L2_SIZE .venv/bin/python \
+        bench/bench_transformations.py --original path/to/tf_transformations/__init__.py
+
+(the file of tf_transformations 1.1.1, which imports transforms3d; it is loaded from that
+path, never installed). Without it the rows of functions that wrap transforms3d are timed
+against the transforms3d call they make, and the others are skipped with a message. Each pair
+of a row is timed alternately, repeat by repeat, so that the machine's load slows both alike.
 """
 
+import argparse
+import importlib.util
 import math
 import os
 import platform
 import sys
+import timeit
 
 import numpy as np
 import transforms3d
+from transforms3d import affines as t3d_affines
 from transforms3d import euler as t3d_euler
 from transforms3d import quaternions as t3d_quaternions
+from transforms3d import reflections as t3d_reflections
+from transforms3d import shears as t3d_shears
+from transforms3d import zooms as t3d_zooms
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
@@ -38,9 +57,14 @@ from bench_core import cpu_model  # noqa: E402
 from rot_convert import transformations as tft  # noqa: E402, I100
 
 CALLS = 2000
+#: Calls per repeat of each row of the affine table, and its repeats (each pair alternately).
+AFFINE_CALLS = 200
+AFFINE_REPEATS = 21
 REPEATS = 7
 #: The speed target: ours at most as slow as transforms3d (ratio ours / transforms3d).
 TARGET = 1.0
+#: random_vector is numpy.random.random(size) in both: the row shows the spread of the timing.
+SAME_CALL = 'random_vector (both: numpy.random.random)'
 #: The rows the target applies to.
 TARGET_ROWS = ('euler_from_quaternion', 'quaternion_from_matrix')
 
@@ -85,8 +109,143 @@ def accuracy() -> list:
     return rows
 
 
+def load_original(path: str):
+    """Return tf_transformations loaded from its ``__init__.py`` (or package directory)."""
+    if os.path.isdir(path):
+        path = os.path.join(path, '__init__.py')
+    spec = importlib.util.spec_from_file_location('tf_transformations_original', path)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+def alternating(ours, theirs, inputs) -> tuple:
+    """Return the best time of one call of each function, timed alternately repeat by repeat."""
+    runs = []
+    for function in (ours, theirs):
+        def run(function=function):
+            for value in inputs:
+                function(*value)
+        runs.append(run)
+    times = [math.inf, math.inf]
+    for _ in range(AFFINE_REPEATS):
+        for k, run in enumerate(runs):
+            times[k] = min(times[k], timeit.timeit(run, number=1))
+    return times[0] / len(inputs), times[1] / len(inputs)
+
+
+def arcball_drag(module):
+    """Return a function that places, presses and drags an Arcball of ``module``."""
+    def run(start, end):
+        ball = module.Arcball()
+        ball.place([320.0, 320.0], 320.0)
+        ball.down(start)
+        ball.drag(end)
+        return ball.matrix()
+    return run
+
+
+def affine_inputs(rng) -> dict:
+    """Return the argument tuples of each affine row, numpy arrays as users pass them."""
+    n = AFFINE_CALLS
+    points, normals, directions, eyes = (rng.random((4, n, 3)) - 0.5)
+    perpendicular = np.cross(directions, rng.random((n, 3)) - 0.5)
+    factors = rng.random(n) * 4 + 0.5
+    angles = (rng.random(n) - 0.5) * 2.0
+    parts = [(rng.random(3) + 0.5, rng.random(3) - 0.5, (rng.random(3) - 0.5) * 6,
+              rng.random(3) - 0.5) for _ in range(n)]
+    frustums = [(-1.0 - a, 1.0 + a, -1.0, 1.0, 0.1 + a, 10.0) for a in rng.random(n)]
+    v0 = [rng.normal(size=(3, 20)) for _ in range(n)]
+    v1 = [tft.random_rotation_matrix(rng.random(3))[:3, :3] @ v + 0.1 for v in v0]
+    windows = [(rng.random(2) * 640, rng.random(2) * 640) for _ in range(n)]
+    sphere = [tft.arcball_map_to_sphere(w[0], [320, 320], 320) for w in windows]
+    axes = [tft.unit_vector(a) for a in rng.random((3, 3)) - 0.5]
+    return {
+        'reflection': list(zip(points, normals)),
+        'scale': list(zip(factors, points, directions)),
+        'shear': list(zip(angles, directions, points, perpendicular)),
+        'projection': list(zip(points, normals, [None] * n, eyes)),
+        'compose': parts,
+        'frustum': frustums,
+        'cell': [(rng.random(3) * 10 + 5, rng.random(3) * 30 + 75) for _ in range(n)],
+        'points': list(zip(v0, v1)),
+        'windows': windows,
+        'constrain': [(v, axes[0]) for v in sphere],
+        'nearest': [(v, axes) for v in sphere],
+    }
+
+
+def affine_rows(original, rng) -> tuple:
+    """Return the (name, ours, theirs, compared with) rows of the affine functions, skipped."""
+    inputs = affine_inputs(rng)
+    reflections = [(tft.reflection_matrix(*a),) for a in inputs['reflection']]
+    scalings = [(tft.scale_matrix(*a),) for a in inputs['scale']]
+    shears = [(tft.shear_matrix(*a),) for a in inputs['shear']]
+    projections = [(tft.projection_matrix(*a),) for a in inputs['projection']]
+    composed = [(tft.compose_matrix(*a),) for a in inputs['compose']]
+    # name, ours, transforms3d's call (None: tf_transformations' own numpy code), inputs
+    table = [
+        ('reflection_matrix', tft.reflection_matrix,
+         lambda p, n: t3d_reflections.rfnorm2aff(n, p[:3]), inputs['reflection']),
+        ('reflection_from_matrix', tft.reflection_from_matrix, t3d_reflections.aff2rfnorm,
+         reflections),
+        ('scale_matrix', tft.scale_matrix,
+         lambda f, o, d: t3d_zooms.zfdir2aff(f, direction=d, origin=o), inputs['scale']),
+        ('scale_from_matrix', tft.scale_from_matrix, t3d_zooms.aff2zfdir, scalings),
+        ('shear_matrix', tft.shear_matrix,
+         lambda a, d, p, n: t3d_shears.sadn2aff(a, d, n, p), inputs['shear']),
+        ('shear_from_matrix', tft.shear_from_matrix, t3d_shears.aff2sadn, shears),
+        ('projection_matrix', tft.projection_matrix, None, inputs['projection']),
+        ('projection_from_matrix', tft.projection_from_matrix, None, projections),
+        ('clip_matrix', tft.clip_matrix, None, inputs['frustum']),
+        ('compose_matrix', tft.compose_matrix,
+         lambda z, s, a, t: t3d_affines.compose(t, t3d_euler.euler2mat(*a), z, s),
+         inputs['compose']),
+        ('decompose_matrix', tft.decompose_matrix,
+         lambda m: t3d_euler.mat2euler(t3d_affines.decompose(m)[1]), composed),
+        ('orthogonalization_matrix', tft.orthogonalization_matrix, None, inputs['cell']),
+        ('superimposition_matrix', tft.superimposition_matrix, None, inputs['points']),
+        ('superimposition_matrix (usesvd=False)',
+         lambda a, b: tft.superimposition_matrix(a, b, usesvd=False), None, inputs['points']),
+        (SAME_CALL, tft.random_vector, np.random.random, [(3,)] * AFFINE_CALLS),
+        ('Arcball place, down, drag, matrix', arcball_drag(tft), None, inputs['windows']),
+        ('arcball_map_to_sphere', lambda p: tft.arcball_map_to_sphere(p, [320, 320], 320),
+         None, [(w[0],) for w in inputs['windows']]),
+        ('arcball_constrain_to_axis', tft.arcball_constrain_to_axis, None,
+         inputs['constrain']),
+        ('arcball_nearest_axis', tft.arcball_nearest_axis, None, inputs['nearest']),
+    ]
+    originals = {
+        SAME_CALL: lambda o: o.random_vector,
+        'Arcball place, down, drag, matrix': lambda o: arcball_drag(o),
+        'arcball_map_to_sphere': lambda o: lambda p: o.arcball_map_to_sphere(
+            p, [320, 320], 320),
+        'superimposition_matrix (usesvd=False)': lambda o: lambda a, b: (
+            o.superimposition_matrix(a, b, usesvd=False)),
+    }
+    rows = []
+    skipped = []
+    for name, ours, t3d, args in table:
+        if original is not None:
+            theirs = originals.get(name, lambda o: getattr(o, name))(original)
+            against = 'tf_transformations'
+        elif t3d is not None:
+            theirs, against = t3d, 'numpy' if name == SAME_CALL else 'transforms3d'
+        else:
+            skipped.append(name)
+            continue
+        rows.append((name, *alternating(ours, theirs, args), against))
+    return rows, skipped
+
+
 def main() -> int:
-    """Print the machine and the table; return 1 if a target row is slower than transforms3d."""
+    """Print the machine and the tables; return 1 if a target row is slower than theirs."""
+    parser = argparse.ArgumentParser(description=__doc__.split('\n\n')[0])
+    parser.add_argument('--original', metavar='PATH',
+                        help="tf_transformations' __init__.py (or its directory), to time "
+                             'its own functions')
+    arguments = parser.parse_args()
+    original = load_original(arguments.original) if arguments.original else None
     rng = np.random.default_rng(19)
     q = rng.normal(size=(CALLS, 4))
     q /= np.linalg.norm(q, axis=1)[:, None]
@@ -134,7 +293,22 @@ def main() -> int:
     for margin, theirs, ours in accuracy():
         print(f'| {margin:.0e} | {theirs:.2g} | {ours:.2g} |')
     print()
-    print('target (ours / transforms3d <= 1 for ' + ', '.join(TARGET_ROWS) + '): '
+    rows, skipped = affine_rows(original, rng)
+    print('| function (one call, numpy input) | ours (us) | theirs (us) | ours / theirs | '
+          'theirs |')
+    print('| --- | ---: | ---: | ---: | --- |')
+    for name, ours, theirs, against in rows:
+        ratio = ours / theirs
+        print(f'| `{name}` | {ours * 1e6:.2f} | {theirs * 1e6:.2f} | {ratio:.2f} | {against} |')
+        if ratio > TARGET and name != SAME_CALL:
+            failed.append(name)
+    if skipped:
+        print()
+        print("skipped (tf_transformations' own code; give --original to time them): "
+              + ', '.join(skipped))
+    print()
+    print('target (ours / theirs <= 1 for ' + ', '.join(TARGET_ROWS)
+          + ' and every function of the second table but random_vector): '
           + ('met' if not failed else 'NOT met for ' + ', '.join(failed)))
     return 1 if failed else 0
 

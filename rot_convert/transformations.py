@@ -76,7 +76,7 @@ unit-triangular shear of x-y, x-z and y-z factors) as transforms3d does. Where
   ``setconstrain`` takes any true value (``tf_transformations``: only ``True``).
 """
 
-from math import atan2, cos, hypot, inf, pi, sin, sqrt, tan
+from math import atan2, cos, hypot, inf, isfinite, pi, sin, sqrt, tan
 
 import numpy
 
@@ -85,6 +85,7 @@ from rot_convert.core import euler
 from rot_convert.core import quaternion as quat
 from rot_convert.core.errors import RotationError
 from rot_convert.core.matrix import check_matrix
+from rot_convert.core.matrix import determinant
 from rot_convert.core.matrix import nearest_rotation
 from rot_convert.core.validation import describe
 from rot_convert.core.validation import length_error
@@ -432,6 +433,8 @@ def quaternion_inverse(quaternion) -> numpy.ndarray:
 
 def _fraction(value, name: str) -> float:
     """Return a finite real number argument as a float, or raise RotationError."""
+    if value.__class__ is float and isfinite(value):
+        return value
     return reals((_plain(value),), 1, f'{name}: a finite number')[0]
 
 
@@ -766,17 +769,42 @@ def random_vector(size) -> numpy.ndarray:
 # Matrices act on column vectors (x, y, z, 1), as everywhere in this module. Each *_from_matrix
 # finds the parameters from the matrix's algebra (the rank-one part I - A, the perspective row)
 # and rebuilds the matrix from them: a matrix that is not of the kind asked for raises
-# RotationError instead of returning parameters that rebuild something else.
+# RotationError instead of returning parameters that rebuild something else. The arithmetic
+# is on Python floats (rows of lists), numpy arrays only at the boundary: for 3-vectors and
+# 4x4 matrices this is several times faster than numpy's per-call overhead.
 
 #: How far (relative to the largest entry) a matrix may be from the one rebuilt from the
 #: parameters found, or a vector from orthogonal or parallel, to count as of the kind asked.
 _FIT = 1e-6
 _VECTOR_FORM = '3 finite numbers (x, y, z)'
+_LAST_ROW = (0.0, 0.0, 0.0, 1.0)
+_ZEROS4 = numpy.zeros((4, 4))
+
+
+#: The element types that :func:`_fast_floats` takes without the core's full validation.
+_FAST_CLASSES = frozenset((float, int, numpy.float64))
+
+
+def _fast_floats(values, count: int):
+    """
+    Return a list or tuple of ``count`` finite floats or ints as a tuple of floats, else None.
+
+    The fast path of the checks: anything else (bools, strings, other sequences, NaN, or sums
+    beyond the float range) goes to the core's validation, which names the problem.
+    """
+    if ((values.__class__ is list or values.__class__ is tuple) and len(values) == count
+            and _FAST_CLASSES.issuperset(map(type, values))):
+        values = tuple(map(float, values))
+        total = sum(values)
+        if total - total == 0.0:    # NaN for any NaN or infinity
+            return values
+    return None
 
 
 def _vector(value, name: str) -> tuple:
     """Return a vector argument as 3 floats, or raise RotationError naming the argument."""
-    return reals(_values(value), 3, f'{name}: {_VECTOR_FORM}')
+    values = _values(value)
+    return _fast_floats(values, 3) or reals(values, 3, f'{name}: {_VECTOR_FORM}')
 
 
 def _unit(value, name: str) -> tuple:
@@ -795,12 +823,15 @@ def _dot(a, b) -> float:
     return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
 
 
-def _affine(block, column) -> numpy.ndarray:
-    """Return the 4x4 matrix of a 3x3 block (3 rows) and a translation column (3 numbers)."""
-    matrix = numpy.identity(4)
-    matrix[:3, :3] = block
-    matrix[:3, 3] = column
-    return matrix
+def _cross(a, b) -> tuple:
+    """Return the cross product of two 3-vectors."""
+    return (a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0])
+
+
+def _rows(block, column) -> list:
+    """Return the 4 rows of the affine matrix of a 3x3 block (3 rows) and a column of 3."""
+    return [[*block[0], column[0]], [*block[1], column[1]], [*block[2], column[2]],
+            list(_LAST_ROW)]
 
 
 def _identity_minus(scale: float, u, v) -> list:
@@ -809,16 +840,20 @@ def _identity_minus(scale: float, u, v) -> list:
             for i in range(3)]
 
 
-def _canonical(v) -> tuple:
-    """Return the vector or its opposite, whichever has its largest component positive."""
-    largest = max(v, key=abs)
-    return tuple(-c for c in v) if largest < 0.0 else tuple(v)
+def _rows4(matrix) -> list:
+    """Return a 4x4 matrix of finite numbers as 4 row lists of floats, or raise RotationError."""
+    if matrix.__class__ is numpy.ndarray and matrix.shape == (4, 4):
+        rows = matrix.tolist()
+        if all(map(isfinite, rows[0] + rows[1] + rows[2] + rows[3])):
+            if all(v.__class__ is float for v in rows[0] + rows[1] + rows[2] + rows[3]):
+                return rows
+    return _matrix4x4(matrix).tolist()
 
 
-def _normalised(v) -> tuple:
-    """Return a non-zero 3-vector divided by its norm."""
-    norm = hypot(*v)
-    return tuple(c / norm for c in v)
+def _block(rows, shift: float = 0.0, sign: float = 1.0) -> list:
+    """Return ``sign A + shift I`` of the 3x3 block ``A`` of 4x4 rows."""
+    return [[sign * rows[i][j] + (shift if i == j else 0.0) for j in range(3)]
+            for i in range(3)]
 
 
 def _not_of_kind(matrix, kind: str, why: str) -> RotationError:
@@ -826,10 +861,15 @@ def _not_of_kind(matrix, kind: str, why: str) -> RotationError:
     return RotationError(f'expected {kind}, got {describe(matrix)}: {why}', 'shape')
 
 
-def _check_rebuilt(matrix, given: numpy.ndarray, rebuilt: numpy.ndarray, kind: str) -> None:
-    """Raise the 'shape' error unless ``rebuilt`` is ``given`` within ``_FIT``."""
-    error = float(numpy.abs(rebuilt - given).max())
-    if error > _FIT * max(1.0, float(numpy.abs(given).max())):
+def _check_rebuilt(matrix, given: list, rebuilt: list, kind: str) -> None:
+    """Raise the 'shape' error unless the rows ``rebuilt`` are ``given`` within ``_FIT``."""
+    error = 0.0
+    size = 1.0
+    for row, other in zip(given, rebuilt):
+        for a, b in zip(row, other):
+            error = max(error, abs(a - b))
+            size = max(size, abs(a))
+    if not error <= _FIT * size:
         raise _not_of_kind(matrix, kind, f'it is not one (off by {error:.3g})')
 
 
@@ -840,14 +880,33 @@ def _rank_one(block) -> tuple:
     Both are read through the largest entry; the column is unit with its largest component
     positive. None for a block of zeros.
     """
-    i, j = max(((i, j) for i in range(3) for j in range(3)), key=lambda k: abs(block[k[0]][k[1]]))
-    pivot = block[i][j]
-    if pivot == 0.0:
+    best, bi, bj = 0.0, 0, 0
+    for i in range(3):
+        for j in range(3):
+            size = abs(block[i][j])
+            if size > best:
+                best, bi, bj = size, i, j
+    if best == 0.0:
         return None
-    column = _canonical(_normalised([block[k][j] for k in range(3)]))
-    # block = column row^T: row_k = block[i][k] / column_i
-    row = tuple(block[i][k] / column[i] for k in range(3))
-    return column, row
+    column = (block[0][bj], block[1][bj], block[2][bj])
+    norm = hypot(*column)
+    if column[bi] < 0.0:    # the largest component of the column is at the largest entry
+        norm = -norm
+    column = (column[0] / norm, column[1] / norm, column[2] / norm)
+    row = block[bi]
+    along = column[bi]
+    return column, (row[0] / along, row[1] / along, row[2] / along)
+
+
+def _vector_array(v) -> numpy.ndarray:
+    """Return a 3-vector as a float64 array."""
+    return numpy.array(v, dtype=numpy.float64)
+
+
+def _reflection_rows(p, n) -> list:
+    """Return the rows of the mirror at the plane through ``p`` with unit normal ``n``."""
+    offset = 2.0 * _dot(p, n)
+    return _rows(_identity_minus(2.0, n, n), [offset * c for c in n])
 
 
 def reflection_matrix(point, normal) -> numpy.ndarray:
@@ -859,9 +918,7 @@ def reflection_matrix(point, normal) -> numpy.ndarray:
 
     :raises RotationError: a normal that is not 3 finite numbers or is zero, a bad point.
     """
-    n = _unit(normal, 'normal')
-    offset = 2.0 * _dot(_point(point), n)
-    return _affine(_identity_minus(2.0, n, n), [offset * c for c in n])
+    return numpy.array(_reflection_rows(_point(point), _unit(normal, 'normal')))
 
 
 def reflection_from_matrix(matrix) -> tuple:
@@ -875,17 +932,25 @@ def reflection_from_matrix(matrix) -> tuple:
     :raises RotationError: anything but a 4x4 matrix of finite numbers, or one that is no
         mirror at a plane (``'shape'``).
     """
-    given = _matrix4x4(matrix)
-    block = given[:3, :3].tolist()
-    twice = [[(1.0 if i == j else 0.0) - block[i][j] for j in range(3)] for i in range(3)]
-    parts = _rank_one(twice)
+    given = _rows4(matrix)
+    parts = _rank_one(_block(given, 1.0, -1.0))
     if parts is None:
         raise _not_of_kind(matrix, 'a reflection matrix', 'it mirrors nothing')
     n = parts[0]
-    offset = 0.5 * _dot(given[:3, 3].tolist(), n)
-    point = numpy.array([offset * c for c in n])
-    _check_rebuilt(matrix, given, reflection_matrix(point, n), 'a reflection matrix')
-    return point, numpy.array(n)
+    offset = 0.5 * (given[0][3] * n[0] + given[1][3] * n[1] + given[2][3] * n[2])
+    point = (offset * n[0], offset * n[1], offset * n[2])
+    _check_rebuilt(matrix, given, _reflection_rows(point, n), 'a reflection matrix')
+    return _vector_array(point), _vector_array(n)
+
+
+def _scale_rows(factor: float, o, d) -> list:
+    """Return the rows of a scaling by ``factor`` about ``o``, along unit ``d`` (or None)."""
+    if d is None:
+        return [[factor, 0.0, 0.0, (1.0 - factor) * o[0]],
+                [0.0, factor, 0.0, (1.0 - factor) * o[1]],
+                [0.0, 0.0, factor, (1.0 - factor) * o[2]], list(_LAST_ROW)]
+    offset = (1.0 - factor) * _dot(o, d)
+    return _rows(_identity_minus(1.0 - factor, d, d), [offset * c for c in d])
 
 
 def scale_matrix(factor, origin=None, direction=None) -> numpy.ndarray:
@@ -902,15 +967,8 @@ def scale_matrix(factor, origin=None, direction=None) -> numpy.ndarray:
     """
     factor = _fraction(factor, 'factor')
     o = (0.0, 0.0, 0.0) if origin is None else _point(origin)
-    if direction is None:
-        block = [[factor if i == j else 0.0 for j in range(3)] for i in range(3)]
-        column = [(1.0 - factor) * c for c in o]
-    else:
-        d = _unit(direction, 'direction')
-        block = _identity_minus(1.0 - factor, d, d)
-        offset = (1.0 - factor) * _dot(o, d)
-        column = [offset * c for c in d]
-    return _affine(block, column)
+    d = None if direction is None else _unit(direction, 'direction')
+    return numpy.array(_scale_rows(factor, o, d))
 
 
 def scale_from_matrix(matrix) -> tuple:
@@ -925,28 +983,36 @@ def scale_from_matrix(matrix) -> tuple:
         uniform or directional scaling (``'shape'``).
     """
     kind = 'a scaling matrix'
-    given = _matrix4x4(matrix)
-    block = given[:3, :3].tolist()
-    t = given[:3, 3].tolist()
-    trace = block[0][0] + block[1][1] + block[2][2]
+    given = _rows4(matrix)
+    t = (given[0][3], given[1][3], given[2][3])
+    trace = given[0][0] + given[1][1] + given[2][2]
     uniform = trace / 3.0
-    spread = max(abs(block[i][j] - (uniform if i == j else 0.0))
+    spread = max(abs(given[i][j] - (uniform if i == j else 0.0))
                  for i in range(3) for j in range(3))
     if spread <= _FIT * max(1.0, abs(uniform)):
         factor, direction = uniform, None
-        origin = [c / (1.0 - factor) for c in t] if factor != 1.0 else [0.0, 0.0, 0.0]
+        origin = (0.0, 0.0, 0.0) if factor == 1.0 else tuple(c / (1.0 - factor) for c in t)
     else:
         factor = trace - 2.0
-        rest = [[(1.0 if i == j else 0.0) - block[i][j] for j in range(3)] for i in range(3)]
-        direction = _rank_one(rest)[0]
+        direction = _rank_one(_block(given, 1.0, -1.0))[0]
         offset = _dot(t, direction) / (1.0 - factor)
-        origin = [offset * c for c in direction]
-        direction = numpy.array(direction)
-    origin = numpy.array(origin)
-    if not numpy.isfinite(origin).all():
+        origin = tuple(offset * c for c in direction)
+    if not all(map(isfinite, origin)):
         raise _not_of_kind(matrix, kind, 'its fixed point is too far to be represented')
-    _check_rebuilt(matrix, given, scale_matrix(factor, origin, direction), kind)
-    return factor, origin, direction
+    _check_rebuilt(matrix, given, _scale_rows(factor, origin, direction), kind)
+    return factor, _vector_array(origin), None if direction is None else _vector_array(direction)
+
+
+def _degrees_between(a, b) -> float:
+    """Return the angle in degrees between two unit 3-vectors."""
+    return atan2(hypot(*_cross(a, b)), _dot(a, b)) * 180.0 / pi
+
+
+def _shear_rows(angle: float, d, p, n) -> list:
+    """Return the rows of a shear by ``angle`` along unit ``d`` on the plane ``p``, unit ``n``."""
+    slope = tan(angle)
+    offset = -slope * _dot(p, n)
+    return _rows(_identity_minus(-slope, d, n), [offset * c for c in d])
 
 
 def shear_matrix(angle, direction, point, normal) -> numpy.ndarray:
@@ -968,14 +1034,7 @@ def shear_matrix(angle, direction, point, normal) -> numpy.ndarray:
             f'expected a direction perpendicular to the normal, got direction '
             f'{describe(direction)} and normal {describe(normal)} at '
             f'{_degrees_between(d, n):.6g} degrees', 'shape')
-    slope = tan(angle)
-    offset = -slope * _dot(_point(point), n)
-    return _affine(_identity_minus(-slope, d, n), [offset * c for c in d])
-
-
-def _degrees_between(a, b) -> float:
-    """Return the angle in degrees between two unit 3-vectors."""
-    return numpy.degrees(atan2(hypot(*numpy.cross(a, b)), _dot(a, b)))
+    return numpy.array(_shear_rows(angle, d, _point(point), n))
 
 
 def shear_from_matrix(matrix) -> tuple:
@@ -991,25 +1050,41 @@ def shear_from_matrix(matrix) -> tuple:
         shear (``'shape'``).
     """
     kind = 'a shear matrix'
-    given = _matrix4x4(matrix)
-    block = given[:3, :3].tolist()
-    t = given[:3, 3].tolist()
-    rest = [[block[i][j] - (1.0 if i == j else 0.0) for j in range(3)] for i in range(3)]
-    parts = _rank_one(rest)
+    given = _rows4(matrix)
+    parts = _rank_one(_block(given, -1.0))
     if parts is None:
         angle, d, n, point = 0.0, (1.0, 0.0, 0.0), (0.0, 0.0, 1.0), (0.0, 0.0, 0.0)
     else:
         d, row = parts
         slope = hypot(*row)
-        n = tuple(c / slope for c in row)
+        n = (row[0] / slope, row[1] / slope, row[2] / slope)
         if abs(_dot(d, n)) > _FIT:
             raise _not_of_kind(matrix, kind, 'its direction is not in its plane')
         angle = atan2(slope, 1.0)
-        offset = -_dot(t, d) / slope
-        point = tuple(offset * c for c in n)
-    rebuilt = shear_matrix(angle, d, point, n)
-    _check_rebuilt(matrix, given, rebuilt, kind)
-    return angle, numpy.array(d), numpy.array(point), numpy.array(n)
+        offset = -(given[0][3] * d[0] + given[1][3] * d[1] + given[2][3] * d[2]) / slope
+        point = (offset * n[0], offset * n[1], offset * n[2])
+    _check_rebuilt(matrix, given, _shear_rows(angle, d, point, n), kind)
+    return angle, _vector_array(d), _vector_array(point), _vector_array(n)
+
+
+def _projection_rows(p, n, d, e, pseudo: bool) -> list:
+    """Return the rows of :func:`projection_matrix` for checked floats (unit ``n``, ``d``)."""
+    height = _dot(p, n)
+    if e is not None:
+        depth = _dot(e, n) - height
+        block = [[(depth if i == j else 0.0) - e[i] * n[j] for j in range(3)] for i in range(3)]
+        if pseudo:
+            block = [[block[i][j] - n[i] * n[j] for j in range(3)] for i in range(3)]
+            column = [height * (a + b) for a, b in zip(e, n)]
+        else:
+            column = [height * a for a in e]
+        rows = _rows(block, column)
+        rows[3] = [-n[0], -n[1], -n[2], _dot(e, n)]
+        return rows
+    if d is not None:
+        across = _dot(d, n)
+        return _rows(_identity_minus(1.0 / across, d, n), [height / across * c for c in d])
+    return _rows(_identity_minus(1.0, n, n), [height * c for c in n])
 
 
 def projection_matrix(point, normal, direction=None, perspective=None,
@@ -1029,35 +1104,27 @@ def projection_matrix(point, normal, direction=None, perspective=None,
     """
     p = _point(point)
     n = _unit(normal, 'normal')
-    height = _dot(p, n)
+    d = e = None
     if perspective is not None:
         e = _point(perspective)
-        depth = _dot(e, n) - height
-        if abs(depth) <= _FIT * max(1.0, hypot(*e), abs(height)):
+        depth = _dot(e, n) - _dot(p, n)
+        if abs(depth) <= _FIT * max(1.0, hypot(*e), abs(_dot(p, n))):
             raise RotationError(
                 f'expected a perspective point off the plane, got {describe(perspective)} '
                 f'at distance {depth:.3g} from the plane through {describe(point)} with '
                 f'normal {describe(normal)}', 'shape')
-        block = [[(depth if i == j else 0.0) - e[i] * n[j] for j in range(3)]
-                 for i in range(3)]
-        if pseudo:
-            block = [[block[i][j] - n[i] * n[j] for j in range(3)] for i in range(3)]
-            column = [height * (a + b) for a, b in zip(e, n)]
-        else:
-            column = [height * a for a in e]
-        matrix = _affine(block, column)
-        matrix[3, :3] = [-c for c in n]
-        matrix[3, 3] = _dot(e, n)
-        return matrix
-    if direction is not None:
+    elif direction is not None:
         d = _unit(direction, 'direction')
-        across = _dot(d, n)
-        if abs(across) <= _FIT:
+        if abs(_dot(d, n)) <= _FIT:
             raise RotationError(
                 f'expected a direction not parallel to the plane, got {describe(direction)} '
                 f'with the normal {describe(normal)}', 'shape')
-        return _affine(_identity_minus(1.0 / across, d, n), [height / across * c for c in d])
-    return _affine(_identity_minus(1.0, n, n), [height * c for c in n])
+    return numpy.array(_projection_rows(p, n, d, e, bool(pseudo)))
+
+
+def _scaled_rows(rows, factor: float) -> list:
+    """Return 4x4 rows divided by ``factor``."""
+    return [[v / factor for v in row] for row in rows]
 
 
 def projection_from_matrix(matrix, pseudo=False) -> tuple:
@@ -1074,57 +1141,59 @@ def projection_from_matrix(matrix, pseudo=False) -> tuple:
     :raises RotationError: anything but a 4x4 matrix of finite numbers, or one that is not a
         projection of the kind asked for (``'shape'``).
     """
-    given = _matrix4x4(matrix)
-    last = given[3].tolist()
-    kind = ('a pseudo-perspective projection matrix' if pseudo
-            else 'a projection matrix')
-    size = hypot(*last[:3])
-    if size <= _FIT * max(1.0, float(numpy.abs(given[:3]).max())) and not pseudo:
+    given = _rows4(matrix)
+    last = given[3]
+    pseudo = bool(pseudo)
+    kind = 'a pseudo-perspective projection matrix' if pseudo else 'a projection matrix'
+    size = hypot(last[0], last[1], last[2])
+    largest = max(abs(v) for row in given[:3] for v in row)
+    if size <= _FIT * max(1.0, largest) and not pseudo:
         if last[3] == 0.0:
             raise _not_of_kind(matrix, kind, 'M[3, 3] is 0 and M[3, :3] too')
-        scaled = given / last[3]
-        block = scaled[:3, :3].tolist()
-        t = scaled[:3, 3].tolist()
-        rest = [[(1.0 if i == j else 0.0) - block[i][j] for j in range(3)] for i in range(3)]
-        parts = _rank_one(rest)
+        scaled = _scaled_rows(given, last[3])
+        parts = _rank_one(_block(scaled, 1.0, -1.0))
         if parts is None:
             raise _not_of_kind(matrix, kind, 'it projects nothing')
         d, row = parts
         n = _canonical(_normalised(row))
         across = _dot(d, n)
         if across < 0.0:
-            d, across = tuple(-c for c in d), -across
+            d, across = (-d[0], -d[1], -d[2]), -across
         if across == 0.0:
             raise _not_of_kind(matrix, kind, 'its direction is in its plane')
-        height = _dot(t, d) * across
-        point = numpy.array([height * c for c in n] + [1.0])
-        parallel = max(abs(a - b) for a, b in zip(d, n)) > 1e-9
-        direction = numpy.array(d) if parallel else None
-        rebuilt = projection_matrix(point, n, direction)
-        _check_rebuilt(matrix, scaled, rebuilt, kind)
-        return point, numpy.array(n), direction, None, False
+        height = (scaled[0][3] * d[0] + scaled[1][3] * d[1] + scaled[2][3] * d[2]) * across
+        point = (height * n[0], height * n[1], height * n[2])
+        direction = d if max(abs(a - b) for a, b in zip(d, n)) > 1e-9 else None
+        _check_rebuilt(matrix, scaled, _projection_rows(point, n, direction, None, False), kind)
+        return (numpy.array((*point, 1.0)), _vector_array(n),
+                None if direction is None else _vector_array(direction), None, False)
     if size == 0.0:
         raise _not_of_kind(matrix, kind, 'its last row has no perspective part')
-    scaled = given / size
-    block = scaled[:3, :3].tolist()
-    t = scaled[:3, 3].tolist()
-    n = tuple(-c for c in scaled[3, :3].tolist())
-    eye_height = float(scaled[3, 3])
-    trace = block[0][0] + block[1][1] + block[2][2]
+    scaled = _scaled_rows(given, size)
+    n = (-scaled[3][0], -scaled[3][1], -scaled[3][2])
+    eye_height = scaled[3][3]
     shift = 1.0 if pseudo else 0.0
     # block = depth I - e n^T (- n n^T): block n = depth n - e (- n), trace = 3 depth - e.n (- 1)
-    depth = (trace + eye_height + shift) / 3.0
-    across = [sum(block[i][j] * n[j] for j in range(3)) for i in range(3)]
-    e = [(depth - shift) * a - b for a, b in zip(n, across)]
+    depth = (scaled[0][0] + scaled[1][1] + scaled[2][2] + eye_height + shift) / 3.0
+    e = tuple((depth - shift) * n[i] - _dot(scaled[i], n) for i in range(3))
     height = eye_height - depth
-    point = numpy.array([height * c for c in n] + [1.0])
-    perspective = numpy.array(e)
-    try:
-        rebuilt = projection_matrix(point, n, perspective=perspective, pseudo=pseudo)
-    except RotationError:
-        raise _not_of_kind(matrix, kind, 'its eye point is on its plane') from None
-    _check_rebuilt(matrix, scaled, rebuilt, kind)
-    return point, numpy.array(n), None, perspective, bool(pseudo)
+    point = (height * n[0], height * n[1], height * n[2])
+    if abs(_dot(e, n) - height) <= _FIT * max(1.0, hypot(*e), abs(height)):
+        raise _not_of_kind(matrix, kind, 'its eye point is on its plane')
+    _check_rebuilt(matrix, scaled, _projection_rows(point, n, None, e, pseudo), kind)
+    return numpy.array((*point, 1.0)), _vector_array(n), None, _vector_array(e), pseudo
+
+
+def _canonical(v) -> tuple:
+    """Return the vector or its opposite, whichever has its largest component positive."""
+    largest = max(v, key=abs)
+    return tuple(-c for c in v) if largest < 0.0 else tuple(v)
+
+
+def _normalised(v) -> tuple:
+    """Return a non-zero 3-vector divided by its norm."""
+    norm = hypot(*v)
+    return tuple(c / norm for c in v)
 
 
 def clip_matrix(left, right, bottom, top, near, far, perspective=False) -> numpy.ndarray:
@@ -1139,30 +1208,46 @@ def clip_matrix(left, right, bottom, top, near, far, perspective=False) -> numpy
     :raises RotationError: a bound that is not a finite number, ``left >= right``,
         ``bottom >= top``, ``near >= far``, or ``near`` not above 4 ulp for a perspective.
     """
-    left, right, bottom, top, near, far = reals(
-        [_plain(v) for v in (left, right, bottom, top, near, far)], 6,
-        'frustum bounds: 6 finite numbers')
-    if left >= right or bottom >= top or near >= far:
-        raise RotationError(
-            f'expected a frustum with left < right, bottom < top, near < far, got left '
-            f'{left!r}, right {right!r}, bottom {bottom!r}, top {top!r}, near {near!r}, far '
-            f'{far!r}', 'shape')
+    bounds = (left, right, bottom, top, near, far)
+    form = 'frustum bounds: 6 finite numbers'
+    if _FAST_CLASSES.issuperset(map(type, bounds)):
+        left, right, bottom, top, near, far = map(float, bounds)
+    else:
+        left, right, bottom, top, near, far = reals([_plain(v) for v in bounds], 6, form)
     width, height, length = right - left, top - bottom, far - near
+    # NaN fails the comparisons; an infinity makes a width infinite or NaN
+    if not (width > 0.0 and height > 0.0 and length > 0.0
+            and (width + height + length) * 0.0 == 0.0):
+        reals([_plain(v) for v in bounds], 6, form)
+        raise RotationError(
+            'expected a frustum with left < right, bottom < top, near < far, got '
+            + ', '.join(f'{name} {float(value)!r}' for name, value in zip(
+                ('left', 'right', 'bottom', 'top', 'near', 'far'), bounds)), 'shape')
     if perspective:
         if near <= _EPS:
             raise RotationError(
-                f'expected a perspective frustum with near > 0, got near {near!r}', 'shape')
+                f'expected a perspective frustum with near > 0, got near {float(near)!r}',
+                'shape')
+    # a copy of zeros with its 7 entries set: faster than building from rows
+    matrix = _ZEROS4.copy()
+    if perspective:
         twice = 2.0 * near
-        rows = ((-twice / width, 0.0, (right + left) / width, 0.0),
-                (0.0, -twice / height, (top + bottom) / height, 0.0),
-                (0.0, 0.0, -(far + near) / length, twice * far / length),
-                (0.0, 0.0, -1.0, 0.0))
+        matrix[0, 0] = -twice / width
+        matrix[0, 2] = (right + left) / width
+        matrix[1, 1] = -twice / height
+        matrix[1, 2] = (top + bottom) / height
+        matrix[2, 2] = (far + near) / -length
+        matrix[2, 3] = twice * far / length
+        matrix[3, 2] = -1.0
     else:
-        rows = ((2.0 / width, 0.0, 0.0, -(right + left) / width),
-                (0.0, 2.0 / height, 0.0, -(top + bottom) / height),
-                (0.0, 0.0, 2.0 / length, -(far + near) / length),
-                (0.0, 0.0, 0.0, 1.0))
-    return numpy.array(rows)
+        matrix[0, 0] = 2.0 / width
+        matrix[0, 3] = (right + left) / -width
+        matrix[1, 1] = 2.0 / height
+        matrix[1, 3] = (top + bottom) / -height
+        matrix[2, 2] = 2.0 / length
+        matrix[2, 3] = (far + near) / -length
+        matrix[3, 3] = 1.0
+    return matrix
 
 
 # -- composition of affine transforms -----------------------------------------------------------
@@ -1191,13 +1276,19 @@ def _orthogonal_triangular(columns) -> tuple:
             for i, b in enumerate(q):
                 r = _dot(b, v)
                 u[i][k] += r
-                v = [a - r * c for a, c in zip(v, b)]
+                v = [v[0] - r * b[0], v[1] - r * b[1], v[2] - r * b[2]]
         norm = hypot(*v)
         if not norm > 1e-12 * largest:
             return None
         u[k][k] = norm
-        q.append(tuple(c / norm for c in v))
+        q.append((v[0] / norm, v[1] / norm, v[2] / norm))
     return q, u
+
+
+def _inverse_affine(rows) -> list:
+    """Return the rows of the inverse of an affine 4x4 matrix with an invertible 3x3 block."""
+    inverse = numpy.linalg.inv(numpy.array([rows[0], rows[1], rows[2], list(_LAST_ROW)]))
+    return inverse.tolist()
 
 
 def decompose_matrix(matrix) -> tuple:
@@ -1214,27 +1305,28 @@ def decompose_matrix(matrix) -> tuple:
     :raises RotationError: anything but a 4x4 matrix of finite numbers, or one whose 3x3 block
         is singular (``'determinant'``: no rotation, scale and shear).
     """
-    given = _matrix4x4(matrix)
-    block = given[:3, :3]
-    parts = _orthogonal_triangular(block.T.tolist())
+    rows = _rows4(matrix)
+    columns = [(rows[0][k], rows[1][k], rows[2][k]) for k in range(3)]
+    parts = _orthogonal_triangular(columns)
     if parts is None:
         raise RotationError(
             f'expected a transformation matrix with an invertible 3x3 block, got '
             f'{describe(matrix)}: it is singular', 'determinant')
     q, u = parts
     scale = [u[0][0], u[1][1], u[2][2]]
-    shear = numpy.array((u[0][1] / u[0][0], u[0][2] / u[0][0], u[1][2] / u[1][1]))
-    if _dot(q[0], numpy.cross(q[1], q[2]).tolist()) < 0.0:
+    shear = (u[0][1] / u[0][0], u[0][2] / u[0][0], u[1][2] / u[1][1])
+    if _dot(q[0], _cross(q[1], q[2])) < 0.0:
         scale[0] = -scale[0]
-        q[0] = tuple(-c for c in q[0])
+        q[0] = (-q[0][0], -q[0][1], -q[0][2])
     angles = euler_from_matrix(tuple(zip(*q)))
-    translate = given[:3, 3].copy()
-    last = given[3]
+    last = rows[3]
     perspective = None
-    if last[0] != 0.0 or last[1] != 0.0 or last[2] != 0.0 or last[3] != 1.0:
-        inverse = numpy.linalg.inv(_affine(block, translate))
-        perspective = last @ inverse
-    return numpy.array(scale), shear, angles, translate, perspective
+    if last != [0.0, 0.0, 0.0, 1.0]:
+        inverse = _inverse_affine(rows)
+        perspective = numpy.array([sum(last[i] * inverse[i][k] for i in range(4))
+                                   for k in range(4)])
+    return (_vector_array(scale), _vector_array(shear), angles,
+            _vector_array((rows[0][3], rows[1][3], rows[2][3])), perspective)
 
 
 def compose_matrix(scale=None, shear=None, angles=None, translate=None,
@@ -1252,19 +1344,20 @@ def compose_matrix(scale=None, shear=None, angles=None, translate=None,
     """
     z = ZOOM_IDENTITY if scale is None else _vector(scale, 'scale')
     s = SHEAR_IDENTITY if shear is None else _vector(shear, 'shear')
-    upper = numpy.array(((z[0], z[0] * s[0], z[0] * s[1]), (0.0, z[1], z[1] * s[2]),
-                         (0.0, 0.0, z[2])))
+    upper = ((z[0], z[0] * s[0], z[0] * s[1]), (0.0, z[1], z[1] * s[2]), (0.0, 0.0, z[2]))
     if angles is None:
         block = upper
     else:
-        a = _vector(angles, 'angles')
-        block = numpy.array(euler.matrix_from_euler(a, 'xyz')) @ upper
-    matrix = _affine(block, TRANSLATION_IDENTITY if translate is None
-                     else _vector(translate, 'translate'))
+        r = euler.matrix_from_euler(_vector(angles, 'angles'), 'xyz')
+        block = [[r[i][0] * upper[0][j] + r[i][1] * upper[1][j] + r[i][2] * upper[2][j]
+                  for j in range(3)] for i in range(3)]
+    t = TRANSLATION_IDENTITY if translate is None else _vector(translate, 'translate')
+    rows = _rows(block, t)
     if perspective is not None:
-        p = numpy.array(reals(_values(perspective), 4, 'perspective: 4 finite numbers'))
-        matrix[3] = p @ matrix
-    return matrix
+        p = _values(perspective)
+        p = _fast_floats(p, 4) or reals(p, 4, 'perspective: 4 finite numbers')
+        rows[3] = [sum(p[i] * rows[i][k] for i in range(4)) for k in range(4)]
+    return numpy.array(rows)
 
 
 def orthogonalization_matrix(lengths, angles) -> numpy.ndarray:
@@ -1295,7 +1388,7 @@ def orthogonalization_matrix(lengths, angles) -> numpy.ndarray:
     return numpy.array(((a * sin_b * sqrt(1.0 - co * co), 0.0, 0.0, 0.0),
                         (-a * sin_b * co, b * sin_a, 0.0, 0.0),
                         (a * cos_b, b * cos_a, c, 0.0),
-                        (0.0, 0.0, 0.0, 1.0)))
+                        _LAST_ROW))
 
 
 # -- point-set registration ---------------------------------------------------------------------
@@ -1305,21 +1398,28 @@ _POINTS_FORM = 'a (3, N) or (4, N) array of N >= 3 points of finite numbers (one
 
 def _point_set(points) -> numpy.ndarray:
     """Return the (3, N) float64 coordinates of a (3, N) or (4, N) set of points."""
-    array = _finite_array(points, _POINTS_FORM)
+    if (points.__class__ is numpy.ndarray and points.dtype == numpy.float64
+            and points.ndim == 2):
+        array = points
+        if not numpy.isfinite(array).all():
+            raise RotationError(f'expected {_POINTS_FORM}, got {describe(points)}',
+                                'non_finite')
+    else:
+        array = _finite_array(points, _POINTS_FORM)
     if array.ndim != 2 or array.shape[0] not in (3, 4) or array.shape[1] < 3:
         raise RotationError(
             f'expected {_POINTS_FORM}, got {describe(points)} of shape {array.shape}', 'shape')
     return array[:3]
 
 
-def _horn_rotation(covariance: numpy.ndarray) -> tuple:
+def _horn_rotation(covariance) -> tuple:
     """
     Return the rotation that best turns one centred point set onto another (Horn 1987).
 
     ``covariance[a][b]`` is the sum of ``v0_a v1_b``; the unit quaternion (w, x, y, z) is the
     eigenvector of the largest eigenvalue of Horn's symmetric 4x4 matrix ``N``.
     """
-    (xx, xy, xz), (yx, yy, yz), (zx, zy, zz) = covariance.tolist()
+    (xx, xy, xz), (yx, yy, yz), (zx, zy, zz) = covariance
     horn = numpy.array((
         (xx + yy + zz, yz - zy, zx - xz, xy - yx),
         (yz - zy, xx - yy - zz, xy + yx, zx + xz),
@@ -1330,20 +1430,19 @@ def _horn_rotation(covariance: numpy.ndarray) -> tuple:
         tuple(vectors[:, 3].tolist()), max_norm_error=inf)[0])
 
 
-def _kabsch_rotation(covariance: numpy.ndarray) -> tuple:
+def _kabsch_rotation(covariance, size: float) -> tuple:
     """
     Return the rotation ``R`` maximising ``trace(R^T H)``, ``H = covariance^T`` (Kabsch).
 
     For a well-conditioned ``H`` with ``det H > 0`` it is the polar factor of ``H``, the
     core's nearest rotation; otherwise (points in a plane, a reflected set)
     ``U diag(1, 1, sign det(U V^T)) V^T`` of the SVD ``H = U S V^T``, the rotation rather
-    than the reflection.
+    than the reflection. ``size`` is ``||H||_F^2``.
     """
-    h = covariance.T
-    size = float(numpy.sum(h * h))
-    if numpy.linalg.det(h) > 1e-6 * size * sqrt(size):
-        return nearest_rotation(h.tolist())
-    u, _, vt = numpy.linalg.svd(h)
+    h = tuple(zip(*covariance))
+    if determinant(h) > 1e-6 * size * sqrt(size):
+        return nearest_rotation(h)
+    u, _, vt = numpy.linalg.svd(numpy.array(h))
     if numpy.linalg.det(u @ vt) < 0.0:
         u[:, 2] = -u[:, 2]
     return tuple(map(tuple, (u @ vt).tolist()))
@@ -1374,19 +1473,23 @@ def superimposition_matrix(v0, v1, scaling=False, usesvd=True) -> numpy.ndarray:
     c1 = p1.mean(axis=1)
     d0 = p0 - c0[:, None]
     d1 = p1 - c1[:, None]
-    covariance = d0 @ d1.T
+    covariance = (d0 @ d1.T).tolist()
     # rank >= 2 (the rotation is fixed) iff the adjugate is not 0: |adj H| ~ s1 s2 vs |H|^2
-    size = float(numpy.sum(covariance * covariance))
-    minors = numpy.cross(covariance[:, None, :], covariance[None, :, :])
-    if not float(numpy.sum(minors * minors)) > 1e-20 * size * size:
+    size = sum(v * v for row in covariance for v in row)
+    minors = sum(v * v for i in range(3) for j in range(3)
+                 for v in _cross(covariance[i], covariance[j]))
+    if not minors > 1e-20 * size * size:
         raise RotationError(
             f'expected point sets that fix a rotation, got {p0.shape[1]} points: they lie on '
             f'one line or at one point (in v0 or v1)', 'shape')
-    rotation = numpy.array(_kabsch_rotation(covariance) if usesvd
-                           else _horn_rotation(covariance))
+    rotation = (_kabsch_rotation(covariance, size) if usesvd
+                else _horn_rotation(covariance))
     if scaling:
-        rotation = rotation * sqrt(float(numpy.sum(d1 * d1)) / float(numpy.sum(d0 * d0)))
-    return _affine(rotation, c1 - rotation @ c0)
+        factor = sqrt(float(numpy.vdot(d1, d1)) / float(numpy.vdot(d0, d0)))
+        rotation = [[factor * v for v in row] for row in rotation]
+    c0 = c0.tolist()
+    c1 = c1.tolist()
+    return numpy.array(_rows(rotation, [c1[i] - _dot(rotation[i], c0) for i in range(3)]))
 
 
 # -- the virtual trackball ----------------------------------------------------------------------
@@ -1398,7 +1501,28 @@ def _window_point(point) -> tuple:
         values = tuple(_values(point))[:2]
     except TypeError:
         raise length_error(point, form, 2) from None
-    return reals(values, 2, form)
+    return _fast_floats(values, 2) or reals(values, 2, form)
+
+
+def _center_radius(center, radius) -> tuple:
+    """Return a trackball's center (2 floats) and radius (a float above 0), checked."""
+    values = _values(center)
+    center = _fast_floats(values, 2) or reals(values, 2, 'a center of 2 finite numbers')
+    radius = _fraction(radius, 'radius')
+    if not radius > 0.0:
+        raise RotationError(f'expected a radius above 0, got {radius!r}', 'shape')
+    return center, radius
+
+
+def _to_sphere(px: float, py: float, center, radius: float) -> tuple:
+    """Return the sphere point of checked window coordinates (see arcball_map_to_sphere)."""
+    x = (px - center[0]) / radius
+    y = (center[1] - py) / radius
+    n = x * x + y * y
+    if n > 1.0:
+        root = sqrt(n)
+        return x / root, y / root, 0.0
+    return x, y, sqrt(1.0 - n)
 
 
 def arcball_map_to_sphere(point, center, radius) -> numpy.ndarray:
@@ -1411,18 +1535,32 @@ def arcball_map_to_sphere(point, center, radius) -> numpy.ndarray:
     :raises RotationError: a point or center that is not 2 finite numbers, a radius that is
         not a finite number above 0.
     """
-    px, py = _window_point(point)
-    cx, cy = reals(_values(center), 2, 'a center of 2 finite numbers')
-    radius = _fraction(radius, 'radius')
-    if not radius > 0.0:
-        raise RotationError(f'expected a radius above 0, got {radius!r}', 'shape')
-    x = (px - cx) / radius
-    y = (cy - py) / radius
-    n = x * x + y * y
-    if n > 1.0:
-        root = sqrt(n)
-        return numpy.array((x / root, y / root, 0.0))
-    return numpy.array((x, y, sqrt(1.0 - n)))
+    values = point.tolist() if point.__class__ is numpy.ndarray else point
+    try:
+        px, py = values[0], values[1]
+        cx, cy = center
+    except (TypeError, ValueError, IndexError, KeyError):
+        px = py = cx = cy = None
+    if _FAST_CLASSES.issuperset((px.__class__, py.__class__, cx.__class__, cy.__class__,
+                                 radius.__class__)):
+        total = px + py + cx + cy + radius
+        if total - total == 0.0 and radius > 0:
+            return _vector_array(_to_sphere(px, py, (cx, cy), radius))
+    return _vector_array(_to_sphere(*_window_point(point), *_center_radius(center, radius)))
+
+
+def _constrain(v, a) -> tuple:
+    """Return :func:`arcball_constrain_to_axis` of checked 3-vectors."""
+    along = _dot(a, v)
+    w = (v[0] - along * a[0], v[1] - along * a[1], v[2] - along * a[2])
+    n = hypot(*w)
+    if n > _EPS:
+        if w[2] < 0.0:
+            n = -n
+        return w[0] / n, w[1] / n, w[2] / n
+    if a[2] == 1.0:
+        return 1.0, 0.0, 0.0
+    return _unit((-a[1], a[0], 0.0), 'an axis off z')
 
 
 def arcball_constrain_to_axis(point, axis) -> numpy.ndarray:
@@ -1434,17 +1572,20 @@ def arcball_constrain_to_axis(point, axis) -> numpy.ndarray:
 
     :raises RotationError: a point or axis that is not 3 finite numbers.
     """
-    v = numpy.array(_vector(point, 'point'))
-    a = numpy.array(_vector(axis, 'axis'))
-    v = v - a * (a @ v)
-    n = hypot(*v.tolist())
-    if n > _EPS:
-        if v[2] < 0.0:
-            v = -v
-        return v / n
-    if a[2] == 1.0:
-        return numpy.array((1.0, 0.0, 0.0))
-    return unit_vector([-a[1], a[0], 0.0])
+    return _vector_array(_constrain(_vector(point, 'point'), _vector(axis, 'axis')))
+
+
+def _nearest(v, axes):
+    """Return :func:`arcball_nearest_axis` of a checked point; the axes are checked here."""
+    nearest = None
+    best = -1.0
+    for axis in axes:
+        closeness = _dot(_constrain(v, _vector(axis, 'axis')), v)
+        if closeness > best:
+            nearest, best = axis, closeness
+    if nearest is None:
+        raise RotationError('expected at least one axis to constrain to, got none', 'shape')
+    return nearest
 
 
 def arcball_nearest_axis(point, axes):
@@ -1453,16 +1594,7 @@ def arcball_nearest_axis(point, axes):
 
     :raises RotationError: a point or an axis that is not 3 finite numbers, no axes.
     """
-    v = numpy.array(_vector(point, 'point'))
-    nearest = None
-    best = -1.0
-    for axis in axes:
-        closeness = float(arcball_constrain_to_axis(v, axis) @ v)
-        if closeness > best:
-            nearest, best = axis, closeness
-    if nearest is None:
-        raise RotationError('expected at least one axis to constrain to, got none', 'shape')
-    return nearest
+    return _nearest(_vector(point, 'point'), axes)
 
 
 class Arcball:
@@ -1484,8 +1616,8 @@ class Arcball:
         self._axis = None
         self._axes = None
         self._radius = 1.0
-        self._center = [0.0, 0.0]
-        self._vdown = numpy.array((0.0, 0.0, 1.0))
+        self._center = (0.0, 0.0)
+        self._vdown = (0.0, 0.0, 1.0)
         self._constrain = False
         if initial is None:
             q = numpy.array(_IDENTITY_XYZW)
@@ -1497,11 +1629,7 @@ class Arcball:
 
     def place(self, center, radius) -> None:
         """Place the ball at window coordinates ``center`` with ``radius`` (window resized)."""
-        self._center = list(reals(_values(center), 2, 'a center of 2 finite numbers'))
-        radius = _fraction(radius, 'radius')
-        if not radius > 0.0:
-            raise RotationError(f'expected a radius above 0, got {radius!r}', 'shape')
-        self._radius = radius
+        self._center, self._radius = _center_radius(center, radius)
 
     def setaxes(self, *axes) -> None:
         """Set the axes to constrain drags to (none: unconstrained); each is normalised."""
@@ -1517,27 +1645,28 @@ class Arcball:
 
     def down(self, point) -> None:
         """Start a drag at window coordinates ``point``; pick the axis if constrained."""
-        self._vdown = arcball_map_to_sphere(point, self._center, self._radius)
+        self._vdown = _to_sphere(*_window_point(point), self._center, self._radius)
         self._qdown = self._qpre = self._qnow
         if self._constrain and self._axes is not None:
-            self._axis = arcball_nearest_axis(self._vdown, self._axes)
-            self._vdown = arcball_constrain_to_axis(self._vdown, self._axis)
+            self._axis = _nearest(self._vdown, self._axes)
+            self._vdown = _constrain(self._vdown, _vector(self._axis, 'axis'))
         else:
             self._axis = None
 
     def drag(self, point) -> None:
         """Move the drag to window coordinates ``point``: the rotation from down's point to it."""
-        vnow = arcball_map_to_sphere(point, self._center, self._radius)
+        vnow = _to_sphere(*_window_point(point), self._center, self._radius)
         if self._axis is not None:
-            vnow = arcball_constrain_to_axis(vnow, self._axis)
+            vnow = _constrain(vnow, _vector(self._axis, 'axis'))
         self._qpre = self._qnow
-        t = numpy.cross(self._vdown, vnow)
-        if float(t @ t) < _EPS:
+        t = _cross(self._vdown, vnow)
+        if _dot(t, t) < _EPS:
             self._qnow = self._qdown
         else:
             # the quaternion of twice the angle between the two points, about their normal
-            q = (t[0], t[1], t[2], float(self._vdown @ vnow))
-            self._qnow = quaternion_multiply(q, self._qdown)
+            x, y, z, w = self._qdown.tolist()
+            self._qnow = _xyzw_array(quat.quaternion_multiply(
+                (_dot(self._vdown, vnow), *t), (w, x, y, z)))
 
     def next(self, acceleration=0.0) -> None:  # noqa: A003 (tf_transformations' name)
         """Continue the rotation in the direction of the last drag."""
