@@ -238,6 +238,49 @@ def affine_rows(original, rng) -> tuple:
     return rows, skipped
 
 
+def rotation_rows(original, rng) -> list:
+    """Return (name, ours, tf_transformations) rows of the rotation and pose functions."""
+    n = AFFINE_CALLS
+    q = rng.normal(size=(n, 4))
+    q /= np.linalg.norm(q, axis=1)[:, None]
+    other = rng.normal(size=(n, 4))
+    other /= np.linalg.norm(other, axis=1)[:, None]
+    m4 = [tft.quaternion_matrix(row) for row in q]
+    e = [tuple(tft.euler_from_quaternion(row)) for row in q]
+    axes = (rng.random((n, 3)) - 0.5)
+    points = (rng.random((n, 3)) - 0.5)
+    angles = rng.random(n) * 3.0
+    about = [tft.rotation_matrix(a, d, p) for a, d, p in zip(angles, axes, points)]
+    poses = [m @ tft.translation_matrix(p) for m, p in zip(m4, points)]
+    table = [
+        ('euler_from_quaternion', [(v,) for v in q]),
+        ('quaternion_from_euler', e),
+        ('euler_from_matrix', [(m,) for m in m4]),
+        ('euler_matrix', e),
+        ('quaternion_matrix', [(v,) for v in q]),
+        ('quaternion_from_matrix', [(m,) for m in m4]),
+        ('quaternion_multiply', list(zip(q, other))),
+        ('quaternion_conjugate', [(v,) for v in q]),
+        ('quaternion_inverse', [(v,) for v in q]),
+        ('quaternion_slerp', [(a, b, 0.3) for a, b in zip(q, other)]),
+        ('quaternion_about_axis', list(zip(angles, axes))),
+        ('rotation_matrix', list(zip(angles, axes, points))),
+        ('rotation_from_matrix', [(m,) for m in about]),
+        ('random_quaternion', [(r,) for r in rng.random((n, 3))]),
+        ('random_rotation_matrix', [(r,) for r in rng.random((n, 3))]),
+        ('identity_matrix', [()] * n),
+        ('translation_matrix', [(p,) for p in points]),
+        ('translation_from_matrix', [(m,) for m in poses]),
+        ('inverse_matrix', [(m,) for m in poses]),
+        ('concatenate_matrices', list(zip(poses, m4))),
+        ('is_same_transform', list(zip(poses, m4))),
+        ('vector_norm', [(p,) for p in points]),
+        ('unit_vector', [(p,) for p in points]),
+    ]
+    return [(name, *alternating(getattr(tft, name), getattr(original, name), args))
+            for name, args in table]
+
+
 def main() -> int:
     """Print the machine and the tables; return 1 if a target row is slower than theirs."""
     parser = argparse.ArgumentParser(description=__doc__.split('\n\n')[0])
@@ -293,6 +336,16 @@ def main() -> int:
     for margin, theirs, ours in accuracy():
         print(f'| {margin:.0e} | {theirs:.2g} | {ours:.2g} |')
     print()
+    if original is not None:
+        print('| function (one call, numpy input) | ours (us) | tf_transformations (us) | '
+              'ours / tf_transformations |')
+        print('| --- | ---: | ---: | ---: |')
+        for name, ours, theirs in rotation_rows(original, rng):
+            ratio = ours / theirs
+            print(f'| `{name}` | {ours * 1e6:.2f} | {theirs * 1e6:.2f} | {ratio:.2f} |')
+            if ratio > TARGET:
+                failed.append(name)
+        print()
     rows, skipped = affine_rows(original, rng)
     print('| function (one call, numpy input) | ours (us) | theirs (us) | ours / theirs | '
           'theirs |')
@@ -308,7 +361,8 @@ def main() -> int:
               + ', '.join(skipped))
     print()
     print('target (ours / theirs <= 1 for ' + ', '.join(TARGET_ROWS)
-          + ' and every function of the second table but random_vector): '
+          + ' and every function of the tables against tf_transformations but '
+          'random_vector): '
           + ('met' if not failed else 'NOT met for ' + ', '.join(failed)))
     return 1 if failed else 0
 

@@ -212,7 +212,8 @@ def _zero_norm_error(values, n: float, why: str) -> RotationError:
 
 def _raw_xyzw(q) -> tuple:
     """Return a quaternion's 4 finite floats (x, y, z, w) as given, of any norm."""
-    return reals(_xyzw_values(q), 4, _XYZW_FORM)
+    values = _xyzw_values(q)
+    return _fast_floats(values, 4) or reals(values, 4, _XYZW_FORM)
 
 
 def _rotation_quaternion(q) -> quat.Quaternion:
@@ -240,8 +241,21 @@ def _xyzw_array(q) -> numpy.ndarray:
     return numpy.array(quat.xyzw_from_quaternion(q))
 
 
+def _all_finite(array: numpy.ndarray) -> bool:
+    """Tell whether a float array holds no NaN or infinity (small ones summed in Python)."""
+    if array.size <= 16:
+        total = sum(array.ravel().tolist())
+        if total - total == 0.0:    # NaN for any NaN or infinity, or a sum beyond the range
+            return True
+    return bool(numpy.isfinite(array).all())
+
+
 def _finite_array(value, form: str) -> numpy.ndarray:
-    """Return a float64 copy of an array of finite real numbers, or raise RotationError."""
+    """
+    Return an array of finite real numbers as float64, or raise RotationError.
+
+    A float64 array comes back as it is (callers do not write to it), others as a copy.
+    """
     try:
         array = numpy.asarray(value)
     except (TypeError, ValueError):
@@ -250,8 +264,9 @@ def _finite_array(value, form: str) -> numpy.ndarray:
         raise RotationError(
             f'expected {form}, got {describe(value)} of {array.dtype} values, not real numbers',
             'shape')
-    array = array.astype(numpy.float64)
-    if not numpy.isfinite(array).all():
+    if array.dtype != numpy.float64:
+        array = array.astype(numpy.float64)
+    if not _all_finite(array):
         raise RotationError(f'expected {form}, got {describe(value)}', 'non_finite')
     return array
 
@@ -415,8 +430,13 @@ def quaternion_conjugate(quaternion) -> numpy.ndarray:
 
     :raises RotationError: a quaternion that is not 4 finite numbers.
     """
+    if quaternion.__class__ is numpy.ndarray and quaternion.shape == (4,):
+        x, y, z, w = quaternion.tolist()
+        total = x + y + z + w
+        if total - total == 0.0 and quaternion.dtype == numpy.float64:
+            return numpy.array((-x, -y, -z, w))
     x, y, z, w = _raw_xyzw(quaternion)
-    return _xyzw_array(quat.quaternion_conjugate((w, x, y, z)))
+    return numpy.array((-x, -y, -z, w))
 
 
 def quaternion_inverse(quaternion) -> numpy.ndarray:
@@ -601,15 +621,15 @@ def random_quaternion(rand=None) -> numpy.ndarray:
     form = 'rand: 3 finite numbers in [0, 1]'
     if rand is None:
         rand = numpy.random.rand(3)
-    u0, u1, u2 = reals(_values(rand), 3, form)
+    values = _values(rand)
+    u0, u1, u2 = _fast_floats(values, 3) or reals(values, 3, form)
     if not (0.0 <= u0 <= 1.0 and 0.0 <= u1 <= 1.0 and 0.0 <= u2 <= 1.0):
         raise RotationError(f'expected {form}, got {describe(rand)}', 'shape')
     r1 = sqrt(1.0 - u0)
     r2 = sqrt(u0)
     t1 = _TAU * u1
     t2 = _TAU * u2
-    return numpy.array((numpy.sin(t1) * r1, numpy.cos(t1) * r1,
-                        numpy.sin(t2) * r2, numpy.cos(t2) * r2))
+    return numpy.array((sin(t1) * r1, cos(t1) * r1, sin(t2) * r2, cos(t2) * r2))
 
 
 def random_rotation_matrix(rand=None) -> numpy.ndarray:
@@ -663,6 +683,15 @@ def inverse_matrix(matrix) -> numpy.ndarray:
     :raises RotationError: not a square matrix of finite numbers (``'shape'``,
         ``'non_finite'``), a singular one (``'determinant'``).
     """
+    if (matrix.__class__ is numpy.ndarray and matrix.dtype == numpy.float64
+            and matrix.ndim == 2 and matrix.shape[0] == matrix.shape[1]):
+        try:
+            inverse = numpy.linalg.inv(matrix)
+        except numpy.linalg.LinAlgError:
+            inverse = None
+        # NaN or an infinity in the matrix gives one in its inverse
+        if inverse is not None and _all_finite(inverse):
+            return inverse
     form = 'a square matrix of finite numbers'
     array = _finite_array(matrix, form)
     if array.ndim != 2 or array.shape[0] != array.shape[1]:
@@ -682,6 +711,17 @@ def concatenate_matrices(*matrices) -> numpy.ndarray:
 
     :raises RotationError: an argument that is not a 4x4 matrix of finite numbers.
     """
+    result = numpy.identity(4)
+    try:
+        for matrix in matrices:
+            if not (matrix.dtype == numpy.float64 and matrix.shape == (4, 4)):
+                raise TypeError
+            result = numpy.dot(result, matrix)
+        # a NaN or an infinity in a factor leaves one in every column of its rows' products
+        if _all_finite(result):
+            return result
+    except (AttributeError, TypeError):     # not all float64 4x4 arrays: checked below
+        pass
     result = numpy.identity(4)
     for matrix in matrices:
         result = result @ _matrix4x4(matrix)
@@ -716,6 +756,11 @@ def vector_norm(data, axis=None, out=None):
 
     :raises RotationError: ``data`` that is not an array of finite numbers.
     """
+    if (out is None and data.__class__ is numpy.ndarray and data.ndim == 1 and data.size <= 16
+            and data.dtype == numpy.float64):
+        norm = hypot(*data.tolist())
+        if isfinite(norm):
+            return norm
     data = _finite_array(data, 'an array of finite numbers')
     if out is None:
         if data.ndim == 1:
@@ -736,6 +781,12 @@ def unit_vector(data, axis=None, out=None):
     :raises RotationError: ``data`` that is not an array of finite numbers, or a zero vector
         (``'zero_norm'``: it has no direction).
     """
+    if (out is None and axis is None and data.__class__ is numpy.ndarray and data.ndim == 1
+            and 0 < data.size <= 16 and data.dtype == numpy.float64):
+        values = data.tolist()
+        norm = hypot(*values)
+        if norm > 0.0 and isfinite(norm):
+            return numpy.array([v / norm for v in values])
     array = _finite_array(data, 'an array of finite numbers')
     if array.ndim == 1 and axis is None:
         length = numpy.array(hypot(*array.tolist()))
@@ -747,7 +798,7 @@ def unit_vector(data, axis=None, out=None):
         raise RotationError(
             f'expected a vector of non-zero norm, got {describe(data)}: it has no direction',
             'zero_norm')
-    result = array / length if array.size else array
+    result = array / length if array.size else array.copy()
     if out is None:
         return result
     out[...] = result
