@@ -488,10 +488,12 @@ def quaternion_slerp(quat0, quat1, fraction, spin=0, shortestpath=True) -> numpy
     d = q0[0] * q1[0] + q0[1] * q1[1] + q0[2] * q1[2] + q0[3] * q1[3]
     if abs(abs(d) - 1.0) < _EPS:
         return _xyzw_array(q0)
+    a0, a1, a2, a3 = q0
+    b0, b1, b2, b3 = q1
     if shortestpath and d < 0.0:
-        q1 = tuple(-c for c in q1)
-    difference = hypot(*(a - b for a, b in zip(q0, q1)))
-    total = hypot(*(a + b for a, b in zip(q0, q1)))
+        b0, b1, b2, b3 = -b0, -b1, -b2, -b3
+    difference = hypot(a0 - b0, a1 - b1, a2 - b2, a3 - b3)
+    total = hypot(a0 + b0, a1 + b1, a2 + b2, a3 + b3)
     theta = 2.0 * atan2(difference, total)
     # The great circle q0 cos(phi) + u sin(phi), u the unit vector in the plane of q0 and q1
     # perpendicular to q0 (q1 is reached at phi = theta), walked to
@@ -500,15 +502,19 @@ def quaternion_slerp(quat0, quat1, fraction, spin=0, shortestpath=True) -> numpy
     # close quaternions, and made perpendicular to q0 once more, so that the result is a
     # unit quaternion to rounding even where the weights of q0 and q1 would be large.
     one_minus_d = 2.0 * sin(0.5 * theta) ** 2
-    w = [b - a + one_minus_d * a for a, b in zip(q0, q1)]
+    w0 = b0 - a0 + one_minus_d * a0
+    w1 = b1 - a1 + one_minus_d * a1
+    w2 = b2 - a2 + one_minus_d * a2
+    w3 = b3 - a3 + one_minus_d * a3
     for _ in range(2):
-        along = sum(a * c for a, c in zip(q0, w))
-        w = [c - along * a for a, c in zip(q0, w)]
-        norm = hypot(*w)
-        w = [c / norm for c in w]
+        along = a0 * w0 + a1 * w1 + a2 * w2 + a3 * w3
+        w0, w1, w2, w3 = w0 - along * a0, w1 - along * a1, w2 - along * a2, w3 - along * a3
+        norm = hypot(w0, w1, w2, w3)
+        w0, w1, w2, w3 = w0 / norm, w1 / norm, w2 / norm, w3 / norm
     phi = fraction * (theta + spin * pi)
     c, s = cos(phi), sin(phi)
-    return _xyzw_array(tuple(c * a + s * b for a, b in zip(q0, w)))
+    # the core's order is w, x, y, z
+    return numpy.array((c * a1 + s * w1, c * a2 + s * w2, c * a3 + s * w3, c * a0 + s * w0))
 
 
 def quaternion_about_axis(angle, axis) -> numpy.ndarray:
@@ -555,11 +561,10 @@ def rotation_matrix(angle, direction, point=None) -> numpy.ndarray:
         non-zero angle, an angle that is not a finite number, a bad point.
     """
     rotation = axis_angle.matrix_from_axis_angle(_values(direction), _plain(angle))
-    matrix = _matrix4(rotation)
-    if point is not None:
-        p = numpy.array(_point(point))
-        matrix[:3, 3] = p - matrix[:3, :3] @ p
-    return matrix
+    if point is None:
+        return _matrix4(rotation)
+    p = _point(point)
+    return numpy.array(_rows(rotation, [p[i] - _dot(rotation[i], p) for i in range(3)]))
 
 
 def rotation_from_matrix(matrix) -> tuple:
@@ -732,19 +737,21 @@ def is_same_transform(matrix0, matrix1) -> bool:
     """
     Return True if two 4x4 homogeneous matrices are the same transformation.
 
-    Each is divided by its ``[3, 3]`` entry, then compared with ``numpy.allclose``.
+    Each is divided by its ``[3, 3]`` entry, then compared as ``numpy.allclose`` compares
+    (``|a - b| <= 1e-8 + 1e-5 |b|`` for every entry).
 
     :raises RotationError: not a 4x4 matrix of finite numbers, or a ``[3, 3]`` entry of 0.
     """
     scaled = []
     for matrix in (matrix0, matrix1):
-        array = _matrix4x4(matrix)
-        if array[3, 3] == 0.0:
+        rows = _rows4(matrix)
+        last = rows[3][3]
+        if last == 0.0:
             raise RotationError(
                 f'expected a homogeneous 4x4 matrix with M[3, 3] != 0, got {describe(matrix)}',
                 'shape')
-        scaled.append(array / array[3, 3])
-    return bool(numpy.allclose(scaled[0], scaled[1]))
+        scaled.append([v / last for row in rows for v in row])
+    return all(abs(a - b) <= 1e-8 + 1e-5 * abs(b) for a, b in zip(*scaled))
 
 
 def vector_norm(data, axis=None, out=None):
