@@ -12,7 +12,7 @@ runs ``mat2euler(quat2mat(q))`` plus building a 4x4 matrix in between) and
 ``quaternion_from_matrix(M)`` on a 4x4 against ``transforms3d.quaternions.mat2quat`` on the
 3x3 block (``tf_transformations`` adds ``affines.decompose``), and the other conversions the
 same way. Ours include their validation; transforms3d does none. Times are the minimum over
-repeats of ``timeit``; the ratios are from the same run.
+repeats; the two sides of each row are timed alternately, repeat by repeat, in the same run.
 
 Accuracy: rotations at 1e-8, 1e-10 and 1e-12 rad from gimbal lock in all 24 sequences, turned
 into Euler angles by ``transforms3d.euler.quat2euler`` (what ``tf_transformations``'
@@ -27,7 +27,8 @@ Arcball) are timed against ``tf_transformations``' own functions when its module
         bench/bench_transformations.py --original path/to/tf_transformations/__init__.py
 
 (the file of tf_transformations 1.1.1, which imports transforms3d; it is loaded from that
-path, never installed). Without it the rows of functions that wrap transforms3d are timed
+path, never installed). With it a table also times every rotation and pose function against
+tf_transformations' own. Without it the rows of functions that wrap transforms3d are timed
 against the transforms3d call they make, and the others are skipped with a message. Each pair
 of a row is timed alternately, repeat by repeat, so that the machine's load slows both alike.
 """
@@ -52,29 +53,19 @@ from transforms3d import zooms as t3d_zooms
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 
-from bench_core import best  # noqa: E402, I100
-from bench_core import cpu_model  # noqa: E402
+from bench_core import cpu_model  # noqa: E402, I100
 from rot_convert import transformations as tft  # noqa: E402, I100
 
-CALLS = 2000
+CALLS = 500
 #: Calls per repeat of each row of the affine table, and its repeats (each pair alternately).
 AFFINE_CALLS = 200
 AFFINE_REPEATS = 21
-REPEATS = 7
 #: The speed target: ours at most as slow as transforms3d (ratio ours / transforms3d).
 TARGET = 1.0
 #: random_vector is numpy.random.random(size) in both: the row shows the spread of the timing.
 SAME_CALL = 'random_vector (both: numpy.random.random)'
 #: The rows the target applies to.
 TARGET_ROWS = ('euler_from_quaternion', 'quaternion_from_matrix')
-
-
-def per_call(function, inputs) -> float:
-    """Return the best time of one call of ``function`` over ``inputs``, in seconds."""
-    def run():
-        for value in inputs:
-            function(value)
-    return best(run, 1, REPEATS) / len(inputs)
 
 
 def rebuild_error(a, b) -> float:
@@ -119,12 +110,16 @@ def load_original(path: str):
     return module
 
 
-def alternating(ours, theirs, inputs) -> tuple:
-    """Return the best time of one call of each function, timed alternately repeat by repeat."""
+def alternating(ours, theirs, inputs, their_inputs=None) -> tuple:
+    """
+    Return the best time of one call of each function, timed alternately repeat by repeat.
+
+    Each input is a tuple of arguments; ``their_inputs`` (default ``inputs``) are theirs.
+    """
     runs = []
-    for function in (ours, theirs):
-        def run(function=function):
-            for value in inputs:
+    for function, values in ((ours, inputs), (theirs, their_inputs or inputs)):
+        def run(function=function, values=values):
+            for value in values:
                 function(*value)
         runs.append(run)
     times = [math.inf, math.inf]
@@ -297,21 +292,23 @@ def main() -> int:
     m4 = [tft.quaternion_matrix(row) for row in q]
     m3 = [m[:3, :3].copy() for m in m4]
     e = [np.array(tft.euler_from_quaternion(row)) for row in q]
+    one = [(row,) for row in xyzw]
     rows = [
-        ('euler_from_quaternion', per_call(tft.euler_from_quaternion, xyzw),
-         per_call(t3d_euler.quat2euler, wxyz)),
-        ('quaternion_from_matrix', per_call(tft.quaternion_from_matrix, m4),
-         per_call(t3d_quaternions.mat2quat, m3)),
-        ('euler_from_matrix', per_call(tft.euler_from_matrix, m4),
-         per_call(t3d_euler.mat2euler, m3)),
-        ('quaternion_from_euler', per_call(lambda a: tft.quaternion_from_euler(*a), e),
-         per_call(lambda a: t3d_euler.euler2quat(*a), e)),
-        ('euler_matrix', per_call(lambda a: tft.euler_matrix(*a), e),
-         per_call(lambda a: t3d_euler.euler2mat(*a), e)),
-        ('quaternion_matrix', per_call(tft.quaternion_matrix, xyzw),
-         per_call(t3d_quaternions.quat2mat, wxyz)),
-        ('quaternion_multiply', per_call(lambda a: tft.quaternion_multiply(a, a), xyzw),
-         per_call(lambda a: t3d_quaternions.qmult(a, a), wxyz)),
+        ('euler_from_quaternion', *alternating(tft.euler_from_quaternion, t3d_euler.quat2euler,
+                                               one, [(row,) for row in wxyz])),
+        ('quaternion_from_matrix', *alternating(tft.quaternion_from_matrix,
+                                                t3d_quaternions.mat2quat, [(m,) for m in m4],
+                                                [(m,) for m in m3])),
+        ('euler_from_matrix', *alternating(tft.euler_from_matrix, t3d_euler.mat2euler,
+                                           [(m,) for m in m4], [(m,) for m in m3])),
+        ('quaternion_from_euler', *alternating(tft.quaternion_from_euler,
+                                               t3d_euler.euler2quat, [tuple(a) for a in e])),
+        ('euler_matrix', *alternating(tft.euler_matrix, t3d_euler.euler2mat,
+                                      [tuple(a) for a in e])),
+        ('quaternion_matrix', *alternating(tft.quaternion_matrix, t3d_quaternions.quat2mat,
+                                           one, [(row,) for row in wxyz])),
+        ('quaternion_multiply', *alternating(tft.quaternion_multiply, t3d_quaternions.qmult,
+                                             [(a, a) for a in xyzw], [(a, a) for a in wxyz])),
     ]
     print('## Machine')
     print(f'cpu: {cpu_model()} ({os.cpu_count()} logical CPUs)')

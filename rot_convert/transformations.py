@@ -212,6 +212,11 @@ def _zero_norm_error(values, n: float, why: str) -> RotationError:
 
 def _raw_xyzw(q) -> tuple:
     """Return a quaternion's 4 finite floats (x, y, z, w) as given, of any norm."""
+    if q.__class__ is numpy.ndarray and q.shape == (4,) and q.dtype == numpy.float64:
+        values = q.tolist()
+        total = values[0] + values[1] + values[2] + values[3]
+        if total - total == 0.0:    # NaN for any NaN or infinity
+            return values
     values = _xyzw_values(q)
     return _fast_floats(values, 4) or reals(values, 4, _XYZW_FORM)
 
@@ -342,9 +347,11 @@ def quaternion_from_euler(ai, aj, ak, axes='sxyz') -> numpy.ndarray:
         finite real number (``'shape'``, ``'non_finite'``).
     """
     sequence, reverse, _ = _axes(axes)
-    angles = (_plain(ak), _plain(aj), _plain(ai)) if reverse else (
-        _plain(ai), _plain(aj), _plain(ak))
-    return _xyzw_array(euler.quaternion_from_euler(angles, sequence))
+    if not (ai.__class__ is float and aj.__class__ is float and ak.__class__ is float):
+        ai, aj, ak = _plain(ai), _plain(aj), _plain(ak)
+    w, x, y, z = euler.quaternion_from_euler((ak, aj, ai) if reverse else (ai, aj, ak),
+                                             sequence)
+    return numpy.array((x, y, z, w))
 
 
 def euler_matrix(ai, aj, ak, axes='sxyz') -> numpy.ndarray:
@@ -430,11 +437,6 @@ def quaternion_conjugate(quaternion) -> numpy.ndarray:
 
     :raises RotationError: a quaternion that is not 4 finite numbers.
     """
-    if quaternion.__class__ is numpy.ndarray and quaternion.shape == (4,):
-        x, y, z, w = quaternion.tolist()
-        total = x + y + z + w
-        if total - total == 0.0 and quaternion.dtype == numpy.float64:
-            return numpy.array((-x, -y, -z, w))
     x, y, z, w = _raw_xyzw(quaternion)
     return numpy.array((-x, -y, -z, w))
 
@@ -448,7 +450,9 @@ def quaternion_inverse(quaternion) -> numpy.ndarray:
     x, y, z, w = values = _raw_xyzw(quaternion)
     if not (x or y or z or w):
         raise _zero_norm_error(values, 0.0, 'it has no inverse')
-    return _xyzw_array(quat.quaternion_inverse((w, x, y, z)))
+    # the core's quaternion_inverse, q* / n / n: n^2 may underflow or overflow where n does not
+    n = hypot(x, y, z, w)
+    return numpy.array((-x / n / n, -y / n / n, -z / n / n, w / n / n))
 
 
 def _fraction(value, name: str) -> float:
@@ -716,12 +720,15 @@ def concatenate_matrices(*matrices) -> numpy.ndarray:
 
     :raises RotationError: an argument that is not a 4x4 matrix of finite numbers.
     """
-    result = numpy.identity(4)
     try:
+        result = None
         for matrix in matrices:
             if not (matrix.dtype == numpy.float64 and matrix.shape == (4, 4)):
                 raise TypeError
-            result = numpy.dot(result, matrix)
+            # the identity times the first matrix is that matrix: start from a copy of it
+            result = matrix.copy() if result is None else numpy.dot(result, matrix)
+        if result is None:
+            return numpy.identity(4)
         # a NaN or an infinity in a factor leaves one in every column of its rows' products
         if _all_finite(result):
             return result
