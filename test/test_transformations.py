@@ -552,13 +552,18 @@ BAD = [
 ]
 
 
-@pytest.mark.parametrize('function, args, reason, match', BAD,
-                         ids=[f'{f.__name__}-{r}-{k}' for k, (f, _, r, _) in enumerate(BAD)])
-def test_bad_input_raises_a_clear_error(function, args: tuple, reason: str, match: str) -> None:
+def assert_clear_error(function, args: tuple, reason: str, match: str) -> None:
+    """Assert that ``function(*args)`` raises one RotationError, a ValueError, as expected."""
     with pytest.raises(RotationError, match=match) as caught:
         function(*args)
     assert caught.value.reason == reason
     assert isinstance(caught.value, ValueError)
+
+
+@pytest.mark.parametrize('function, args, reason, match', BAD,
+                         ids=[f'{f.__name__}-{r}-{k}' for k, (f, _, r, _) in enumerate(BAD)])
+def test_bad_input_raises_a_clear_error(function, args: tuple, reason: str, match: str) -> None:
+    assert_clear_error(function, args, reason, match)
 
 
 def test_rotation_from_matrix_of_a_subnormal_angle() -> None:

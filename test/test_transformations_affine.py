@@ -20,6 +20,7 @@ import pytest
 from rot_convert import transformations as tft
 from rot_convert.core.errors import RotationError
 from scipy.spatial.transform import Rotation
+from test_transformations import assert_clear_error
 
 SEEDS = range(6)
 SETTINGS = settings(derandomize=True, max_examples=80, deadline=None,
@@ -674,7 +675,4 @@ BAD = [
 @pytest.mark.parametrize('function, args, reason, match', BAD,
                          ids=[f'{f.__name__}-{r}-{k}' for k, (f, _, r, _) in enumerate(BAD)])
 def test_bad_input_raises_a_clear_error(function, args: tuple, reason: str, match: str) -> None:
-    with pytest.raises(RotationError, match=match) as caught:
-        function(*args)
-    assert caught.value.reason == reason
-    assert isinstance(caught.value, ValueError)
+    assert_clear_error(function, args, reason, match)
