@@ -286,7 +286,8 @@ def _matrix_parts(matrix) -> tuple:
     if matrix.__class__ is numpy.ndarray:
         shape = matrix.shape
         if shape == (4, 4):
-            return matrix[:3, :3].tolist(), matrix[:3, 3].tolist()
+            r0, r1, r2, _ = matrix.tolist()
+            return (r0[:3], r1[:3], r2[:3]), [r0[3], r1[3], r2[3]]
         if shape == (3, 3):
             return matrix.tolist(), None
         raise RotationError(
