@@ -161,6 +161,31 @@ def test_table_angle_in_the_unit_of_the_euler_angles() -> None:
     assert float(rows['angle [rad]'][0]) == pytest.approx(1.0, abs=1e-9)
 
 
+@pytest.mark.parametrize('frames', [('ned', 'frd'), ('ned', 'flu')])
+def test_table_shows_the_rounding_of_a_zero_as_0_and_json_keeps_it(frames: tuple) -> None:
+    # An exact quarter turn of yaw through NED or NWU: the output yaw is 0 but for rounding
+    # (1.27e-14 deg through NED/FRD); the table shows 0, the JSON every digit.
+    args = ('--degrees', '--input-world-frame', frames[0], '--input-body-frame', frames[1],
+            'euler', '0', '0', '90')
+    table = rot_convert(*args).stdout
+    rows = {line[:30].strip(): line[30:].split() for line in table.splitlines()}
+    for label in ('quaternion (x, y, z, w)', 'euler xyz [deg]', 'axis', 'angle [deg]',
+                  'rotation vector [rad]', 'matrix row 1', 'matrix row 2', 'matrix row 3'):
+        cells = rows[label][:4] if label != 'euler xyz [deg]' else rows[label][:3]
+        assert all('e-' not in v and (float(v) == 0.0 or abs(float(v)) >= 1e-3)
+                   for v in cells), table
+    data = json.loads(rot_convert('--json', *args).stdout)
+    expected = Rotation.from_euler('xyz', data['euler']['angles'], degrees=True)
+    assert same_rotation(data['quaternion'], expected)
+    assert 0.0 < abs(data['euler']['angles'][2]) < 1e-12    # every digit, not rounded
+
+
+def test_table_keeps_a_small_angle_that_is_not_rounding() -> None:
+    rows = {line[:30].strip(): line[30:].split()
+            for line in rot_convert('axis_angle', '1e-6', '0', '0').stdout.splitlines()}
+    assert float(rows['rotation vector [rad]'][0]) == pytest.approx(1e-6, rel=1e-9)
+
+
 def test_stdin_batch_matches_scalar_and_reports_bad_lines() -> None:
     text = '\n'.join([
         '# a comment',

@@ -24,7 +24,7 @@ from typing import List, Optional, Sequence, TextIO
 from rot_convert import __version__
 from rot_convert.cli.display import fit
 from rot_convert.cli.display import no_negative_zero
-from rot_convert.cli.display import number
+from rot_convert.cli.display import table_number
 from rot_convert.cli.options import FRAME_OPTIONS
 from rot_convert.cli.options import scan
 from rot_convert.cli.options import sequence_option
@@ -225,29 +225,33 @@ def format_table(data: dict) -> str:
     euler = data['euler']
     aa = data['axis_angle']
     report = data['report']
+    angle_scale = 180.0 if euler['unit'] == 'deg' else math.pi
+    # (label, values, note, scale): the scale below which a value is shown as rounding noise.
     rows = [
-        ('quaternion (x, y, z, w)', data['quaternion'], ''),
+        ('quaternion (x, y, z, w)', data['quaternion'], '', 1.0),
         (f'euler {euler["sequence"]} [{euler["unit"]}]', euler['angles'],
-         '(roll, pitch, yaw)' if euler['sequence'] == 'xyz' else ''),
-        ('axis', aa['axis'], ''),
+         '(roll, pitch, yaw)' if euler['sequence'] == 'xyz' else '', angle_scale),
+        ('axis', aa['axis'], '', 1.0),
         (f'angle [{euler["unit"]}]',
-         [math.degrees(aa['angle']) if euler['unit'] == 'deg' else aa['angle']], ''),
-        ('rotation vector [rad]', aa['rotation_vector'], ''),
+         [math.degrees(aa['angle']) if euler['unit'] == 'deg' else aa['angle']], '',
+         angle_scale),
+        ('rotation vector [rad]', aa['rotation_vector'], '', math.pi),
     ]
-    rows.extend((f'matrix row {k + 1}', row, '') for k, row in enumerate(data['matrix']))
+    rows.extend((f'matrix row {k + 1}', row, '', 1.0) for k, row in enumerate(data['matrix']))
+    # The report's figures measure small things (a margin, an error): every digit is shown.
     figures = [
         ('  gimbal margin [rad]', [report['gimbal_margin']],
-         '(at gimbal lock)' if report['at_gimbal_lock'] else ''),
-        ('  angle margin to 0 [rad]', [report['axis_angle_margin_zero']], ''),
-        ('  angle margin to pi [rad]', [report['axis_angle_margin_pi']], ''),
-        ('  quaternion norm error', [report['norm_error']], ''),
-        ('  orthonormality error', [report['orthonormality_error']], ''),
-        ('  det R', [report['determinant']], ''),
+         '(at gimbal lock)' if report['at_gimbal_lock'] else '', 0.0),
+        ('  angle margin to 0 [rad]', [report['axis_angle_margin_zero']], '', 0.0),
+        ('  angle margin to pi [rad]', [report['axis_angle_margin_pi']], '', 0.0),
+        ('  quaternion norm error', [report['norm_error']], '', 0.0),
+        ('  orthonormality error', [report['orthonormality_error']], '', 0.0),
+        ('  det R', [report['determinant']], '', 0.0),
     ]
-    width = max(len(label) for label, _, _ in rows + figures) + 2
+    width = max(len(row[0]) for row in rows + figures) + 2
 
-    def row_text(label: str, values: Sequence[float], note: str) -> str:
-        cells = '  '.join(number(float(v), f'>{NUMBER_WIDTH}.10g') for v in values)
+    def row_text(label: str, values: Sequence[float], note: str, scale: float) -> str:
+        cells = '  '.join(table_number(float(v), NUMBER_WIDTH, scale) for v in values)
         return f'{label:<{width}}{cells}{"  " + note if note else ""}'.rstrip()
 
     lines = [row_text(*row) for row in rows]

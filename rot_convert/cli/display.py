@@ -34,6 +34,25 @@ def number(value: float, spec: str) -> str:
     return text
 
 
+#: A value printed with 10 significant digits beside others of ``scale`` is rounding noise,
+#: and printed as 0, below this fraction of ``scale`` (half a unit of the 10th digit).
+TABLE_ZERO = 5e-11
+
+
+def table_number(value: float, width: int, scale: float = 1.0) -> str:
+    """
+    Format ``value`` with 10 significant digits in ``width`` columns, for the table.
+
+    A value below :data:`TABLE_ZERO` times ``scale``, the size of the quantity it belongs to
+    (1 for quaternions, axes and matrices, pi rad or 180 deg for angles), is the rounding of
+    a zero (the yaw ``1.3e-14`` deg of an exact quarter turn through NED) and is written as
+    ``0``: the table shows what a reader can trust; ``--json`` keeps every digit.
+    """
+    if abs(value) < TABLE_ZERO * scale:
+        value = 0.0
+    return number(value, f'>{width}.10g')
+
+
 def no_negative_zero(data: Any) -> Any:
     """
     Return ``data`` (nested dicts, lists, tuples, floats) with every ``-0.0`` made ``0.0``.
