@@ -66,6 +66,8 @@ VALIDATING = {
         [(0.0, -1.0, 0.0, 0.0)], 'continuous', [(0.0, x, 0.0, 0.0)]).tolist(),
     'batch.output_quaternions_from_input': lambda x: batch.output_quaternions_from_input(
         frame_correction('ned', 'frd'), [(x, 0.0, 0.0, 0.0)]).tolist(),
+    'batch.output_positions_from_input': lambda x: batch.output_positions_from_input(
+        frame_correction('ned', 'frd'), [(x, 0.0, 0.0)]).tolist(),
     'OrientationStream.convert_array': lambda x: stream.OrientationStream(
         'quaternion').convert_array([(x, 0.0, 0.0, 0.0)]).quaternion.tolist(),
     'check_rotation_covariance': lambda x: core.check_rotation_covariance(

@@ -24,11 +24,34 @@ This module turns the first into the second, once per message, from three settin
 so that the orientation of the output body in ENU is ``R_out = W R_in B`` (quaternions
 ``q_out = q_W (x) q_in (x) q_B``, Hamilton, w, x, y, z, computed as one 4x4 product
 ``Q+(q_W) Q(+)(q_B) q_in``). :func:`describe_correction` says it in words for a log line.
-Vectors measured in the input body frame (angular velocity, linear acceleration) are
-taken into the output body frame by ``A = B^T = M F``; their 3x3 covariances become
-``A S A^T``, as tf2_sensor_msgs' Imu ``doTransform`` does, and so does
-``orientation_covariance`` (it rotates as the body rates do). A covariance whose first
+Vectors measured in the input body frame (angular velocity, linear acceleration, the
+linear and angular twist of an Odometry, which is given in its ``child_frame_id``, and the
+magnetic field) are taken into the output body frame by ``A = B^T = M F``; their 3x3
+covariances become ``A S A^T``, as tf2_sensor_msgs' Imu ``doTransform`` does, and so does
+``orientation_covariance`` (it rotates as the body rates do). A 3x3 covariance whose first
 element is -1 (REP 145: "not present") is returned untouched.
+
+Positions and translations are in the world frame (the header's ``frame_id``: a pose's
+position, an Odometry's ``pose.pose.position``, a Transform's ``translation``, each position
+of a PoseArray): ``p_out = W p_in``. The 6x6 covariances of geometry_msgs are row-major,
+position (or linear) first, then the rotation about the fixed x, y, z axes:
+
+* a pose covariance is in the header's world frame: ``T S T^T`` with
+  ``T = blockdiag(W, W)``;
+* a twist covariance (Odometry's) is in the body frame: ``T S T^T`` with
+  ``T = blockdiag(A, A)``.
+
+Each of the four 3x3 blocks ``S_ij`` becomes ``R S_ij R^T``, so a symmetric covariance stays
+symmetric and positive semi-definite to rounding, and one that is all zeros (ROS's
+"unknown") stays all zeros. geometry_msgs has no "not present" flag: a -1 in a 6x6
+covariance is a number and is rotated as one. An asymmetric covariance is rotated as given,
+not repaired. No result holds a negative zero (0.0 is added: ``-0.0 + 0.0`` is ``0.0``).
+
+The lever arm of a sensor mounted away from the output body frame's origin is not applied:
+vectors and covariances are rotated, never moved. An accelerometer off the centre of a
+turning vehicle measures a centripetal term that stays in its reading, its twist is that of
+the sensor's point, and a position stays that of the input body's origin, not of the output
+body's.
 
 Quarter turns are exact: a mounting angle that is a multiple of 90 degrees gives a sine and
 cosine of exactly 0 and +-1, so a mounting of ``(0, 0, 360)`` is the identity and a
@@ -36,11 +59,18 @@ mounting of ``(180, 0, 0)`` flips signs without rounding.
 
 When ``W`` and ``B`` are both the identity (the defaults), :attr:`FrameCorrection.is_identity`
 is True and every function here returns its input object itself: the default path does no
-arithmetic. When only ``B`` is the identity, vectors and covariances are returned as given.
+arithmetic. When only ``B`` is the identity, body vectors and their covariances are
+returned as given; when only ``W`` is, positions and pose covariances are. Where ``W`` or
+``A`` is a signed permutation (NED, NWU, FRD, quarter-turn mountings) a covariance is
+rotated by reordering its elements and changing signs: exact, with no rounding (and no
+``0 * inf``).
+
 The per-message functions do not validate their input (the caller has: they run once per
 message); :func:`frame_correction` and the ``check_*`` functions validate the settings and
 raise :class:`~rot_convert.core.errors.RotationError` naming what was expected and got.
-The numpy form for N quaternions is :func:`rot_convert.core.batch.output_quaternions_from_input`.
+The numpy forms for N quaternions and N positions are
+:func:`rot_convert.core.batch.output_quaternions_from_input` and
+:func:`~rot_convert.core.batch.output_positions_from_input`.
 """
 
 from dataclasses import dataclass
@@ -60,8 +90,9 @@ from rot_convert.core.validation import reals
 __all__ = [
     'BODY_FRAMES', 'FrameCorrection', 'IDENTITY_CORRECTION', 'WORLD_FRAMES',
     'check_body_frame', 'check_mounting', 'check_world_frame', 'describe_correction',
-    'frame_correction', 'output_covariance_from_input', 'output_quaternion_from_input',
-    'output_vector_from_input',
+    'frame_correction', 'output_covariance_from_input', 'output_pose_covariance_from_input',
+    'output_position_from_input', 'output_quaternion_from_input',
+    'output_twist_covariance_from_input', 'output_vector_from_input',
 ]
 
 _IDENTITY = ((1.0, 0.0, 0.0), (0.0, 1.0, 0.0), (0.0, 0.0, 1.0))
@@ -113,7 +144,11 @@ class FrameCorrection:
     a reordering with sign changes: exact, and an infinite variance stays infinite (no
     ``0 * inf``); otherwise it is None.
     ``world_is_identity`` and ``body_is_identity`` say which of ``W`` and ``B`` is exactly
-    the identity; ``is_identity`` both.
+    the identity; ``is_identity`` both. ``world_matrix`` is ``W`` (rows), which takes
+    input-world positions to ENU, and ``world_matrix_t`` its transpose.
+    ``pose_covariance_plan`` and ``twist_covariance_plan`` are the plans of the 36 elements
+    of a 6x6 covariance under ``blockdiag(W, W)`` and ``blockdiag(A, A)`` when ``W``, resp.
+    ``A``, is a signed permutation, else None.
     """
 
     world_frame: str
@@ -128,6 +163,10 @@ class FrameCorrection:
     world_is_identity: bool
     body_is_identity: bool
     is_identity: bool
+    world_matrix: tuple
+    world_matrix_t: tuple
+    pose_covariance_plan: Optional[tuple]
+    twist_covariance_plan: Optional[tuple]
 
 
 def _frame_name(value, frames: tuple, what: str, parameter: str) -> str:
@@ -216,6 +255,20 @@ def _covariance_plan(a: tuple) -> Optional[tuple]:
                  for i in range(3) for j in range(3))
 
 
+def _block_covariance_plan(plan: Optional[tuple]) -> Optional[tuple]:
+    """
+    Return the plan of a 6x6 covariance under ``blockdiag(R, R)`` from that of R (3x3).
+
+    Each 3x3 block ``S_ij`` becomes ``R S_ij R^T``: element (r, c) of a block is taken from
+    the same block at the 3x3 plan's (row, column), with its sign.
+    """
+    if plan is None:
+        return None
+    return tuple((6 * (block_row + index // 3) + block_column + index % 3, sign)
+                 for block_row in (0, 3) for row in range(3)
+                 for block_column in (0, 3) for index, sign in plan[3 * row:3 * row + 3])
+
+
 def frame_correction(input_world_frame: str = 'enu', input_body_frame: str = 'flu',
                      mounting_rpy_deg=(0.0, 0.0, 0.0)) -> FrameCorrection:
     """
@@ -244,10 +297,12 @@ def frame_correction(input_world_frame: str = 'enu', input_body_frame: str = 'fl
     right = right_compound_matrix(q_b)
     product = tuple(tuple(sum(left[i][k] * right[k][j] for k in range(4)) for j in range(4))
                     for i in range(4))
+    plan = _covariance_plan(a)
     return FrameCorrection(
         world_frame, body_frame, mounting, q_w, q_b, product, a, matrix_transpose(a),
-        _covariance_plan(a), world_is_identity, body_is_identity,
-        world_is_identity and body_is_identity)
+        plan, world_is_identity, body_is_identity,
+        world_is_identity and body_is_identity, w, matrix_transpose(w),
+        _block_covariance_plan(_covariance_plan(w)), _block_covariance_plan(plan))
 
 
 #: The default correction (ENU, FLU, no mounting): the identity.
@@ -276,15 +331,36 @@ def output_vector_from_input(correction: FrameCorrection, v):
     Return ``A v``: a vector measured in the input body frame, in the output body frame.
 
     For angular velocity and linear acceleration (specific force: at rest and level it is
-    +9.81 m/s^2 on z in FLU). ``v`` itself when ``B`` is the identity.
+    +9.81 m/s^2 on z in FLU), the linear and angular twist of an Odometry (given in its
+    ``child_frame_id``, the body) and the magnetic field. ``v`` itself when ``B`` is the
+    identity; no component of the result is -0.0.
     """
     if correction.body_is_identity:
         return v
-    (a11, a12, a13), (a21, a22, a23), (a31, a32, a33) = correction.vector_matrix
+    return _rotated(correction.vector_matrix, v)
+
+
+def output_position_from_input(correction: FrameCorrection, p):
+    """
+    Return ``W p``: a position or translation in the input world frame, in ENU.
+
+    For the position of a pose, an Odometry's ``pose.pose.position``, a Transform's
+    ``translation`` and each position of a PoseArray (they are in the header's world
+    frame). ``p`` itself when ``W`` is the identity; no component of the result is -0.0.
+    The components may be numpy arrays (the batch path passes the columns of N positions).
+    """
+    if correction.world_is_identity:
+        return p
+    return _rotated(correction.world_matrix, p)
+
+
+def _rotated(m: tuple, v):
+    """Return ``m v`` of a 3x3 matrix (rows) and a 3-vector, with 0.0 added (no -0.0)."""
+    (m11, m12, m13), (m21, m22, m23), (m31, m32, m33) = m
     x, y, z = v
-    return (a11 * x + a12 * y + a13 * z,
-            a21 * x + a22 * y + a23 * z,
-            a31 * x + a32 * y + a33 * z)
+    return (m11 * x + m12 * y + m13 * z + 0.0,
+            m21 * x + m22 * y + m23 * z + 0.0,
+            m31 * x + m32 * y + m33 * z + 0.0)
 
 
 def output_covariance_from_input(correction: FrameCorrection, covariance):
@@ -304,6 +380,52 @@ def output_covariance_from_input(correction: FrameCorrection, covariance):
     rows = matrix_multiply(matrix_multiply(correction.vector_matrix, s),
                            correction.vector_matrix_t)
     return rows[0] + rows[1] + rows[2]
+
+
+def output_pose_covariance_from_input(correction: FrameCorrection, covariance):
+    """
+    Return ``T S T^T``, ``T = blockdiag(W, W)``, of a 6x6 pose covariance (36, row-major).
+
+    geometry_msgs' PoseWithCovariance order: x, y, z, then the rotation about the fixed x,
+    y, z axes, in the header's world frame. ``covariance`` itself when ``W`` is the
+    identity; else a tuple of 36 floats, none of them -0.0. A -1 in element 0 is rotated
+    as any number (geometry_msgs gives it no meaning).
+    """
+    if correction.world_is_identity:
+        return covariance
+    return _rotated_6x6(correction.world_matrix, correction.world_matrix_t,
+                        correction.pose_covariance_plan, covariance)
+
+
+def output_twist_covariance_from_input(correction: FrameCorrection, covariance):
+    """
+    Return ``T S T^T``, ``T = blockdiag(A, A)``, of a 6x6 twist covariance (36, row-major).
+
+    geometry_msgs' TwistWithCovariance order: linear x, y, z, then angular x, y, z, in the
+    body frame (an Odometry's ``child_frame_id``). ``covariance`` itself when ``B`` is the
+    identity; else a tuple of 36 floats, none of them -0.0.
+    """
+    if correction.body_is_identity:
+        return covariance
+    return _rotated_6x6(correction.vector_matrix, correction.vector_matrix_t,
+                        correction.twist_covariance_plan, covariance)
+
+
+def _rotated_6x6(m: tuple, m_t: tuple, plan: Optional[tuple], covariance) -> tuple:
+    """
+    Return ``blockdiag(m, m) S blockdiag(m, m)^T`` of 36 numbers, with 0.0 added (no -0.0).
+
+    By the plan (a reordering with sign changes) when there is one; else each 3x3 block
+    ``S_ij`` becomes ``m S_ij m^T``.
+    """
+    if plan is not None:
+        return tuple([sign * covariance[index] + 0.0 for index, sign in plan])
+    s = tuple(covariance)
+    blocks = [matrix_multiply(matrix_multiply(m, (s[i:i + 3], s[i + 6:i + 9], s[i + 12:i + 15])),
+                              m_t) for i in (0, 3, 18, 21)]
+    top, top_right, bottom, bottom_right = blocks
+    return tuple([value + 0.0 for left, right in ((top, top_right), (bottom, bottom_right))
+                  for row in range(3) for value in left[row] + right[row]])
 
 
 def _angle_text(degrees: float) -> str:

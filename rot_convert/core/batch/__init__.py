@@ -5,9 +5,10 @@ Public API: the four converters :func:`convert_quaternions`, :func:`convert_eule
 :func:`convert_rotation_vectors` and :func:`convert_matrices`, the batch counterparts of
 :mod:`rot_convert.core.convert`'s and keyed alike in :data:`CONVERTERS` (their ``frames``
 too: a :class:`~rot_convert.core.frames.FrameCorrection` applied to every row); their result
-:class:`BatchConversion`; :func:`apply_sign_policy`; and :func:`output_quaternions_from_input`,
-the frame correction of :mod:`rot_convert.core.frames` on N quaternions. Everything else
-(the maps between representations, checks and projections on arrays) is private to the
+:class:`BatchConversion`; :func:`apply_sign_policy`; and the frame correction of
+:mod:`rot_convert.core.frames` on N quaternions and on N positions,
+:func:`output_quaternions_from_input` and :func:`output_positions_from_input`. Everything
+else (the maps between representations, checks and projections on arrays) is private to the
 package: each has the conventions and results of its scalar counterpart. The modules mirror
 the scalar ones:
 
@@ -85,6 +86,7 @@ from rot_convert.core.batch.euler_uncertainty import euler_covariances_from_rota
 from rot_convert.core.batch.euler_uncertainty import euler_jacobians
 from rot_convert.core.batch.euler_uncertainty import euler_rates_from_angular_velocities
 from rot_convert.core.batch.euler_uncertainty import euler_stddevs_from_euler_covariances
+from rot_convert.core.batch.frames import output_positions_from_input
 from rot_convert.core.batch.frames import output_quaternions_from_input
 from rot_convert.core.batch.matrix import _check_matrices
 from rot_convert.core.batch.matrix import _determinant
@@ -102,7 +104,8 @@ __all__ = [
     'apply_sign_policy', 'convert_eulers', 'convert_matrices', 'convert_quaternions',
     'convert_rotation_vectors', 'euler_covariances_from_rotation_covariances',
     'euler_jacobians', 'euler_rates_from_angular_velocities',
-    'euler_stddevs_from_euler_covariances', 'output_quaternions_from_input',
+    'euler_stddevs_from_euler_covariances', 'output_positions_from_input',
+    'output_quaternions_from_input',
 ]
 
 # The maps between representations and the checks, private to the package, are reached here

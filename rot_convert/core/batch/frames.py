@@ -23,3 +23,21 @@ def output_quaternions_from_input(correction: FrameCorrection, quaternions):
     columns = _as_rows(quaternions, (4,), 'quaternions (w, x, y, z)').T
     columns = _frames.output_quaternion_from_input(correction, columns)
     return np.stack(columns, axis=1)
+
+
+def output_positions_from_input(correction: FrameCorrection, positions):
+    """
+    Return ``W p`` of every row of (N, 3) positions: the input world frame's, in ENU.
+
+    Row by row the result of :func:`rot_convert.core.frames.output_position_from_input`,
+    bit for bit (that function, on the columns: ``p W^T`` in the scalar order of
+    operations, no -0.0). ``positions`` itself when ``W`` is the identity; else a new
+    (N, 3) float64 array. For the positions of a PoseArray, which are in its header's world
+    frame.
+
+    :raises RotationError: ``'shape'`` for anything but an (N, 3) array of real numbers.
+    """
+    if correction.world_is_identity:
+        return positions
+    columns = _as_rows(positions, (3,), 'positions (x, y, z)').T
+    return np.stack(_frames.output_position_from_input(correction, columns), axis=1)
