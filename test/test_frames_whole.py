@@ -17,6 +17,8 @@ import pytest
 from rot_convert.core import batch
 from rot_convert.core import frames
 from rot_convert.core.errors import RotationError
+from rot_convert.core.matrix import matrix_multiply
+from rot_convert.core.matrix import matrix_transpose
 from scipy.linalg import block_diag
 from scipy.spatial.transform import Rotation
 from test_frames import COMBINATIONS
@@ -186,9 +188,9 @@ def test_signed_permutations_are_exact(world, body, mounting):
     sigma = np.random.default_rng(3).normal(size=(6, 6))
     sigma[4, 4] = math.inf
     for function, r, exact in ((frames.output_pose_covariance_from_input, w,
-                                correction.pose_covariance_plan is not None),
+                                correction.pose_covariance_reordering is not None),
                                (frames.output_twist_covariance_from_input, a,
-                                correction.twist_covariance_plan is not None)):
+                                correction.twist_covariance_reordering is not None)):
         got = square(function(correction, flat(sigma)), 6)
         if not exact:
             continue
@@ -200,8 +202,8 @@ def test_signed_permutations_are_exact(world, body, mounting):
         assert got[k, k] == math.inf
         got[k, k] = expected[k, k]
         assert np.array_equal(got, expected)
-    assert (correction.twist_covariance_plan is None) == (mounting == (30.0, -20.0, 45.0))
-    assert correction.pose_covariance_plan is not None
+    assert (correction.twist_covariance_reordering is None) == (mounting == (30.0, -20.0, 45.0))
+    assert correction.pose_covariance_reordering is not None
 
 
 @pytest.mark.parametrize('world, body, mounting', SETTINGS)
@@ -328,3 +330,16 @@ def test_batch_positions_of_another_shape_are_refused(bad, what):
         batch.output_positions_from_input(frames.frame_correction('ned', 'frd'), bad)
     assert raised.value.reason == 'shape'
     assert 'positions (x, y, z)' in str(raised.value)
+
+
+def test_the_general_6x6_path_is_two_matrix_products_a_block():
+    # The written-out product gives the numbers of (m S_ij) m^T, bit for bit.
+    correction = frames.frame_correction('enu', 'frd', (30.0, -20.0, 45.0))
+    a = correction.vector_matrix
+    sigma = np.random.default_rng(5).normal(size=(6, 6))
+    got = square(frames.output_twist_covariance_from_input(correction, flat(sigma)), 6)
+    for i in (0, 3):
+        for j in (0, 3):
+            block = tuple(map(tuple, sigma[i:i + 3, j:j + 3].tolist()))
+            expected = matrix_multiply(matrix_multiply(a, block), matrix_transpose(a))
+            assert got[i:i + 3, j:j + 3].tolist() == [list(row) for row in expected]

@@ -74,8 +74,9 @@ The numpy forms for N quaternions and N positions are
 """
 
 from dataclasses import dataclass
+from functools import lru_cache
 from math import cos, fmod, radians, sin, sqrt
-from typing import Optional
+from typing import Callable, Optional
 
 from rot_convert.core.errors import RotationError
 from rot_convert.core.matrix import matrix_multiply
@@ -145,10 +146,11 @@ class FrameCorrection:
     ``0 * inf``); otherwise it is None.
     ``world_is_identity`` and ``body_is_identity`` say which of ``W`` and ``B`` is exactly
     the identity; ``is_identity`` both. ``world_matrix`` is ``W`` (rows), which takes
-    input-world positions to ENU, and ``world_matrix_t`` its transpose.
-    ``pose_covariance_plan`` and ``twist_covariance_plan`` are the plans of the 36 elements
-    of a 6x6 covariance under ``blockdiag(W, W)`` and ``blockdiag(A, A)`` when ``W``, resp.
-    ``A``, is a signed permutation, else None.
+    input-world positions to ENU.
+    ``pose_covariance_reordering`` and ``twist_covariance_reordering`` rotate the 36
+    elements of a 6x6 covariance under ``blockdiag(W, W)`` and ``blockdiag(A, A)`` by
+    reordering them with sign changes when ``W``, resp. ``A``, is a signed permutation (as
+    ``covariance_plan``); else they are None.
     """
 
     world_frame: str
@@ -164,9 +166,8 @@ class FrameCorrection:
     body_is_identity: bool
     is_identity: bool
     world_matrix: tuple
-    world_matrix_t: tuple
-    pose_covariance_plan: Optional[tuple]
-    twist_covariance_plan: Optional[tuple]
+    pose_covariance_reordering: Optional[Callable]
+    twist_covariance_reordering: Optional[Callable]
 
 
 def _frame_name(value, frames: tuple, what: str, parameter: str) -> str:
@@ -255,18 +256,32 @@ def _covariance_plan(a: tuple) -> Optional[tuple]:
                  for i in range(3) for j in range(3))
 
 
-def _block_covariance_plan(plan: Optional[tuple]) -> Optional[tuple]:
+@lru_cache(maxsize=None)
+def _block_reordering(plan: Optional[tuple]) -> Optional[Callable]:
     """
-    Return the plan of a 6x6 covariance under ``blockdiag(R, R)`` from that of R (3x3).
+    Return the exact rotation of a 6x6 covariance under ``blockdiag(R, R)``, R a signed perm.
 
-    Each 3x3 block ``S_ij`` becomes ``R S_ij R^T``: element (r, c) of a block is taken from
-    the same block at the 3x3 plan's (row, column), with its sign.
+    ``plan`` is R's 3x3 plan (:func:`_covariance_plan`), or None for no signed permutation
+    (then None). Each 3x3 block ``S_ij`` becomes ``R S_ij R^T``: element (r, c) of a block
+    is the same block's element at the 3x3 plan's index, with its sign. The function runs
+    once per message, so it is compiled once (as namedtuple builds its class) to one tuple
+    of 36 terms ``c + 0.0`` or ``0.0 - c``, none of them -0.0 or ``0 * inf``: faster than
+    a loop over the plan. Only integers from the plan enter the compiled text.
     """
     if plan is None:
         return None
-    return tuple((6 * (block_row + index // 3) + block_column + index % 3, sign)
-                 for block_row in (0, 3) for row in range(3)
-                 for block_column in (0, 3) for index, sign in plan[3 * row:3 * row + 3])
+    terms = []
+    for block_row in (0, 3):
+        for row in range(3):
+            for block_column in (0, 3):
+                for index, sign in plan[3 * row:3 * row + 3]:
+                    source = f'c{6 * (block_row + index // 3) + block_column + index % 3}'
+                    terms.append(f'{source} + 0.0' if sign > 0 else f'0.0 - {source}')
+    names = ', '.join(f'c{k}' for k in range(36))
+    namespace = {}
+    exec(f'def reordered(covariance):\n    {names} = covariance\n'
+         f'    return ({", ".join(terms)})\n', namespace)
+    return namespace['reordered']
 
 
 def frame_correction(input_world_frame: str = 'enu', input_body_frame: str = 'flu',
@@ -301,8 +316,8 @@ def frame_correction(input_world_frame: str = 'enu', input_body_frame: str = 'fl
     return FrameCorrection(
         world_frame, body_frame, mounting, q_w, q_b, product, a, matrix_transpose(a),
         plan, world_is_identity, body_is_identity,
-        world_is_identity and body_is_identity, w, matrix_transpose(w),
-        _block_covariance_plan(_covariance_plan(w)), _block_covariance_plan(plan))
+        world_is_identity and body_is_identity, w,
+        _block_reordering(_covariance_plan(w)), _block_reordering(plan))
 
 
 #: The default correction (ENU, FLU, no mounting): the identity.
@@ -393,8 +408,8 @@ def output_pose_covariance_from_input(correction: FrameCorrection, covariance):
     """
     if correction.world_is_identity:
         return covariance
-    return _rotated_6x6(correction.world_matrix, correction.world_matrix_t,
-                        correction.pose_covariance_plan, covariance)
+    return _rotated_6x6(correction.world_matrix, correction.pose_covariance_reordering,
+                        covariance)
 
 
 def output_twist_covariance_from_input(correction: FrameCorrection, covariance):
@@ -407,25 +422,44 @@ def output_twist_covariance_from_input(correction: FrameCorrection, covariance):
     """
     if correction.body_is_identity:
         return covariance
-    return _rotated_6x6(correction.vector_matrix, correction.vector_matrix_t,
-                        correction.twist_covariance_plan, covariance)
+    return _rotated_6x6(correction.vector_matrix, correction.twist_covariance_reordering,
+                        covariance)
 
 
-def _rotated_6x6(m: tuple, m_t: tuple, plan: Optional[tuple], covariance) -> tuple:
+def _rotated_6x6(m: tuple, reordering: Optional[Callable], covariance) -> tuple:
     """
     Return ``blockdiag(m, m) S blockdiag(m, m)^T`` of 36 numbers, with 0.0 added (no -0.0).
 
-    By the plan (a reordering with sign changes) when there is one; else each 3x3 block
-    ``S_ij`` becomes ``m S_ij m^T``.
+    By the reordering with sign changes when there is one (m a signed permutation); else
+    each 3x3 block ``S_ij`` becomes ``(m S_ij) m^T``, written out: the numbers of two
+    :func:`~rot_convert.core.matrix.matrix_multiply` calls a block, in less time.
     """
-    if plan is not None:
-        return tuple([sign * covariance[index] + 0.0 for index, sign in plan])
+    if reordering is not None:
+        return reordering(covariance)
+    (a, b, c), (d, e, f), (g, h, i) = m
     s = tuple(covariance)
-    blocks = [matrix_multiply(matrix_multiply(m, (s[i:i + 3], s[i + 6:i + 9], s[i + 12:i + 15])),
-                              m_t) for i in (0, 3, 18, 21)]
+    blocks = []
+    for k in (0, 3, 18, 21):
+        s11, s12, s13 = s[k:k + 3]
+        s21, s22, s23 = s[k + 6:k + 9]
+        s31, s32, s33 = s[k + 12:k + 15]
+        u11, u12, u13 = a * s11 + b * s21 + c * s31, a * s12 + b * s22 + c * s32, \
+            a * s13 + b * s23 + c * s33
+        u21, u22, u23 = d * s11 + e * s21 + f * s31, d * s12 + e * s22 + f * s32, \
+            d * s13 + e * s23 + f * s33
+        u31, u32, u33 = g * s11 + h * s21 + i * s31, g * s12 + h * s22 + i * s32, \
+            g * s13 + h * s23 + i * s33
+        blocks.append((
+            (u11 * a + u12 * b + u13 * c + 0.0, u11 * d + u12 * e + u13 * f + 0.0,
+             u11 * g + u12 * h + u13 * i + 0.0),
+            (u21 * a + u22 * b + u23 * c + 0.0, u21 * d + u22 * e + u23 * f + 0.0,
+             u21 * g + u22 * h + u23 * i + 0.0),
+            (u31 * a + u32 * b + u33 * c + 0.0, u31 * d + u32 * e + u33 * f + 0.0,
+             u31 * g + u32 * h + u33 * i + 0.0)))
     top, top_right, bottom, bottom_right = blocks
-    return tuple([value + 0.0 for left, right in ((top, top_right), (bottom, bottom_right))
-                  for row in range(3) for value in left[row] + right[row]])
+    return (top[0] + top_right[0] + top[1] + top_right[1] + top[2] + top_right[2]
+            + bottom[0] + bottom_right[0] + bottom[1] + bottom_right[1] + bottom[2]
+            + bottom_right[2])
 
 
 def _angle_text(degrees: float) -> str:
