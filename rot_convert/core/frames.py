@@ -24,11 +24,34 @@ This module turns the first into the second, once per message, from three settin
 so that the orientation of the output body in ENU is ``R_out = W R_in B`` (quaternions
 ``q_out = q_W (x) q_in (x) q_B``, Hamilton, w, x, y, z, computed as one 4x4 product
 ``Q+(q_W) Q(+)(q_B) q_in``). :func:`describe_correction` says it in words for a log line.
-Vectors measured in the input body frame (angular velocity, linear acceleration) are
-taken into the output body frame by ``A = B^T = M F``; their 3x3 covariances become
-``A S A^T``, as tf2_sensor_msgs' Imu ``doTransform`` does, and so does
-``orientation_covariance`` (it rotates as the body rates do). A covariance whose first
+Vectors measured in the input body frame (angular velocity, linear acceleration, the
+linear and angular twist of an Odometry, which is given in its ``child_frame_id``, and the
+magnetic field) are taken into the output body frame by ``A = B^T = M F``; their 3x3
+covariances become ``A S A^T``, as tf2_sensor_msgs' Imu ``doTransform`` does, and so does
+``orientation_covariance`` (it rotates as the body rates do). A 3x3 covariance whose first
 element is -1 (REP 145: "not present") is returned untouched.
+
+Positions and translations are in the world frame (the header's ``frame_id``: a pose's
+position, an Odometry's ``pose.pose.position``, a Transform's ``translation``, each position
+of a PoseArray): ``p_out = W p_in``. The 6x6 covariances of geometry_msgs are row-major,
+position (or linear) first, then the rotation about the fixed x, y, z axes:
+
+* a pose covariance is in the header's world frame: ``T S T^T`` with
+  ``T = blockdiag(W, W)``;
+* a twist covariance (Odometry's) is in the body frame: ``T S T^T`` with
+  ``T = blockdiag(A, A)``.
+
+Each of the four 3x3 blocks ``S_ij`` becomes ``R S_ij R^T``, so a symmetric covariance stays
+symmetric and positive semi-definite to rounding, and one that is all zeros (ROS's
+"unknown") stays all zeros. geometry_msgs has no "not present" flag: a -1 in a 6x6
+covariance is a number and is rotated as one. An asymmetric covariance is rotated as given,
+not repaired. No result holds a negative zero (0.0 is added: ``-0.0 + 0.0`` is ``0.0``).
+
+The lever arm of a sensor mounted away from the output body frame's origin is not applied:
+vectors and covariances are rotated, never moved. An accelerometer off the centre of a
+turning vehicle measures a centripetal term that stays in its reading, its twist is that of
+the sensor's point, and a position stays that of the input body's origin, not of the output
+body's.
 
 Quarter turns are exact: a mounting angle that is a multiple of 90 degrees gives a sine and
 cosine of exactly 0 and +-1, so a mounting of ``(0, 0, 360)`` is the identity and a
@@ -36,16 +59,24 @@ mounting of ``(180, 0, 0)`` flips signs without rounding.
 
 When ``W`` and ``B`` are both the identity (the defaults), :attr:`FrameCorrection.is_identity`
 is True and every function here returns its input object itself: the default path does no
-arithmetic. When only ``B`` is the identity, vectors and covariances are returned as given.
+arithmetic. When only ``B`` is the identity, body vectors and their covariances are
+returned as given; when only ``W`` is, positions and pose covariances are. Where ``W`` or
+``A`` is a signed permutation (NED, NWU, FRD, quarter-turn mountings) a covariance is
+rotated by reordering its elements and changing signs: exact, with no rounding (and no
+``0 * inf``).
+
 The per-message functions do not validate their input (the caller has: they run once per
 message); :func:`frame_correction` and the ``check_*`` functions validate the settings and
 raise :class:`~rot_convert.core.errors.RotationError` naming what was expected and got.
-The numpy form for N quaternions is :func:`rot_convert.core.batch.output_quaternions_from_input`.
+The numpy forms for N quaternions and N positions are
+:func:`rot_convert.core.batch.output_quaternions_from_input` and
+:func:`~rot_convert.core.batch.output_positions_from_input`.
 """
 
 from dataclasses import dataclass
+from functools import lru_cache
 from math import cos, fmod, radians, sin, sqrt
-from typing import Optional
+from typing import Callable, Optional
 
 from rot_convert.core.errors import RotationError
 from rot_convert.core.matrix import matrix_multiply
@@ -60,8 +91,9 @@ from rot_convert.core.validation import reals
 __all__ = [
     'BODY_FRAMES', 'FrameCorrection', 'IDENTITY_CORRECTION', 'WORLD_FRAMES',
     'check_body_frame', 'check_mounting', 'check_world_frame', 'describe_correction',
-    'frame_correction', 'output_covariance_from_input', 'output_quaternion_from_input',
-    'output_vector_from_input',
+    'frame_correction', 'output_covariance_from_input', 'output_pose_covariance_from_input',
+    'output_position_from_input', 'output_quaternion_from_input',
+    'output_twist_covariance_from_input', 'output_vector_from_input',
 ]
 
 _IDENTITY = ((1.0, 0.0, 0.0), (0.0, 1.0, 0.0), (0.0, 0.0, 1.0))
@@ -113,7 +145,12 @@ class FrameCorrection:
     a reordering with sign changes: exact, and an infinite variance stays infinite (no
     ``0 * inf``); otherwise it is None.
     ``world_is_identity`` and ``body_is_identity`` say which of ``W`` and ``B`` is exactly
-    the identity; ``is_identity`` both.
+    the identity; ``is_identity`` both. ``world_matrix`` is ``W`` (rows), which takes
+    input-world positions to ENU.
+    ``pose_covariance_reordering`` and ``twist_covariance_reordering`` rotate the 36
+    elements of a 6x6 covariance under ``blockdiag(W, W)`` and ``blockdiag(A, A)`` by
+    reordering them with sign changes when ``W``, resp. ``A``, is a signed permutation (as
+    ``covariance_plan``); else they are None.
     """
 
     world_frame: str
@@ -128,6 +165,9 @@ class FrameCorrection:
     world_is_identity: bool
     body_is_identity: bool
     is_identity: bool
+    world_matrix: tuple
+    pose_covariance_reordering: Optional[Callable]
+    twist_covariance_reordering: Optional[Callable]
 
 
 def _frame_name(value, frames: tuple, what: str, parameter: str) -> str:
@@ -216,6 +256,34 @@ def _covariance_plan(a: tuple) -> Optional[tuple]:
                  for i in range(3) for j in range(3))
 
 
+@lru_cache(maxsize=None)
+def _block_reordering(plan: Optional[tuple]) -> Optional[Callable]:
+    """
+    Return the exact rotation of a 6x6 covariance under ``blockdiag(R, R)``, R a signed perm.
+
+    ``plan`` is R's 3x3 plan (:func:`_covariance_plan`), or None for no signed permutation
+    (then None). Each 3x3 block ``S_ij`` becomes ``R S_ij R^T``: element (r, c) of a block
+    is the same block's element at the 3x3 plan's index, with its sign. The function runs
+    once per message, so it is compiled once (as namedtuple builds its class) to one tuple
+    of 36 terms ``c + 0.0`` or ``0.0 - c``, none of them -0.0 or ``0 * inf``: faster than
+    a loop over the plan. Only integers from the plan enter the compiled text.
+    """
+    if plan is None:
+        return None
+    terms = []
+    for block_row in (0, 3):
+        for row in range(3):
+            for block_column in (0, 3):
+                for index, sign in plan[3 * row:3 * row + 3]:
+                    source = f'c{6 * (block_row + index // 3) + block_column + index % 3}'
+                    terms.append(f'{source} + 0.0' if sign > 0 else f'0.0 - {source}')
+    names = ', '.join(f'c{k}' for k in range(36))
+    namespace = {}
+    exec(f'def reordered(covariance):\n    {names} = covariance\n'
+         f'    return ({", ".join(terms)})\n', namespace)
+    return namespace['reordered']
+
+
 def frame_correction(input_world_frame: str = 'enu', input_body_frame: str = 'flu',
                      mounting_rpy_deg=(0.0, 0.0, 0.0)) -> FrameCorrection:
     """
@@ -244,10 +312,12 @@ def frame_correction(input_world_frame: str = 'enu', input_body_frame: str = 'fl
     right = right_compound_matrix(q_b)
     product = tuple(tuple(sum(left[i][k] * right[k][j] for k in range(4)) for j in range(4))
                     for i in range(4))
+    plan = _covariance_plan(a)
     return FrameCorrection(
         world_frame, body_frame, mounting, q_w, q_b, product, a, matrix_transpose(a),
-        _covariance_plan(a), world_is_identity, body_is_identity,
-        world_is_identity and body_is_identity)
+        plan, world_is_identity, body_is_identity,
+        world_is_identity and body_is_identity, w,
+        _block_reordering(_covariance_plan(w)), _block_reordering(plan))
 
 
 #: The default correction (ENU, FLU, no mounting): the identity.
@@ -276,15 +346,36 @@ def output_vector_from_input(correction: FrameCorrection, v):
     Return ``A v``: a vector measured in the input body frame, in the output body frame.
 
     For angular velocity and linear acceleration (specific force: at rest and level it is
-    +9.81 m/s^2 on z in FLU). ``v`` itself when ``B`` is the identity.
+    +9.81 m/s^2 on z in FLU), the linear and angular twist of an Odometry (given in its
+    ``child_frame_id``, the body) and the magnetic field. ``v`` itself when ``B`` is the
+    identity; no component of the result is -0.0.
     """
     if correction.body_is_identity:
         return v
-    (a11, a12, a13), (a21, a22, a23), (a31, a32, a33) = correction.vector_matrix
+    return _rotated(correction.vector_matrix, v)
+
+
+def output_position_from_input(correction: FrameCorrection, p):
+    """
+    Return ``W p``: a position or translation in the input world frame, in ENU.
+
+    For the position of a pose, an Odometry's ``pose.pose.position``, a Transform's
+    ``translation`` and each position of a PoseArray (they are in the header's world
+    frame). ``p`` itself when ``W`` is the identity; no component of the result is -0.0.
+    The components may be numpy arrays (the batch path passes the columns of N positions).
+    """
+    if correction.world_is_identity:
+        return p
+    return _rotated(correction.world_matrix, p)
+
+
+def _rotated(m: tuple, v):
+    """Return ``m v`` of a 3x3 matrix (rows) and a 3-vector, with 0.0 added (no -0.0)."""
+    (m11, m12, m13), (m21, m22, m23), (m31, m32, m33) = m
     x, y, z = v
-    return (a11 * x + a12 * y + a13 * z,
-            a21 * x + a22 * y + a23 * z,
-            a31 * x + a32 * y + a33 * z)
+    return (m11 * x + m12 * y + m13 * z + 0.0,
+            m21 * x + m22 * y + m23 * z + 0.0,
+            m31 * x + m32 * y + m33 * z + 0.0)
 
 
 def output_covariance_from_input(correction: FrameCorrection, covariance):
@@ -304,6 +395,71 @@ def output_covariance_from_input(correction: FrameCorrection, covariance):
     rows = matrix_multiply(matrix_multiply(correction.vector_matrix, s),
                            correction.vector_matrix_t)
     return rows[0] + rows[1] + rows[2]
+
+
+def output_pose_covariance_from_input(correction: FrameCorrection, covariance):
+    """
+    Return ``T S T^T``, ``T = blockdiag(W, W)``, of a 6x6 pose covariance (36, row-major).
+
+    geometry_msgs' PoseWithCovariance order: x, y, z, then the rotation about the fixed x,
+    y, z axes, in the header's world frame. ``covariance`` itself when ``W`` is the
+    identity; else a tuple of 36 floats, none of them -0.0. A -1 in element 0 is rotated
+    as any number (geometry_msgs gives it no meaning).
+    """
+    if correction.world_is_identity:
+        return covariance
+    return _rotated_6x6(correction.world_matrix, correction.pose_covariance_reordering,
+                        covariance)
+
+
+def output_twist_covariance_from_input(correction: FrameCorrection, covariance):
+    """
+    Return ``T S T^T``, ``T = blockdiag(A, A)``, of a 6x6 twist covariance (36, row-major).
+
+    geometry_msgs' TwistWithCovariance order: linear x, y, z, then angular x, y, z, in the
+    body frame (an Odometry's ``child_frame_id``). ``covariance`` itself when ``B`` is the
+    identity; else a tuple of 36 floats, none of them -0.0.
+    """
+    if correction.body_is_identity:
+        return covariance
+    return _rotated_6x6(correction.vector_matrix, correction.twist_covariance_reordering,
+                        covariance)
+
+
+def _rotated_6x6(m: tuple, reordering: Optional[Callable], covariance) -> tuple:
+    """
+    Return ``blockdiag(m, m) S blockdiag(m, m)^T`` of 36 numbers, with 0.0 added (no -0.0).
+
+    By the reordering with sign changes when there is one (m a signed permutation); else
+    each 3x3 block ``S_ij`` becomes ``(m S_ij) m^T``, written out: the numbers of two
+    :func:`~rot_convert.core.matrix.matrix_multiply` calls a block, in less time.
+    """
+    if reordering is not None:
+        return reordering(covariance)
+    (a, b, c), (d, e, f), (g, h, i) = m
+    s = tuple(covariance)
+    blocks = []
+    for k in (0, 3, 18, 21):
+        s11, s12, s13 = s[k:k + 3]
+        s21, s22, s23 = s[k + 6:k + 9]
+        s31, s32, s33 = s[k + 12:k + 15]
+        u11, u12, u13 = a * s11 + b * s21 + c * s31, a * s12 + b * s22 + c * s32, \
+            a * s13 + b * s23 + c * s33
+        u21, u22, u23 = d * s11 + e * s21 + f * s31, d * s12 + e * s22 + f * s32, \
+            d * s13 + e * s23 + f * s33
+        u31, u32, u33 = g * s11 + h * s21 + i * s31, g * s12 + h * s22 + i * s32, \
+            g * s13 + h * s23 + i * s33
+        blocks.append((
+            (u11 * a + u12 * b + u13 * c + 0.0, u11 * d + u12 * e + u13 * f + 0.0,
+             u11 * g + u12 * h + u13 * i + 0.0),
+            (u21 * a + u22 * b + u23 * c + 0.0, u21 * d + u22 * e + u23 * f + 0.0,
+             u21 * g + u22 * h + u23 * i + 0.0),
+            (u31 * a + u32 * b + u33 * c + 0.0, u31 * d + u32 * e + u33 * f + 0.0,
+             u31 * g + u32 * h + u33 * i + 0.0)))
+    top, top_right, bottom, bottom_right = blocks
+    return (top[0] + top_right[0] + top[1] + top_right[1] + top[2] + top_right[2]
+            + bottom[0] + bottom_right[0] + bottom[1] + bottom_right[1] + bottom[2]
+            + bottom_right[2])
 
 
 def _angle_text(degrees: float) -> str:
