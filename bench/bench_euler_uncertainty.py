@@ -27,10 +27,10 @@ sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 
 from bench_core import cpu_model  # noqa: E402, I100
 from rot_convert.core import batch  # noqa: E402, I100
-from rot_convert.core.batch import euler_uncertainty as beu  # noqa: E402
 from rot_convert.core import euler  # noqa: E402
 from rot_convert.core import euler_uncertainty as eu  # noqa: E402
 from rot_convert.core import quaternion  # noqa: E402
+from rot_convert.core.batch import euler_uncertainty as beu  # noqa: E402
 
 SCALAR_CALLS = 250
 REPEATS = 7

@@ -15,8 +15,8 @@ from hypothesis import given, HealthCheck, settings
 from hypothesis import strategies as st
 import numpy as np
 import pytest
-from rot_convert.core.batch import euler_uncertainty as beu
 from rot_convert.core import euler_uncertainty as eu
+from rot_convert.core.batch import euler_uncertainty as beu
 from rot_convert.core.errors import RotationError
 from rot_convert.core.euler import parse_sequence
 from rot_convert.core.euler import quaternion_from_euler
