@@ -2,7 +2,7 @@
 """
 Split the latency of a steady input under a flood of another into its stages.
 
-The scene of ``test/test_fairness_node.py``: a converter with ``inputs: [flood, steady]``,
+The scene of ``test/integration/test_fairness_node.py``: a converter with ``inputs: [flood, steady]``,
 a best-effort publisher flooding ``flood`` (at a lower CPU priority) and a reliable one
 sending ``steady`` at 50 Hz, each message stamped with the wall time of its publication.
 The converter here is the installed node spun by a :class:`ProbeExecutor`, which records,

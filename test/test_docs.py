@@ -41,7 +41,7 @@ def tracked_files() -> List[str]:
         return [str(p.relative_to(ROOT)) for p in ROOT.rglob('*') if p.is_file()]
     files = result.stdout.split()
     # Files of this change that are not committed yet count too.
-    return files + [str(p.relative_to(ROOT)) for p in (ROOT / 'test').glob('*.py')]
+    return files + [str(p.relative_to(ROOT)) for p in (ROOT / 'test').rglob('*.py')]
 
 
 def references(path: str) -> Iterator[Tuple[str, str]]:

@@ -1,5 +1,5 @@
 """
-Helpers of the input-limit, loss, overload and security tests (``test/test_limits.py``).
+Helpers of the input-limit, loss, overload and security tests (``test/integration/test_limits.py``).
 
 * serialized messages built straight from numpy (:func:`pose_array_cdr`,
   :func:`multiarray_cdr`), so a test can publish a 10⁶-pose PoseArray without building

@@ -2,7 +2,10 @@
 Helpers of the tests that talk over DDS or run the installed executables.
 
 * paths of the colcon install space (:data:`INSTALL_BASE`, :func:`executable`,
-  :func:`params_file`) and the environment of a ROS process (:func:`ros_env`);
+  :func:`params_file`), the environment of a ROS process (:func:`ros_env`) and an
+  executable run to its end (:func:`run_executable`);
+* what the tests read off messages: :func:`key` (the header stamp), :func:`diag_values` and
+  :func:`conversion_status` (of ``/diagnostics``);
 * bounded waits (:func:`wait_for`, :func:`spin_until`, :func:`spin_for`): every wait has a
   timeout;
 * :class:`Harness`: a test node with publishers and collecting subscriptions;
@@ -20,7 +23,7 @@ import signal
 import subprocess
 import sys
 import time
-from typing import Callable, Dict, List, Optional, Sequence
+from typing import Any, Callable, Dict, List, Optional, Sequence
 
 import pytest
 
@@ -69,6 +72,32 @@ def ros_env(domain_id: int, install_base: Path = INSTALL_BASE,
 
 
 # --- bounded waits -------------------------------------------------------------------------
+
+def run_executable(name: str, args: List[str], domain: int, timeout: float = 20.0,
+                   extra_env: Optional[Dict[str, str]] = None) -> subprocess.CompletedProcess:
+    """Run an installed executable to its end, stdout and stderr apart."""
+    return subprocess.run(
+        [str(executable(name)), *args], env=ros_env(domain, extra=extra_env),
+        stdin=subprocess.DEVNULL, capture_output=True, text=True, timeout=timeout)
+
+
+def key(msg: Any) -> tuple:
+    """Return the header stamp of a message as (sec, nanosec), to match outputs to inputs."""
+    return (msg.header.stamp.sec, msg.header.stamp.nanosec)
+
+
+def diag_values(status: Any) -> Dict[str, str]:
+    """Return the key/values of a DiagnosticStatus as a dict."""
+    return {kv.key: kv.value for kv in status.values}
+
+
+def conversion_status(array: Any, name: str = '/rot_convert: conversion') -> Optional[Any]:
+    """Return the status called ``name`` of a DiagnosticArray, or None."""
+    for status in array.status:
+        if status.name == name:
+            return status
+    return None
+
 
 def wait_for(predicate: Callable[[], bool], timeout: float, interval: float = 0.02) -> bool:
     """Poll ``predicate`` until it is true or ``timeout`` seconds pass; return its last value."""

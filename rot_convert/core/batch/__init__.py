@@ -54,7 +54,7 @@ of one previous quaternion. Rows of one call are never chained to each other. A 
 of another shape (or None) keeps every row.
 
 Agreement with the scalar path. The formulas and their order of operations are the scalar
-modules'; the results agree to about 1e-15 (test/test_batch.py holds them to it), and are
+modules'; the results agree to about 1e-15 (test/core/test_batch.py holds them to it), and are
 often bit-identical. The differences: a norm here is the sqrt of the sum of squares (hypot
 only where that under- or overflows) where the scalar path sometimes calls math.hypot (1 ulp
 apart), and a matrix beyond the orthonormality tolerance is projected by SVD here and by

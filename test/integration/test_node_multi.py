@@ -37,7 +37,7 @@ from support.ros import reliable_qos
 from support.ros import spin_for
 import yaml
 
-EXAMPLE = Path(__file__).resolve().parents[1] / 'config' / 'multi_input.yaml'
+EXAMPLE = Path(__file__).resolve().parents[2] / 'config' / 'multi_input.yaml'
 #: Node-wide parameters that a single-input converter equal to one input takes too.
 NODE_WIDE = ('outputs', 'euler_sequence', 'angle_unit', 'diagnostics_period', 'input_qos',
              'input_qos_depth', 'output_qos', 'output_qos_depth')

@@ -19,7 +19,7 @@ from rot_convert.node.settings import settings_from_values
 from support.params_cases import BAD_VALUES
 import yaml
 
-EXAMPLE = Path(__file__).resolve().parents[1] / 'config' / 'multi_input.yaml'
+EXAMPLE = Path(__file__).resolve().parents[2] / 'config' / 'multi_input.yaml'
 
 
 def argv(*params: str) -> list:

@@ -18,7 +18,7 @@ from sensor_msgs.msg import Imu
 from support.ros import Harness
 from support.ros import params_file
 from support.ros import ProcessLauncher
-from test_first_contact import run_executable
+from support.ros import run_executable
 
 START_TIMEOUT = 20.0
 FRAMES = 'input NED/FRD, mounting rpy (0, 0, 0) deg -> output ENU/FLU base_link'

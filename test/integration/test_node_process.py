@@ -24,17 +24,17 @@ from scipy.spatial.transform import Rotation
 from std_msgs.msg import Float64MultiArray
 from std_msgs.msg import Header
 from support import typed as messages
+from support.node_inputs import make_input
+from support.node_inputs import quat_wxyz
+from support.node_inputs import stamp
+from support.node_inputs import vec
+from support.ros import conversion_status
+from support.ros import diag_values
 from support.ros import Harness
+from support.ros import key
 from support.ros import params_file
 from support.ros import ProcessLauncher
 from support.ros import RosProcess
-from test_node_inprocess import conversion_status
-from test_node_inprocess import diag_values
-from test_node_inprocess import key
-from test_node_inprocess import make_input
-from test_node_inprocess import quat_wxyz
-from test_node_inprocess import stamp
-from test_node_inprocess import vec
 
 #: Bound on start-up and discovery of a freshly started process.
 START_TIMEOUT = 20.0

@@ -12,15 +12,10 @@ changes accepted and rejected; QoS compatibility and incompatibility events.
 import math
 from typing import Any, Dict, Optional
 
-from builtin_interfaces.msg import Time
 from diagnostic_msgs.msg import DiagnosticArray
 from diagnostic_msgs.msg import DiagnosticStatus
-from geometry_msgs.msg import PoseStamped
-from geometry_msgs.msg import PoseWithCovarianceStamped
 from geometry_msgs.msg import QuaternionStamped
-from geometry_msgs.msg import TransformStamped
 from geometry_msgs.msg import Vector3Stamped
-from nav_msgs.msg import Odometry
 import numpy as np
 import pytest
 from rclpy.parameter import Parameter
@@ -28,17 +23,21 @@ from rclpy.parameter_client import AsyncParameterClient
 from rclpy.qos import DurabilityPolicy
 from rclpy.qos import QoSProfile
 from rclpy.qos import ReliabilityPolicy
-from rot_convert.core.convert import convert_euler
-from rot_convert.core.convert import convert_matrix
 from rot_convert.core.convert import convert_quaternion
-from rot_convert.core.convert import convert_rotation_vector
 from rot_convert.node.converter import ConverterNode
 from scipy.spatial.transform import Rotation
 from sensor_msgs.msg import Imu
 from std_msgs.msg import Float64MultiArray
 from std_msgs.msg import Header
 from support import typed as messages
+from support.node_inputs import make_input
+from support.node_inputs import quat_wxyz
+from support.node_inputs import stamp
+from support.node_inputs import vec
+from support.ros import conversion_status
+from support.ros import diag_values
 from support.ros import Harness
+from support.ros import key
 from support.ros import spin_for
 
 TIMEOUT = 10.0
@@ -54,73 +53,6 @@ def make_converter(executor: Any, context: Any, input_type: str, namespace: str 
     node = ConverterNode(context=context, namespace=namespace, parameter_overrides=overrides)
     executor.add_node(node)
     return node
-
-
-def stamp(i: int) -> Time:
-    return Time(sec=1000 + i, nanosec=i * 1000)
-
-
-def key(msg: Any) -> tuple:
-    return (msg.header.stamp.sec, msg.header.stamp.nanosec)
-
-
-def make_input(input_type: str, rotation: Rotation, header: Header) -> tuple:
-    """Return (message, core conversion expected) for ``rotation`` as ``input_type``."""
-    x, y, z, w = (float(c) for c in rotation.as_quat())
-    q = messages.quaternion_to_msg((w, x, y, z))
-    expected = None
-    if input_type == 'quaternion':
-        msg = QuaternionStamped(header=header, quaternion=q)
-    elif input_type == 'imu':
-        msg = Imu(header=header, orientation=q)
-    elif input_type == 'pose':
-        msg = PoseStamped(header=header)
-        msg.pose.orientation = q
-    elif input_type == 'pose_with_covariance':
-        msg = PoseWithCovarianceStamped(header=header)
-        msg.pose.pose.orientation = q
-    elif input_type == 'odometry':
-        msg = Odometry(header=header)
-        msg.pose.pose.orientation = q
-    elif input_type == 'transform':
-        msg = TransformStamped(header=header)
-        msg.transform.rotation = q
-    elif input_type == 'euler':
-        angles = tuple(float(a) for a in rotation.as_euler('xyz'))
-        msg = messages.vector3_stamped(header, angles)
-        expected = convert_euler(angles)
-    elif input_type == 'axis_angle':
-        rv = tuple(float(a) for a in rotation.as_rotvec())
-        msg = messages.vector3_stamped(header, rv)
-        expected = convert_rotation_vector(rv)
-    else:
-        R = rotation.as_matrix()
-        msg = Float64MultiArray(data=[float(v) for v in R.reshape(-1)])
-        expected = convert_matrix(tuple(tuple(float(v) for v in row) for row in R))
-    if expected is None:
-        expected = convert_quaternion((w, x, y, z))
-    return msg, expected
-
-
-def vec(msg: Vector3Stamped) -> tuple:
-    return (msg.vector.x, msg.vector.y, msg.vector.z)
-
-
-def quat_wxyz(msg: QuaternionStamped) -> tuple:
-    q = msg.quaternion
-    return (q.w, q.x, q.y, q.z)
-
-
-def diag_values(status: DiagnosticStatus) -> Dict[str, str]:
-    return {kv.key: kv.value for kv in status.values}
-
-
-def conversion_status(array: DiagnosticArray, name: str = '/rot_convert: conversion'
-                      ) -> Optional[DiagnosticStatus]:
-    for status in array.status:
-        if status.name == name:
-            return status
-    return None
 
 
 def test_every_input_type_matches_core_and_scipy(ros_context: Any, ros_executor: Any) -> None:

@@ -12,7 +12,7 @@ import pytest
 from rot_convert.cli import command as cli
 from scipy.spatial.transform import Rotation
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 NED_FRD = ('--input-world-frame', 'ned', '--input-body-frame', 'frd')
 
 

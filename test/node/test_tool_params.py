@@ -27,7 +27,7 @@ from rot_convert.node.parameters import ConfigurationError
 from rot_convert.node.params import PARAMETERS as CONVERTER
 from std_msgs.msg import Header
 from support.ros import ProcessLauncher
-from test_first_contact import run_executable
+from support.ros import run_executable
 import yaml
 
 #: (executable, parameter, bad value as typed, the words its error must contain).

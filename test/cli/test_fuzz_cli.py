@@ -49,7 +49,7 @@ from support.fuzz_strategies import unit_rotations
 from support.fuzz_strategies import vector_inputs
 from support.fuzz_strategies import vector_oracle
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 EXAMPLES = int(os.environ.get('ROT_CONVERT_FUZZ_EXAMPLES', '300'))
 FUZZ = settings(
     max_examples=EXAMPLES, derandomize=True, database=None, deadline=None,

@@ -9,7 +9,7 @@ Every test runs installed executables (``install/rot_convert/lib/rot_convert/con
 waits with bounds, seeds its generators, and kills the process groups it started.
 
 Long variants (marked ``long``, which ``pytest.ini`` deselects by default): ``make
-test-long`` or ``pytest -m long test/test_reliability_node.py`` runs the sustained load for
+test-long`` or ``pytest -m long test/integration/test_reliability_node.py`` runs the sustained load for
 10 minutes (``ROT_CONVERT_LONG_LOAD_SECONDS`` changes that) and a fuzz of 5000 messages per
 input type. ``ROT_CONVERT_LOAD_SECONDS=N`` sets the load duration of the default run (20 s
 at 500 Hz).
@@ -53,7 +53,7 @@ from support.ros import Harness
 from support.ros import reliable_qos
 from support.ros import ros_env
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 FIGURES = ROOT / 'log' / 'reliability'
 OUTPUTS = ('quaternion', 'euler', 'axis_angle', 'matrix')
 NODE_UP = 'converting'   # the converter's first log line

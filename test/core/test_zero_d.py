@@ -153,7 +153,7 @@ def test_the_tables_name_every_public_callable() -> None:
     named = {_entry(name) for name in (*VALIDATING, *CHECKED_INPUT)}
     named = {f'batch.{n}' if n == 'BatchConversion' else n for n in named}
     missing = _public_callables() - named
-    assert not missing, f'classify in test/test_zero_d.py: {sorted(missing)}'
+    assert not missing, f'classify in test/core/test_zero_d.py: {sorted(missing)}'
     assert 'OrientationStream' in named
 
 

@@ -33,19 +33,12 @@ from support.ros import Harness
 from support.ros import params_file
 from support.ros import ProcessLauncher
 from support.ros import ros_env
+from support.ros import run_executable
 from support.ros import wait_for
 import yaml
 
 #: Bound on start-up and discovery of a freshly started process.
 START_TIMEOUT = 20.0
-
-
-def run_executable(name: str, args: List[str], domain: int, timeout: float = 20.0,
-                   extra_env: Dict[str, str] = None) -> subprocess.CompletedProcess:
-    """Run an installed executable to its end, stdout and stderr apart."""
-    return subprocess.run(
-        [str(executable(name)), *args], env=ros_env(domain, extra=extra_env),
-        stdin=subprocess.DEVNULL, capture_output=True, text=True, timeout=timeout)
 
 
 @pytest.mark.parametrize('source', ['-p', 'params-file'])
@@ -309,7 +302,7 @@ def ros_imports(path: Path) -> List[str]:
 @pytest.mark.parametrize('package', ROS_FREE)
 def test_the_ros_free_packages_import_nothing_of_ros(package: str) -> None:
     """Not at import time, nor inside a function: every import statement of the package."""
-    root = Path(__file__).resolve().parents[1] / 'rot_convert' / package
+    root = Path(__file__).resolve().parents[2] / 'rot_convert' / package
     files = sorted(root.rglob('*.py'))
     assert files, root
     found = {str(path.relative_to(root.parent)): ros_imports(path) for path in files}

@@ -62,7 +62,7 @@ from support.ros import Harness
 from support.ros import reliable_qos
 from support.ros import ros_env
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 FIGURES = ROOT / 'log' / 'reliability'
 NODE_UP = 'converting'
 ALL_TYPES = ('quaternion', 'imu', 'pose', 'pose_with_covariance', 'odometry', 'transform',

@@ -41,7 +41,7 @@ from std_msgs.msg import Header
 from std_msgs.msg import MultiArrayDimension
 from support import typed as messages
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 
 SETTINGS = settings(max_examples=150, deadline=None,
                     suppress_health_check=[HealthCheck.too_slow])

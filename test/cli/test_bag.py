@@ -40,7 +40,7 @@ from support.bag import T
 from support.bag import TYPESTORE
 from support.bag import write_bag
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 ALL_NAMED = ['/rpy:euler', '/rv:axis_angle', '/R:matrix', '/quat', '/imu', '/pose',
              '/pose_cov', '/odom', '/transform', '/tf', '/markers', '/empty']
 STATUS_NAME = '/rot_convert: singularity'

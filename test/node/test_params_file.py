@@ -15,7 +15,7 @@ from rot_convert.node.params import PARAMETERS
 from support.ros import params_file
 import yaml
 
-PARAMS_FILE = Path(__file__).resolve().parents[1] / 'config' / 'params.yaml'
+PARAMS_FILE = Path(__file__).resolve().parents[2] / 'config' / 'params.yaml'
 SHIPPED = sorted(PARAMS_FILE.parent.glob('*.yaml'))
 
 

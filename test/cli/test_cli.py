@@ -17,7 +17,7 @@ from support.ros import executable
 from support.ros import INSTALL_BASE
 from support.ros import python_site_packages
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 
 
 def rot_convert(*args: str, stdin: str = '') -> subprocess.CompletedProcess:

@@ -60,7 +60,7 @@ from support.ros import ros_env
 from support.ros import RosProcess
 from support.ros import wait_for
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 
 #: A negative zero as a person would read it: -0, -0.0, -0.00, ... not followed by digits.
 NEGATIVE_ZERO = re.compile(r'(?<![\w.])-0(\.0*)?(?![\d.eE])')
