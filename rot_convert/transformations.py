@@ -77,6 +77,7 @@ unit-triangular shear of x-y, x-z and y-z factors) as transforms3d does. Where
 """
 
 from math import atan2, cos, hypot, inf, isfinite, pi, sin, sqrt, tan
+from struct import Struct
 
 import numpy
 
@@ -146,6 +147,8 @@ def _plan(name: str) -> tuple:
 
 _PLANS = {name: _plan(name) for name in AXES_TUPLES}
 _PLANS.update({code: _PLANS[name] for name, code in AXES_TUPLES.items()})
+#: The core's plan of each sequence ``_plan`` gives, for :func:`euler_from_matrix`.
+_MATRIX_PLANS = {plan[0]: euler.sequence_plan(plan[0]) for plan in _PLANS.values()}
 _AXES_FORM = (
     'expected axes: one of the 24 strings ' + ', '.join(map(repr, AXES_TUPLES))
     + ' or an encoded tuple (firstaxis, parity, repetition, frame) of them')
@@ -309,8 +312,35 @@ def _matrix_parts(matrix) -> tuple:
         f'expected a 3x3 or 4x4 rotation matrix, got {describe(matrix)}', 'shape')
 
 
+#: The 3x3 block of a C-ordered float64 array of shape 4x4 or 3x3, read from its buffer.
+_BLOCK_READERS = {(4, 4): Struct('3d8x3d8x3d').unpack_from, (3, 3): Struct('9d').unpack_from}
+_FLOAT64 = numpy.dtype(numpy.float64)
+
+
 def _rotation(matrix) -> tuple:
-    """Return the checked 3x3 rotation of a 3x3 or 4x4 matrix (projected if slightly off)."""
+    """
+    Return the checked 3x3 rotation of a 3x3 or 4x4 matrix (projected if slightly off).
+
+    A float64 array whose block has ``||R||_F^2 = 3 + s`` and ``det R = 1 + d`` with ``|s|``,
+    ``|d| <= 1e-14`` is a rotation as :func:`check_matrix` would return it, and is returned
+    at once: the squared singular values ``x_k`` of ``R`` have mean ``1 + s / 3`` and
+    geometric mean ``(1 + d)^(2/3)``, so by the Cartwright-Field inequality
+    (``sum (x_k - mean)^2 <= 6 max(x) (AM - GM)``) ``||R^T R - I||_F^2 = sum (x_k - 1)^2 <=
+    6 |s| + 18 |d| + s^2 / 3 < 4e-13`` with rounding: below ``check_matrix``'s tolerance
+    (1e-6) squared. NaN and Inf fail the comparisons; all else goes to ``check_matrix``.
+    """
+    if matrix.__class__ is numpy.ndarray and matrix.dtype is _FLOAT64:
+        try:
+            read = _BLOCK_READERS[matrix.shape]
+            a, b, c, d, e, f, g, h, i = block = read(matrix)
+        except (KeyError, ValueError, BufferError):     # another shape; not C-contiguous
+            pass
+        else:
+            norm = hypot(*block)
+            # det R by cofactors, as core.matrix.determinant (inline: this is the hot path)
+            det = a * (e * i - f * h) + b * (f * g - d * i) + c * (d * h - e * g)
+            if -1e-14 <= norm * norm - 3.0 <= 1e-14 and -1e-14 <= det - 1.0 <= 1e-14:
+                return ((a, b, c), (d, e, f), (g, h, i))
     return check_matrix(_matrix_parts(matrix)[0])[0]
 
 
@@ -392,9 +422,13 @@ def euler_from_matrix(matrix, axes='sxyz') -> tuple:
     :raises RotationError: an unknown ``axes``; a matrix of another shape, with NaN or Inf,
         ``det <= 0`` (a reflection) or farther than 0.1 from orthonormal (a scaled matrix).
     """
-    plan = _axes(axes)
-    angles, _, locked = euler.euler_from_matrix_with_margin(_rotation(matrix), plan[0])
-    return _tf_branch(angles, locked, plan)
+    sequence, reverse, odd_proper = plan = _axes(axes)
+    # The core's step under euler.euler_from_matrix_with_margin, given the core plan looked up
+    # here once: the public function's lookup and repacking are a sizeable part of this call.
+    t1, t2, t3, _, locked = euler._from_matrix(_rotation(matrix), _MATRIX_PLANS[sequence])
+    if odd_proper:
+        return _tf_branch((t1, t2, t3), locked, plan)
+    return (t3, t2, t1) if reverse else (t1, t2, t3)
 
 
 # -- quaternions and matrices ----------------------------------------------------------------
@@ -438,6 +472,20 @@ def quaternion_conjugate(quaternion) -> numpy.ndarray:
 
     :raises RotationError: a quaternion that is not 4 finite numbers.
     """
+    if quaternion.__class__ is numpy.ndarray and quaternion.dtype is _FLOAT64:
+        # the shape is checked by the unpacking (ValueError) and the sum (TypeError for rows)
+        try:
+            x, y, z, w = quaternion.tolist()
+            total = x + y + z + w
+            finite = total - total == 0.0   # NaN for any NaN or infinity
+        except (TypeError, ValueError):
+            finite = False
+        if finite:
+            conjugate = quaternion.copy()   # faster than numpy.array() of 4 floats
+            conjugate[0] = -x
+            conjugate[1] = -y
+            conjugate[2] = -z
+            return conjugate
     x, y, z, w = _raw_xyzw(quaternion)
     return numpy.array((-x, -y, -z, w))
 
@@ -686,21 +734,57 @@ def translation_from_matrix(matrix) -> numpy.ndarray:
     return _matrix4x4(matrix)[:3, 3].copy()
 
 
+_MATRIX4_READER = Struct('16d').unpack_from
+
+
+def _affine_inverse(matrix):
+    """
+    Return the inverse of an affine 4x4 float64 array by cofactors, or None.
+
+    An affine matrix ``[A t; 0 1]`` has the inverse ``[A^-1, -A^-1 t; 0 1]``, and ``A^-1`` is
+    the transposed cofactor matrix of ``A`` over ``det A``. This is only used where that is
+    as accurate as LAPACK's LU: where ``|det A|`` is at least half the product of the norms of
+    the rows of ``A`` (its rows scaled to unit norm then have a condition number below 11),
+    with the products far from overflow and underflow. None for anything else (another last
+    row, NaN, Inf, a near-singular or badly scaled ``A``, an array not C-ordered).
+    """
+    try:
+        a, b, c, x, d, e, f, y, g, h, i, z, p, q, r, s = _MATRIX4_READER(matrix)
+    except (ValueError, BufferError):   # not C-contiguous
+        return None
+    c11 = e * i - f * h
+    c12 = f * g - d * i
+    c13 = d * h - e * g
+    det = a * c11 + b * c12 + c * c13
+    scale = hypot(a, b, c) * hypot(d, e, f) * hypot(g, h, i)
+    if not (p == 0.0 and q == 0.0 and r == 0.0 and s == 1.0
+            and 1e-150 < scale < 1e150 and abs(det) >= 0.5 * scale):
+        return None
+    rows = (
+        [c11 / det, (c * h - b * i) / det, (b * f - c * e) / det],
+        [c12 / det, (a * i - c * g) / det, (c * d - a * f) / det],
+        [c13 / det, (b * g - a * h) / det, (a * e - b * d) / det],
+    )
+    for row in rows:
+        row.append(-(row[0] * x + row[1] * y + row[2] * z))
+    total = sum(rows[0]) + sum(rows[1]) + sum(rows[2])
+    if total - total != 0.0:    # NaN or Inf: a NaN in t, or -A^-1 t beyond the float range
+        return None
+    return numpy.array((*rows, [0.0, 0.0, 0.0, 1.0]))
+
+
 def inverse_matrix(matrix) -> numpy.ndarray:
     """
     Return the inverse of a square matrix (of any size, as in ``tf_transformations``).
 
     :raises RotationError: not a square matrix of finite numbers (``'shape'``,
-        ``'non_finite'``), a singular one (``'determinant'``).
+        ``'non_finite'``), a singular one, or one whose inverse is beyond the float range
+        (``'determinant'``).
     """
-    if (matrix.__class__ is numpy.ndarray and matrix.dtype == numpy.float64
-            and matrix.ndim == 2 and matrix.shape[0] == matrix.shape[1]):
-        try:
-            inverse = numpy.linalg.inv(matrix)
-        except numpy.linalg.LinAlgError:
-            inverse = None
-        # NaN or an infinity in the matrix gives one in its inverse
-        if inverse is not None and _all_finite(inverse):
+    if (matrix.__class__ is numpy.ndarray and matrix.dtype is _FLOAT64
+            and matrix.shape == (4, 4)):
+        inverse = _affine_inverse(matrix)
+        if inverse is not None:
             return inverse
     form = 'a square matrix of finite numbers'
     array = _finite_array(matrix, form)
@@ -708,11 +792,14 @@ def inverse_matrix(matrix) -> numpy.ndarray:
         raise RotationError(
             f'expected {form}, got {describe(matrix)} of shape {array.shape}', 'shape')
     try:
-        return numpy.linalg.inv(array)
+        inverse = numpy.linalg.inv(array)
     except numpy.linalg.LinAlgError:
+        inverse = None
+    if inverse is None or not _all_finite(inverse):
+        why = 'it is singular' if inverse is None else 'its inverse is beyond the float range'
         raise RotationError(
-            f'expected an invertible matrix, got {describe(matrix)}: it is singular',
-            'determinant') from None
+            f'expected an invertible matrix, got {describe(matrix)}: {why}', 'determinant')
+    return inverse
 
 
 def concatenate_matrices(*matrices) -> numpy.ndarray:

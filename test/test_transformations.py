@@ -354,7 +354,8 @@ def test_algebra_matches_scipy(q1: tuple, q0: tuple, scale: float) -> None:
     assert same_up_to_sign(conjugate / np.linalg.norm(q1), Rotation.from_quat(q1).inv().as_quat())
     inverse = tft.quaternion_inverse(q1)
     np.testing.assert_allclose(tft.quaternion_multiply(q1, inverse), (0, 0, 0, 1), atol=1e-14)
-    np.testing.assert_allclose(inverse, conjugate / np.dot(q1, q1), rtol=1e-15)
+    # to rounding; a subnormal component has fewer digits (atol: a few of its ulps, 5e-324)
+    np.testing.assert_allclose(inverse, conjugate / np.dot(q1, q1), rtol=1e-15, atol=1e-321)
 
 
 @SETTINGS
@@ -671,6 +672,149 @@ def test_the_module_docstring_states_conventions_and_differences() -> None:
         'random_quaternion', 'random_rotation_matrix', 'identity_matrix', 'translation_matrix',
         'translation_from_matrix', 'inverse_matrix', 'concatenate_matrices',
         'is_same_transform', 'unit_vector', 'vector_norm'}
+
+
+# -- fast paths: the same answers and errors as the general checks ---------------------------
+
+def array_forms(matrix: np.ndarray) -> list:
+    """Return a float64 matrix as arrays laid out differently: C order, Fortran order, a view."""
+    wide = np.zeros((matrix.shape[0], matrix.shape[1] + 2))
+    wide[:, 1:-1] = matrix
+    readonly = matrix.copy()
+    readonly.flags.writeable = False
+    return [matrix.copy(), np.asfortranarray(matrix), wide[:, 1:-1], readonly]
+
+
+def outcome(function, *args):
+    """Return what a call gives: its result, or the reason and message of its RotationError."""
+    try:
+        return function(*args)
+    except RotationError as error:
+        return (error.reason, str(error).replace('array', ''))
+
+
+def matrix_with_singular_values(sigma, rand) -> np.ndarray:
+    """Return the 4x4 matrix whose 3x3 block is U diag(sigma) V^T for random rotations U, V."""
+    u = tft.random_rotation_matrix(rand[:3])[:3, :3]
+    v = tft.random_rotation_matrix(rand[3:])[:3, :3]
+    matrix = np.identity(4)
+    matrix[:3, :3] = u @ np.diag(sigma) @ v.T
+    return matrix
+
+
+# Singular values (1 + t, 1 / (1 + t), 1) give ||R^T R - I||_F of about 2.8 t: on both sides
+# of the tolerance 1e-6 under which a matrix is used as given, and of the fast path's bounds.
+STRETCHES = [0.0, 1e-12, 1e-9, 5e-8, 1e-7, 3e-7, 3.5e-7, 4e-7, 1e-6, 1e-5, 1e-3, 0.02]
+
+
+@pytest.mark.parametrize('stretch', STRETCHES)
+@pytest.mark.parametrize('seed', [1, 2, 3])
+def test_matrix_arrays_give_what_the_general_check_gives(stretch: float, seed: int) -> None:
+    rand = np.random.default_rng(seed).random(6)
+    for sigma in ((1 + stretch, 1 / (1 + stretch), 1.0), (1 + stretch, 1.0, 1.0),
+                  (1.0, 1.0, -1.0 - stretch)):
+        matrix = matrix_with_singular_values(sigma, rand)
+        for form in array_forms(matrix) + array_forms(matrix[:3, :3].copy()):
+            general = form.tolist()     # lists of floats: check_matrix, element by element
+            for axes in ('sxyz', 'rzyx', 'szyz', 'rxzx', 'syxz'):
+                assert outcome(tft.euler_from_matrix, form, axes) == outcome(
+                    tft.euler_from_matrix, general, axes)
+            ours = outcome(tft.quaternion_from_matrix, form)
+            expected = outcome(tft.quaternion_from_matrix, general)
+            if isinstance(expected, tuple):
+                assert ours == expected
+            else:
+                np.testing.assert_array_equal(ours, expected)
+
+
+@pytest.mark.parametrize('bad', [np.nan, np.inf, -np.inf, 1e200])
+def test_a_matrix_array_with_nan_inf_or_huge_values_is_refused(bad: float) -> None:
+    matrix = tft.euler_matrix(0.1, 0.2, 0.3)
+    for row, column in ((0, 0), (1, 2), (2, 1)):
+        for form in array_forms(matrix):
+            form = form.copy()
+            form[row, column] = bad
+            reason = 'non_finite' if bad != 1e200 else 'orthonormality'
+            for function in (tft.euler_from_matrix, tft.quaternion_from_matrix):
+                with pytest.raises(RotationError) as caught:
+                    function(form)
+                assert caught.value.reason in (reason, 'determinant')
+                assert caught.value.reason == outcome(function, form.tolist())[0]
+
+
+def affine_cases(seed: int) -> list:
+    """Return 4x4 affine matrices: rigid, scaled, sheared, nearly singular, far off in size."""
+    rng = np.random.default_rng(seed)
+    rigid = tft.random_rotation_matrix(rng.random(3))
+    rigid[:3, 3] = rng.normal(size=3) * 10
+    sheared = tft.compose_matrix(scale=rng.random(3) + 0.5, shear=rng.random(3),
+                                 angles=rng.random(3), translate=rng.normal(size=3))
+    nearly_singular = rigid.copy()
+    nearly_singular[2, :3] = rigid[1, :3] + 1e-7 * rigid[2, :3]
+    tiny = tft.scale_matrix(1e-60)
+    tiny[:3, 3] = (1, 2, 3)
+    return [rigid, 1e-3 * rigid + np.diag([0, 0, 0, 1 - 1e-3]),
+            1e5 * rigid + np.diag([0, 0, 0, 1 - 1e5]), sheared, nearly_singular, tiny,
+            rng.normal(size=(4, 4))]
+
+
+@pytest.mark.parametrize('seed', [1, 2, 3, 4])
+def test_inverse_matrix_of_arrays_is_numpys_inverse(seed: int) -> None:
+    for matrix in affine_cases(seed):
+        expected = np.linalg.inv(matrix)
+        for form in array_forms(matrix):
+            inverse = tft.inverse_matrix(form)
+            assert inverse.shape == (4, 4) and inverse.dtype == np.float64
+            assert inverse.flags.writeable and inverse.flags.owndata
+            scale = np.abs(expected).max(axis=0)    # each column to its own size
+            np.testing.assert_allclose(inverse / scale, expected / scale, rtol=0,
+                                       atol=1e-14 * np.linalg.cond(matrix[:3, :3]))
+            if matrix[3].tolist() == [0.0, 0.0, 0.0, 1.0]:
+                assert inverse[3].tolist() == [0.0, 0.0, 0.0, 1.0]
+
+
+@pytest.mark.parametrize('row, column, bad', [
+    (0, 3, np.nan), (2, 3, np.inf), (1, 1, np.nan), (0, 0, -np.inf), (3, 3, np.nan)])
+def test_inverse_matrix_of_an_array_with_nan_or_inf_is_refused(row, column, bad) -> None:
+    matrix = tft.random_rotation_matrix([0.1, 0.2, 0.3])
+    matrix[row, column] = bad
+    for form in array_forms(matrix):
+        assert_clear_error(tft.inverse_matrix, (form,), 'non_finite', r'finite numbers')
+
+
+def test_inverse_matrix_of_a_singular_affine_array_is_refused() -> None:
+    matrix = tft.translation_matrix([1, 2, 3])
+    matrix[2, :3] = matrix[1, :3]
+    assert_clear_error(tft.inverse_matrix, (matrix,), 'determinant', r'singular')
+    huge = tft.translation_matrix([1e308, 0, 0]) @ tft.scale_matrix(1e-300)
+    # -A^-1 t is beyond the float range: an error, not Inf in the result
+    assert_clear_error(tft.inverse_matrix, (huge,), 'determinant', r'beyond the float range')
+    assert_clear_error(tft.inverse_matrix, (huge.tolist(),), 'determinant', r'float range')
+
+
+QUATERNION_ARRAYS = [
+    np.array([0.1, -0.2, 0.3, 0.9]), np.array([0.0, -0.0, 0.0, 1.0]),
+    np.array([[0.1, 0.2, 0.3, 0.9]] * 2)[:, ::-1][1], np.array([1e300, -1e300, 1e300, 1e300]),
+    np.array([np.nan, 0, 0, 1]), np.array([0, np.inf, 0, 1]), np.array([1.0, 2, 3]),
+    np.array([1.0, 2, 3, 4, 5]), np.ones((4, 1)), np.ones((2, 2)), np.ones((4, 4)),
+    np.array(1.0), np.array([1, 2, 3, 4]), np.array([True, False, False, True]),
+    np.array([1, 2, 3, 4], dtype=np.float32), np.array([1j, 0, 0, 1])]
+
+
+@pytest.mark.parametrize('q', QUATERNION_ARRAYS, ids=range(len(QUATERNION_ARRAYS)))
+def test_quaternion_conjugate_of_arrays_is_that_of_their_values(q: np.ndarray) -> None:
+    before = q.copy()
+    ours = outcome(tft.quaternion_conjugate, q)
+    expected = outcome(tft.quaternion_conjugate, q.tolist())
+    np.testing.assert_array_equal(q, before)        # the input is not written to
+    if isinstance(expected, tuple):
+        assert isinstance(ours, tuple) and ours[0] == expected[0]
+    else:
+        np.testing.assert_array_equal(ours, expected)
+        assert ours.dtype == np.float64 and ours.flags.writeable
+        np.testing.assert_array_equal(np.signbit(ours), np.signbit(expected))
+        ours[0] = 7.0
+        np.testing.assert_array_equal(q, before)    # nor shared with the result
 
 
 # -- the user page ---------------------------------------------------------------------------
