@@ -422,7 +422,10 @@ def euler_from_matrix(matrix, axes='sxyz') -> tuple:
     :raises RotationError: an unknown ``axes``; a matrix of another shape, with NaN or Inf,
         ``det <= 0`` (a reflection) or farther than 0.1 from orthonormal (a scaled matrix).
     """
-    sequence, reverse, odd_proper = plan = _axes(axes)
+    try:                        # _axes inline: in a call this short a function call shows
+        sequence, reverse, odd_proper = plan = _PLANS[axes]
+    except (KeyError, TypeError):
+        sequence, reverse, odd_proper = plan = _axes(axes)
     # The core's step under euler.euler_from_matrix_with_margin, given the core plan looked up
     # here once: the public function's lookup and repacking are a sizeable part of this call.
     t1, t2, t3, _, locked = euler._from_matrix(_rotation(matrix), _MATRIX_PLANS[sequence])
