@@ -40,7 +40,8 @@ accepted everywhere; the Euler angles are exact near gimbal lock; and bad input 
 expected and what was received, where the original returns an identity, NaN or a wrong
 quaternion: a zero, NaN or infinite quaternion, a zero axis or direction, a matrix that is
 not a rotation (a reflection, a scaled matrix, one far from orthonormal), an unknown axes
-string, random numbers outside ``[0, 1]``.
+string, random numbers outside ``[0, 1]``, a matrix with NaN or Inf, or whose inverse is
+beyond the float range, given to ``inverse_matrix``.
 
 Affine and projective transforms (``reflection_matrix``, ``scale_matrix``, ``shear_matrix``,
 ``projection_matrix``, ``clip_matrix``, ``compose_matrix``, ``orthogonalization_matrix``,
