@@ -127,12 +127,14 @@ def expected_scalar(input_type: str, messages: List[Tuple[int, Any]], options: S
                                                 head.frame_id)]),
                 'diagnostic_msgs/msg/DiagnosticArray')))
             continue
-        w, x, y, z = conversion.quaternion
+        # The node never writes a negative zero: x + 0.0 is x but for -0.0.
+        w, x, y, z = (c + 0.0 for c in conversion.quaternion)
         out['quaternion'].append((t, serialize(T['geometry_msgs/msg/QuaternionStamped'](
             header=head, quaternion=T['geometry_msgs/msg/Quaternion'](x=x, y=y, z=z, w=w)),
             'geometry_msgs/msg/QuaternionStamped')))
         for suffix, v in (('euler', euler_in_unit(conversion.euler, options.angle_unit)),
                           ('axis_angle', conversion.rotation_vector)):
+            v = [c + 0.0 for c in v]
             out[suffix].append((t, serialize(T['geometry_msgs/msg/Vector3Stamped'](
                 header=head, vector=T['geometry_msgs/msg/Vector3'](x=v[0], y=v[1], z=v[2])),
                 'geometry_msgs/msg/Vector3Stamped')))

@@ -78,6 +78,11 @@ def bits(values: Iterable[float]) -> bytes:
     return struct.pack('<%dd' % len(values), *values)
 
 
+def positive(values: Iterable[float]) -> Tuple[float, ...]:
+    """Return ``values`` with every ``-0.0`` made ``0.0``, as the writers write them."""
+    return tuple(v + 0.0 for v in values)
+
+
 def header_of(sec: int, nanosec: int, frame_id: str) -> bytes:
     """Return the serialized Header of these fields, written out here from the CDR rules."""
     text = frame_id.encode('utf-8')
@@ -268,14 +273,14 @@ def test_stamped_writers_match_rclpy(sec: int, nanosec: int, frame_id: str,
     assert (msg.header.stamp.sec, msg.header.stamp.nanosec) == (sec, nanosec)
     assert msg.header.frame_id == frame_id
     o = msg.quaternion
-    assert bits((o.x, o.y, o.z, o.w)) == bits(q)
+    assert bits((o.x, o.y, o.z, o.w)) == bits(positive(q))
     same_but_padding(ours, serialize_message(msg), stamped_padding(header))
 
     ours = cdr.vector3_stamped(prefix, *v)
     msg = deserialize_message(ours, Vector3Stamped)
     assert (msg.header.stamp.sec, msg.header.stamp.nanosec) == (sec, nanosec)
     assert msg.header.frame_id == frame_id
-    assert bits((msg.vector.x, msg.vector.y, msg.vector.z)) == bits(v)
+    assert bits((msg.vector.x, msg.vector.y, msg.vector.z)) == bits(positive(v))
     same_but_padding(ours, serialize_message(msg), stamped_padding(header))
 
 
@@ -303,9 +308,32 @@ def test_matrix_writer_matches_rclpy(values: tuple) -> None:
     rows = (values[0:3], values[3:6], values[6:9])
     ours = cdr.matrix_3x3(rows)
     msg = deserialize_message(ours, Float64MultiArray)
-    assert bits(msg.data) == bits(values)
+    assert bits(msg.data) == bits(positive(values))
     assert msg.layout == messages.matrix_multiarray(rows).layout
     same_but_padding(ours, serialize_message(messages.matrix_multiarray(rows)), MATRIX_PADDING)
+
+
+def _no_negative_zero(data: bytes, start: int) -> bool:
+    """Return True if no aligned double of ``data`` from ``start`` is ``-0.0``."""
+    return all(data[i:i + 8] != struct.pack('<d', -0.0) for i in range(start, len(data), 8))
+
+
+def test_no_writer_writes_a_negative_zero() -> None:
+    header = cdr.header_bytes(1, 2, 'imu_link')
+    prefix = cdr.stamped_prefix(header)
+    z = -0.0
+    imu = cdr.imu_bytes(header, (z, z, z, 1.0), (z,) * 9, (z, z, z), (z,) * 9, (z, z, -9.8),
+                        (z,) * 9)
+    for data in (cdr.quaternion_stamped(prefix, z, z, z, -1.0),
+                 cdr.vector3_stamped(prefix, z, z, z), imu):
+        assert _no_negative_zero(data, len(prefix))
+    msg = deserialize_message(imu, Imu)
+    assert all(math.copysign(1.0, v) == 1.0 for v in msg.angular_velocity_covariance)
+    matrix = deserialize_message(cdr.matrix_3x3(((z, z, z),) * 3), Float64MultiArray)
+    assert all(math.copysign(1.0, v) == 1.0 for v in matrix.data)
+    import numpy as np
+    rows = deserialize_message(cdr.multiarray_n_by_3(np.full((2, 3), z)), Float64MultiArray)
+    assert all(math.copysign(1.0, v) == 1.0 for v in rows.data)
 
 
 def test_header_bytes_rejects_out_of_range_stamps() -> None:
@@ -527,6 +555,7 @@ def test_the_whole_imu_reads_and_writes_as_rclpy(sec: int, nanosec: int, frame_i
     msg = deserialize_message(ours, Imu)
     assert (msg.header.stamp.sec, msg.header.stamp.nanosec) == (sec, nanosec)
     assert msg.header.frame_id == frame_id
+    fields = tuple(positive(f) for f in fields)
     assert [bits(f) for f in imu_fields(msg)] == [bits(f) for f in fields]
     same_but_padding(ours, serialize_message(msg), stamped_padding(header))
     read = cdr.read_imu_message(serialize_message(msg))

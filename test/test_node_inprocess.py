@@ -318,9 +318,13 @@ def test_runtime_parameters(ros_context: Any, ros_executor: Any) -> None:
     publisher = harness.publisher(QuaternionStamped, '/input')
     euler = harness.collect(Vector3Stamped, '/rot_convert/euler')
     quaternion = harness.collect(QuaternionStamped, '/rot_convert/quaternion')
-    matrix = harness.collect(Float64MultiArray, '/rot_convert/matrix')
     harness.wait_matched()
+    # Only what is published is advertised: matrix is not among the default outputs.
+    assert harness.node.count_publishers('/rot_convert/matrix') == 0
     counter = iter(range(1000))
+
+    def euler_publishers() -> int:
+        return harness.node.count_publishers('/rot_convert/euler')
 
     def send(wxyz: tuple) -> None:
         publisher.publish(QuaternionStamped(header=Header(stamp=stamp(next(counter))),
@@ -372,6 +376,11 @@ def test_runtime_parameters(ros_context: Any, ros_executor: Any) -> None:
     assert all(r.successful for r in future.result().results)
 
     set_ok(outputs=['matrix', 'quaternion'], quaternion_sign='continuous')
+    # ~/matrix is advertised from now on, ~/euler and ~/axis_angle no more.
+    matrix = harness.collect(Float64MultiArray, '/rot_convert/matrix')
+    assert harness.spin_until(lambda: harness.subscriptions[-1].get_publisher_count() == 1)
+    assert harness.spin_until(lambda: euler_publishers() == 0
+                              == harness.node.count_publishers('/rot_convert/axis_angle'))
     send(q)
     send(tuple(-c for c in q))     # the same rotation, other hemisphere
     assert harness.spin_until(lambda: len(matrix) == 2 and len(quaternion) == 3)
@@ -386,6 +395,7 @@ def test_runtime_parameters(ros_context: Any, ros_executor: Any) -> None:
 
     # unwrap_euler: yaw 3.0 then -3.0 is +0.28 rad on, not -6 rad back.
     set_ok(outputs=['euler'], unwrap_euler=True)
+    assert harness.spin_until(lambda: euler_publishers() == 1)
     for yaw in (3.0, -3.0, -2.0):
         x, y, z, w = Rotation.from_euler('xyz', [0.0, 0.0, yaw]).as_quat()
         send((float(w), float(x), float(y), float(z)))

@@ -163,7 +163,9 @@ def test_output_frame_id_replaces_the_frame_id_of_every_output(input_type: str) 
         if hasattr(message, 'header'):
             assert message.header.frame_id == 'base_link', name
             assert (message.header.stamp.sec, message.header.stamp.nanosec) == (17, 18)
-    assert out['singularity'].status[0].hardware_id == 'base_link'
+    # The status names the sensor: its hardware_id is the input's frame_id (README).
+    want = 'matrix_frame' if input_type == 'matrix' else 'imu_link'
+    assert out['singularity'].status[0].hardware_id == want
 
 
 def test_a_pose_array_is_corrected_element_by_element_as_the_scalar_path() -> None:

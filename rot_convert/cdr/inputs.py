@@ -30,8 +30,13 @@ class InputType(NamedTuple):
     @property
     def msg_type(self) -> type:
         """Return the message class (imported on first use, so ROS only when asked)."""
-        package, _, name = self.type_name.split('/')
-        return getattr(importlib.import_module(package + '.msg'), name)
+        return message_class(self.type_name)
+
+
+def message_class(type_name: str) -> type:
+    """Return the message class of a ROS type name such as ``sensor_msgs/msg/Imu``."""
+    package, _, name = type_name.split('/')
+    return getattr(importlib.import_module(package + '.msg'), name)
 
 
 INPUTS: Dict[str, InputType] = {

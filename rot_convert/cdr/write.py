@@ -3,11 +3,16 @@ Write the converter's outputs as serialized CDR bytes, with no message object.
 
 Every output is little-endian plain CDR (XCDR1) with the encapsulation header
 ``00 01 00 00``: the stamped outputs start with the input's header bytes copied as they are
-(:func:`stamped_prefix`, computed once per message), then the numbers packed with
-:mod:`struct` or numpy. The bytes deserialize to the same values as rclpy's
-``serialize_message`` of the same message and equal its bytes except in padding (rclpy
-leaves padding bytes uninitialised; these are 0). Only :func:`multiarray_n_by_3` and
-:func:`pose_array_bytes` import numpy.
+(:func:`stamped_prefix`, computed once per message and passed to each writer), then the
+numbers packed with a precompiled :class:`struct.Struct` or numpy. No writer writes a
+negative zero: ``-0.0`` is written as ``0.0`` (``x + 0.0`` is ``x`` for every other float),
+so a subscriber never prints ``-0``. The bytes deserialize to the same values as rclpy's
+``serialize_message`` of the same message (zeros positive) and equal its bytes except in
+padding (rclpy leaves padding bytes uninitialised; these are 0). Only
+:func:`multiarray_n_by_3` and :func:`pose_array_bytes` import numpy.
+
+These are the byte layouts of every output: the pipeline (:mod:`rot_convert.pipeline`)
+calls them and packs nothing itself.
 """
 
 import functools
@@ -20,9 +25,9 @@ ENCAPSULATION = b'\x00\x01\x00\x00'
 _PADS = tuple(b'\x00' * n for n in range(8))
 _U32 = struct.Struct('<I')
 _HEAD = struct.Struct('<iII')
-_D3 = struct.Struct('<3d')
-_D4 = struct.Struct('<4d')
-_D9 = struct.Struct('<9d')
+_D3 = struct.Struct('<3d').pack
+_D4 = struct.Struct('<4d').pack
+_D9 = struct.Struct('<9d').pack
 
 
 def header_bytes(sec: int, nanosec: int, frame_id: str = '') -> bytes:
@@ -52,12 +57,12 @@ def stamped_prefix(header: bytes) -> bytes:
 
 def quaternion_stamped(prefix: bytes, x: float, y: float, z: float, w: float) -> bytes:
     """Return a serialized QuaternionStamped: ``prefix`` (:func:`stamped_prefix`), x, y, z, w."""
-    return prefix + _D4.pack(x, y, z, w)
+    return prefix + _D4(x + 0.0, y + 0.0, z + 0.0, w + 0.0)
 
 
 def vector3_stamped(prefix: bytes, x: float, y: float, z: float) -> bytes:
     """Return a serialized Vector3Stamped: ``prefix`` (:func:`stamped_prefix`), x, y, z."""
-    return prefix + _D3.pack(x, y, z)
+    return prefix + _D3(x + 0.0, y + 0.0, z + 0.0)
 
 
 def with_frame_id(header: bytes, frame_id: bytes) -> bytes:
@@ -78,9 +83,9 @@ def imu_bytes(header: bytes, orientation: Sequence[float],
 
     The orientation is x, y, z, w; the vectors x, y, z; each covariance 9 values, row-major.
     """
-    return stamped_prefix(header) + _D37(
+    return stamped_prefix(header) + _D37(*[v + 0.0 for v in (
         *orientation, *orientation_covariance, *angular_velocity,
-        *angular_velocity_covariance, *linear_acceleration, *linear_acceleration_covariance)
+        *angular_velocity_covariance, *linear_acceleration, *linear_acceleration_covariance)])
 
 
 def pose_array_prefix(header: bytes, count: int) -> bytes:
@@ -156,15 +161,16 @@ def matrix_3x3(rows: Sequence[Sequence[float]]) -> bytes:
     ``data_offset`` 0, 9 values.
     """
     r0, r1, r2 = rows
-    return _MATRIX_PREFIX + _D9.pack(r0[0], r0[1], r0[2], r1[0], r1[1], r1[2],
-                                     r2[0], r2[1], r2[2])
+    return _MATRIX_PREFIX + _D9(r0[0] + 0.0, r0[1] + 0.0, r0[2] + 0.0, r1[0] + 0.0,
+                                r1[1] + 0.0, r1[2] + 0.0, r2[0] + 0.0, r2[1] + 0.0,
+                                r2[2] + 0.0)
 
 
 def multiarray_n_by_3(values: Any) -> bytes:
     """Return the Float64MultiArray of an (N, 3) array: layout rows (N), cols (3)."""
     import numpy as np
     return (_multiarray_prefix(int(values.shape[0]))
-            + np.ascontiguousarray(values, dtype='<f8').tobytes())
+            + (np.asarray(values, dtype='<f8') + 0.0).tobytes())
 
 
 def pose_array_bytes(view: Any, orientations_xyzw: Any) -> bytes:
@@ -172,11 +178,11 @@ def pose_array_bytes(view: Any, orientations_xyzw: Any) -> bytes:
     Return a serialized PoseArray: the prefix and positions of ``view``, new orientations.
 
     ``view`` is a :class:`rot_convert.cdr.read.PoseArrayView`; ``orientations_xyzw`` is
-    (N, 4) in ROS order x, y, z, w.
+    (N, 4) in ROS order x, y, z, w. The positions are the input's bytes, as they are.
     """
     import numpy as np
     poses = np.array(view.poses, dtype='<f8', copy=True)
-    poses[:, 3:7] = orientations_xyzw
+    poses[:, 3:7] = np.asarray(orientations_xyzw) + 0.0
     return view.prefix + poses.tobytes()
 
 

@@ -39,6 +39,13 @@ class Level(IntEnum):
     ERROR = 2
 
 
+#: The name of each level, by number; 3 is DiagnosticStatus STALE (``/diagnostics`` only).
+LEVEL_NAMES = ('OK', 'WARN', 'ERROR', 'STALE')
+
+#: The default of both warning margins, in degrees (the node's ``*_warn_margin_deg``).
+WARN_MARGIN_DEG = 1.0
+
+
 @dataclass(frozen=True, slots=True)
 class Thresholds:
     """
@@ -48,8 +55,8 @@ class Thresholds:
     orthonormality tolerance (repair and WARN above it), 0.1 maximum error (reject above).
     """
 
-    gimbal_warn_margin: float = math.radians(1.0)
-    axis_angle_warn_margin: float = math.radians(1.0)
+    gimbal_warn_margin: float = math.radians(WARN_MARGIN_DEG)
+    axis_angle_warn_margin: float = math.radians(WARN_MARGIN_DEG)
     norm_tolerance: float = 1e-6
     max_norm_error: float = 0.1
     orthonormality_tolerance: float = 1e-6

@@ -11,12 +11,13 @@ is the one-channel case of the same code.
 """
 
 import time
-from typing import Any, Dict, List, Optional
+from typing import Any, Dict, List, Optional, Tuple
 
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rot_convert.cdr.inputs import BATCH_INPUT_TYPES
 from rot_convert.cdr.inputs import INPUTS
+from rot_convert.cdr.outputs import OUTPUT_NAMES
 from rot_convert.cdr.reencode import reencode
 from rot_convert.cdr.write import EMPTY_HEADER
 from rot_convert.cdr.write import header_bytes
@@ -25,19 +26,26 @@ from rot_convert.node.diagnostics import ConversionCounters
 from rot_convert.node.diagnostics import RateMeter
 from rot_convert.node.diagnostics import TaskStatus
 from rot_convert.node.graph import GraphWatch
-from rot_convert.node.params import OUTPUT_NAMES
 from rot_convert.node.params import PER_INPUT_PARAMETERS
 from rot_convert.node.params import Settings
 from rot_convert.node.params import settings_from_values
 from rot_convert.node.params import SETTINGS_PARAMETERS
 from rot_convert.node.qos_events import QosEvents
 from rot_convert.node.topics import create_topics
+from rot_convert.pipeline.names import CONVERSION
+from rot_convert.pipeline.names import NODE_SETTING_KEYS
+from rot_convert.pipeline.names import SETTING_KEYS
+from rot_convert.pipeline.names import SINGULARITY
+from rot_convert.pipeline.names import status_name
 from rot_convert.pipeline.pose_array import ArrayPipeline
 from rot_convert.pipeline.single import Published
 from rot_convert.pipeline.single import SinglePipeline
 
 #: Seconds between two log lines of the same reject reason (per input).
 REJECT_LOG_PERIOD = 1.0
+
+#: One parameter that changed: (its name, the value before, the value after).
+Change = Tuple[str, Any, Any]
 
 
 class Channel:
@@ -53,8 +61,7 @@ class Channel:
         self._raw_publish = raw_publish
         self.parameter_prefix = '' if name is None else name + '.'
         fqn = node.get_fully_qualified_name()
-        label = '' if name is None else f'{name} '
-        self.status_name = f'{fqn}: {label}conversion'
+        self.status_name = status_name(fqn, CONVERSION, name)
         self.values = self.parameter_values()
         self.settings = settings_from_values(self.values)
         self.input_type = self.values['input_type']
@@ -66,11 +73,12 @@ class Channel:
         self.input_qos = self._parameter('input_qos').value
         self.topics = create_topics(
             node, self.input_type, self.on_raw, QosEvents(self.counters, self._log),
-            topic='input' if name is None else name,
+            self.settings.outputs, topic='input' if name is None else name,
             prefix='~/' if name is None else f'~/{name}/',
             input_qos=(self.input_qos, self._parameter('input_qos_depth').value))
         self.subscription = self.topics.subscription
-        self.pipeline = self._create_pipeline(f'{fqn}: {label}singularity')
+        self._sends = self._senders()
+        self.pipeline = self._create_pipeline(status_name(fqn, SINGULARITY, name))
         self.graph = GraphWatch(node, self.subscription, list(self.topics.publishers.values()))
         self._rate = RateMeter(node.get_clock())
         #: The level and message of this input's last status (the node's summary reads them).
@@ -114,18 +122,26 @@ class Channel:
                 values[names[parameter.name]] = parameter.value
         return values
 
-    def apply_parameters(self) -> None:
-        """Swap in the settings of the current parameters; log each value that changed."""
+    def apply_parameters(self) -> List[Change]:
+        """
+        Swap in the settings of the current parameters; return each value that changed.
+
+        The node logs the changes, once each: a node-wide parameter is a change of every
+        input's. When ``outputs`` changed, the publishers of the outputs no longer selected
+        are destroyed and those of the new ones created before the next message.
+        """
         before = self.values
         self.values = self.parameter_values()
         if self.values == before:
-            return      # a change of another input's, or of a node-wide parameter
-        self.settings = settings_from_values(self.values)
-        for base, value in self.values.items():
-            if value != before[base]:
-                self.node.get_logger().info(
-                    f'parameter {self.parameter_name(base)} changed from {before[base]!r} '
-                    f'to {value!r}')
+            return []   # a change of another input's
+        settings = settings_from_values(self.values)
+        if settings.outputs != self.settings.outputs and self.topics.select(settings.outputs):
+            self._sends = self._senders()
+            self.pipeline.retarget(self.topics.publishers)
+            self.graph.watch_outputs(list(self.topics.publishers.values()))
+        self.settings = settings
+        return [(self.parameter_name(base), before[base], value)
+                for base, value in self.values.items() if value != before[base]]
 
     # --- per message --------------------------------------------------------------------
 
@@ -140,13 +156,14 @@ class Channel:
         (:func:`rot_convert.node.runtime.check_rclpy`), ``Publisher.publish`` sends the same
         bytes.
         """
-        published = self.pipeline.process(data, self.settings, self._no_header)
-        if self._raw_publish:
-            for publisher, payload in published:
-                publisher.handle.publish_raw(payload)
-        else:
-            for publisher, payload in published:
-                publisher.publish(payload)
+        sends = self._sends
+        for publisher, payload in self.pipeline.process(data, self.settings, self._no_header):
+            sends[publisher](payload)
+
+    def _senders(self) -> Dict[Any, Any]:
+        """Return what sends a payload, by publisher: its handle's ``publish_raw``, or it."""
+        return {publisher: publisher.handle.publish_raw if self._raw_publish
+                else publisher.publish for publisher in self.topics.publishers.values()}
 
     def handle_bytes(self, data: bytes) -> Published:
         """Convert one serialized input message; return (publisher, bytes) in order."""
@@ -179,23 +196,27 @@ class Channel:
 
     # --- diagnostics --------------------------------------------------------------------
 
-    def fill_diagnostics(self, status: TaskStatus, security: str) -> None:
-        """Fill this input's ``<node>: [N ]conversion`` status of ``/diagnostics``."""
+    def fill_diagnostics(self, status: TaskStatus, security: Optional[str]) -> None:
+        """
+        Fill this input's ``<node>: [N ]conversion`` status of ``/diagnostics``.
+
+        Its settings are the keys :data:`SETTING_KEYS`, in order, then ``security``
+        (:data:`NODE_SETTING_KEYS`) unless it is None: a node with several inputs says it
+        once, in its summary.
+        """
         settings: Settings = self.settings
         stream = settings.stream
         self.counters.fill(status, self._rate.sample(self.counters.received))
         self.graph.fill(status)
-        status.add('input type', self.input_type)
-        status.add('input topic', self.subscription.topic_name)
-        status.add('input publishers', self.subscription.get_publisher_count())
-        status.add('euler sequence', stream.sequence)
-        status.add('angle unit', stream.angle_unit)
-        status.add('quaternion sign', stream.sign)
-        status.add('unwrap euler', stream.unwrap)
-        status.add('outputs', ','.join(n for n in OUTPUT_NAMES if n in settings.outputs))
-        status.add('convention', settings.convention())
-        status.add('frames', settings.frames())
-        status.add('security', security)
+        values = (self.input_type, self.subscription.topic_name,
+                  self.subscription.get_publisher_count(), stream.sequence,
+                  stream.angle_unit, stream.sign, stream.unwrap,
+                  ','.join(n for n in OUTPUT_NAMES if n in settings.outputs),
+                  settings.convention(), settings.frames())
+        for key, value in zip(SETTING_KEYS, values, strict=True):
+            status.add(key, value)
+        if security is not None:
+            status.add(NODE_SETTING_KEYS[0], security)
         self.last_level, self.last_message = status.level, status.message
 
     def destroy(self) -> None:

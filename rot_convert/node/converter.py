@@ -37,6 +37,7 @@ from rclpy.parameter import Parameter
 from rot_convert.node.channel import Channel
 from rot_convert.node.diagnostics import TaskStatus
 from rot_convert.node.diagnostics import Updater
+from rot_convert.node.messages import level_name
 from rot_convert.node.params import base_name
 from rot_convert.node.params import check_command_line
 from rot_convert.node.params import check_start_up
@@ -52,6 +53,9 @@ from rot_convert.node.runtime import security_mode
 from rot_convert.node.runtime import spin_node
 from rot_convert.node.runtime import wants_help
 from rot_convert.node.usage import usage
+from rot_convert.pipeline.names import NODE_SETTING_KEYS
+from rot_convert.pipeline.names import status_name
+from rot_convert.pipeline.names import SUMMARY
 from rot_convert.pipeline.single import Published
 
 
@@ -75,7 +79,8 @@ class ConverterNode(Node):
             self._updater.add(channel.status_name, self._filler(channel),
                               hardware_id=channel.subscription.topic_name)
         if self.inputs:
-            self._updater.add(f'{self.get_fully_qualified_name()}: summary', self.fill_summary,
+            self._updater.add(status_name(self.get_fully_qualified_name(), SUMMARY),
+                              self.fill_summary,
                               hardware_id=self.get_fully_qualified_name())
         self.add_pre_set_parameters_callback(self.before_set_parameters)
         self.add_on_set_parameters_callback(self.on_set_parameters)
@@ -151,16 +156,26 @@ class ConverterNode(Node):
                 else p for p in parameters]
 
     def on_parameters_set(self, parameters: List[Parameter]) -> None:
-        """Swap in each input's new settings (its next message is converted with them)."""
+        """
+        Swap in each input's new settings (its next message is converted with them).
+
+        Each value that changed is logged once, also a node-wide one that every input
+        reads.
+        """
+        changes: Dict[str, Any] = {}
         for channel in self.channels:
-            channel.apply_parameters()
+            for name, before, after in channel.apply_parameters():
+                changes.setdefault(name, (before, after))
+        for name, (before, after) in changes.items():
+            self.get_logger().info(f'parameter {name} changed from {before!r} to {after!r}')
         self._updater.set_period(self.get_parameter('diagnostics_period').value)
 
     # --- diagnostics --------------------------------------------------------------------
 
     def fill_diagnostics(self, status: TaskStatus, input_name: Optional[str] = None) -> None:
         """Fill the ``<node>: [N ]conversion`` status of an input (None: the single one)."""
-        self._by_name[input_name].fill_diagnostics(status, self._security.describe())
+        self._by_name[input_name].fill_diagnostics(
+            status, None if self.inputs else self._security.describe())
 
     def _filler(self, channel: Channel) -> Any:
         return lambda status: self.fill_diagnostics(status, channel.name)
@@ -181,8 +196,8 @@ class ConverterNode(Node):
             totals['converted'] += counters.converted
             totals['rejected'] += sum(counters.rejected.values())
             totals['lost'] += counters.lost
-        words = ['OK', 'WARN', 'ERROR', 'STALE']
-        not_ok = [f'{c.name} {words[c.last_level]}' for c in self.channels if c.last_level]
+        not_ok = [f'{c.name} {level_name(c.last_level)}' for c in self.channels
+                  if c.last_level]
         status.summary(level, f'{len(self.channels)} inputs' + (
             ': ' + ', '.join(not_ok) if not_ok else ', all OK'))
         status.add('inputs', ','.join(self.inputs))
@@ -190,7 +205,7 @@ class ConverterNode(Node):
             status.add(f'{channel.name}', channel.last_message)
         for key, value in totals.items():
             status.add(key if key != 'lost' else 'input messages lost', value)
-        status.add('security', self._security.describe())
+        status.add(NODE_SETTING_KEYS[0], self._security.describe())
 
     def destroy_node(self) -> None:
         """Destroy the diagnostics updater and the graph watches, then the node."""

@@ -29,10 +29,14 @@ class GraphWatch:
         self._node = node
         self._input_topic = subscription.topic_name
         self._input_type = ros_type_name(subscription.msg_type)
-        self._outputs = {p.topic_name: ros_type_name(p.msg_type) for p in publishers}
+        self.watch_outputs(publishers)
         self.mismatches: Dict[Tuple[str, str], str] = {}   # (topic, found type): key text
         self._timer = node.create_timer(
             PERIOD, self.check, clock=Clock(clock_type=ClockType.STEADY_TIME))
+
+    def watch_outputs(self, publishers: Sequence[Any]) -> None:
+        """Watch the topics of ``publishers`` (the node's outputs, as they are now)."""
+        self._outputs = {p.topic_name: ros_type_name(p.msg_type) for p in publishers}
 
     def check(self) -> None:
         """Look at the graph once; log and keep every endpoint of another type."""

@@ -6,8 +6,11 @@ message object) and its input-type table; this module holds the little that conc
 ROS message classes: the ROS name of a message class and the DiagnosticStatus level bytes.
 """
 
+from typing import Union
+
 from diagnostic_msgs.msg import DiagnosticStatus
 from rot_convert.core.report import Level
+from rot_convert.core.report import LEVEL_NAMES
 
 #: The DiagnosticStatus level byte of each report level (STALE = 3 for /diagnostics).
 LEVEL_BYTES = {
@@ -17,18 +20,18 @@ LEVEL_BYTES = {
     3: DiagnosticStatus.STALE,
 }
 
-_LEVEL_NAMES = {byte: ('STALE' if level == 3 else Level(level).name)
-                for level, byte in LEVEL_BYTES.items()}
-
 
 def level_byte(level: int) -> bytes:
     """Return the DiagnosticStatus level byte of a report level (0 OK ... 3 STALE)."""
     return LEVEL_BYTES[level]
 
 
-def level_name(level: bytes) -> str:
-    """Return OK, WARN, ERROR or STALE for a DiagnosticStatus level byte."""
-    return _LEVEL_NAMES.get(level, repr(level))
+def level_name(level: Union[bytes, int]) -> str:
+    """Return OK, WARN, ERROR or STALE for a DiagnosticStatus level byte or a level number."""
+    number = level[0] if isinstance(level, bytes) and len(level) == 1 else level
+    if isinstance(number, int) and 0 <= number < len(LEVEL_NAMES):
+        return LEVEL_NAMES[number]
+    return repr(level)
 
 
 def ros_type_name(msg_type: type) -> str:

@@ -22,6 +22,7 @@ from rcl_interfaces.msg import IntegerRange
 from rcl_interfaces.msg import ParameterDescriptor
 from rcl_interfaces.msg import ParameterType
 from rot_convert.cdr.inputs import NODE_INPUT_TYPES
+from rot_convert.cdr.outputs import OUTPUT_NAMES
 from rot_convert.core.errors import RotationError
 from rot_convert.core.euler import parse_sequence
 from rot_convert.core.frames import BODY_FRAMES
@@ -31,7 +32,9 @@ from rot_convert.core.frames import FrameCorrection
 from rot_convert.core.frames import IDENTITY_CORRECTION
 from rot_convert.core.frames import WORLD_FRAMES
 from rot_convert.core.quaternion import SIGN_POLICIES
+from rot_convert.core.report import DEFAULT_THRESHOLDS
 from rot_convert.core.report import Thresholds
+from rot_convert.core.report import WARN_MARGIN_DEG
 from rot_convert.core.stream import ANGLE_UNITS
 from rot_convert.core.stream import StreamOptions
 from rot_convert.pipeline.status import describe_convention
@@ -39,9 +42,6 @@ import yaml
 
 #: Every accepted value of ``input_type`` (the rows of the input-type table the node reads).
 ALL_INPUT_TYPES = NODE_INPUT_TYPES
-
-#: Output keys accepted by the ``outputs`` parameter, in publishing order.
-OUTPUT_NAMES = ('quaternion', 'euler', 'axis_angle', 'matrix', 'imu')
 
 #: Executors accepted by the ``executor`` parameter.
 EXECUTORS = ('wait_set', 'single')
@@ -182,22 +182,22 @@ PARAMETERS = {
     'outputs': (['quaternion', 'euler', 'axis_angle'], _descriptor(
         'output topics to publish', _STRING_ARRAY,
         constraints='a list of ' + ', '.join(OUTPUT_NAMES))),
-    'gimbal_warn_margin_deg': (1.0, _descriptor(
+    'gimbal_warn_margin_deg': (WARN_MARGIN_DEG, _descriptor(
         'WARN when the middle Euler angle is closer than this to its singular value (deg)',
         _DOUBLE, floating_point_range=_float_range(0.0, 90.0))),
-    'axis_angle_warn_margin_deg': (1.0, _descriptor(
+    'axis_angle_warn_margin_deg': (WARN_MARGIN_DEG, _descriptor(
         'report the rotation angle closer than this to 0 (OK) or to pi (WARN) (deg)',
         _DOUBLE, floating_point_range=_float_range(0.0, 90.0))),
-    'norm_tolerance': (1e-6, _descriptor(
+    'norm_tolerance': (DEFAULT_THRESHOLDS.norm_tolerance, _descriptor(
         'normalise and WARN when | |q| - 1 | exceeds this', _DOUBLE,
         floating_point_range=_float_range(0.0, 1.0))),
-    'max_norm_error': (0.1, _descriptor(
+    'max_norm_error': (DEFAULT_THRESHOLDS.max_norm_error, _descriptor(
         'reject a quaternion when | |q| - 1 | exceeds this', _DOUBLE,
         floating_point_range=_float_range(0.0, 1.0))),
-    'orthonormality_tolerance': (1e-6, _descriptor(
+    'orthonormality_tolerance': (DEFAULT_THRESHOLDS.orthonormality_tolerance, _descriptor(
         'project and WARN when ||R^T R - I||_F exceeds this', _DOUBLE,
         floating_point_range=_float_range(0.0, 10.0))),
-    'max_orthonormality_error': (0.1, _descriptor(
+    'max_orthonormality_error': (DEFAULT_THRESHOLDS.max_orthonormality_error, _descriptor(
         'reject a matrix when ||R^T R - I||_F exceeds this', _DOUBLE,
         floating_point_range=_float_range(0.0, 10.0))),
     'frame_id': ('', _descriptor(

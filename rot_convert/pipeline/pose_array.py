@@ -16,6 +16,7 @@ Nothing here imports ROS; numpy on the first message.
 
 from typing import Any, Callable, Dict, List, Optional, Tuple
 
+from rot_convert.cdr.outputs import selected
 from rot_convert.cdr.read import frame_id_of
 from rot_convert.cdr.read import MalformedMessage
 from rot_convert.cdr.read import pose_array_length
@@ -62,6 +63,26 @@ def euler_rows(conversion: Any, angle_unit: str) -> Any:
     return np.degrees(conversion.euler) if angle_unit == 'deg' else conversion.euler
 
 
+def _quaternions(view: PoseArrayView, conversion: Any, euler: Any) -> bytes:
+    return pose_array_bytes(view, xyzw_rows(conversion))
+
+
+def _euler_array(view: PoseArrayView, conversion: Any, euler: Any) -> bytes:
+    return multiarray_n_by_3(voided(euler, conversion.valid))
+
+
+def _axis_angle_array(view: PoseArrayView, conversion: Any, euler: Any) -> bytes:
+    return multiarray_n_by_3(voided(conversion.rotation_vector, conversion.valid))
+
+
+#: How each output of an array conversion is written: its topic (a row of
+#: :data:`rot_convert.cdr.outputs.OUTPUTS`) -> ``writer(view, conversion, euler)``, ``euler``
+#: the (N, 3) angles in the angle unit.
+WRITERS: Dict[str, Callable[[PoseArrayView, Any, Any], bytes]] = {
+    'quaternions': _quaternions, 'euler_array': _euler_array,
+    'axis_angle_array': _axis_angle_array}
+
+
 def first_invalid(conversion: Any) -> Optional[int]:
     """Return the index of the first rejected element, or None."""
     import numpy as np
@@ -88,15 +109,18 @@ class ArrayPipeline:
     """
     Convert the PoseArray messages of one input, the N orientations of each in one call.
 
-    :param targets: what each output is published to, by name: ``quaternions``,
-        ``euler_array``, ``axis_angle_array``, ``singularity``.
+    :param targets: what each output is published to, by topic (rows of
+        :data:`rot_convert.cdr.outputs.OUTPUTS`: ``quaternions``, ``euler_array``,
+        ``axis_angle_array``, ``singularity``). Every output the settings select needs
+        one; ``singularity`` always.
     :param status_name, reencode, counts, on_reject: as for
         :class:`rot_convert.pipeline.single.SinglePipeline`.
     :param max_batch_size: the most poses a message may have to be converted.
     :param keep: keep :attr:`last` (the view, the conversion, the Euler rows in the angle
         unit and the element notes) after each converted message.
     :param output_frame_id: when not empty, the frame_id of ``quaternions`` and of the
-        statuses (the input's stamp is kept).
+        statuses' header (the input's stamp is kept; each status's ``hardware_id`` stays
+        ``<input frame_id>[<index>]``).
     """
 
     input_type = 'pose_array'
@@ -114,11 +138,20 @@ class ArrayPipeline:
         self._status_name = status_name
         self._on_reject = on_reject
         self._keep = keep
-        self._quaternions = targets['quaternions']
-        self._euler = targets['euler_array']
-        self._axis_angle = targets['axis_angle_array']
-        self._singularity = targets['singularity']
         self._frame_id = output_frame_id.encode('utf-8') if output_frame_id else None
+        self.retarget(targets)
+
+    def retarget(self, targets: Dict[str, Any]) -> None:
+        """Publish to ``targets`` (by topic) from the next message on."""
+        self._targets = targets
+        self._singularity = targets['singularity']
+        self._planned: Any = None
+
+    def _plan(self, outputs: Any) -> None:
+        """Lay out what a message publishes with ``outputs``: (target, writer) in order."""
+        self._writes = tuple((self._targets[o.topic], WRITERS[o.topic])
+                             for o in selected(self.input_type, outputs) if o.topic in WRITERS)
+        self._planned = outputs
 
     def _too_large(self, length: int) -> bool:
         return self.max_batch_size is not None and length > self.max_batch_size
@@ -147,6 +180,7 @@ class ArrayPipeline:
         if self._too_large(n):                          # another CDR encoding
             return [self._refuse(data, n, view, no_header)]
         counts.received += n
+        frame_id = view.frame_id
         if self._frame_id is not None:
             header = with_frame_id(view.header, self._frame_id)
             view = view._replace(header=header, prefix=pose_array_prefix(header, n))
@@ -156,18 +190,11 @@ class ArrayPipeline:
             conversion = self.stream.convert_array(quaternions, stream_options)
         except RotationError as error:   # a bad option; rows are masked, never raised
             return [self._reject(EMPTY_HEADER, '', error)]
-        outputs = settings.outputs
-        published = []
-        valid = conversion.valid
+        if settings.outputs is not self._planned:
+            self._plan(settings.outputs)
         euler = euler_rows(conversion, stream_options.angle_unit)
-        if 'quaternion' in outputs:
-            published.append((self._quaternions, pose_array_bytes(view, xyzw_rows(conversion))))
-        if 'euler' in outputs:
-            published.append((self._euler, multiarray_n_by_3(voided(euler, valid))))
-        if 'axis_angle' in outputs:
-            published.append((self._axis_angle, multiarray_n_by_3(
-                voided(conversion.rotation_vector, valid))))
-        found, elements = array_statuses(self._status_name, view.frame_id, conversion,
+        published = [(target, write(view, conversion, euler)) for target, write in self._writes]
+        found, elements = array_statuses(self._status_name, frame_id, conversion,
                                          self.input_type, counts, quaternions)
         if found:
             published.append((self._singularity, diagnostic_array(view.header, found)))

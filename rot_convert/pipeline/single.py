@@ -19,18 +19,20 @@ input, the ``imu`` output republishes the whole message in those frames
 """
 
 import math
-import struct
 from typing import Any, Callable, Dict, List, NamedTuple, Optional, Tuple
 
 from rot_convert.cdr.inputs import INPUTS
+from rot_convert.cdr.outputs import selected
 from rot_convert.cdr.read import frame_id_of
 from rot_convert.cdr.read import ImuMessage
 from rot_convert.cdr.read import read_imu_message
 from rot_convert.cdr.write import diagnostic_array
 from rot_convert.cdr.write import imu_bytes
 from rot_convert.cdr.write import matrix_3x3
+from rot_convert.cdr.write import quaternion_stamped
 from rot_convert.cdr.write import stamped_prefix
 from rot_convert.cdr.write import Status
+from rot_convert.cdr.write import vector3_stamped
 from rot_convert.cdr.write import with_frame_id
 from rot_convert.core.errors import RotationError
 from rot_convert.core.frames import IDENTITY_CORRECTION
@@ -52,14 +54,48 @@ Published = List[Tuple[Any, bytes]]
 #: Returns the header of the outputs of a message that has no readable header of its own.
 HeaderFn = Callable[[], bytes]
 
-_D3 = struct.Struct('<3d').pack
-_D4 = struct.Struct('<4d').pack
 _OK = Level.OK
 
 
 def status(fields: StatusFields, name: str, hardware_id: str) -> Status:
     """Return the serializable status of :mod:`rot_convert.pipeline.status` fields."""
     return Status(int(fields.level), name, fields.message, hardware_id, fields.values)
+
+
+def _quaternion(prefix: bytes, conversion: Any) -> bytes:
+    w, x, y, z = conversion.quaternion
+    return quaternion_stamped(prefix, x, y, z, w)
+
+
+def _euler(prefix: bytes, conversion: Any) -> bytes:
+    a, b, c = conversion.euler
+    return vector3_stamped(prefix, a, b, c)
+
+
+def _euler_degrees(prefix: bytes, conversion: Any) -> bytes:
+    a, b, c = conversion.euler
+    return vector3_stamped(prefix, math.degrees(a), math.degrees(b), math.degrees(c))
+
+
+def _axis_angle(prefix: bytes, conversion: Any) -> bytes:
+    x, y, z = conversion.rotation_vector
+    return vector3_stamped(prefix, x, y, z)
+
+
+def _matrix(prefix: bytes, conversion: Any) -> bytes:
+    return matrix_3x3(conversion.matrix)
+
+
+#: How each output of one conversion is written: its topic (a row of
+#: :data:`rot_convert.cdr.outputs.OUTPUTS`) -> ``writer(prefix, conversion)``, ``prefix``
+#: the output header's :func:`rot_convert.cdr.write.stamped_prefix`, ``conversion`` the
+#: core's; Euler angles in radians (in degrees: :data:`EULER_DEGREES`). The ``imu`` output,
+#: the whole Imu message, is written by :meth:`SinglePipeline.process_imu`.
+WRITERS: Dict[str, Callable[[bytes, Any], bytes]] = {
+    'quaternion': _quaternion, 'euler': _euler, 'axis_angle': _axis_angle, 'matrix': _matrix}
+
+#: The ``euler`` writer with ``angle_unit`` ``deg``.
+EULER_DEGREES = _euler_degrees
 
 
 class Last(NamedTuple):
@@ -77,8 +113,10 @@ class SinglePipeline:
 
     :param input_type: a row of :data:`rot_convert.cdr.inputs.INPUTS`; it is also the
         ``input_type`` the statuses name.
-    :param targets: what each output is published to, by name: ``quaternion``, ``euler``,
-        ``axis_angle``, ``matrix``, ``singularity`` (the handles are given back as they are).
+    :param targets: what each output is published to, by topic (rows of
+        :data:`rot_convert.cdr.outputs.OUTPUTS`: ``quaternion``, ``euler``, ...,
+        ``singularity``; the handles are given back as they are). Every output the settings
+        select needs one; ``singularity`` always.
     :param status_name: the ``name`` of the ``~/singularity`` statuses.
     :param reencode: turns a payload in another CDR encoding into little-endian plain CDR,
         raising :class:`rot_convert.cdr.read.MalformedMessage`.
@@ -86,7 +124,7 @@ class SinglePipeline:
     :param on_reject: called with every rejection (the node logs it).
     :param keep: keep :attr:`last` after each message.
     :param output_frame_id: when not empty, the frame_id of every output (the input's
-        stamp is kept).
+        stamp is kept; the ``hardware_id`` of a status stays the input's frame_id).
     """
 
     def __init__(self, input_type: str, targets: Dict[str, Any], status_name: str,
@@ -105,14 +143,26 @@ class SinglePipeline:
         self._status_name = status_name
         self._on_reject = on_reject
         self._keep = keep
-        get = targets.get
-        self._quaternion = get('quaternion')
-        self._euler = get('euler')
-        self._axis_angle = get('axis_angle')
-        self._matrix = get('matrix')
-        self._imu_output = get('imu') if self._imu else None
-        self._singularity = targets['singularity']
         self._frame_id = output_frame_id.encode('utf-8') if output_frame_id else None
+        self.retarget(targets)
+
+    def retarget(self, targets: Dict[str, Any]) -> None:
+        """Publish to ``targets`` (by topic) from the next message on."""
+        self._targets = targets
+        self._singularity = targets['singularity']
+        self._imu_output = targets.get('imu') if self._imu else None
+        self._planned: Any = None       # the settings' ``outputs`` the plan was made for
+        self._planned_stream: Any = None    # and their ``stream``
+
+    def _plan(self, settings: Any) -> None:
+        """Lay out what a message publishes with ``settings``: (target, writer) in order."""
+        chosen = [o.topic for o in selected(self.input_type, settings.outputs)]
+        degrees = settings.stream.angle_unit == 'deg'
+        self._writes = tuple(
+            (self._targets[topic], EULER_DEGREES if topic == 'euler' and degrees
+             else WRITERS[topic]) for topic in chosen if topic in WRITERS)
+        self._with_imu = 'imu' in chosen and self._imu_output is not None
+        self._planned, self._planned_stream = settings.outputs, settings.stream
 
     def process(self, data: bytes, settings: Any, no_header: HeaderFn) -> Published:
         """
@@ -123,7 +173,9 @@ class SinglePipeline:
         of the outputs of input that has none (matrix) and of the rejection of bytes whose
         header cannot be read.
         """
-        if self._imu_output is not None and 'imu' in settings.outputs:
+        if settings.outputs is not self._planned or settings.stream is not self._planned_stream:
+            self._plan(settings)
+        if self._with_imu:
             return self.process_imu(data, settings, no_header)
         self.counts.received += 1
         try:
@@ -150,6 +202,7 @@ class SinglePipeline:
         of a TFMessage). With ``imu``, the whole Imu message, its ``imu`` output follows the
         others.
         """
+        source = header
         if self._frame_id is not None:
             header = with_frame_id(header, self._frame_id)
         kind = self.kind
@@ -159,40 +212,32 @@ class SinglePipeline:
             value = (values[0:3], values[3:6], values[6:9])
         else:
             value = values
+        stream = settings.stream
         try:
-            conversion = self.stream.convert(value, settings.stream)
+            conversion = self.stream.convert(value, stream)
         except RotationError as error:
             if kind == 'quaternion':
                 error = in_ros_order(error, value)
-            return [self._reject(header, error)]
+            return [self._reject(header, error, source)]
         report = conversion.report
         self.counts.record(report)
-        outputs = settings.outputs
+        if settings.outputs is not self._planned or stream is not self._planned_stream:
+            self._plan(settings)
         prefix = stamped_prefix(header)
         published = []
-        euler = None
-        if 'quaternion' in outputs:
-            q = conversion.quaternion
-            published.append((self._quaternion, prefix + _D4(q[1], q[2], q[3], q[0])))
-        if 'euler' in outputs or self._keep:
-            e = euler = euler_in_unit(conversion.euler, settings.stream.angle_unit)
-            if 'euler' in outputs:
-                published.append((self._euler, prefix + _D3(e[0], e[1], e[2])))
-        if 'axis_angle' in outputs:
-            r = conversion.rotation_vector
-            published.append((self._axis_angle, prefix + _D3(r[0], r[1], r[2])))
-        if 'matrix' in outputs:
-            published.append((self._matrix, matrix_3x3(conversion.matrix)))
+        for target, write in self._writes:
+            published.append((target, write(prefix, conversion)))
         if imu is not None:
-            q = conversion.quaternion
+            w, x, y, z = conversion.quaternion
             published.append((self._imu_output, self._imu_bytes(
-                header, imu, (q[1], q[2], q[3], q[0]), settings)))
+                header, imu, (x, y, z, w), settings)))
         if report.level != _OK:
             fields = singularity_fields(report, self.input_type)
             published.append((self._singularity, diagnostic_array(
-                header, [status(fields, self._status_name, frame_id_of(header))])))
+                header, [status(fields, self._status_name, frame_id_of(source))])))
         if self._keep:
-            self.last = Last(header, conversion, euler, '')
+            self.last = Last(header, conversion,
+                             euler_in_unit(conversion.euler, stream.angle_unit), '')
         return published
 
     def process_imu(self, data: bytes, settings: Any, no_header: HeaderFn) -> Published:
@@ -223,7 +268,8 @@ class SinglePipeline:
             vector = getattr(imu, field)
             if not all(map(math.isfinite, vector)):
                 return [self._reject(header, RotationError(
-                    f'expected a finite Imu {field}, got {tuple(vector)}', 'non_finite'))]
+                    f'expected a finite Imu {field}, got {tuple(vector)}', 'non_finite'),
+                    imu.header)]
         if not absent:
             return self.convert(imu.header, imu.orientation, settings, imu)
         self.counts.skipped_no_orientation += 1
@@ -244,13 +290,19 @@ class SinglePipeline:
             output_vector_from_input(frames, imu.linear_acceleration),
             output_covariance_from_input(frames, imu.linear_acceleration_covariance))
 
-    def _reject(self, header: bytes, error: RotationError) -> Tuple[Any, bytes]:
-        """Count a rejected input; return its ``~/singularity`` publication."""
+    def _reject(self, header: bytes, error: RotationError,
+                source: Optional[bytes] = None) -> Tuple[Any, bytes]:
+        """
+        Count a rejected input; return its ``~/singularity`` publication.
+
+        ``header``: the status's (the output header); ``source``: the input's header, whose
+        frame_id is the ``hardware_id`` (None: ``header`` is the input's).
+        """
         self.counts.reject(error.reason)
         if self._on_reject is not None:
             self._on_reject(error)
         fields = rejection_fields(error, self.input_type)
         if self._keep:
             self.last = Last(header, None, None, fields.message)
-        return (self._singularity, diagnostic_array(
-            header, [status(fields, self._status_name, frame_id_of(header))]))
+        return (self._singularity, diagnostic_array(header, [status(
+            fields, self._status_name, frame_id_of(header if source is None else source))]))

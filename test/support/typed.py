@@ -54,9 +54,14 @@ def quaternion_from_msg(q: Any) -> tuple:
     return quaternion_from_xyzw((q.x, q.y, q.z, q.w))
 
 
+def positive_zeros(values: Sequence[float]) -> List[float]:
+    """Return ``values`` with ``-0.0`` as ``0.0``: the node never publishes a negative zero."""
+    return [float(v) + 0.0 for v in values]
+
+
 def quaternion_to_msg(q: Sequence[float]) -> QuaternionMsg:
     """Return a core quaternion (w, x, y, z) as a geometry_msgs Quaternion (x, y, z, w)."""
-    x, y, z, w = xyzw_from_quaternion(q)
+    x, y, z, w = positive_zeros(xyzw_from_quaternion(q))
     return QuaternionMsg(x=x, y=y, z=z, w=w)
 
 
@@ -117,8 +122,9 @@ def quaternion_stamped(header: Header, q: Sequence[float]) -> QuaternionStamped:
 
 
 def vector3_stamped(header: Header, v: Sequence[float]) -> Vector3Stamped:
-    """Build a Vector3Stamped from three floats."""
-    return Vector3Stamped(header=header, vector=Vector3(x=v[0], y=v[1], z=v[2]))
+    """Build a Vector3Stamped from three floats (a zero positive)."""
+    x, y, z = positive_zeros(v)
+    return Vector3Stamped(header=header, vector=Vector3(x=x, y=y, z=z))
 
 
 def matrix_multiarray(rows: Sequence[Sequence[float]]) -> Float64MultiArray:
@@ -128,7 +134,7 @@ def matrix_multiarray(rows: Sequence[Sequence[float]]) -> Float64MultiArray:
         layout=MultiArrayLayout(dim=[MultiArrayDimension(label='rows', size=3, stride=9),
                                      MultiArrayDimension(label='cols', size=3, stride=3)],
                                 data_offset=0),
-        data=[r0[0], r0[1], r0[2], r1[0], r1[1], r1[2], r2[0], r2[1], r2[2]])
+        data=positive_zeros((*r0, *r1, *r2)))
 
 
 def status_msg(name: str, hardware_id: str, fields: StatusFields) -> DiagnosticStatus:

@@ -446,10 +446,8 @@ class BagRun:
                      reencode: Callable[[bytes], bytes]) -> topics.Stream:
         opts = self.opts
         array = input_type == 'pose_array'
-        outputs = topics.ARRAY_OUTPUTS if array else topics.SCALAR_OUTPUTS
-        if input_type == 'imu' and opts.frames_given:
-            outputs = topics.IMU_OUTPUTS
-        connections = self._open_outputs(prefix, outputs)
+        connections = self._open_outputs(
+            prefix, topics.output_topics(input_type, opts.frames_given))
         table = plot = None
         if opts.csv is not None:
             table = CsvSink(opts.csv / file_name(prefix, '.csv'), opts.sequence,

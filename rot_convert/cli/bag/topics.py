@@ -22,6 +22,8 @@ from typing import Any, Callable, Dict, List, Optional, Sequence, Tuple
 
 from rot_convert.cdr.inputs import BY_TYPE  # noqa: F401 (rot-convert bag's import)
 from rot_convert.cdr.inputs import MESSAGE_TYPES  # noqa: F401 (rot-convert bag's import)
+from rot_convert.cdr.outputs import DEFAULT_OUTPUTS
+from rot_convert.cdr.outputs import selected
 from rot_convert.cdr.read import MalformedMessage
 from rot_convert.cdr.read import read_tf_message
 from rot_convert.cdr.read import Transform
@@ -30,35 +32,32 @@ from rot_convert.core.errors import MALFORMED
 from rot_convert.core.report import Level
 from rot_convert.core.stream import StreamOptions
 from rot_convert.pipeline.counts import Counts
+from rot_convert.pipeline.names import DEFAULT_NODE
+from rot_convert.pipeline.names import SINGULARITY
+from rot_convert.pipeline.names import status_name
 from rot_convert.pipeline.pose_array import ArrayPipeline
 from rot_convert.pipeline.single import Published
 from rot_convert.pipeline.single import SinglePipeline
 
-#: The node's default fully qualified name: its statuses are ``<name>: singularity``.
-NODE_NAME = '/rot_convert'
-
-#: Output topics (suffix, message type) of a single-orientation stream and of a PoseArray.
-SCALAR_OUTPUTS = (
-    ('quaternion', 'geometry_msgs/msg/QuaternionStamped'),
-    ('euler', 'geometry_msgs/msg/Vector3Stamped'),
-    ('axis_angle', 'geometry_msgs/msg/Vector3Stamped'),
-    ('singularity', 'diagnostic_msgs/msg/DiagnosticArray'),
-)
-#: The output topics of an Imu topic when a frame option is given: ``imu`` too.
-IMU_OUTPUTS = SCALAR_OUTPUTS[:3] + (('imu', 'sensor_msgs/msg/Imu'),) + SCALAR_OUTPUTS[3:]
-ARRAY_OUTPUTS = (
-    ('quaternions', 'geometry_msgs/msg/PoseArray'),
-    ('euler_array', 'std_msgs/msg/Float64MultiArray'),
-    ('axis_angle_array', 'std_msgs/msg/Float64MultiArray'),
-    ('singularity', 'diagnostic_msgs/msg/DiagnosticArray'),
-)
-
-#: Counters of the summary, in its order (:meth:`Counts.as_dict`).
-COUNT_NAMES = ('messages', 'orientations', 'converted', 'rejected', 'skipped', 'normalised',
-               'projected', 'near_gimbal_lock', 'at_gimbal_lock', 'near_zero', 'near_pi')
-
 #: The statuses' name: the node's, with its default name.
-STATUS_NAME = f'{NODE_NAME}: singularity'
+STATUS_NAME = status_name(DEFAULT_NODE, SINGULARITY)
+
+
+def stream_outputs(input_type: str, imu: bool) -> Tuple[str, ...]:
+    """
+    Return the ``outputs`` of a stream of ``input_type``: the node's default, and ``imu``.
+
+    ``imu`` (the whole Imu in ENU and the output body frame) is given to Imu topics when a
+    frame option is given.
+    """
+    return DEFAULT_OUTPUTS + (('imu',) if imu and input_type == 'imu' else ())
+
+
+def output_topics(input_type: str, imu: bool) -> List[Tuple[str, str]]:
+    """Return the output topics (suffix, message type) of a stream of ``input_type``."""
+    chosen = selected(input_type, stream_outputs(input_type, imu))
+    return [(o.topic, o.type_name) for o in chosen]
+
 
 _OK = Level.OK
 _NS = 10 ** 9
@@ -81,9 +80,9 @@ class _Settings:
 
     __slots__ = ('stream', 'outputs')
 
-    def __init__(self, stream: StreamOptions, imu: bool = False) -> None:
+    def __init__(self, stream: StreamOptions, outputs: Sequence[str]) -> None:
         self.stream = stream
-        self.outputs = frozenset(('quaternion', 'euler', 'axis_angle') + (('imu',) if imu else ()))
+        self.outputs = frozenset(outputs)
 
 
 class Stream:
@@ -109,7 +108,7 @@ class Stream:
         self.name = name
         self.input_type = input_type
         self.write = write
-        self.settings = _Settings(options, 'imu' in connections)
+        self.settings = _Settings(options, stream_outputs(input_type, 'imu' in connections))
         self.counts = Counts()
         self.table = table
         self.plot = plot
