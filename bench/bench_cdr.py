@@ -83,8 +83,8 @@ def cases(data: bytes) -> Dict[str, Callable[[], object]]:
         c = convert((w, x, y, z))
         p = stamped_prefix(r.header)
         q = c.quaternion
-        return (write_q(p, q[1], q[2], q[3], q[0]), write_v(p, *c.euler),
-                write_v(p, *c.rotation_vector))
+        return (write_q(p, (q[1], q[2], q[3], q[0])), write_v(p, c.euler),
+                write_v(p, c.rotation_vector))
 
     def typed_refill_three() -> None:
         header = typed_msg.header
@@ -107,9 +107,9 @@ def cases(data: bytes) -> Dict[str, Callable[[], object]]:
     def raw_write_three() -> None:
         p = stamped_prefix(reading.header)
         q = conversion.quaternion
-        write_q(p, q[1], q[2], q[3], q[0])
-        write_v(p, *conversion.euler)
-        write_v(p, *conversion.rotation_vector)
+        write_q(p, (q[1], q[2], q[3], q[0]))
+        write_v(p, conversion.euler)
+        write_v(p, conversion.rotation_vector)
 
     typed()     # fill the output messages once
     assert raw() == tuple(
@@ -127,7 +127,7 @@ def cases(data: bytes) -> Dict[str, Callable[[], object]]:
         'typed: refill the 3 output messages': typed_refill_three,
         'typed: 3 serialize_message': typed_serialize_three,
         'raw: stamped_prefix + 3 template writes': raw_write_three,
-        'raw: one template write': lambda: write_q(prefix, 0.1, 0.2, 0.3, 0.9),
+        'raw: one template write': lambda: write_q(prefix, (0.1, 0.2, 0.3, 0.9)),
     }
 
 

@@ -15,7 +15,10 @@ system under test (SUT), whose outputs a sink process counts and times. Systems:
 - ``equal_relay``: a relay publishing the converter's default outputs without converting;
 - ``converter``: the installed ``converter`` with its default outputs,
   :data:`CONVERTER_RAW_PARAMETERS` and ``--raw-param``;
-- ``equal_relay_matrix`` and ``converter_all_matrix``: matrix input, all four outputs.
+- ``equal_relay_matrix`` and ``converter_all_matrix``: matrix input, all four outputs;
+- ``converter_baseline``: with ``--baseline DIR``, the converter installed in the tree
+  ``DIR`` (an export of an older commit, built), as ``converter``: the before/after of a
+  change side by side in one run.
 
 Each system runs ``--rounds`` ladders, the systems alternating, and keeps its best. One sink
 process per output topic (``--one-sink`` for one process with every topic), so that the
@@ -202,12 +205,31 @@ class System:
         self.label = label
 
 
+def _site(root: str) -> str:
+    """Return the install space's site-packages of the source tree ``root``."""
+    return os.path.join(root, 'install', 'rot_convert', 'lib', 'python%d.%d' % (
+        sys.version_info.major, sys.version_info.minor), 'site-packages')
+
+
 def _converter_argv(input_type: str, outputs: tuple, executor: Optional[str],
-                    extra: Optional[Dict[str, str]] = None) -> List[str]:
-    """Return the command line of the installed converter under the benchmark's QoS."""
+                    extra: Optional[Dict[str, str]] = None,
+                    root: Optional[str] = None) -> List[str]:
+    """
+    Return the command line of the installed converter under the benchmark's QoS.
+
+    ``root``: another source tree whose install space runs instead (``env`` sets its
+    ``PYTHONPATH`` and execs the converter, so the pid measured is the converter's).
+    """
     argv = [CONVERTER, '--ros-args']
-    if os.path.exists(PARAMS):
-        argv += ['--params-file', PARAMS]
+    params = PARAMS
+    if root is not None:
+        argv[0] = os.path.join(root, 'install', 'rot_convert', 'lib', 'rot_convert',
+                               'converter')
+        argv = ['env', 'PYTHONPATH=' + _site(root)] + argv
+        params = os.path.join(root, 'install', 'rot_convert', 'share', 'rot_convert',
+                              'config', 'params.yaml')
+    if os.path.exists(params):
+        argv += ['--params-file', params]
     overrides = {
         'input_type': input_type, 'outputs': '[%s]' % ','.join(outputs),
         'input_qos': 'reliable', 'output_qos': 'reliable',
@@ -222,8 +244,9 @@ def _converter_argv(input_type: str, outputs: tuple, executor: Optional[str],
 
 
 def make_systems(executor: Optional[str], poses: int,
-                 raw_parameters: Optional[Dict[str, str]] = None) -> Dict[str, System]:
-    """Return every system the benchmark knows, by name."""
+                 raw_parameters: Optional[Dict[str, str]] = None,
+                 baseline: Optional[str] = None) -> Dict[str, System]:
+    """Return every system the benchmark knows, by name (``baseline``: see --baseline)."""
     py = sys.executable
     relay = [py, os.path.join(HERE, 'relay.py')]
 
@@ -231,7 +254,7 @@ def make_systems(executor: Optional[str], poses: int,
         return ['%s/%s:%s' % (prefix, name, 'count' if name == 'matrix' else 'stamped')
                 for name in outputs]
 
-    return {
+    systems = {
         'direct': System('direct', 'quaternion', [common.INPUT_TOPIC + ':stamped'], None,
                          'no SUT: source -> sink'),
         'direct3': System('direct3', 'quaternion', [common.INPUT_TOPIC + ':stamped'] * 3, None,
@@ -279,6 +302,13 @@ def make_systems(executor: Optional[str], poses: int,
             _converter_argv('pose_array', DEFAULT_OUTPUTS, executor),
             'converter, pose_array in (N=%d)' % poses),
     }
+    if baseline is not None:
+        systems['converter_baseline'] = System(
+            'converter_baseline', 'quaternion', stamped('/rot_convert', DEFAULT_OUTPUTS),
+            _converter_argv('quaternion', DEFAULT_OUTPUTS, executor, raw_parameters,
+                            root=os.path.abspath(baseline)),
+            'converter of %s, default outputs' % baseline)
+    return systems
 
 
 class Bench:
@@ -290,10 +320,8 @@ class Bench:
         self.env = common.child_env(self.domain)
         # As sourcing install/setup.bash would: the installed executables import the
         # installed package.
-        site = os.path.join(ROOT, 'install', 'rot_convert', 'lib', 'python%d.%d' % (
-            sys.version_info.major, sys.version_info.minor), 'site-packages')
         self.env['PYTHONPATH'] = os.pathsep.join(
-            p for p in (site, self.env.get('PYTHONPATH')) if p)
+            p for p in (_site(ROOT), self.env.get('PYTHONPATH')) if p)
         stamp = time.strftime('%Y%m%d-%H%M%S')
         self.log_dir = os.path.join(HERE, 'results', stamp)
         os.makedirs(self.log_dir, exist_ok=True)
@@ -976,6 +1004,8 @@ def main(argv: Optional[List[str]] = None) -> int:
                         help='the sink is faster with the EventsExecutor (spin_once loop)')
     parser.add_argument('--latency-repeats', type=int,
                         help='alternate relay / converter starts at --latency-rate this often')
+    parser.add_argument('--baseline', metavar='DIR',
+                        help='also run the converter installed in the source tree DIR')
     parser.add_argument('--poses', type=int, default=1000)
     parser.add_argument('--pose-array', action='store_true', help='also run the batch input')
     parser.add_argument('--imports', action='store_true', help='only the import-time checks')
@@ -1026,7 +1056,7 @@ def main(argv: Optional[List[str]] = None) -> int:
         bench.domain, bench.log_dir))
     raw_parameters = dict(CONVERTER_RAW_PARAMETERS)
     raw_parameters.update(item.split(':=', 1) for item in args.raw_param)
-    systems = make_systems(args.executor, args.poses, raw_parameters)
+    systems = make_systems(args.executor, args.poses, raw_parameters, args.baseline)
     started = time.monotonic()
     try:
         startup = {} if args.no_startup else run_startup(bench, systems, args.startup_repeats)

@@ -67,9 +67,9 @@ class ProbeConverter(ConverterNode):
         publishers = self._topics.publishers
         payloads = (
             (publishers['quaternion'], cdr.quaternion_stamped(
-                prefix, *xyzw_from_quaternion(conversion.quaternion))),
-            (publishers['euler'], cdr.vector3_stamped(prefix, e[0], e[1], e[2])),
-            (publishers['axis_angle'], cdr.vector3_stamped(prefix, r[0], r[1], r[2])))
+                prefix, xyzw_from_quaternion(conversion.quaternion))),
+            (publishers['euler'], cdr.vector3_stamped(prefix, e)),
+            (publishers['axis_angle'], cdr.vector3_stamped(prefix, r)))
         t4 = perf_counter_ns()
         for publisher, payload in payloads:
             publisher.handle.publish_raw(payload)

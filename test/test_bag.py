@@ -401,7 +401,7 @@ def test_cdr_writers_equal_rosbags_and_rclpy(frame_id: str) -> None:
     head_bytes = cdr.header_bytes(head.stamp.sec, head.stamp.nanosec, frame_id)
     prefix = cdr.stamped_prefix(head_bytes)
     q = (0.5, -0.5, 0.25, math.sqrt(0.375))     # w, x, y, z
-    mine = cdr.quaternion_stamped(prefix, q[1], q[2], q[3], q[0])
+    mine = cdr.quaternion_stamped(prefix, (q[1], q[2], q[3], q[0]))
     msg = T['geometry_msgs/msg/QuaternionStamped'](
         header=head, quaternion=T['geometry_msgs/msg/Quaternion'](x=q[1], y=q[2], z=q[3], w=q[0]))
     assert mine == serialize(msg, 'geometry_msgs/msg/QuaternionStamped')
@@ -410,7 +410,7 @@ def test_cdr_writers_equal_rosbags_and_rclpy(frame_id: str) -> None:
     assert (got.header.frame_id, got.header.stamp.sec, got.header.stamp.nanosec) == (
         frame_id, head.stamp.sec, head.stamp.nanosec)
     assert (got.quaternion.w, got.quaternion.x, got.quaternion.y, got.quaternion.z) == q
-    v = cdr.vector3_stamped(prefix, 1.5, -2.0, 1e-300)
+    v = cdr.vector3_stamped(prefix, (1.5, -2.0, 1e-300))
     assert v == serialize(T['geometry_msgs/msg/Vector3Stamped'](
         header=head, vector=T['geometry_msgs/msg/Vector3'](x=1.5, y=-2.0, z=1e-300)),
         'geometry_msgs/msg/Vector3Stamped')

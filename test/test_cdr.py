@@ -268,7 +268,7 @@ def test_stamped_writers_match_rclpy(sec: int, nanosec: int, frame_id: str,
     assert serialize_message(typed_header)[4:4 + len(header)] == header
     prefix = cdr.stamped_prefix(header)
 
-    ours = cdr.quaternion_stamped(prefix, *q)
+    ours = cdr.quaternion_stamped(prefix, q)
     msg = deserialize_message(ours, QuaternionStamped)
     assert (msg.header.stamp.sec, msg.header.stamp.nanosec) == (sec, nanosec)
     assert msg.header.frame_id == frame_id
@@ -276,7 +276,7 @@ def test_stamped_writers_match_rclpy(sec: int, nanosec: int, frame_id: str,
     assert bits((o.x, o.y, o.z, o.w)) == bits(positive(q))
     same_but_padding(ours, serialize_message(msg), stamped_padding(header))
 
-    ours = cdr.vector3_stamped(prefix, *v)
+    ours = cdr.vector3_stamped(prefix, v)
     msg = deserialize_message(ours, Vector3Stamped)
     assert (msg.header.stamp.sec, msg.header.stamp.nanosec) == (sec, nanosec)
     assert msg.header.frame_id == frame_id
@@ -294,7 +294,7 @@ def test_outputs_copy_the_input_header(input_type: str, sec: int, nanosec: int,
     set_header(msg, sec, nanosec, frame_id)
     reading = cdr.READERS[input_type](serialize_message(msg))
     out = deserialize_message(
-        cdr.quaternion_stamped(cdr.stamped_prefix(reading.header), *q), QuaternionStamped)
+        cdr.quaternion_stamped(cdr.stamped_prefix(reading.header), q), QuaternionStamped)
     assert out.header == msg.header
 
 
@@ -324,8 +324,8 @@ def test_no_writer_writes_a_negative_zero() -> None:
     z = -0.0
     imu = cdr.imu_bytes(header, (z, z, z, 1.0), (z,) * 9, (z, z, z), (z,) * 9, (z, z, -9.8),
                         (z,) * 9)
-    for data in (cdr.quaternion_stamped(prefix, z, z, z, -1.0),
-                 cdr.vector3_stamped(prefix, z, z, z), imu):
+    for data in (cdr.quaternion_stamped(prefix, (z, z, z, -1.0)),
+                 cdr.vector3_stamped(prefix, (z, z, z)), imu):
         assert _no_negative_zero(data, len(prefix))
     msg = deserialize_message(imu, Imu)
     assert all(math.copysign(1.0, v) == 1.0 for v in msg.angular_velocity_covariance)

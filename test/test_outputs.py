@@ -158,7 +158,11 @@ def test_threshold_defaults_and_level_names_are_defined_once() -> None:
     assert level_name(b'\x07') == repr(b'\x07')
 
 
-def test_the_stamped_writers_take_the_prefix_as_given() -> None:
-    from rot_convert.cdr.write import vector3_stamped
-    prefix = stamped_prefix(header_bytes(5, 6, 'a'))
-    assert vector3_stamped(prefix, 1.0, 2.0, 3.0).startswith(prefix)
+def test_the_architecture_page_shows_the_outputs_table() -> None:
+    from pathlib import Path
+    import re
+    text = (Path(__file__).resolve().parents[1] / 'docs' / 'architecture.md').read_text()
+    rows = re.findall(r'^\| `(\w+)` \| (\S+) \| `?(\w+)`? \|', text, re.MULTILINE)
+    assert [(topic, type_name, selected_by) for topic, type_name, selected_by in rows
+            if type_name.count('/') == 2] == [
+        (o.topic, o.type_name, o.selected_by or 'always') for o in OUTPUTS]

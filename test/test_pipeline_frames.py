@@ -168,6 +168,33 @@ def test_output_frame_id_replaces_the_frame_id_of_every_output(input_type: str) 
     assert out['singularity'].status[0].hardware_id == want
 
 
+def test_a_rejected_input_keeps_its_frame_id_as_hardware_id() -> None:
+    msg = make_message('quaternion', (0.0, 0.0, 0.0, 0.0), 3, 4, 'imu_link')
+    out = published(pipeline('quaternion', 'base_link').process(
+        serialize_message(msg), frame_settings('ned', 'frd'), lambda: b''))
+    array = out['singularity']
+    assert array.header.frame_id == 'base_link'
+    assert array.status[0].level == b'\x02'
+    assert array.status[0].hardware_id == 'imu_link'
+
+
+def test_a_pose_array_status_names_the_input_frame_and_index() -> None:
+    from geometry_msgs.msg import Pose
+    from geometry_msgs.msg import PoseArray
+    array = PoseArray()
+    array.header.frame_id = 'camera'
+    array.poses = [Pose(), Pose()]
+    array.poses[1].orientation.w = 0.0      # the zero quaternion: rejected
+    batch = ArrayPipeline({'quaternions': 'quaternions', 'euler_array': 'euler_array',
+                           'axis_angle_array': 'axis_angle_array',
+                           'singularity': 'singularity'}, '<node>: singularity',
+                          lambda data: data, output_frame_id='odom')
+    out = published([p for p in batch.process(serialize_message(array), frame_settings())
+                      if p[0] == 'singularity'])
+    assert out['singularity'].header.frame_id == 'odom'
+    assert [s.hardware_id for s in out['singularity'].status] == ['camera[1]']
+
+
 def test_a_pose_array_is_corrected_element_by_element_as_the_scalar_path() -> None:
     rng = np.random.default_rng(7)
     poses = Rotation.random(6, random_state=11)

@@ -55,13 +55,15 @@ def stamped_prefix(header: bytes) -> bytes:
     return ENCAPSULATION + header + _PADS[-len(header) & 7]
 
 
-def quaternion_stamped(prefix: bytes, x: float, y: float, z: float, w: float) -> bytes:
+def quaternion_stamped(prefix: bytes, xyzw: Sequence[float]) -> bytes:
     """Return a serialized QuaternionStamped: ``prefix`` (:func:`stamped_prefix`), x, y, z, w."""
+    x, y, z, w = xyzw
     return prefix + _D4(x + 0.0, y + 0.0, z + 0.0, w + 0.0)
 
 
-def vector3_stamped(prefix: bytes, x: float, y: float, z: float) -> bytes:
+def vector3_stamped(prefix: bytes, xyz: Sequence[float]) -> bytes:
     """Return a serialized Vector3Stamped: ``prefix`` (:func:`stamped_prefix`), x, y, z."""
+    x, y, z = xyz
     return prefix + _D3(x + 0.0, y + 0.0, z + 0.0)
 
 

@@ -34,10 +34,12 @@ from rot_convert.cdr.write import stamped_prefix
 from rot_convert.cdr.write import Status
 from rot_convert.cdr.write import vector3_stamped
 from rot_convert.cdr.write import with_frame_id
+from rot_convert.core.convert import Conversion
 from rot_convert.core.errors import RotationError
 from rot_convert.core.frames import IDENTITY_CORRECTION
 from rot_convert.core.frames import output_covariance_from_input
 from rot_convert.core.frames import output_vector_from_input
+from rot_convert.core.quaternion import matrix_from_quaternion
 from rot_convert.core.quaternion import quaternion_from_xyzw
 from rot_convert.core.report import Level
 from rot_convert.core.stream import euler_in_unit
@@ -62,40 +64,35 @@ def status(fields: StatusFields, name: str, hardware_id: str) -> Status:
     return Status(int(fields.level), name, fields.message, hardware_id, fields.values)
 
 
-def _quaternion(prefix: bytes, conversion: Any) -> bytes:
-    w, x, y, z = conversion.quaternion
-    return quaternion_stamped(prefix, x, y, z, w)
+def _quaternion(prefix: bytes, q: Any) -> bytes:
+    return quaternion_stamped(prefix, (q[1], q[2], q[3], q[0]))    # w, x, y, z to ROS order
 
 
-def _euler(prefix: bytes, conversion: Any) -> bytes:
-    a, b, c = conversion.euler
-    return vector3_stamped(prefix, a, b, c)
+def _euler_degrees(prefix: bytes, euler: Any) -> bytes:
+    return vector3_stamped(prefix, euler_in_unit(euler, 'deg'))
 
 
-def _euler_degrees(prefix: bytes, conversion: Any) -> bytes:
-    a, b, c = conversion.euler
-    return vector3_stamped(prefix, math.degrees(a), math.degrees(b), math.degrees(c))
+def _matrix(prefix: bytes, q: Any) -> bytes:
+    return matrix_3x3(matrix_from_quaternion(q))
 
 
-def _axis_angle(prefix: bytes, conversion: Any) -> bytes:
-    x, y, z = conversion.rotation_vector
-    return vector3_stamped(prefix, x, y, z)
-
-
-def _matrix(prefix: bytes, conversion: Any) -> bytes:
-    return matrix_3x3(conversion.matrix)
-
+_FIELD = Conversion._fields.index
 
 #: How each output of one conversion is written: its topic (a row of
-#: :data:`rot_convert.cdr.outputs.OUTPUTS`) -> ``writer(prefix, conversion)``, ``prefix``
-#: the output header's :func:`rot_convert.cdr.write.stamped_prefix`, ``conversion`` the
-#: core's; Euler angles in radians (in degrees: :data:`EULER_DEGREES`). The ``imu`` output,
-#: the whole Imu message, is written by :meth:`SinglePipeline.process_imu`.
-WRITERS: Dict[str, Callable[[bytes, Any], bytes]] = {
-    'quaternion': _quaternion, 'euler': _euler, 'axis_angle': _axis_angle, 'matrix': _matrix}
+#: :data:`rot_convert.cdr.outputs.OUTPUTS`) -> (the index of the field of the core's
+#: ``Conversion`` it is written from, ``writer(prefix, field)``), ``prefix`` the output
+#: header's :func:`rot_convert.cdr.write.stamped_prefix`; Euler angles in radians (in
+#: degrees: :data:`EULER_DEGREES`). The ``imu`` output, the whole Imu message, is written by
+#: :meth:`SinglePipeline.process_imu`.
+WRITERS: Dict[str, Tuple[int, Callable[[bytes, Any], bytes]]] = {
+    'quaternion': (_FIELD('quaternion'), _quaternion),
+    'euler': (_FIELD('euler'), vector3_stamped),
+    'axis_angle': (_FIELD('rotation_vector'), vector3_stamped),
+    'matrix': (_FIELD('quaternion'), _matrix),
+}
 
 #: The ``euler`` writer with ``angle_unit`` ``deg``.
-EULER_DEGREES = _euler_degrees
+EULER_DEGREES = (_FIELD('euler'), _euler_degrees)
 
 
 class Last(NamedTuple):
@@ -155,12 +152,13 @@ class SinglePipeline:
         self._planned_stream: Any = None    # and their ``stream``
 
     def _plan(self, settings: Any) -> None:
-        """Lay out what a message publishes with ``settings``: (target, writer) in order."""
+        """Lay out what a message publishes with ``settings``: (target, field, writer)."""
         chosen = [o.topic for o in selected(self.input_type, settings.outputs)]
         degrees = settings.stream.angle_unit == 'deg'
         self._writes = tuple(
-            (self._targets[topic], EULER_DEGREES if topic == 'euler' and degrees
-             else WRITERS[topic]) for topic in chosen if topic in WRITERS)
+            (self._targets[topic],) + (EULER_DEGREES if topic == 'euler' and degrees
+                                       else WRITERS[topic])
+            for topic in chosen if topic in WRITERS)
         self._with_imu = 'imu' in chosen and self._imu_output is not None
         self._planned, self._planned_stream = settings.outputs, settings.stream
 
@@ -220,13 +218,16 @@ class SinglePipeline:
                 error = in_ros_order(error, value)
             return [self._reject(header, error, source)]
         report = conversion.report
-        self.counts.record(report)
+        if report.messages:
+            self.counts.record(report)
+        else:                               # what record counts of a report that says nothing
+            self.counts.converted += 1
         if settings.outputs is not self._planned or stream is not self._planned_stream:
             self._plan(settings)
         prefix = stamped_prefix(header)
         published = []
-        for target, write in self._writes:
-            published.append((target, write(prefix, conversion)))
+        for target, field, write in self._writes:
+            published.append((target, write(prefix, conversion[field])))
         if imu is not None:
             w, x, y, z = conversion.quaternion
             published.append((self._imu_output, self._imu_bytes(
