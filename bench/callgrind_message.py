@@ -4,8 +4,9 @@ Count the machine instructions of one message, load-independent: pipeline, node,
 
 Not a test. Runs ``--count`` QuaternionStamped messages (prepared bytes, the three default
 outputs, default settings) under ``valgrind --tool=callgrind``, once with ``--count 0`` and
-once with the count given, and prints the instructions per message: the difference of the
-two totals divided by the count, so the interpreter's start-up and the imports cancel.
+once with the count given, and prints the instructions per message of the main thread: the
+difference of the two totals divided by the count, so the interpreter's start-up and the
+imports cancel (the middleware's own threads, which run by the clock, are left out).
 Instruction counts do not depend on the machine's load, so a before/after comparison holds
 on a busy machine. ``--what``:
 
@@ -108,7 +109,8 @@ def instructions(count: int, frames: bool, what: str) -> int:
     domain, lock = common.lock_domain()
     with tempfile.TemporaryDirectory() as tmp:
         out = os.path.join(tmp, 'callgrind.out')
-        argv = ['valgrind', '--tool=callgrind', f'--callgrind-out-file={out}',
+        argv = ['valgrind', '--tool=callgrind', '--separate-threads=yes',
+                f'--callgrind-out-file={out}',
                 sys.executable, os.path.abspath(__file__), '--inner', '--count', str(count),
                 '--what', what]
         if frames:
@@ -118,7 +120,8 @@ def instructions(count: int, frames: bool, what: str) -> int:
                            stderr=subprocess.DEVNULL, env=common.child_env(domain))
         finally:
             lock.release()
-        with open(out, encoding='utf-8') as stream:
+        # The main thread only: the middleware's threads run by the clock, not per message.
+        with open(out + '-01', encoding='utf-8') as stream:
             text = stream.read()
     found = re.search(r'^(?:summary|totals): (\d+)', text, re.MULTILINE)
     if found is None:

@@ -241,14 +241,15 @@ def test_singularity_keys_carry_units(ros_processes: ProcessLauncher, ros_contex
 
 
 @pytest.mark.parametrize('input_type,present,absent', [
-    ('quaternion', ['quaternion', 'euler', 'axis_angle', 'matrix', 'singularity'],
-     ['quaternions', 'euler_array', 'axis_angle_array']),
+    # Only what is published is advertised: matrix is not among the default outputs.
+    ('quaternion', ['quaternion', 'euler', 'axis_angle', 'singularity'],
+     ['quaternions', 'euler_array', 'axis_angle_array', 'matrix']),
     ('pose_array', ['quaternions', 'euler_array', 'axis_angle_array', 'singularity'],
      ['quaternion', 'euler', 'axis_angle', 'matrix']),
 ])
-def test_only_the_modes_topics_are_advertised(ros_processes: ProcessLauncher, ros_context: Any,
-                                              ros_executor: Any, input_type: str,
-                                              present: List[str], absent: List[str]) -> None:
+def test_only_the_published_topics_are_advertised(
+        ros_processes: ProcessLauncher, ros_context: Any, ros_executor: Any, input_type: str,
+        present: List[str], absent: List[str]) -> None:
     process = ros_processes.start('converter', '--ros-args', '--params-file',
                                   str(params_file()), '-p', f'input_type:={input_type}')
     assert process.wait_for_output(f'converting {input_type}', START_TIMEOUT)

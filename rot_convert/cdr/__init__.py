@@ -5,6 +5,7 @@ The ROS-free CDR codec: serialized messages in, values out; values in, serialize
   :class:`MalformedMessage` for bytes that are none);
 * :mod:`rot_convert.cdr.write`: the writers of every output, DiagnosticArray included;
 * :mod:`rot_convert.cdr.inputs`: the input-type table;
+* :mod:`rot_convert.cdr.outputs`: the outputs table;
 * :mod:`rot_convert.cdr.reencode`: other encodings to little-endian plain CDR, via rclpy
   (imported on first use).
 

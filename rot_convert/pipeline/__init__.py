@@ -5,7 +5,8 @@ The one path from a message's bytes to what it publishes, shared by the node and
 * :mod:`rot_convert.pipeline.pose_array`: :class:`ArrayPipeline`, the N orientations of a
   PoseArray in one batch call;
 * :mod:`rot_convert.pipeline.counts`: :class:`Counts`, what happened to each orientation;
-* :mod:`rot_convert.pipeline.status`: what a singularity or rejection status says.
+* :mod:`rot_convert.pipeline.status`: what a singularity or rejection status says;
+* :mod:`rot_convert.pipeline.names`: the status names, and the settings keys of a status.
 
 Given the bytes of one message and the settings, a pipeline returns the serialized outputs,
 the ``~/singularity`` status and updates the counts; the ``converter`` node hands the bytes
