@@ -152,13 +152,15 @@ class Channel:
         The payloads are bytes, so each goes straight to the publisher's handle:
         ``Publisher.publish`` would only check the type again and guard against a
         concurrent ``destroy``, which cannot happen while the node's single executor thread
-        is in this callback. Where that internal cannot be relied on
-        (:func:`rot_convert.node.runtime.check_rclpy`), ``Publisher.publish`` sends the same
-        bytes.
+        is in this callback (a change of ``outputs`` destroys publishers in that thread,
+        between two messages, and swaps the senders before the next). Where that internal
+        cannot be relied on (:func:`rot_convert.node.runtime.check_rclpy`),
+        ``Publisher.publish`` sends the same bytes.
         """
         sends = self._sends
         for publisher, payload in self.pipeline.process(data, self.settings, self._no_header):
-            sends[publisher](payload)
+            send = sends[publisher]     # the publisher's publish_raw, bound once
+            send(payload)
 
     def _senders(self) -> Dict[Any, Any]:
         """Return what sends a payload, by publisher: its handle's ``publish_raw``, or it."""
