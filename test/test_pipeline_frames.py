@@ -189,8 +189,8 @@ def test_a_pose_array_status_names_the_input_frame_and_index() -> None:
                            'axis_angle_array': 'axis_angle_array',
                            'singularity': 'singularity'}, '<node>: singularity',
                           lambda data: data, output_frame_id='odom')
-    out = published([p for p in batch.process(serialize_message(array), frame_settings())
-                      if p[0] == 'singularity'])
+    out = batch.process(serialize_message(array), frame_settings())
+    out = published([p for p in out if p[0] == 'singularity'])
     assert out['singularity'].header.frame_id == 'odom'
     assert [s.hardware_id for s in out['singularity'].status] == ['camera[1]']
 

@@ -43,20 +43,20 @@ from rot_convert.pipeline.single import SinglePipeline
 STATUS_NAME = status_name(DEFAULT_NODE, SINGULARITY)
 
 
-def stream_outputs(input_type: str, imu: bool) -> Tuple[str, ...]:
+def stream_outputs(frames_given: bool) -> Tuple[str, ...]:
     """
-    Return the ``outputs`` of a stream of ``input_type``: the node's default, and ``imu``.
+    Return the ``outputs`` of every stream: the node's default, and ``imu`` with frames.
 
-    ``imu`` (the whole Imu in ENU and the output body frame) is given to Imu topics when a
-    frame option is given.
+    ``imu`` (the whole Imu in ENU and the output body frame) is an output of Imu topics
+    only (the outputs table says which inputs give it).
     """
-    return DEFAULT_OUTPUTS + (('imu',) if imu and input_type == 'imu' else ())
+    return DEFAULT_OUTPUTS + (('imu',) if frames_given else ())
 
 
-def output_topics(input_type: str, imu: bool) -> List[Tuple[str, str]]:
+def output_topics(input_type: str, frames_given: bool) -> List[Tuple[str, str]]:
     """Return the output topics (suffix, message type) of a stream of ``input_type``."""
-    chosen = selected(input_type, stream_outputs(input_type, imu))
-    return [(o.topic, o.type_name) for o in chosen]
+    return [(o.topic, o.type_name)
+            for o in selected(input_type, stream_outputs(frames_given))]
 
 
 _OK = Level.OK
@@ -108,7 +108,7 @@ class Stream:
         self.name = name
         self.input_type = input_type
         self.write = write
-        self.settings = _Settings(options, stream_outputs(input_type, 'imu' in connections))
+        self.settings = _Settings(options, stream_outputs('imu' in connections))
         self.counts = Counts()
         self.table = table
         self.plot = plot
