@@ -33,8 +33,10 @@ from rot_convert.pipeline.single import WRITERS
 
 
 def test_the_outputs_parameter_takes_the_table_names_in_publishing_order() -> None:
+    from rot_convert.node.params import PARAMETERS
     assert OUTPUT_NAMES == ('quaternion', 'euler', 'axis_angle', 'matrix', 'imu')
     assert set(DEFAULT_OUTPUTS) <= set(OUTPUT_NAMES)
+    assert tuple(PARAMETERS['outputs'][0]) == DEFAULT_OUTPUTS
     assert len({o.topic for o in OUTPUTS}) == len(OUTPUTS)
 
 
