@@ -4,7 +4,8 @@ The ROS-free CDR codec: serialized messages in, values out; values in, serialize
 * :mod:`rot_convert.cdr.read`: the readers of every input type (one set of length rules,
   :class:`MalformedMessage` for bytes that are none);
 * :mod:`rot_convert.cdr.write`: the writers of every output, DiagnosticArray included;
-* :mod:`rot_convert.cdr.inputs`: the input-type table.
+* :mod:`rot_convert.cdr.inputs`: the input-type table;
+* :mod:`rot_convert.cdr.outputs`: the outputs table.
 
 Nothing here imports ROS (another encoding is re-encoded by the caller: rclpy in the node,
 :mod:`rot_convert.node.reencode`; rosbags in the bag), nor numpy outside the PoseArray

@@ -67,6 +67,7 @@ from rot_convert.demo.monitor_format import format_singularity
 from rot_convert.demo.monitor_format import indented
 from rot_convert.demo.monitor_format import input_label
 from rot_convert.demo.monitor_format import input_of_status
+from rot_convert.demo.monitor_format import is_summary_of
 from rot_convert.demo.monitor_format import KindThrottle
 from rot_convert.demo.monitor_format import message_kind
 from rot_convert.demo.monitor_format import missing_line
@@ -297,6 +298,9 @@ class Monitor(Node):
         """Print the converter's conversion status when it changes; note other converters."""
         for status in msg.status:
             name = input_of_status(self._converter, status.name)
+            if name is None and is_summary_of(self._converter, status.name):
+                self._print_node_settings({kv.key: kv.value for kv in status.values})
+                continue
             if name is None:
                 other = converter_of(status.name)
                 if other is not None and other not in (self._converter,
@@ -337,6 +341,13 @@ class Monitor(Node):
             return
         self._last_statuses[key] = body
         self._print_lines(lines + changed)
+
+    def _print_node_settings(self, values: Dict[str, str]) -> None:
+        """Print the node-wide settings of a summary (its DDS security) once and on change."""
+        for line in settings_lines(values):
+            if line.startswith(SECURITY_LINE) and self._settings.get(('', line)) != line:
+                self._settings[('', line)] = line
+                self._print_lines(indented(line, self._shown()))
 
     def _check_input(self) -> None:
         """Say once (again when they change) which inputs exist when ``input`` is not one."""

@@ -21,23 +21,22 @@ from typing import Any, Collection, Dict, Hashable, List, Optional, Sequence, Tu
 
 from diagnostic_msgs.msg import DiagnosticStatus
 from geometry_msgs.msg import Vector3Stamped
+from rot_convert.cdr.outputs import outputs_of
+from rot_convert.cdr.outputs import selected
+from rot_convert.cdr.outputs import SINGULARITY
 from rot_convert.cli.display import fit
 from rot_convert.cli.display import fixed
 from rot_convert.cli.display import number
 from rot_convert.cli.display import relative_time
 from rot_convert.cli.display import WIDTH
 from rot_convert.node.messages import level_name
+from rot_convert.pipeline import names
 
-#: The converter's topics monitor reads, under its name.
-OUTPUT_TOPICS = ('euler', 'axis_angle', 'singularity')
-
-#: What the name of a converter's status on ``/diagnostics`` ends with.
-CONVERSION_SUFFIX = ': conversion'
+#: The converter's topics monitor reads, under its name (of the outputs table).
+OUTPUT_TOPICS = tuple(o.topic for o in selected('quaternion', ('euler', 'axis_angle')))
 
 #: Keys of the conversion status that are settings, not counts: shown when they change.
-SETTING_KEYS = ('input type', 'input topic', 'input publishers', 'euler sequence', 'angle unit',
-                'quaternion sign', 'unwrap euler', 'outputs', 'convention', 'frames',
-                'security')
+SETTING_KEYS = names.SETTING_KEYS + names.NODE_SETTING_KEYS
 
 #: Counts shown on the first line of a status summary, zero or not.
 MAIN_KEYS = ('received', 'converted', 'rejected')
@@ -263,8 +262,9 @@ def status_names(converter: str, input_name: str = '') -> Tuple[str, ...]:
     """
     full = '/' + converter.strip('/')
     if input_name not in ('', '*'):
-        return (f'{full}: {input_name} conversion',)
-    return (f'{full}: conversion', f'{full.rsplit("/", 1)[-1]}: conversion')
+        return (names.status_name(full, names.CONVERSION, input_name),)
+    return (names.status_name(full, names.CONVERSION),
+            names.status_name(full.rsplit('/', 1)[-1], names.CONVERSION))
 
 
 def converter_of(status_name: str) -> Optional[str]:
@@ -274,12 +274,8 @@ def converter_of(status_name: str) -> Optional[str]:
     The status of input N of a converter with several, ``'<name>: N conversion'``, is of
     ``<name>`` too.
     """
-    if status_name.endswith(CONVERSION_SUFFIX) and len(status_name) > len(CONVERSION_SUFFIX):
-        return status_name[:-len(CONVERSION_SUFFIX)]
-    name, sep, rest = status_name.partition(': ')
-    if sep and name and rest.endswith(' conversion') and ' ' not in rest[:-len(' conversion')]:
-        return name
-    return None
+    parsed = names.parse_status_name(status_name)
+    return parsed.node if parsed is not None and parsed.kind == names.CONVERSION else None
 
 
 def missing_line(converter: str, seconds: float, others: List[str]) -> str:
@@ -312,12 +308,18 @@ def input_of_status(converter: str, status_name: str) -> Optional[str]:
     """
     if status_name in status_names(converter):
         return ''
-    head = '/' + converter.strip('/') + ': '
-    if status_name.startswith(head) and status_name.endswith(' conversion'):
-        name = status_name[len(head):-len(' conversion')]
-        if name and ' ' not in name:
-            return name
+    parsed = names.parse_status_name(status_name)
+    if (parsed is not None and parsed.kind == names.CONVERSION and parsed.input_name
+            and parsed.node == '/' + converter.strip('/')):
+        return parsed.input_name
     return None
+
+
+def is_summary_of(converter: str, status_name: str) -> bool:
+    """Tell whether a status is the node-wide summary of ``converter`` (several inputs)."""
+    parsed = names.parse_status_name(status_name)
+    return (parsed is not None and parsed.kind == names.SUMMARY
+            and parsed.node in ('/' + converter.strip('/'), converter.strip('/')))
 
 
 def topic_group(base: str, topics: Sequence[str] = OUTPUT_TOPICS) -> str:
@@ -328,7 +330,7 @@ def topic_group(base: str, topics: Sequence[str] = OUTPUT_TOPICS) -> str:
 
 
 #: The outputs of a pose_array input that monitor does not show.
-ARRAY_TOPICS = ('quaternions', 'euler_array', 'axis_angle_array')
+ARRAY_TOPICS = tuple(o.topic for o in outputs_of('pose_array') if o.topic != SINGULARITY)
 
 
 def array_line(converter: str, name: str, base: str) -> List[str]:

@@ -18,11 +18,15 @@ from typing import Any, Dict, Optional, Sequence
 
 from rcl_interfaces.msg import ParameterDescriptor
 from rot_convert.cdr.inputs import NODE_INPUT_TYPES
+from rot_convert.cdr.outputs import DEFAULT_OUTPUTS
+from rot_convert.cdr.outputs import OUTPUT_NAMES
 from rot_convert.core.errors import RotationError
 from rot_convert.core.euler import parse_sequence
 from rot_convert.core.frames import BODY_FRAMES
 from rot_convert.core.frames import WORLD_FRAMES
 from rot_convert.core.quaternion import SIGN_POLICIES
+from rot_convert.core.report import DEFAULT_THRESHOLDS
+from rot_convert.core.report import WARN_MARGIN_DEG
 from rot_convert.core.stream import ANGLE_UNITS
 from rot_convert.node import parameters
 from rot_convert.node.parameters import choice
@@ -38,9 +42,6 @@ from rot_convert.node.parameters import whole
 
 #: Every accepted value of ``input_type`` (the rows of the input-type table the node reads).
 ALL_INPUT_TYPES = NODE_INPUT_TYPES
-
-#: Output keys accepted by the ``outputs`` parameter, in publishing order.
-OUTPUT_NAMES = ('quaternion', 'euler', 'axis_angle', 'matrix', 'imu')
 
 #: Executors accepted by the ``executor`` parameter.
 EXECUTORS = ('wait_set', 'single')
@@ -70,7 +71,7 @@ def _output_names(names: Sequence[str]) -> bool:
 
 
 def _margin(description: str) -> Row:
-    return number(1.0, description, 0.0, 90.0)
+    return number(WARN_MARGIN_DEG, description, 0.0, 90.0)
 
 
 #: name: Row(default, descriptor, expected, check). Every parameter of the node, in the
@@ -98,7 +99,7 @@ PARAMETERS: Dict[str, Row] = {
     'unwrap_euler': flag(
         False, 'keep each Euler angle continuous between messages instead of wrapping at +-pi'),
     'outputs': text_list(
-        ['quaternion', 'euler', 'axis_angle'], 'output topics to publish',
+        list(DEFAULT_OUTPUTS), 'output topics to publish',
         'a list of ' + ', '.join(OUTPUT_NAMES) + ' (imu for Imu input only; one or more)',
         check=_output_names, constraints='a list of ' + ', '.join(OUTPUT_NAMES)),
     'gimbal_warn_margin_deg': _margin(
@@ -106,13 +107,17 @@ PARAMETERS: Dict[str, Row] = {
     'axis_angle_warn_margin_deg': _margin(
         'report the rotation angle closer than this to 0 (OK) or to pi (WARN) (deg)'),
     'norm_tolerance': number(
-        1e-6, 'normalise and WARN when | |q| - 1 | exceeds this', 0.0, 1.0),
+        DEFAULT_THRESHOLDS.norm_tolerance, 'normalise and WARN when | |q| - 1 | exceeds this',
+        0.0, 1.0),
     'max_norm_error': number(
-        0.1, 'reject a quaternion when | |q| - 1 | exceeds this', 0.0, 1.0),
+        DEFAULT_THRESHOLDS.max_norm_error, 'reject a quaternion when | |q| - 1 | exceeds this',
+        0.0, 1.0),
     'orthonormality_tolerance': number(
-        1e-6, 'project and WARN when ||R^T R - I||_F exceeds this', 0.0, 10.0),
+        DEFAULT_THRESHOLDS.orthonormality_tolerance,
+        'project and WARN when ||R^T R - I||_F exceeds this', 0.0, 10.0),
     'max_orthonormality_error': number(
-        0.1, 'reject a matrix when ||R^T R - I||_F exceeds this', 0.0, 10.0),
+        DEFAULT_THRESHOLDS.max_orthonormality_error,
+        'reject a matrix when ||R^T R - I||_F exceeds this', 0.0, 10.0),
     'frame_id': text('', 'frame_id of the outputs for matrix input, which has no header'),
     'input_world_frame': choice(
         'enu', 'world axes of the input orientation: enu (x east, y north, z up: REP 103), '

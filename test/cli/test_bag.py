@@ -127,12 +127,14 @@ def expected_scalar(input_type: str, messages: List[Tuple[int, Any]], options: S
                                                 head.frame_id)]),
                 'diagnostic_msgs/msg/DiagnosticArray')))
             continue
-        w, x, y, z = conversion.quaternion
+        # The node never writes a negative zero: x + 0.0 is x but for -0.0.
+        w, x, y, z = (c + 0.0 for c in conversion.quaternion)
         out['quaternion'].append((t, serialize(T['geometry_msgs/msg/QuaternionStamped'](
             header=head, quaternion=T['geometry_msgs/msg/Quaternion'](x=x, y=y, z=z, w=w)),
             'geometry_msgs/msg/QuaternionStamped')))
         for suffix, v in (('euler', euler_in_unit(conversion.euler, options.angle_unit)),
                           ('axis_angle', conversion.rotation_vector)):
+            v = [c + 0.0 for c in v]
             out[suffix].append((t, serialize(T['geometry_msgs/msg/Vector3Stamped'](
                 header=head, vector=T['geometry_msgs/msg/Vector3'](x=v[0], y=v[1], z=v[2])),
                 'geometry_msgs/msg/Vector3Stamped')))
@@ -399,7 +401,7 @@ def test_cdr_writers_equal_rosbags_and_rclpy(frame_id: str) -> None:
     head_bytes = cdr.header_bytes(head.stamp.sec, head.stamp.nanosec, frame_id)
     prefix = cdr.stamped_prefix(head_bytes)
     q = (0.5, -0.5, 0.25, math.sqrt(0.375))     # w, x, y, z
-    mine = cdr.quaternion_stamped(prefix, q[1], q[2], q[3], q[0])
+    mine = cdr.quaternion_stamped(prefix, (q[1], q[2], q[3], q[0]))
     msg = T['geometry_msgs/msg/QuaternionStamped'](
         header=head, quaternion=T['geometry_msgs/msg/Quaternion'](x=q[1], y=q[2], z=q[3], w=q[0]))
     assert mine == serialize(msg, 'geometry_msgs/msg/QuaternionStamped')
@@ -408,7 +410,7 @@ def test_cdr_writers_equal_rosbags_and_rclpy(frame_id: str) -> None:
     assert (got.header.frame_id, got.header.stamp.sec, got.header.stamp.nanosec) == (
         frame_id, head.stamp.sec, head.stamp.nanosec)
     assert (got.quaternion.w, got.quaternion.x, got.quaternion.y, got.quaternion.z) == q
-    v = cdr.vector3_stamped(prefix, 1.5, -2.0, 1e-300)
+    v = cdr.vector3_stamped(prefix, (1.5, -2.0, 1e-300))
     assert v == serialize(T['geometry_msgs/msg/Vector3Stamped'](
         header=head, vector=T['geometry_msgs/msg/Vector3'](x=1.5, y=-2.0, z=1e-300)),
         'geometry_msgs/msg/Vector3Stamped')
