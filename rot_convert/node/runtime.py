@@ -102,6 +102,29 @@ def _ignore_signals() -> None:
     signal.signal(signal.SIGTERM, signal.SIG_IGN)
 
 
+#: The finalizers of rclpy objects that fail on an object whose ``__init__`` a signal cut
+#: short (an executor built while Ctrl-C arrives on another thread): they read attributes
+#: that were never set and print an "Exception ignored" traceback about nothing the user did.
+HALF_BUILT_FINALIZERS = ('Executor.__del__', 'SignalHandlerGuardCondition.__del__',
+                         'GuardCondition.__del__')
+
+
+def quiet_half_built(default: Callable[[object], None]) -> Callable[[object], None]:
+    """
+    Return a ``sys.unraisablehook`` that drops the errors of half-built rclpy objects.
+
+    An AttributeError in one of :data:`HALF_BUILT_FINALIZERS` is dropped; every other
+    unraisable exception goes to ``default``, as before.
+    """
+    def hook(unraisable: object) -> None:
+        finalizer = getattr(getattr(unraisable, 'object', None), '__qualname__', '')
+        if (isinstance(getattr(unraisable, 'exc_value', None), AttributeError)
+                and finalizer in HALF_BUILT_FINALIZERS):
+            return
+        default(unraisable)
+    return hook
+
+
 def spin(node: Node, kind: str = 'single') -> None:
     """
     Spin ``node`` in the executor ``kind`` names until the context shuts down.
@@ -153,6 +176,10 @@ def spin_node(make_node: Callable[[], Node], args: Optional[List[str]] = None) -
     it, this prints one line on stderr and exits with status 2
     (:func:`exit_if_security_unavailable`), never a traceback.
     """
+    # A signal on another thread is handled in this one at the next bytecode, which may be
+    # inside an executor's __init__ (the signal mask below cannot hold it back there): its
+    # half-built objects then say nothing at exit.
+    sys.unraisablehook = quiet_half_built(sys.unraisablehook)
     try:
         rclpy.init(args=args)
     except RCLError as error:

@@ -294,6 +294,35 @@ def test_entities_created_later_are_served(make: Callable[..., Any]) -> None:
     assert harness.spin_until(lambda: len(ticks) >= 3)
 
 
+@pytest.mark.parametrize('quiet', [False, True])
+def test_an_executor_cut_short_in_its_init_says_nothing_at_exit(quiet: bool) -> None:
+    # Ctrl-C handled inside an executor's __init__ (the signal came on another thread):
+    # what is left of it is finalized. rclpy's finalizer then fails on attributes never
+    # set; the node processes' hook drops exactly that, and nothing else.
+    script = (
+        'import gc, sys\n'
+        'from rclpy.executors import SingleThreadedExecutor\n'
+        'from rclpy.signals import SignalHandlerGuardCondition\n'
+        'from rot_convert.node.runtime import quiet_half_built\n'
+        f'if {quiet}:\n'
+        '    sys.unraisablehook = quiet_half_built(sys.unraisablehook)\n'
+        'half = object.__new__(SingleThreadedExecutor)\n'
+        'guard = object.__new__(SignalHandlerGuardCondition)\n'
+        'del half, guard\n'
+        'gc.collect()\n'
+        'class Other:\n'
+        '    def __del__(self):\n'
+        '        raise AttributeError("not rclpy")\n'
+        'Other()\n'
+        'gc.collect()\n')
+    result = subprocess.run([sys.executable, '-c', script], capture_output=True, text=True,
+                            timeout=60)
+    assert result.returncode == 0, result.stderr
+    assert ('_sigint_gc' in result.stderr) is not quiet, result.stderr
+    assert ('_GuardCondition__gc' in result.stderr) is not quiet, result.stderr
+    assert 'not rclpy' in result.stderr       # any other finalizer's error is still shown
+
+
 @pytest.mark.parametrize('kind', ['wait_set', 'single'])
 def test_spin_on_a_context_shut_down_while_the_node_was_made(
         ros_context: Any, kind: str, capfd: pytest.CaptureFixture) -> None:
