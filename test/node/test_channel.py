@@ -40,18 +40,6 @@ def single(ros_context: Any) -> Iterator[ConverterNode]:
         node.destroy_node()
 
 
-@pytest.fixture
-def several(ros_context: Any) -> Iterator[ConverterNode]:
-    """Yield a converter with the inputs a (quaternion) and b (imu), not spun."""
-    node = ConverterNode('several', context=ros_context, parameter_overrides=[
-        Parameter('inputs', value=['a', 'b']), Parameter('a.input_type', value='quaternion'),
-        Parameter('b.input_type', value='imu')])
-    try:
-        yield node
-    finally:
-        node.destroy_node()
-
-
 def quaternion_bytes(w: float, x: float, y: float, z: float, sec: int = 0) -> bytes:
     msg = QuaternionStamped()
     msg.header.stamp.sec = sec

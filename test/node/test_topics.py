@@ -12,12 +12,11 @@ publishers of its topics.
 
 import threading
 import time
-from typing import Any, Dict, Iterator, List
+from typing import Any, Dict, List
 
 from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import QuaternionStamped
 from geometry_msgs.msg import Vector3Stamped
-import pytest
 from rclpy.parameter import Parameter
 from rclpy.parameter_client import AsyncParameterClient
 from rot_convert.node.converter import ConverterNode
@@ -29,18 +28,6 @@ from support.ros import Harness
 from support.ros import reliable_qos
 
 TIMEOUT = 10.0
-
-
-@pytest.fixture
-def several(ros_context: Any) -> Iterator[ConverterNode]:
-    """Yield a converter with two inputs, not spun."""
-    node = ConverterNode('several', context=ros_context, parameter_overrides=[
-        Parameter('inputs', value=['a', 'b']), Parameter('a.input_type', value='quaternion'),
-        Parameter('b.input_type', value='imu')])
-    try:
-        yield node
-    finally:
-        node.destroy_node()
 
 
 def statuses(node: ConverterNode) -> Dict[str, Dict[str, str]]:
