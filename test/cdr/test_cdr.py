@@ -3,12 +3,13 @@ Test :mod:`rot_convert.cdr` against rclpy's own serializer, with no DDS.
 
 Readers: every single-message input type, serialized by ``rclpy.serialization`` with random
 orientations (NaN and infinities included), frame_ids of 0 to 300 characters (non-ASCII
-included) and stamps at their extremes, reads back exactly. Writers: their bytes deserialize
-to exactly the values given and equal rclpy's serialization of the same message byte for
-byte, except in padding (rclpy leaves padding bytes uninitialised; ours are 0). Fuzz: random,
-truncated and bit-flipped payloads give a reading, None (another encoding) or
-:class:`MalformedMessage` (matrix input: also a ``shape`` RotationError), never another
-exception; and a reading agrees with what rclpy makes of the same bytes.
+included) and stamps at their extremes, reads back exactly; what is read is written back
+(the input's header into the outputs, the whole Imu) as rclpy would, except in padding
+(rclpy leaves padding bytes uninitialised; ours are 0); the writers alone are tested in
+``test_write.py``. Fuzz: random, truncated and bit-flipped payloads give a reading, None
+(another encoding) or :class:`MalformedMessage` (matrix input: also a ``shape``
+RotationError), never another exception; and a reading agrees with what rclpy makes of the
+same bytes.
 """
 
 import math
@@ -37,7 +38,6 @@ from rot_convert.node.reencode import deserialize
 from rot_convert.node.reencode import reencode
 from sensor_msgs.msg import Imu
 from std_msgs.msg import Float64MultiArray
-from std_msgs.msg import Header
 from std_msgs.msg import MultiArrayDimension
 from support import typed as messages
 
@@ -240,7 +240,7 @@ def test_matrix_reader_matches_typed_path(values: List[float], offset: int,
     assert bits(reading.values) == bits(v for row in expected for v in row)
 
 
-# --- writers --------------------------------------------------------------------------------
+# --- readers and writers together ----------------------------------------------------------
 
 def same_but_padding(ours: bytes, theirs: bytes, padding: Iterable[int]) -> None:
     """Assert equal bytes everywhere but at ``padding``, where ours are 0."""
@@ -260,33 +260,6 @@ def stamped_padding(header: bytes) -> range:
 
 
 @SETTINGS
-@given(sec=secs, nanosec=nanosecs, frame_id=frame_ids, q=quaternions, v=vectors)
-def test_stamped_writers_match_rclpy(sec: int, nanosec: int, frame_id: str,
-                                     q: tuple, v: tuple) -> None:
-    header = cdr.header_bytes(sec, nanosec, frame_id)
-    assert header == header_of(sec, nanosec, frame_id)
-    typed_header = Header(frame_id=frame_id)
-    typed_header.stamp.sec, typed_header.stamp.nanosec = sec, nanosec
-    assert serialize_message(typed_header)[4:4 + len(header)] == header
-    prefix = cdr.stamped_prefix(header)
-
-    ours = cdr.quaternion_stamped(prefix, q)
-    msg = deserialize_message(ours, QuaternionStamped)
-    assert (msg.header.stamp.sec, msg.header.stamp.nanosec) == (sec, nanosec)
-    assert msg.header.frame_id == frame_id
-    o = msg.quaternion
-    assert bits((o.x, o.y, o.z, o.w)) == bits(positive(q))
-    same_but_padding(ours, serialize_message(msg), stamped_padding(header))
-
-    ours = cdr.vector3_stamped(prefix, v)
-    msg = deserialize_message(ours, Vector3Stamped)
-    assert (msg.header.stamp.sec, msg.header.stamp.nanosec) == (sec, nanosec)
-    assert msg.header.frame_id == frame_id
-    assert bits((msg.vector.x, msg.vector.y, msg.vector.z)) == bits(positive(v))
-    same_but_padding(ours, serialize_message(msg), stamped_padding(header))
-
-
-@SETTINGS
 @given(input_type=st.sampled_from(sorted(STAMPED)), sec=secs, nanosec=nanosecs,
        frame_id=frame_ids, q=quaternions)
 def test_outputs_copy_the_input_header(input_type: str, sec: int, nanosec: int,
@@ -298,50 +271,6 @@ def test_outputs_copy_the_input_header(input_type: str, sec: int, nanosec: int,
     out = deserialize_message(
         cdr.quaternion_stamped(cdr.stamped_prefix(reading.header), q), QuaternionStamped)
     assert out.header == msg.header
-
-
-#: Padding of the ~/matrix bytes: after 'rows\0', after 'cols\0', before the doubles.
-MATRIX_PADDING = [4 + i for i in (13, 14, 15, 33, 34, 35, 52, 53, 54, 55)]
-
-
-@SETTINGS
-@given(values=st.tuples(*[any_floats] * 9))
-def test_matrix_writer_matches_rclpy(values: tuple) -> None:
-    rows = (values[0:3], values[3:6], values[6:9])
-    ours = cdr.matrix_3x3(rows)
-    msg = deserialize_message(ours, Float64MultiArray)
-    assert bits(msg.data) == bits(positive(values))
-    assert msg.layout == messages.matrix_multiarray(rows).layout
-    same_but_padding(ours, serialize_message(messages.matrix_multiarray(rows)), MATRIX_PADDING)
-
-
-def _no_negative_zero(data: bytes, start: int) -> bool:
-    """Return True if no aligned double of ``data`` from ``start`` is ``-0.0``."""
-    return all(data[i:i + 8] != struct.pack('<d', -0.0) for i in range(start, len(data), 8))
-
-
-def test_no_writer_writes_a_negative_zero() -> None:
-    header = cdr.header_bytes(1, 2, 'imu_link')
-    prefix = cdr.stamped_prefix(header)
-    z = -0.0
-    imu = cdr.imu_bytes(header, (z, z, z, 1.0), (z,) * 9, (z, z, z), (z,) * 9, (z, z, -9.8),
-                        (z,) * 9)
-    for data in (cdr.quaternion_stamped(prefix, (z, z, z, -1.0)),
-                 cdr.vector3_stamped(prefix, (z, z, z)), imu):
-        assert _no_negative_zero(data, len(prefix))
-    msg = deserialize_message(imu, Imu)
-    assert all(math.copysign(1.0, v) == 1.0 for v in msg.angular_velocity_covariance)
-    matrix = deserialize_message(cdr.matrix_3x3(((z, z, z),) * 3), Float64MultiArray)
-    assert all(math.copysign(1.0, v) == 1.0 for v in matrix.data)
-    import numpy as np
-    rows = deserialize_message(cdr.multiarray_n_by_3(np.full((2, 3), z)), Float64MultiArray)
-    assert all(math.copysign(1.0, v) == 1.0 for v in rows.data)
-
-
-def test_header_bytes_rejects_out_of_range_stamps() -> None:
-    for sec, nanosec in ((INT32[1] + 1, 0), (INT32[0] - 1, 0), (0, -1), (0, UINT32_MAX + 1)):
-        with pytest.raises(struct.error):
-            cdr.header_bytes(sec, nanosec, 'f')
 
 
 # --- other encodings and the typed path ----------------------------------------------------
