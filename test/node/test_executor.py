@@ -294,6 +294,12 @@ def test_entities_created_later_are_served(make: Callable[..., Any]) -> None:
     assert harness.spin_until(lambda: len(ticks) >= 3)
 
 
+def run_python(code: str) -> subprocess.CompletedProcess:
+    """Run ``code`` in a fresh Python of the venv, to its end, with a bound."""
+    return subprocess.run([sys.executable, '-c', code], capture_output=True, text=True,
+                          timeout=60)
+
+
 @pytest.mark.parametrize('quiet', [False, True])
 def test_an_executor_cut_short_in_its_init_says_nothing_at_exit(quiet: bool) -> None:
     # Ctrl-C handled inside an executor's __init__ (the signal came on another thread):
@@ -315,8 +321,7 @@ def test_an_executor_cut_short_in_its_init_says_nothing_at_exit(quiet: bool) -> 
         '        raise AttributeError("not rclpy")\n'
         'Other()\n'
         'gc.collect()\n')
-    result = subprocess.run([sys.executable, '-c', script], capture_output=True, text=True,
-                            timeout=60)
+    result = run_python(script)
     assert result.returncode == 0, result.stderr
     assert ('_sigint_gc' in result.stderr) is not quiet, result.stderr
     assert ('_GuardCondition__gc' in result.stderr) is not quiet, result.stderr
@@ -660,8 +665,7 @@ def test_modules_import_where_rclpy_moved_its_extension() -> None:
         'print(executor.unverified())\n'
         'print(executor.unverified(executor.RAW_PUBLISH))\n'
         'print(runtime.RCLError is RuntimeError)\n')
-    result = subprocess.run([sys.executable, '-c', code], capture_output=True, text=True,
-                            timeout=60)
+    result = run_python(code)
     assert result.returncode == 0, result.stderr
     missing = 'rclpy has no rclpy.impl.implementation_singleton.rclpy_implementation'
     assert result.stdout.splitlines() == [missing, missing, 'True'], result.stdout
