@@ -20,6 +20,7 @@ REASONS = (
     'orthonormality',   # matrix too far from orthonormal to be projected
     'sequence',         # unknown Euler sequence
     'option',           # unknown option value (sign policy, unit, ...)
+    'covariance',       # a covariance that is no covariance (REP 145 flag, not PSD, ...)
     MALFORMED,          # bytes that are no serialized message of the input type
 )
 
