@@ -78,7 +78,6 @@ from rot_convert.demo.monitor_format import stamp_key
 from rot_convert.demo.monitor_format import status_lines
 from rot_convert.demo.monitor_format import topic_group
 from rot_convert.node.command_line import check_arguments
-from rot_convert.node.command_line import run
 from rot_convert.node.messages import level_name
 from rot_convert.node.parameters import declare_checked
 from rot_convert.node.parameters import help_rows
@@ -86,6 +85,7 @@ from rot_convert.node.parameters import number as number_row
 from rot_convert.node.parameters import text
 from rot_convert.node.params import INPUT_NAME
 from rot_convert.node.runtime import print_help
+from rot_convert.node.runtime import run
 from rot_convert.node.runtime import wants_help
 
 #: How many recent stamps keep their singularity level for the live line.

@@ -44,7 +44,6 @@ from rot_convert.core.quaternion import quaternion_multiply
 from rot_convert.core.stream import ANGLE_UNITS
 from rot_convert.core.stream import euler_in_unit
 from rot_convert.node.command_line import check_arguments
-from rot_convert.node.command_line import run
 from rot_convert.node.parameters import choice
 from rot_convert.node.parameters import declare_checked
 from rot_convert.node.parameters import help_rows
@@ -55,6 +54,7 @@ from rot_convert.node.parameters import whole
 from rot_convert.node.params import PARAMETERS as CONVERTER_PARAMETERS
 from rot_convert.node.runtime import print_help
 from rot_convert.node.runtime import qos_profile
+from rot_convert.node.runtime import run
 from rot_convert.node.runtime import wants_help
 from sensor_msgs.msg import Imu
 from std_msgs.msg import Float64MultiArray

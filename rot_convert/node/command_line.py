@@ -14,7 +14,6 @@ value is one line naming the parameter rather than a traceback, whichever execut
 """
 
 import re
-import sys
 from typing import Any, Callable, Dict, List, NamedTuple, Optional, Sequence, Tuple
 
 from rot_convert.node.parameters import check_value
@@ -215,23 +214,3 @@ def check_arguments(table: Table, argv: Sequence[str], node_name: str) -> List[s
     :raises ConfigurationError: for the first bad value.
     """
     return check_sources(table, parameter_sources(argv, node_name))
-
-
-def run(program: str, make_node: Callable[[List[str]], Any],
-        check: Callable[[Sequence[str]], List[str]], args: Optional[List[str]] = None) -> None:
-    """
-    Check the command line with ``check``, then spin the node ``make_node(warnings)`` returns.
-
-    A bad parameter value (ConfigurationError), on the command line or when the node
-    declares its parameters, ends the process with one line on stderr,
-    ``rot_convert <program>: invalid parameter <name>: got ...; expected ...``, and exit
-    status 2.
-    """
-    from rot_convert.node.runtime import spin_node
-    argv = sys.argv if args is None else args
-    try:
-        warnings = check(argv)
-        spin_node(lambda: make_node(warnings), args)
-    except ConfigurationError as error:
-        print(f'rot_convert {program}: invalid parameter {error}', file=sys.stderr, flush=True)
-        sys.exit(2)

@@ -35,7 +35,6 @@ from rcl_interfaces.msg import SetParametersResult
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rot_convert.node.channel import Channel
-from rot_convert.node.command_line import run
 from rot_convert.node.diagnostics import TaskStatus
 from rot_convert.node.diagnostics import Updater
 from rot_convert.node.messages import level_name
@@ -51,6 +50,7 @@ from rot_convert.node.params import PER_INPUT_PARAMETERS
 from rot_convert.node.params import row_of
 from rot_convert.node.runtime import check_rclpy
 from rot_convert.node.runtime import print_help
+from rot_convert.node.runtime import run
 from rot_convert.node.runtime import wants_help
 from rot_convert.node.security import security_mode
 from rot_convert.node.settings import check_command_line

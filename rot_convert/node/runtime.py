@@ -20,7 +20,7 @@ from pathlib import Path
 import re
 import signal
 import sys
-from typing import Callable, List, Optional, Tuple
+from typing import Any, Callable, List, Optional, Sequence, Tuple
 import warnings
 
 import rclpy
@@ -202,6 +202,25 @@ def spin_node(make_node: Callable[[], Node], args: Optional[List[str]] = None) -
         if node is not None:
             node.destroy_node()
         rclpy.try_shutdown()
+
+
+def run(program: str, make_node: Callable[[List[str]], Any],
+        check: Callable[[Sequence[str]], List[str]], args: Optional[List[str]] = None) -> None:
+    """
+    Check the command line with ``check``, then spin the node ``make_node(warnings)`` returns.
+
+    A bad parameter value (ConfigurationError), on the command line or when the node
+    declares its parameters, ends the process with one line on stderr,
+    ``rot_convert <program>: invalid parameter <name>: got ...; expected ...``, and exit
+    status 2.
+    """
+    argv = sys.argv if args is None else args
+    try:
+        warnings = check(argv)
+        spin_node(lambda: make_node(warnings), args)
+    except ConfigurationError as error:
+        print(f'rot_convert {program}: invalid parameter {error}', file=sys.stderr, flush=True)
+        sys.exit(2)
 
 
 def wants_help(argv: List[str]) -> bool:
