@@ -61,6 +61,17 @@ def quaternion_stamped(prefix: bytes, xyzw: Sequence[float]) -> bytes:
     return prefix + _D4(x + 0.0, y + 0.0, z + 0.0, w + 0.0)
 
 
+def quaternion_stamped_wxyz(prefix: bytes, wxyz: Sequence[float]) -> bytes:
+    """
+    Return a serialized QuaternionStamped of a quaternion given scalar first (w, x, y, z).
+
+    The same bytes as :func:`quaternion_stamped` of ``(x, y, z, w)``, for a caller holding
+    the core's order: the reordering costs no tuple and no second call per message.
+    """
+    w, x, y, z = wxyz
+    return prefix + _D4(x + 0.0, y + 0.0, z + 0.0, w + 0.0)
+
+
 def vector3_stamped(prefix: bytes, xyz: Sequence[float]) -> bytes:
     """Return a serialized Vector3Stamped: ``prefix`` (:func:`stamped_prefix`), x, y, z."""
     x, y, z = xyz

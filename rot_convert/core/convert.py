@@ -85,7 +85,8 @@ def _finish(
     if frames is not None and not frames.is_identity:
         q = output_quaternion_from_input(frames, q)
         euler = None
-    q = apply_sign_policy(q, sign, previous)
+    if sign != 'keep' or q.__class__ is not Quaternion:    # 'keep' of a Quaternion is q
+        q = apply_sign_policy(q, sign, previous)
     if euler is None:
         euler = euler_from_quaternion_with_margin(q, name)
     angles, margin, locked = euler

@@ -29,7 +29,7 @@ from rot_convert.cdr.read import read_imu_message
 from rot_convert.cdr.write import diagnostic_array
 from rot_convert.cdr.write import imu_bytes
 from rot_convert.cdr.write import matrix_3x3
-from rot_convert.cdr.write import quaternion_stamped
+from rot_convert.cdr.write import quaternion_stamped_wxyz
 from rot_convert.cdr.write import stamped_prefix
 from rot_convert.cdr.write import Status
 from rot_convert.cdr.write import vector3_stamped
@@ -64,10 +64,6 @@ def status(fields: StatusFields, name: str, hardware_id: str) -> Status:
     return Status(int(fields.level), name, fields.message, hardware_id, fields.values)
 
 
-def _quaternion(prefix: bytes, q: Any) -> bytes:
-    return quaternion_stamped(prefix, (q[1], q[2], q[3], q[0]))    # w, x, y, z to ROS order
-
-
 def _euler_degrees(prefix: bytes, euler: Any) -> bytes:
     return vector3_stamped(prefix, euler_in_unit(euler, 'deg'))
 
@@ -85,7 +81,7 @@ _FIELD = Conversion._fields.index
 #: degrees: :data:`EULER_DEGREES`). The ``imu`` output, the whole Imu message, is written by
 #: :meth:`SinglePipeline.process_imu`.
 WRITERS: Dict[str, Tuple[int, Callable[[bytes, Any], bytes]]] = {
-    'quaternion': (_FIELD('quaternion'), _quaternion),
+    'quaternion': (_FIELD('quaternion'), quaternion_stamped_wxyz),
     'euler': (_FIELD('euler'), vector3_stamped),
     'axis_angle': (_FIELD('rotation_vector'), vector3_stamped),
     'matrix': (_FIELD('quaternion'), _matrix),
@@ -188,8 +184,8 @@ class SinglePipeline:
                 self.last = None
             return []
         header = reading.header
-        return self.convert(no_header() if header is None else header, reading.values,
-                            settings)
+        return self._convert(no_header() if header is None else header, reading.values,
+                             settings)
 
     def convert(self, header: bytes, values: Tuple[float, ...], settings: Any,
                 imu: Optional[ImuMessage] = None) -> Published:
@@ -200,6 +196,13 @@ class SinglePipeline:
         of a TFMessage). With ``imu``, the whole Imu message, its ``imu`` output follows the
         others.
         """
+        if settings.outputs is not self._planned or settings.stream is not self._planned_stream:
+            self._plan(settings)
+        return self._convert(header, values, settings, imu)
+
+    def _convert(self, header: bytes, values: Tuple[float, ...], settings: Any,
+                 imu: Optional[ImuMessage] = None) -> Published:
+        """Do :meth:`convert` with the plan of ``settings`` already made."""
         source = header
         if self._frame_id is not None:
             header = with_frame_id(header, self._frame_id)
@@ -222,8 +225,6 @@ class SinglePipeline:
             self.counts.record(report)
         else:                               # what record counts of a report that says nothing
             self.counts.converted += 1
-        if settings.outputs is not self._planned or stream is not self._planned_stream:
-            self._plan(settings)
         prefix = stamped_prefix(header)
         published = []
         for target, field, write in self._writes:
