@@ -514,7 +514,11 @@ def euler_from_quaternion_with_margin(q, sequence: str = 'xyz') -> tuple:
     :param sequence: one of :data:`SEQUENCES` or ``'rpy'``.
     :raises RotationError: reason ``'sequence'`` for an unknown sequence.
     """
-    t1, t2, t3, margin, locked = _from_quaternion(q, sequence_plan(sequence))
+    try:
+        plan = _PLANS[sequence]         # the per-message path: no call for the lookup
+    except (KeyError, TypeError):
+        plan = sequence_plan(sequence)
+    t1, t2, t3, margin, locked = _from_quaternion(q, plan)
     return (t1, t2, t3), margin, locked
 
 
