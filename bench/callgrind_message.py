@@ -24,8 +24,9 @@ Usage, from the repository root::
 
 ``--frames`` converts NED/FRD input mounted at (0, 0, 90) degrees instead (``pipeline``).
 With ``ROT_CONVERT_ROOT`` naming another source tree (an export of an older commit), that
-tree's package is counted. ``--inner`` runs the messages without valgrind (what valgrind
-runs).
+tree's package is counted (``node`` also in a tree whose node is
+``rot_convert/converter.py``, from before the package had rooms). ``--inner`` runs the
+messages without valgrind (what valgrind runs).
 """
 
 import argparse
@@ -67,6 +68,10 @@ def callback(what: str) -> Any:
         return raw3_callback(*(node.create_publisher(t, name, 10) for t, name in (
             (QuaternionStamped, '~/quaternion'), (Vector3Stamped, '~/euler'),
             (Vector3Stamped, '~/axis_angle'))))
+    if not os.path.isdir(os.path.join(ROOT, 'rot_convert', 'node')):
+        # A tree from before the package had rooms: the node is one module, one input.
+        from rot_convert.converter import ConverterNode as OneInputNode
+        return OneInputNode(context=context).on_raw
     from rot_convert.node.converter import ConverterNode
     return ConverterNode(context=context).channel().on_raw
 
