@@ -24,8 +24,8 @@ Usage, from the repository root::
 
 ``--frames`` converts NED/FRD input mounted at (0, 0, 90) degrees instead (``pipeline``).
 With ``ROT_CONVERT_ROOT`` naming another source tree (an export of an older commit), that
-tree's package is counted (``node`` also in a tree whose node is
-``rot_convert/converter.py``, from before the package had rooms). ``--inner`` runs the
+tree's package is counted (``node`` also in a tree whose node is one module, converter.py
+at the package's top, from before the package had rooms). ``--inner`` runs the
 messages without valgrind (what valgrind runs).
 """
 

@@ -28,6 +28,7 @@ TESTED_IN = {
     'cli/bag/topics.py': 'test/cli/test_bag.py',
     'cli/bag/writer.py': 'test/cli/test_bag.py',
     'cli/command.py': 'test/cli/test_cli.py',
+    'cli/conversion.py': 'test/cli/test_cli.py',
     'cli/display.py': 'test/cli/test_cli.py',
     'cli/options.py': 'test/cli/test_cli_options.py',
     'cli/stdin.py': 'test/cli/test_cli_stream.py',

@@ -22,8 +22,12 @@ import sys
 from typing import List, Optional, Sequence, TextIO
 
 from rot_convert import __version__
+from rot_convert.cli.conversion import ARITY
+from rot_convert.cli.conversion import conversion_json
+from rot_convert.cli.conversion import core_input
+from rot_convert.cli.conversion import Options
+from rot_convert.cli.conversion import parse_numbers
 from rot_convert.cli.display import fit
-from rot_convert.cli.display import no_negative_zero
 from rot_convert.cli.display import table_number
 from rot_convert.cli.options import FRAME_OPTIONS
 from rot_convert.cli.options import scan
@@ -31,15 +35,9 @@ from rot_convert.cli.options import sequence_option
 from rot_convert.cli.options import sign_option
 from rot_convert.cli.options import UsageError
 from rot_convert.core.convention import in_ros_order
-from rot_convert.core.convert import Conversion
 from rot_convert.core.convert import CONVERTERS
 from rot_convert.core.errors import RotationError
 from rot_convert.core.frames import frame_correction
-from rot_convert.core.frames import FrameCorrection
-from rot_convert.core.frames import IDENTITY_CORRECTION
-from rot_convert.core.quaternion import quaternion_from_xyzw
-from rot_convert.core.quaternion import xyzw_from_quaternion
-from rot_convert.core.report import SingularityReport
 
 USAGE = """\
 usage: rot-convert [--json] [--sequence SEQ] [--degrees] [--quaternion-sign keep|positive_w]
@@ -81,22 +79,7 @@ options:
 """
 
 #: How many numbers each kind takes.
-ARITY = {'quaternion': 4, 'euler': 3, 'axis_angle': 3, 'matrix': 9}
 SIGNS = ('keep', 'positive_w')
-
-
-class Options:
-    """The parsed command line."""
-
-    def __init__(self) -> None:
-        self.json = False
-        self.sequence = 'xyz'
-        self.degrees = False
-        self.sign = 'keep'
-        self.stdin = False
-        self.kind: Optional[str] = None
-        self.numbers: List[str] = []
-        self.frames: FrameCorrection = IDENTITY_CORRECTION
 
 
 def parse_arguments(argv: Sequence[str]) -> Optional[Options]:
@@ -142,70 +125,6 @@ def parse_arguments(argv: Sequence[str]) -> Optional[Options]:
     elif opts.kind is None:
         raise UsageError('expected a KIND and its numbers, or --stdin (see rot-convert --help)')
     return opts
-
-
-def parse_numbers(kind: str, tokens: Sequence[str]) -> List[float]:
-    """Turn ``tokens`` into the floats of ``kind``; raise UsageError naming a bad token."""
-    if len(tokens) != ARITY[kind]:
-        raise UsageError(
-            f'{kind} takes {ARITY[kind]} numbers, got {len(tokens)}: {" ".join(tokens)!r}')
-    values = []
-    for token in tokens:
-        try:
-            values.append(float(token))
-        except ValueError:
-            raise UsageError(f'not a number: {token!r}') from None
-    return values
-
-
-def core_input(kind: str, values: Sequence[float], degrees: bool) -> object:
-    """Reorder or reshape the command-line numbers into what the core expects."""
-    if kind == 'quaternion':
-        return quaternion_from_xyzw(values)
-    if kind == 'matrix':
-        return (tuple(values[0:3]), tuple(values[3:6]), tuple(values[6:9]))
-    if kind == 'euler' and degrees:
-        return [math.radians(v) for v in values]
-    return values
-
-
-def as_json(
-    quaternion: Sequence[float],
-    euler: Sequence[float],
-    sequence: str,
-    axis: Sequence[float],
-    angle: float,
-    rotation_vector: Sequence[float],
-    matrix: Sequence[Sequence[float]],
-    report: SingularityReport,
-    degrees: bool,
-) -> dict:
-    """
-    Lay out one conversion as the documented JSON object (quaternion x, y, z, w).
-
-    A zero is written ``0.0``, never ``-0.0`` (no value changes, see
-    :func:`rot_convert.cli.display.no_negative_zero`).
-    """
-    angles = [math.degrees(a) if degrees else float(a) for a in euler]
-    return no_negative_zero({
-        'quaternion': [float(c) for c in xyzw_from_quaternion(quaternion)],
-        'euler': {'sequence': sequence, 'unit': 'deg' if degrees else 'rad', 'angles': angles},
-        'axis_angle': {
-            'axis': [float(a) for a in axis],
-            'angle': float(angle),
-            'rotation_vector': [float(r) for r in rotation_vector],
-        },
-        'matrix': [[float(v) for v in row] for row in matrix],
-        'report': report.as_dict(),
-    })
-
-
-def conversion_json(conversion: Conversion, degrees: bool) -> dict:
-    """Lay out a scalar :class:`Conversion` as JSON."""
-    c = conversion
-    return as_json(
-        c.quaternion, c.euler, c.sequence, c.axis, c.angle, c.rotation_vector, c.matrix,
-        c.report, degrees)
 
 
 #: Width of a number in the ``rot-convert`` table: 10 significant digits, sign, exponent.

@@ -17,10 +17,10 @@ import signal
 import threading
 from typing import Callable, Iterable, List, Optional, Sequence, TextIO, Tuple
 
-from rot_convert.cli.command import ARITY
-from rot_convert.cli.command import as_json
-from rot_convert.cli.command import Options
-from rot_convert.cli.command import parse_numbers
+from rot_convert.cli.conversion import ARITY
+from rot_convert.cli.conversion import as_json
+from rot_convert.cli.conversion import Options
+from rot_convert.cli.conversion import parse_numbers
 from rot_convert.cli.options import UsageError
 from rot_convert.core.convention import in_ros_order
 from rot_convert.core.errors import RotationError
