@@ -1,7 +1,7 @@
 # rot_convert: one entry point for a fresh machine.
 #   make run    create the venv, build with colcon, start converter + demo_source + monitor
 #   make test   create the venv, build with colcon, run every test and linter
-#   make test-fast   the ROS-free tests only (no DDS, no node process): about a minute
+#   make test-fast   the ROS-free tests only (no DDS, no node process), on every core
 #   make test-long   the long variants (soak, sweeps) that CI does not run
 #   make bench  the core benchmark against scipy; make bench-node the node benchmark
 #   make bench-bag  rot-convert bag against a rosbags copy (BAG_N messages, default 10^6)
@@ -37,9 +37,9 @@ run: build
 test: build
 	$(VPY) -m pytest $(PYTEST_ARGS)
 
-# The loop to run after every change: what needs neither DDS nor the linters.
+# The loop to run after every change: what needs neither DDS nor the linters, on every core.
 test-fast: build
-	$(VPY) -m pytest -m "not long and not ros and not linter" $(PYTEST_ARGS)
+	$(VPY) -m pytest -n auto -m "not long and not ros and not linter" $(PYTEST_ARGS)
 
 # The long variants: 10^5-rotation sweeps, 10-minute soak, extended fuzzing.
 test-long: build
