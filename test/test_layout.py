@@ -42,6 +42,7 @@ TESTED_IN = {
     'core/batch/shared.py': 'test/core/test_input_parity.py',
     'core/convert.py': 'test/core/test_batch.py',
     'core/errors.py': 'test/core/test_fuzz_core.py',
+    'core/euler_sequence.py': 'test/core/test_euler.py',
     'core/report.py': 'test/core/test_batch.py',
     'core/stream.py': 'test/core/test_batch.py',
     'core/validation.py': 'test/core/test_zero_d.py',
