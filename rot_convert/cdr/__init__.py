@@ -50,6 +50,7 @@ from rot_convert.cdr.write import multiarray_n_by_3
 from rot_convert.cdr.write import pose_array_bytes
 from rot_convert.cdr.write import pose_array_prefix
 from rot_convert.cdr.write import quaternion_stamped
+from rot_convert.cdr.write import quaternion_stamped_wxyz
 from rot_convert.cdr.write import stamped_prefix
 from rot_convert.cdr.write import Status
 from rot_convert.cdr.write import vector3_stamped
@@ -62,7 +63,8 @@ __all__ = [
     'MalformedMessage', 'matrix_3x3', 'MESSAGE_TYPES', 'multiarray_n_by_3',
     'NODE_INPUT_TYPES', 'pose_array_bytes', 'pose_array_length', 'pose_array_prefix',
     'PoseArrayView',
-    'quaternion_stamped', 'read_float64_multiarray', 'read_imu', 'read_imu_message',
+    'quaternion_stamped', 'quaternion_stamped_wxyz', 'read_float64_multiarray', 'read_imu',
+    'read_imu_message',
     'read_odometry',
     'read_pose_array', 'read_pose_stamped', 'read_pose_with_covariance_stamped',
     'read_quaternion_stamped', 'read_tf_message', 'read_transform_stamped',

@@ -157,6 +157,9 @@ def test_stamped_outputs_are_rclpy_bytes_with_the_header_as_given(
     expected = geometry_msgs.QuaternionStamped(header=header_msg)
     set_xyzw(expected.quaternion, q)
     assert_rclpy_bytes(ours, expected)
+    # The node's writer takes the core's order (w, x, y, z): the same bytes.
+    x, y, z, w = q
+    assert write.quaternion_stamped_wxyz(prefix, (w, x, y, z)) == ours
 
     ours = write.vector3_stamped(prefix, v)
     assert ours.startswith(write.ENCAPSULATION + header)
@@ -274,6 +277,8 @@ def test_no_writer_writes_a_negative_zero() -> None:
         pose_array(std_msgs.Header(), [[z] * 7] * 2)))
     outputs = [
         (write.quaternion_stamped(prefix, (z, z, z, -1.0)), geometry_msgs.QuaternionStamped),
+        (write.quaternion_stamped_wxyz(prefix, (-1.0, z, z, z)),
+         geometry_msgs.QuaternionStamped),
         (write.vector3_stamped(prefix, (z, z, z)), geometry_msgs.Vector3Stamped),
         (write.imu_bytes(header, (z, z, z, 1.0), (z,) * 9, (z, z, z), (z,) * 9, (z, z, z),
                          (z,) * 9), sensor_msgs.Imu),
