@@ -11,7 +11,7 @@ setup(
     data_files=[
         ('share/ament_index/resource_index/packages', ['resource/' + package_name]),
         ('share/' + package_name, ['package.xml']),
-        ('share/' + package_name + '/config', glob('config/*.yaml')),
+        ('share/' + package_name + '/config', glob('config/*.yaml') + glob('config/*.xml')),
         # The command a user types also goes to bin/, which colcon's setup.bash puts on
         # PATH: `rot-convert ...` works once the workspace is sourced, without `ros2 run`.
         ('bin', ['scripts/rot-convert']),

@@ -37,6 +37,7 @@ from rclpy.parameter import Parameter
 from rot_convert.node.channel import Channel
 from rot_convert.node.diagnostics import TaskStatus
 from rot_convert.node.diagnostics import Updater
+from rot_convert.node.fastdds import apply_shipped_profile
 from rot_convert.node.messages import level_name
 from rot_convert.node.parameters import coerce_parameter
 from rot_convert.node.parameters import ConfigurationError
@@ -67,11 +68,14 @@ class ConverterNode(Node):
     """Convert every orientation on ``input`` (or on each of ``inputs``), with diagnostics."""
 
     def __init__(self, node_name: str = 'rot_convert', *,
-                 start_up_warnings: Sequence[str] = (), **kwargs: Any) -> None:
+                 start_up_warnings: Sequence[str] = (), start_up_lines: Sequence[str] = (),
+                 **kwargs: Any) -> None:
         super().__init__(node_name, **kwargs)
         self.inputs: List[str] = self._declare_parameters()
         for warning in start_up_warnings:
             self.get_logger().warning(warning)
+        for line in start_up_lines:
+            self.get_logger().info(line)
         self.executor_kind, self._raw_publish = check_rclpy(
             self, self.get_parameter('executor').value, raw_publish=True)
         self._security = security_mode()
@@ -215,7 +219,10 @@ def main(args: Optional[List[str]] = None) -> None:
     if wants_help(sys.argv if args is None else args):
         print_help(usage())
         return
-    run('converter', lambda warnings: ConverterNode(start_up_warnings=warnings),
+    # Before rclpy.init, which creates the participant that reads the profile.
+    lines = [line for line in [apply_shipped_profile()] if line]
+    run('converter',
+        lambda warnings: ConverterNode(start_up_warnings=warnings, start_up_lines=lines),
         check_command_line, args)
 
 

@@ -41,6 +41,7 @@ from support.reliability import proc_stats
 from support.reliability import status_values
 from support.ros import Harness
 from support.ros import reliable_qos
+from support.ros import shm_ports
 from test_reliability_node import NODE_UP
 from test_reliability_node import Publisher
 from test_reliability_node import write_figures
@@ -98,6 +99,7 @@ def flood_one_input(ros_processes, ros_executor, ros_context, tmp_path) -> tuple
     client = harness.node.create_client(GetParameters, '/fair/get_parameters')
     assert node.wait_for_output(NODE_UP, 30.0), node.output()
     assert client.wait_for_service(timeout_sec=20.0)
+    ports = shm_ports(node.pid)
     flood = Publisher(ros_processes.domain_id, tmp_path / 'flood.log', '/fair/in/flood',
                       FLOOD_RATE, SECONDS + 2.0, keep_all=False, qos='best_effort', nice=10)
     steady = None
@@ -146,7 +148,8 @@ def flood_one_input(ros_processes, ros_executor, ros_context, tmp_path) -> tuple
         'over_bound_end_to_end': sum(1 for value in ends if value >= BOUND),
         **latency_figures('test_callback', called),
         'warm_up_latency_ms_max': round(1e3 * max(arrivals[i][1] for i in range(WARM_UP)), 2),
-        'parameter_answer_s_max': round(max(answers), 3), 'converter': cpu}
+        'parameter_answer_s_max': round(max(answers), 3), 'converter': cpu,
+        'converter_shm_ports_bytes': ports}
     assert int(flooded[-1]['converted']) < flood_sent, ('the flood was not past what it takes',
                                                         figures)
     assert max(answers) < 1.0, figures

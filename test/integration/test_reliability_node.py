@@ -116,8 +116,8 @@ class Publisher:
         """Return what it printed."""
         return self.log.read_text(errors='replace') if self.log.exists() else ''
 
-    def kill(self, sig: int = signal.SIGKILL) -> None:
-        """Signal the group and reap it."""
+    def kill(self, sig: int = signal.SIGINT) -> None:
+        """Signal the group and reap it (SIGKILL if it has not ended in 5 s)."""
         kill_group(self.popen, sig)
         self._out.close()
 

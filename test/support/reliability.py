@@ -463,8 +463,13 @@ def python_script(name: str) -> List[str]:
     return [sys.executable, str(HERE / name)]
 
 
-def kill_group(popen: subprocess.Popen, sig: int = signal.SIGKILL, wait: float = 5.0) -> None:
-    """Send ``sig`` to the process group of ``popen`` and reap it."""
+def kill_group(popen: subprocess.Popen, sig: int = signal.SIGINT, wait: float = 5.0) -> None:
+    """
+    Send ``sig`` to the process group of ``popen`` and reap it (SIGKILL after ``wait`` s).
+
+    SIGINT first: a participant killed outright leaves its shared-memory ports behind
+    (:meth:`support.ros.RosProcess.stop`).
+    """
     try:
         os.killpg(popen.pid, sig)
     except ProcessLookupError:

@@ -99,6 +99,28 @@ def conversion_status(array: Any, name: str = '/rot_convert: conversion') -> Opt
     return None
 
 
+def shm_ports(pid: int) -> Dict[str, int]:
+    """
+    Return the size in bytes of each Fast DDS shared-memory port a process has mapped.
+
+    Its own ports (it reads them) and those of the participants it sends to: a port made
+    for the converter's profile (``config/fastdds.xml``) is larger than a default one.
+    """
+    sizes = {}
+    try:
+        maps = Path(f'/proc/{pid}/maps').read_text()
+    except OSError:
+        return sizes
+    for line in maps.splitlines():
+        path = Path(line.split()[-1])
+        if path.name.startswith('fastrtps_port'):
+            try:
+                sizes[path.name] = path.stat().st_size
+            except OSError:
+                pass
+    return sizes
+
+
 def wait_for(predicate: Callable[[], bool], timeout: float, interval: float = 0.02) -> bool:
     """Poll ``predicate`` until it is true or ``timeout`` seconds pass; return its last value."""
     deadline = time.monotonic() + timeout
@@ -250,10 +272,23 @@ class RosProcess:
         return True
 
     def kill(self) -> None:
-        """SIGKILL the whole group and reap the process."""
+        """SIGKILL the whole group and reap the process (a crash, as a test means one)."""
         self.send_signal(signal.SIGKILL)
         self.wait(5.0)
         self._log.close()
+
+    def stop(self, timeout: float = 5.0) -> None:
+        """
+        End the whole group as a terminal's Ctrl-C does, SIGKILL after ``timeout``; reap it.
+
+        A participant that Fast DDS closes removes its shared-memory ports; one killed
+        leaves them behind, and the next participant given its id in the domain opens them
+        as they were (with the old port's capacity, not its own profile's).
+        """
+        if self.popen.poll() is None or self.group_alive():
+            self.send_signal(signal.SIGINT)
+            wait_for(lambda: self.popen.poll() is not None and not self.group_alive(), timeout)
+        self.kill()
 
 
 class ProcessLauncher:
@@ -285,10 +320,10 @@ class ProcessLauncher:
         return process
 
     def cleanup(self) -> List[str]:
-        """Kill every process still running; return the names of those that were."""
+        """Stop every process still running; return the names of those that were."""
         left = []
         for process in self.processes:
             if process.popen.poll() is None or process.group_alive():
                 left.append(Path(process.args[0]).name)
-            process.kill()
+            process.stop()
         return left
