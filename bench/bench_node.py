@@ -15,6 +15,8 @@ system under test (SUT), whose outputs a sink process counts and times. Systems:
 - ``equal_relay``: a relay publishing the converter's default outputs without converting;
 - ``converter``: the installed ``converter`` with its default outputs,
   :data:`CONVERTER_RAW_PARAMETERS` and ``--raw-param``;
+- ``converter_fastdds_default``: the same with Fast DDS's own transports
+  (``FASTDDS_BUILTIN_TRANSPORTS=DEFAULT``) instead of its profile ``config/fastdds.xml``;
 - ``equal_relay_matrix`` and ``converter_all_matrix``: matrix input, all four outputs;
 - ``converter_baseline``: with ``--baseline DIR``, the converter installed in the tree
   ``DIR`` (an export of an older commit, built), as ``converter``: the before/after of a
@@ -283,6 +285,11 @@ def make_systems(executor: Optional[str], poses: int,
             'converter', 'quaternion', stamped('/rot_convert', DEFAULT_OUTPUTS),
             _converter_argv('quaternion', DEFAULT_OUTPUTS, executor, raw_parameters),
             'converter, default outputs'),
+        'converter_fastdds_default': System(
+            'converter_fastdds_default', 'quaternion', stamped('/rot_convert', DEFAULT_OUTPUTS),
+            ['env', 'FASTDDS_BUILTIN_TRANSPORTS=DEFAULT'] + _converter_argv(
+                'quaternion', DEFAULT_OUTPUTS, executor, raw_parameters),
+            "converter, default outputs, Fast DDS's own transports (not config/fastdds.xml)"),
         'converter_single': System(
             'converter_single', 'quaternion', stamped('/rot_convert', DEFAULT_OUTPUTS),
             _converter_argv('quaternion', DEFAULT_OUTPUTS, 'single'),

@@ -14,7 +14,7 @@ a port of 8192 messages: the node's participant, and nothing else, takes it as i
 profile. It is applied by pointing ``FASTRTPS_DEFAULT_PROFILES_FILE`` at it before rclpy
 creates the participant, only when the user has made no choice of their own that it would
 override (:func:`profile_to_apply`): a profile file of theirs (the variable set, or
-``DEFAULT_FASTRTPS_PROFILES.xml`` in the working directory, which Fast DDS loads by
+a DEFAULT_FASTRTPS_PROFILES.xml in the working directory, which Fast DDS loads by
 itself), a transport choice (``FASTDDS_BUILTIN_TRANSPORTS``; ``DEFAULT`` is Fast DDS's own),
 the default XML file turned off (``SKIP_DEFAULT_XML_FILE``) or another middleware
 (``RMW_IMPLEMENTATION``). Nothing here imports rclpy.
