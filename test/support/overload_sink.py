@@ -22,6 +22,7 @@ header is read after the run), and the node is spun by the converter's WaitSetEx
 """
 
 import argparse
+import gc
 import json
 import statistics
 import struct
@@ -43,6 +44,11 @@ def main() -> int:
     from geometry_msgs.msg import QuaternionStamped
     from rot_convert.node.executor import WaitSetExecutor
 
+    # Every output becomes a tuple and a dict kept to the end: millions of objects that the
+    # cyclic garbage collector walks in each full collection, a pause that grows with them
+    # (0.4 s, then 1.0 s, then 1.1 s in a 5-minute run) and outlasts the history above. No
+    # cycle is ever made here, so the collector is off.
+    gc.disable()
     node, stop = start_node('overload_sink')
     indices: List[int] = []
     latencies: Dict[int, List[tuple]] = {}
