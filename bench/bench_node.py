@@ -15,6 +15,8 @@ system under test (SUT), whose outputs a sink process counts and times. Systems:
 - ``equal_relay``: a relay publishing the converter's default outputs without converting;
 - ``converter``: the installed ``converter`` with its default outputs,
   :data:`CONVERTER_RAW_PARAMETERS` and ``--raw-param``;
+- ``converter_imu`` and ``converter_imu_uncertainty``: Imu input, the default outputs, and
+  those with ``euler_covariance``, ``euler_stddev`` and ``euler_rate``;
 - ``converter_fastdds_default``: the same with Fast DDS's own transports
   (``FASTDDS_BUILTIN_TRANSPORTS=DEFAULT``) instead of its profile ``config/fastdds.xml``;
 - ``equal_relay_matrix`` and ``converter_all_matrix``: matrix input, all four outputs;
@@ -66,6 +68,8 @@ DEFAULT_OUTPUTS = ('quaternion', 'euler', 'axis_angle')
 #: A start slower than this waited for a periodic discovery announcement (3 s in Fast DDS).
 SLOW_DISCOVERY_S = 2.0
 ALL_OUTPUTS = ('quaternion', 'euler', 'axis_angle', 'matrix')
+#: The Euler uncertainty outputs of an Imu.
+UNCERTAINTY_OUTPUTS = ('euler_covariance', 'euler_stddev', 'euler_rate')
 #: Extra parameters of ``converter`` (the installed converter, whose path is raw CDR).
 CONVERTER_RAW_PARAMETERS: Dict[str, str] = {}
 
@@ -290,6 +294,15 @@ def make_systems(executor: Optional[str], poses: int,
             ['env', 'FASTDDS_BUILTIN_TRANSPORTS=DEFAULT'] + _converter_argv(
                 'quaternion', DEFAULT_OUTPUTS, executor, raw_parameters),
             "converter, default outputs, Fast DDS's own transports (not config/fastdds.xml)"),
+        'converter_imu': System(
+            'converter_imu', 'imu', stamped('/rot_convert', DEFAULT_OUTPUTS),
+            _converter_argv('imu', DEFAULT_OUTPUTS, executor), 'converter, Imu in'),
+        'converter_imu_uncertainty': System(
+            'converter_imu_uncertainty', 'imu', stamped('/rot_convert', DEFAULT_OUTPUTS)
+            + ['/rot_convert/euler_covariance:count', '/rot_convert/euler_stddev:stamped',
+               '/rot_convert/euler_rate:stamped'],
+            _converter_argv('imu', DEFAULT_OUTPUTS + UNCERTAINTY_OUTPUTS, executor),
+            'converter, Imu in, + euler_covariance, euler_stddev, euler_rate'),
         'converter_single': System(
             'converter_single', 'quaternion', stamped('/rot_convert', DEFAULT_OUTPUTS),
             _converter_argv('quaternion', DEFAULT_OUTPUTS, 'single'),

@@ -10,6 +10,8 @@ in, every output's bytes out, as the node's ``on_raw`` and ``rot-convert bag`` r
   mounted at (0, 0, 90) degrees, then the same with ``output_frame_id``;
 * an Imu to the three default outputs, default and NED/FRD; then with ``~/imu`` too, for a
   quarter-turn mounting (covariances reordered) and for (5, 0, 30) degrees (A S A^T);
+* an Imu to the default outputs and ``euler_covariance``, ``euler_stddev`` and
+  ``euler_rate``, default frames and NED/FRD at (5, 0, 30) degrees;
 * a PoseArray of 100 poses, default and NED/FRD, and one of 4 poses, default.
 
 The rows take turns pass by pass (a pass is ``--number`` calls) and each row's figure is its
@@ -31,6 +33,8 @@ from typing import Any, Callable, Dict, List, Optional
 HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, os.environ.get('ROT_CONVERT_ROOT') or os.path.dirname(HERE))
 
+import common  # noqa: E402
+
 from geometry_msgs.msg import Pose  # noqa: E402
 from geometry_msgs.msg import PoseArray  # noqa: E402
 from geometry_msgs.msg import QuaternionStamped  # noqa: E402
@@ -38,12 +42,12 @@ from rclpy.serialization import serialize_message  # noqa: E402
 from rot_convert.core.stream import StreamOptions  # noqa: E402
 from rot_convert.pipeline.pose_array import ArrayPipeline  # noqa: E402
 from rot_convert.pipeline.single import SinglePipeline  # noqa: E402
-from sensor_msgs.msg import Imu  # noqa: E402
 
 #: A generic orientation, away from every singularity of the default sequence (x, y, z, w).
 Q = (0.1825741858350554, 0.3651483716701107, 0.5477225575051661, 0.7302967433402214)
 DEFAULT_OUTPUTS = ('quaternion', 'euler', 'axis_angle')
-TARGETS = ('quaternion', 'euler', 'axis_angle', 'matrix', 'imu', 'singularity')
+UNCERTAINTY = ('euler_covariance', 'euler_stddev', 'euler_rate')
+TARGETS = ('quaternion', 'euler', 'axis_angle', 'matrix') + UNCERTAINTY + ('imu', 'singularity')
 
 
 def settings(frames: Any = None, outputs: tuple = DEFAULT_OUTPUTS) -> Any:
@@ -66,15 +70,7 @@ def messages() -> Dict[str, bytes]:
     q = QuaternionStamped()
     q.header.frame_id = 'imu_link'
     q.quaternion.x, q.quaternion.y, q.quaternion.z, q.quaternion.w = Q
-    imu = Imu()
-    imu.header.frame_id = 'imu_link'
-    o = imu.orientation
-    o.x, o.y, o.z, o.w = Q
-    imu.orientation_covariance[0] = 1e-4
-    imu.angular_velocity.z = 0.1
-    imu.angular_velocity_covariance = [4e-4, 1e-4, 0.0, 1e-4, 4e-4, 0.0, 0.0, 0.0, 9e-4]
-    imu.linear_acceleration.z = -9.81
-    imu.linear_acceleration_covariance = [1e-2, 0.0, 0.0, 0.0, 1e-2, 0.0, 0.0, 0.0, 1e-2]
+    imu = common.imu_message(Q)
     array = PoseArray()
     array.header.frame_id = 'map'
     for _ in range(100):
@@ -120,6 +116,10 @@ def cases(default_only: bool = False) -> Dict[str, Callable[[], object]]:
         settings(ned, with_imu))
     row('Imu + ~/imu, NED/FRD, mounting 5 0 30', single('imu'), data['imu'],
         settings(general, with_imu))
+    row('Imu + the Euler covariance, stddev and rate', single('imu'), data['imu'],
+        settings(None, DEFAULT_OUTPUTS + UNCERTAINTY))
+    row('Imu + the Euler covariance, stddev and rate, NED/FRD, mounting 5 0 30',
+        single('imu'), data['imu'], settings(general, DEFAULT_OUTPUTS + UNCERTAINTY))
     row('PoseArray of 100, NED/FRD, mounting 0 0 90',
         ArrayPipeline(arrays, 'bench', lambda d: d), data['pose_array'], settings(ned))
     return rows

@@ -213,3 +213,24 @@ def run(node: 'object', kind: str, executor: Optional['object'] = None) -> None:
         executor.shutdown()
         node.destroy_node()
         rclpy.try_shutdown()
+
+
+def imu_message(orientation_xyzw: Tuple[float, float, float, float]) -> object:
+    """
+    Return the benchmarks' Imu: ``orientation_xyzw``, its covariances, a yaw rate, gravity.
+
+    Every covariance is usable (none REP 145 flagged), so that every output of an Imu,
+    the Euler uncertainty ones too, is computed for each message.
+    """
+    from sensor_msgs.msg import Imu
+    msg = Imu()
+    msg.header.frame_id = 'imu_link'
+    o = msg.orientation
+    o.x, o.y, o.z, o.w = orientation_xyzw
+    msg.orientation_covariance = [1e-4, 0.0, 0.0, 0.0, 1e-4, 0.0, 0.0, 0.0, 4e-4]
+    msg.angular_velocity.z = 0.1
+    msg.angular_velocity_covariance = [4e-4, 1e-4, 0.0, 1e-4, 4e-4, 0.0, 0.0, 0.0, 9e-4]
+    msg.linear_acceleration.z = -9.81
+    msg.linear_acceleration_covariance = [1e-2, 0.0, 0.0, 0.0, 1e-2, 0.0, 0.0, 0.0, 1e-2]
+    return msg
+

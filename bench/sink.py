@@ -107,7 +107,7 @@ def _type_of(name: str, kind: str) -> type:
     if leaf in ('quaternion', 'out', 'input'):
         from geometry_msgs.msg import QuaternionStamped
         return QuaternionStamped
-    if leaf in ('euler', 'axis_angle'):
+    if leaf in ('euler', 'axis_angle', 'euler_stddev', 'euler_rate'):
         from geometry_msgs.msg import Vector3Stamped
         return Vector3Stamped
     if leaf == 'quaternions':

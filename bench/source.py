@@ -64,7 +64,13 @@ class Source:
             from geometry_msgs.msg import PoseArray
             msg_type = PoseArray
             self.template = self._pose_array_template(poses)
-            self.make = self._pose_array
+            self.make = self._stamped_now
+        elif input_type == 'imu':
+            from sensor_msgs.msg import Imu
+            msg_type = Imu
+            from rclpy.serialization import serialize_message
+            self.template = serialize_message(common.imu_message(_Q))
+            self.make = self._stamped_now
         else:
             raise SystemExit('unknown input type %r' % input_type)
         self.publisher = self.node.create_publisher(
@@ -93,8 +99,8 @@ class Source:
         from rclpy.serialization import serialize_message
         return serialize_message(msg)
 
-    def _pose_array(self, seq: int) -> bytes:
-        """Return the serialized PoseArray template stamped now (bytes 4..12 of the CDR)."""
+    def _stamped_now(self, seq: int) -> bytes:
+        """Return the serialized template (its header first) stamped now: CDR bytes 4..12."""
         return self.template[:4] + struct.pack(
             '<iI', *divmod(time.time_ns(), 1_000_000_000)) + self.template[12:]
 
@@ -135,7 +141,7 @@ def main() -> None:
     """Run the command loop."""
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[1])
     parser.add_argument('--input-type', default='quaternion',
-                        choices=('quaternion', 'matrix', 'pose_array'))
+                        choices=('quaternion', 'matrix', 'pose_array', 'imu'))
     parser.add_argument('--poses', type=int, default=1000)
     args = parser.parse_args()
     rclpy.init()

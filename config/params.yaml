@@ -15,7 +15,8 @@
     angle_unit: rad                 # rad or deg, for ~/euler and euler input
     quaternion_sign: keep           # keep, positive_w, continuous
     unwrap_euler: false             # keep angles continuous instead of wrapping at +-pi
-    outputs: [quaternion, euler, axis_angle]   # also: matrix; imu (input_type imu only)
+    outputs: [quaternion, euler, axis_angle]   # also: matrix; imu, euler_covariance,
+                                    # euler_stddev, euler_rate (input_type imu only)
     gimbal_warn_margin_deg: 1.0
     axis_angle_warn_margin_deg: 1.0
     norm_tolerance: 1.0e-6          # normalise and WARN above

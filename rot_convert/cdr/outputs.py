@@ -9,7 +9,9 @@ parameter that selects it (empty: published whenever there is something to say, 
 those, the input types themselves (``imu`` republishes an Imu only).
 
 The order of the rows is the order a message's outputs are published in, and the order the
-node creates their publishers in: the conversions first, then ``imu`` (the whole message,
+node creates their publishers in: the conversions first, then the Euler angles' covariance,
+standard deviations and rates (from an Imu's orientation covariance and angular velocity,
+:mod:`rot_convert.core.euler_uncertainty`), then ``imu`` (the whole message,
 from the same conversion), then ``~/singularity``, last, so that a subscriber that sees
 a status has already been sent the outputs it is about. The node (:mod:`rot_convert.node.topics`,
 the ``outputs`` parameter), the pipeline (:mod:`rot_convert.pipeline`) and ``rot-convert
@@ -49,12 +51,19 @@ class Output(NamedTuple):
 
 _ONE = ('single', 'frames')
 
+#: The input types whose messages carry what the Euler uncertainty outputs are made of.
+_IMU = ('imu',)
+
 #: Every output, in publishing order.
 OUTPUTS: Tuple[Output, ...] = (
     Output('quaternion', 'geometry_msgs/msg/QuaternionStamped', 'quaternion', _ONE),
     Output('euler', 'geometry_msgs/msg/Vector3Stamped', 'euler', _ONE),
     Output('axis_angle', 'geometry_msgs/msg/Vector3Stamped', 'axis_angle', _ONE),
     Output('matrix', 'std_msgs/msg/Float64MultiArray', 'matrix', _ONE),
+    Output('euler_covariance', 'std_msgs/msg/Float64MultiArray', 'euler_covariance', _ONE,
+           _IMU),
+    Output('euler_stddev', 'geometry_msgs/msg/Vector3Stamped', 'euler_stddev', _ONE, _IMU),
+    Output('euler_rate', 'geometry_msgs/msg/Vector3Stamped', 'euler_rate', _ONE, _IMU),
     Output('quaternions', 'geometry_msgs/msg/PoseArray', 'quaternion', ('array',)),
     Output('euler_array', 'std_msgs/msg/Float64MultiArray', 'euler', ('array',)),
     Output('axis_angle_array', 'std_msgs/msg/Float64MultiArray', 'axis_angle', ('array',)),

@@ -109,7 +109,12 @@ class Channel:
             return ArrayPipeline(self.topics.publishers,
                                  max_batch_size=self._parameter('max_batch_size').value,
                                  **common)
-        return SinglePipeline(self.input_type, self.topics.publishers, **common)
+        return SinglePipeline(self.input_type, self.topics.publishers,
+                              on_note=self._log_note, **common)
+
+    def _log_note(self, text: str) -> None:
+        """Log, once, why some outputs of a message were left out (the pipeline says when)."""
+        self._log.warning(text)
 
     # --- parameters ---------------------------------------------------------------------
 

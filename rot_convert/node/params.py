@@ -100,7 +100,8 @@ PARAMETERS: Dict[str, Row] = {
         False, 'keep each Euler angle continuous between messages instead of wrapping at +-pi'),
     'outputs': text_list(
         list(DEFAULT_OUTPUTS), 'output topics to publish',
-        'a list of ' + ', '.join(OUTPUT_NAMES) + ' (imu for Imu input only; one or more)',
+        'a list of ' + ', '.join(OUTPUT_NAMES) + ' (euler_covariance, euler_stddev, '
+        'euler_rate and imu for Imu input only; one or more)',
         check=_output_names, constraints='a list of ' + ', '.join(OUTPUT_NAMES)),
     'gimbal_warn_margin_deg': _margin(
         'WARN when the middle Euler angle is closer than this to its singular value (deg)'),

@@ -30,16 +30,23 @@ class Counts:
     ``received``: orientations given to the pipeline (one per single message, malformed or
     not; N per PoseArray); ``messages``: messages of a recorded topic (the bag counts them).
     ``rejected`` has one key per :data:`ALL_REASONS` entry. ``near_gimbal_lock`` includes
-    those ``at_gimbal_lock``.
+    those ``at_gimbal_lock``. The Euler uncertainty outputs (``euler_covariance``,
+    ``euler_stddev``, ``euler_rate``) of a converted message are left out, and counted, when
+    its orientation covariance is not usable (``no_euler_covariance``: REP 145 "not present"
+    or "unknown", or not a covariance), its angular velocity is flagged absent
+    (``no_euler_rate``), or it is near gimbal lock (``euler_withheld_near_lock``, once per
+    message).
     """
 
     __slots__ = ('messages', 'received', 'converted', 'skipped_no_orientation', 'rejected',
                  'normalised', 'projected', 'near_gimbal_lock', 'at_gimbal_lock',
-                 'near_zero', 'near_pi', 'worst', 'period_events')
+                 'near_zero', 'near_pi', 'no_euler_covariance', 'no_euler_rate',
+                 'euler_withheld_near_lock', 'worst', 'period_events')
 
     #: The counts :meth:`add` sums.
     SUMMED = ('converted', 'skipped_no_orientation', 'normalised', 'projected',
-              'near_gimbal_lock', 'at_gimbal_lock', 'near_zero', 'near_pi')
+              'near_gimbal_lock', 'at_gimbal_lock', 'near_zero', 'near_pi',
+              'no_euler_covariance', 'no_euler_rate', 'euler_withheld_near_lock')
 
     def __init__(self) -> None:
         self.messages = 0
@@ -53,6 +60,9 @@ class Counts:
         self.at_gimbal_lock = 0
         self.near_zero = 0
         self.near_pi = 0
+        self.no_euler_covariance = 0
+        self.no_euler_rate = 0
+        self.euler_withheld_near_lock = 0
         self.worst = 0
         self.period_events: Dict[str, int] = {}
 

@@ -37,6 +37,10 @@ from rot_convert.cdr.write import with_frame_id
 from rot_convert.core.convention import in_ros_order
 from rot_convert.core.convert import Conversion
 from rot_convert.core.errors import RotationError
+from rot_convert.core.euler_uncertainty import covariance_state
+from rot_convert.core.euler_uncertainty import euler_covariance_from_rotation_covariance
+from rot_convert.core.euler_uncertainty import euler_rates_from_angular_velocity
+from rot_convert.core.euler_uncertainty import euler_stddev_from_euler_covariance
 from rot_convert.core.frames import IDENTITY_CORRECTION
 from rot_convert.core.frames import output_covariance_from_input
 from rot_convert.core.frames import output_vector_from_input
@@ -57,6 +61,7 @@ Published = List[Tuple[Any, bytes]]
 HeaderFn = Callable[[], bytes]
 
 _OK = Level.OK
+_DEG = 180.0 / math.pi
 
 
 def status(fields: StatusFields, name: str, hardware_id: str) -> Status:
@@ -90,6 +95,16 @@ WRITERS: Dict[str, Tuple[int, Callable[[bytes, Any], bytes]]] = {
 #: The ``euler`` writer with ``angle_unit`` ``deg``.
 EULER_DEGREES = (_FIELD('euler'), _euler_degrees)
 
+#: The outputs of the Euler angles' uncertainty and rates, from an Imu's orientation
+#: covariance and angular velocity (:meth:`SinglePipeline._uncertainty`).
+UNCERTAINTY = ('euler_covariance', 'euler_stddev', 'euler_rate')
+
+#: What a REP 145 covariance state means for the Euler covariance, said once in a WARN.
+_NO_COVARIANCE = {
+    'not_present': 'orientation_covariance says "not present" (-1 in [0], REP 145)',
+    'unknown': 'orientation_covariance is all zeros ("unknown", REP 145)',
+}
+
 
 class Last(NamedTuple):
     """What the last message gave, kept for a caller that also tabulates (the bag's CSV)."""
@@ -118,12 +133,15 @@ class SinglePipeline:
     :param keep: keep :attr:`last` after each message.
     :param output_frame_id: when not empty, the frame_id of every output (the input's
         stamp is kept; the ``hardware_id`` of a status stays the input's frame_id).
+    :param on_note: called once with each reason the Euler uncertainty outputs of a message
+        are left out for (the node logs it as a WARN).
     """
 
     def __init__(self, input_type: str, targets: Dict[str, Any], status_name: str,
                  reencode: Callable[[bytes], bytes], counts: Optional[Counts] = None,
                  on_reject: Optional[Callable[[RotationError], None]] = None,
-                 keep: bool = False, output_frame_id: str = '') -> None:
+                 keep: bool = False, output_frame_id: str = '',
+                 on_note: Optional[Callable[[str], None]] = None) -> None:
         row = INPUTS[input_type]
         self.input_type = input_type
         self.kind = row.kind
@@ -137,6 +155,8 @@ class SinglePipeline:
         self._on_reject = on_reject
         self._keep = keep
         self._frame_id = output_frame_id.encode('utf-8') if output_frame_id else None
+        self._on_note = on_note
+        self._noted: set = set()
         self.retarget(targets)
 
     def retarget(self, targets: Dict[str, Any]) -> None:
@@ -156,6 +176,9 @@ class SinglePipeline:
                                        else WRITERS[topic])
             for topic in chosen if topic in WRITERS)
         self._with_imu = 'imu' in chosen and self._imu_output is not None
+        self._uncertain = tuple((topic, self._targets[topic]) for topic in chosen
+                                if topic in UNCERTAINTY) if self._imu else ()
+        self._whole_imu = self._with_imu or bool(self._uncertain)
         self._planned, self._planned_stream = settings.outputs, settings.stream
 
     def process(self, data: bytes, settings: Any, no_header: HeaderFn) -> Published:
@@ -169,7 +192,7 @@ class SinglePipeline:
         """
         if settings.outputs is not self._planned or settings.stream is not self._planned_stream:
             self._plan(settings)
-        if self._with_imu:
+        if self._whole_imu:
             return self.process_imu(data, settings, no_header)
         self.counts.received += 1
         try:
@@ -230,9 +253,12 @@ class SinglePipeline:
         for target, field, write in self._writes:
             published.append((target, write(prefix, conversion[field])))
         if imu is not None:
-            w, x, y, z = conversion.quaternion
-            published.append((self._imu_output, self._imu_bytes(
-                header, imu, (x, y, z, w), settings)))
+            if self._uncertain:
+                published.extend(self._uncertainty(prefix, conversion, imu, stream))
+            if self._with_imu:
+                w, x, y, z = conversion.quaternion
+                published.append((self._imu_output, self._imu_bytes(
+                    header, imu, (x, y, z, w), settings)))
         if report.level != _OK:
             fields = singularity_fields(report, self.input_type)
             published.append((self._singularity, diagnostic_array(
@@ -277,7 +303,99 @@ class SinglePipeline:
         self.counts.skipped_no_orientation += 1
         if self._keep:
             self.last = None
+        if not self._with_imu:
+            return []
         return [(self._imu_output, self._imu_bytes(header, imu, imu.orientation, settings))]
+
+    def _uncertainty(self, prefix: bytes, conversion: Any, imu: ImuMessage,
+                     stream: Any) -> Published:
+        """
+        Return the Euler uncertainty outputs of one converted Imu, in publishing order.
+
+        At the output orientation and in the output body frame (the frame step rotates the
+        covariance and the angular velocity as it rotates the Imu's), for ``stream``'s
+        sequence and angle unit: ``J Sigma J^T`` with ``Sigma`` the orientation covariance
+        on the body side, its square-rooted diagonal, and ``J omega``
+        (:mod:`rot_convert.core.euler_uncertainty`). What a message cannot give is left
+        out and counted: a covariance that REP 145 flags or that is no covariance, an
+        angular velocity flagged absent, and every figure near gimbal lock, where the first
+        and third rows of ``J`` are unbounded (``~/singularity`` already says "near gimbal
+        lock" with the sequence and the margin). Never NaN.
+        """
+        frames = stream.frames or IDENTITY_CORRECTION
+        q = conversion.quaternion
+        scale = _DEG if stream.angle_unit == 'deg' else 1.0
+        published: Published = []
+        near_lock = False
+        covariance_result: Any = None
+        for topic, target in self._uncertain:
+            if topic == 'euler_rate':
+                if imu.angular_velocity_covariance[0] == -1.0:
+                    self.counts.no_euler_rate += 1
+                    self._note('no Euler rates for an Imu whose angular_velocity_covariance '
+                               'says "not present" (-1 in [0], REP 145)')
+                    continue
+                try:
+                    result = euler_rates_from_angular_velocity(
+                        q, output_vector_from_input(frames, imu.angular_velocity),
+                        stream.sequence, 'body', stream.thresholds)
+                except RotationError as error:      # a rate too large for a float
+                    self.counts.no_euler_rate += 1
+                    self._note(f'no Euler rates for an Imu whose angular_velocity is too '
+                               f'large ({error.reason}): {error}')
+                    continue
+                if result.values is None:
+                    near_lock = True
+                    continue
+                a, b, c = result.values
+                published.append((target, vector3_stamped(prefix, (a * scale, b * scale,
+                                                                   c * scale))))
+                continue
+            if covariance_result is None:
+                covariance_result = self._euler_covariance(q, imu, frames, stream)
+            if covariance_result is False:
+                continue
+            if covariance_result.values is None:
+                near_lock = True
+                continue
+            if topic == 'euler_covariance':
+                v = covariance_result.values
+                s2 = scale * scale
+                published.append((target, matrix_3x3(
+                    ((v[0] * s2, v[1] * s2, v[2] * s2), (v[3] * s2, v[4] * s2, v[5] * s2),
+                     (v[6] * s2, v[7] * s2, v[8] * s2)))))
+            else:
+                a, b, c = euler_stddev_from_euler_covariance(covariance_result).values
+                published.append((target, vector3_stamped(prefix, (a * scale, b * scale,
+                                                                   c * scale))))
+        if near_lock:
+            self.counts.euler_withheld_near_lock += 1
+        return published
+
+    def _euler_covariance(self, q: Any, imu: ImuMessage, frames: Any, stream: Any) -> Any:
+        """Return the Euler covariance of an Imu, or False (counted, said once) if none."""
+        covariance = output_covariance_from_input(frames, imu.orientation_covariance)
+        state = covariance_state(covariance)
+        if state != 'usable':
+            self.counts.no_euler_covariance += 1
+            self._note(f'no Euler covariance for an Imu whose {_NO_COVARIANCE[state]}')
+            return False
+        try:
+            return euler_covariance_from_rotation_covariance(
+                q, covariance, stream.sequence, 'body', stream.thresholds)
+        except RotationError as error:
+            self.counts.no_euler_covariance += 1
+            self._note(f'no Euler covariance for an Imu whose orientation_covariance is '
+                       f'not a covariance ({error.reason}): {error}')
+            return False
+
+    def _note(self, text: str) -> None:
+        """Say ``text`` once (by its first words) through ``on_note``."""
+        key = text.split(':', 1)[0]
+        if key not in self._noted:
+            self._noted.add(key)
+            if self._on_note is not None:
+                self._on_note(text)
 
     @staticmethod
     def _imu_bytes(header: bytes, imu: ImuMessage, orientation: Tuple[float, ...],

@@ -79,8 +79,9 @@ def test_an_empty_outputs_list_is_refused_at_run_time(
     (result,) = future.result().results
     assert not result.successful
     assert result.reason == ('outputs: got []; expected a list of quaternion, euler, '
-                             'axis_angle, matrix, imu (imu for Imu input only; '
-                             'one or more)'), result.reason
+                             'axis_angle, matrix, euler_covariance, euler_stddev, euler_rate, '
+                             'imu (euler_covariance, euler_stddev, euler_rate and imu for Imu '
+                             'input only; one or more)'), result.reason
     future = client.get_parameters(['outputs'])
     assert harness.spin_until(future.done)
     assert list(future.result().values[0].string_array_value) == [
