@@ -233,4 +233,3 @@ def imu_message(orientation_xyzw: Tuple[float, float, float, float]) -> object:
     msg.linear_acceleration.z = -9.81
     msg.linear_acceleration_covariance = [1e-2, 0.0, 0.0, 0.0, 1e-2, 0.0, 0.0, 0.0, 1e-2]
     return msg
-

@@ -29,12 +29,14 @@ from rot_convert.pipeline.names import parse_status_name
 from rot_convert.pipeline.names import status_name
 from rot_convert.pipeline.names import StatusName
 from rot_convert.pipeline.single import SinglePipeline
+from rot_convert.pipeline.single import UNCERTAINTY
 from rot_convert.pipeline.single import WRITERS
 
 
 def test_the_outputs_parameter_takes_the_table_names_in_publishing_order() -> None:
     from rot_convert.node.params import PARAMETERS
-    assert OUTPUT_NAMES == ('quaternion', 'euler', 'axis_angle', 'matrix', 'imu')
+    assert OUTPUT_NAMES == ('quaternion', 'euler', 'axis_angle', 'matrix', 'euler_covariance',
+                            'euler_stddev', 'euler_rate', 'imu')
     assert set(DEFAULT_OUTPUTS) <= set(OUTPUT_NAMES)
     assert tuple(PARAMETERS['outputs'][0]) == DEFAULT_OUTPUTS
     assert len({o.topic for o in OUTPUTS}) == len(OUTPUTS)
@@ -42,7 +44,8 @@ def test_the_outputs_parameter_takes_the_table_names_in_publishing_order() -> No
 
 @pytest.mark.parametrize('input_type, topics', [
     ('quaternion', ['quaternion', 'euler', 'axis_angle', 'matrix', 'singularity']),
-    ('imu', ['quaternion', 'euler', 'axis_angle', 'matrix', 'imu', 'singularity']),
+    ('imu', ['quaternion', 'euler', 'axis_angle', 'matrix', 'euler_covariance', 'euler_stddev',
+             'euler_rate', 'imu', 'singularity']),
     ('matrix', ['quaternion', 'euler', 'axis_angle', 'matrix', 'singularity']),
     ('pose_array', ['quaternions', 'euler_array', 'axis_angle_array', 'singularity']),
     ('tf', ['quaternion', 'euler', 'axis_angle', 'matrix', 'singularity']),
@@ -65,7 +68,8 @@ def test_every_output_has_a_message_type_and_a_writer() -> None:
         assert output.msg_type.__name__ == output.type_name.rsplit('/', 1)[1]
     single = {o.topic for name in NODE_INPUT_TYPES if INPUTS[name].carries == 'single'
               for o in outputs_of(name)}
-    assert single - set(WRITERS) == {'imu', 'singularity'}
+    # The whole Imu and the Euler uncertainty of an Imu are written from the whole message.
+    assert single - set(WRITERS) == {'imu', 'singularity'} | set(UNCERTAINTY)
 
 
 def test_the_bag_publishes_the_default_outputs_of_the_table() -> None:
@@ -101,7 +105,10 @@ def test_a_message_publishes_in_the_table_order_imu_before_singularity() -> None
     targets = {o.topic: o.topic for o in outputs_of('imu')}
     pipeline = SinglePipeline('imu', targets, 'n: singularity', lambda d: d)
     published = pipeline.process(imu_message(), settings(OUTPUT_NAMES), lambda: b'')
-    assert [t for t, _ in published] == [o.topic for o in outputs_of('imu')]
+    # At gimbal lock the Euler uncertainty outputs are left out (counted); the rest in order.
+    assert [t for t, _ in published] == [o.topic for o in outputs_of('imu')
+                                         if o.topic not in UNCERTAINTY]
+    assert pipeline.counts.euler_withheld_near_lock == 1
     # Fewer outputs: the same order, the others left out.
     published = pipeline.process(imu_message(), settings(('imu', 'euler')), lambda: b'')
     assert [t for t, _ in published] == ['euler', 'imu', 'singularity']
