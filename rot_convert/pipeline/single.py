@@ -99,12 +99,6 @@ EULER_DEGREES = (_FIELD('euler'), _euler_degrees)
 #: covariance and angular velocity (:meth:`SinglePipeline._uncertainty`).
 UNCERTAINTY = ('euler_covariance', 'euler_stddev', 'euler_rate')
 
-#: What a REP 145 covariance state means for the Euler covariance, said once in a WARN.
-_NO_COVARIANCE = {
-    'not_present': 'orientation_covariance says "not present" (-1 in [0], REP 145)',
-    'unknown': 'orientation_covariance is all zeros ("unknown", REP 145)',
-}
-
 
 class Last(NamedTuple):
     """What the last message gave, kept for a caller that also tabulates (the bag's CSV)."""
@@ -177,7 +171,8 @@ class SinglePipeline:
             for topic in chosen if topic in WRITERS)
         self._with_imu = 'imu' in chosen and self._imu_output is not None
         self._uncertain = tuple((topic, self._targets[topic]) for topic in chosen
-                                if topic in UNCERTAINTY) if self._imu else ()
+                                if topic in UNCERTAINTY)
+        self._uncertain_topics = frozenset(topic for topic, _ in self._uncertain)
         self._whole_imu = self._with_imu or bool(self._uncertain)
         self._planned, self._planned_stream = settings.outputs, settings.stream
 
@@ -325,61 +320,45 @@ class SinglePipeline:
         frames = stream.frames or IDENTITY_CORRECTION
         q = conversion.quaternion
         scale = _DEG if stream.angle_unit == 'deg' else 1.0
+        asked = self._uncertain_topics
+        figures: Dict[str, Tuple[float, ...]] = {}
+        withheld = False
+        if 'euler_covariance' in asked or 'euler_stddev' in asked:
+            result = self._euler_covariance(q, imu, frames, stream)
+            if result is not None and result.values is None:
+                withheld = True
+            elif result is not None:
+                figures['euler_covariance'] = tuple(v * scale * scale for v in result.values)
+                figures['euler_stddev'] = euler_stddev_from_euler_covariance(result).values
+        if 'euler_rate' in asked:
+            result = self._euler_rates(q, imu, frames, stream)
+            if result is not None and result.values is None:
+                withheld = True
+            elif result is not None:
+                figures['euler_rate'] = result.values
+        if withheld:
+            self.counts.euler_withheld_near_lock += 1
         published: Published = []
-        near_lock = False
-        covariance_result: Any = None
         for topic, target in self._uncertain:
-            if topic == 'euler_rate':
-                if imu.angular_velocity_covariance[0] == -1.0:
-                    self.counts.no_euler_rate += 1
-                    self._note('no Euler rates for an Imu whose angular_velocity_covariance '
-                               'says "not present" (-1 in [0], REP 145)')
-                    continue
-                try:
-                    result = euler_rates_from_angular_velocity(
-                        q, output_vector_from_input(frames, imu.angular_velocity),
-                        stream.sequence, 'body', stream.thresholds)
-                except RotationError as error:      # a rate too large for a float
-                    self.counts.no_euler_rate += 1
-                    self._note(f'no Euler rates for an Imu whose angular_velocity is too '
-                               f'large ({error.reason}): {error}')
-                    continue
-                if result.values is None:
-                    near_lock = True
-                    continue
-                a, b, c = result.values
-                published.append((target, vector3_stamped(prefix, (a * scale, b * scale,
-                                                                   c * scale))))
-                continue
-            if covariance_result is None:
-                covariance_result = self._euler_covariance(q, imu, frames, stream)
-            if covariance_result is False:
-                continue
-            if covariance_result.values is None:
-                near_lock = True
+            v = figures.get(topic)
+            if v is None:
                 continue
             if topic == 'euler_covariance':
-                v = covariance_result.values
-                s2 = scale * scale
-                published.append((target, matrix_3x3(
-                    ((v[0] * s2, v[1] * s2, v[2] * s2), (v[3] * s2, v[4] * s2, v[5] * s2),
-                     (v[6] * s2, v[7] * s2, v[8] * s2)))))
+                published.append((target, matrix_3x3((v[0:3], v[3:6], v[6:9]))))
             else:
-                a, b, c = euler_stddev_from_euler_covariance(covariance_result).values
-                published.append((target, vector3_stamped(prefix, (a * scale, b * scale,
-                                                                   c * scale))))
-        if near_lock:
-            self.counts.euler_withheld_near_lock += 1
+                published.append((target, vector3_stamped(
+                    prefix, (v[0] * scale, v[1] * scale, v[2] * scale))))
         return published
 
     def _euler_covariance(self, q: Any, imu: ImuMessage, frames: Any, stream: Any) -> Any:
-        """Return the Euler covariance of an Imu, or False (counted, said once) if none."""
+        """Return the Euler covariance of an Imu (rad^2), or None (counted, said once)."""
         covariance = output_covariance_from_input(frames, imu.orientation_covariance)
-        state = covariance_state(covariance)
-        if state != 'usable':
+        if covariance_state(covariance) != 'usable':
+            # "not present" (-1 in [0]) cannot come here: such an Imu has no orientation.
             self.counts.no_euler_covariance += 1
-            self._note(f'no Euler covariance for an Imu whose {_NO_COVARIANCE[state]}')
-            return False
+            self._note('no Euler covariance for an Imu whose orientation_covariance is all '
+                       'zeros ("unknown", REP 145)')
+            return None
         try:
             return euler_covariance_from_rotation_covariance(
                 q, covariance, stream.sequence, 'body', stream.thresholds)
@@ -387,7 +366,24 @@ class SinglePipeline:
             self.counts.no_euler_covariance += 1
             self._note(f'no Euler covariance for an Imu whose orientation_covariance is '
                        f'not a covariance ({error.reason}): {error}')
-            return False
+            return None
+
+    def _euler_rates(self, q: Any, imu: ImuMessage, frames: Any, stream: Any) -> Any:
+        """Return the Euler rates of an Imu (rad/s), or None (counted, said once)."""
+        if imu.angular_velocity_covariance[0] == -1.0:
+            self.counts.no_euler_rate += 1
+            self._note('no Euler rates for an Imu whose angular_velocity_covariance says '
+                       '"not present" (-1 in [0], REP 145)')
+            return None
+        try:
+            return euler_rates_from_angular_velocity(
+                q, output_vector_from_input(frames, imu.angular_velocity),
+                stream.sequence, 'body', stream.thresholds)
+        except RotationError as error:      # a rate too large for a float
+            self.counts.no_euler_rate += 1
+            self._note(f'no Euler rates for an Imu whose angular_velocity is too large '
+                       f'({error.reason}): {error}')
+            return None
 
     def _note(self, text: str) -> None:
         """Say ``text`` once (by its first words) through ``on_note``."""
