@@ -158,13 +158,16 @@ def test_a_request_behind_a_burst_waits_in_the_port_and_is_answered_at_once(
     assert answered < 1.0, answered
 
 
+@pytest.mark.long
 def test_with_fast_dds_defaults_the_request_is_dropped_and_sent_again_late(
         ros_processes, ros_executor, ros_context, tmp_path) -> None:
     """
     The cause, shown with Fast DDS's own transports (the user's choice): a port of 512.
 
     The burst fills it; the request behind is dropped there and sent again on its writer's
-    first heartbeat, 3 s after the request.
+    first heartbeat, 3 s after the request. Whether the burst fills the port in time depends
+    on the writers' pace, so this runs with ``make test-long`` on a quiet machine: a CI run
+    of the whole suite once saw the writers too slow and the request answered in 1.5 ms.
     """
     answered, _, output = freeze_and_flood(
         ros_processes, ros_executor, ros_context, tmp_path,
