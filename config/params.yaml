@@ -8,15 +8,19 @@
     # the topic N, needs N.input_type and publishes under ~/N/
     # inputs: [front_imu, odom]
     # message type of the relative topic `input` (read-only): quaternion, imu, pose,
-    # pose_with_covariance, odometry, transform, euler, axis_angle, matrix, pose_array
+    # pose_with_covariance, odometry, transform, euler, axis_angle, matrix, pose_array,
+    # magnetic_field (no orientation: its one output ~/magnetic_field is its default)
     input_type: quaternion
     # any of the 24 sequences: lower case extrinsic, upper case intrinsic; rpy = xyz
     euler_sequence: xyz
     angle_unit: rad                 # rad or deg, for ~/euler and euler input
     quaternion_sign: keep           # keep, positive_w, continuous
     unwrap_euler: false             # keep angles continuous instead of wrapping at +-pi
-    outputs: [quaternion, euler, axis_angle]   # also: matrix; imu, euler_covariance,
-                                    # euler_stddev, euler_rate (input_type imu only)
+    outputs: [quaternion, euler, axis_angle]   # also: matrix; euler_covariance and
+                                    # euler_stddev (imu, pose_with_covariance, odometry);
+                                    # euler_rate (imu, odometry); the input's whole message,
+                                    # every field in the output frames: imu, odometry, pose,
+                                    # pose_with_covariance, transform, magnetic_field
     gimbal_warn_margin_deg: 1.0
     axis_angle_warn_margin_deg: 1.0
     norm_tolerance: 1.0e-6          # normalise and WARN above
@@ -28,7 +32,9 @@
     input_world_frame: enu          # enu, ned, nwu
     input_body_frame: flu           # flu, frd
     mounting_rpy_deg: [0.0, 0.0, 0.0]   # sensor frame relative to the output body frame
-    output_frame_id: ""             # frame_id of every output; empty keeps the input's
+    output_frame_id: ""             # output body frame_id: Imu, MagneticField headers and
+                                    # every child_frame_id; empty keeps the input's
+    output_world_frame_id: ""       # output world frame_id: the headers of every other input
     input_qos: sensor_data          # best effort: receives from reliable and best effort
     output_qos: reliable            # serves reliable and best-effort subscribers
     input_qos_depth: 10

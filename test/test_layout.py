@@ -21,6 +21,7 @@ TESTED_IN = {
     '__main__.py': 'test/cli/test_cli.py',
     'cdr/inputs.py': 'test/cdr/test_cdr.py',
     'cdr/read.py': 'test/cdr/test_cdr.py',
+    'cdr/whole.py': 'test/cdr/test_cdr_whole.py',
     'cli/bag/command.py': 'test/cli/test_bag.py',
     'cli/bag/options.py': 'test/cli/test_cli_options.py',
     'cli/bag/plot.py': 'test/cli/test_bag_plot.py',
@@ -61,6 +62,7 @@ TESTED_IN = {
     'node/usage.py': 'test/integration/test_first_contact.py',
     'pipeline/pose_array.py': 'test/node/test_pose_array.py',
     'pipeline/single.py': 'test/pipeline/test_pipeline.py',
+    'pipeline/whole.py': 'test/pipeline/test_pipeline_whole.py',
 }
 
 

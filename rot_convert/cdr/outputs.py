@@ -10,9 +10,11 @@ those, the input types themselves (``imu`` republishes an Imu only).
 
 The order of the rows is the order a message's outputs are published in, and the order the
 node creates their publishers in: the conversions first, then the Euler angles' covariance,
-standard deviations and rates (from an Imu's orientation covariance and angular velocity,
-:mod:`rot_convert.core.euler_uncertainty`), then ``imu`` (the whole message,
-from the same conversion), then ``~/singularity``, last, so that a subscriber that sees
+standard deviations and rates (from an orientation covariance and an angular velocity,
+:mod:`rot_convert.core.euler_uncertainty`), then the whole messages (``imu``, ``odometry``,
+``pose``, ``pose_with_covariance``, ``transform``, ``magnetic_field``: each the input's own
+type, every field in the output conventions, named after the input type that alone gives
+it), then ``~/singularity``, last, so that a subscriber that sees
 a status has already been sent the outputs it is about. The node (:mod:`rot_convert.node.topics`,
 the ``outputs`` parameter), the pipeline (:mod:`rot_convert.pipeline`) and ``rot-convert
 bag`` read this table.
@@ -23,7 +25,7 @@ Adding an output is one row here and a writer: its byte layout in
 for an array output).
 """
 
-from typing import Iterable, NamedTuple, Tuple
+from typing import Iterable, NamedTuple, Optional, Tuple
 
 from rot_convert.cdr.inputs import INPUTS
 from rot_convert.cdr.inputs import message_class
@@ -51,8 +53,15 @@ class Output(NamedTuple):
 
 _ONE = ('single', 'frames')
 
-#: The input types whose messages carry what the Euler uncertainty outputs are made of.
-_IMU = ('imu',)
+#: The input types whose messages carry an orientation covariance, and an angular velocity.
+_WITH_COVARIANCE = ('imu', 'pose_with_covariance', 'odometry')
+_WITH_RATES = ('imu', 'odometry')
+
+
+def _whole(input_type: str, type_name: str, carries: Tuple[str, ...] = _ONE) -> Output:
+    """Return the output that republishes an input of ``input_type`` whole, by its name."""
+    return Output(input_type, type_name, input_type, carries, (input_type,))
+
 
 #: Every output, in publishing order.
 OUTPUTS: Tuple[Output, ...] = (
@@ -61,14 +70,20 @@ OUTPUTS: Tuple[Output, ...] = (
     Output('axis_angle', 'geometry_msgs/msg/Vector3Stamped', 'axis_angle', _ONE),
     Output('matrix', 'std_msgs/msg/Float64MultiArray', 'matrix', _ONE),
     Output('euler_covariance', 'std_msgs/msg/Float64MultiArray', 'euler_covariance', _ONE,
-           _IMU),
-    Output('euler_stddev', 'geometry_msgs/msg/Vector3Stamped', 'euler_stddev', _ONE, _IMU),
-    Output('euler_rate', 'geometry_msgs/msg/Vector3Stamped', 'euler_rate', _ONE, _IMU),
+           _WITH_COVARIANCE),
+    Output('euler_stddev', 'geometry_msgs/msg/Vector3Stamped', 'euler_stddev', _ONE,
+           _WITH_COVARIANCE),
+    Output('euler_rate', 'geometry_msgs/msg/Vector3Stamped', 'euler_rate', _ONE, _WITH_RATES),
     Output('quaternions', 'geometry_msgs/msg/PoseArray', 'quaternion', ('array',)),
     Output('euler_array', 'std_msgs/msg/Float64MultiArray', 'euler', ('array',)),
     Output('axis_angle_array', 'std_msgs/msg/Float64MultiArray', 'axis_angle', ('array',)),
-    Output('imu', 'sensor_msgs/msg/Imu', 'imu', _ONE, ('imu',)),
-    Output('singularity', 'diagnostic_msgs/msg/DiagnosticArray', '', _ONE + ('array',)),
+    _whole('imu', 'sensor_msgs/msg/Imu'),
+    _whole('odometry', 'nav_msgs/msg/Odometry'),
+    _whole('pose', 'geometry_msgs/msg/PoseStamped'),
+    _whole('pose_with_covariance', 'geometry_msgs/msg/PoseWithCovarianceStamped'),
+    _whole('transform', 'geometry_msgs/msg/TransformStamped'),
+    _whole('magnetic_field', 'sensor_msgs/msg/MagneticField', ('vector',)),
+    Output('singularity', 'diagnostic_msgs/msg/DiagnosticArray', '', _ONE + ('array', 'vector')),
 )
 
 #: The values the ``outputs`` parameter accepts, in publishing order.
@@ -83,6 +98,52 @@ SINGULARITY = 'singularity'
 
 #: The rows by topic.
 BY_TOPIC = {o.topic: o for o in OUTPUTS}
+
+#: The output that republishes an input whole (every field in the output conventions), by
+#: the input type it republishes: its topic is the input type's name.
+WHOLE_OUTPUTS = {o.topic: o for o in OUTPUTS if o.input_types == (o.topic,)}
+
+#: The outputs computed from an orientation: all but the whole messages and ``singularity``.
+ORIENTATION_OUTPUTS: Tuple[str, ...] = tuple(
+    name for name in OUTPUT_NAMES if name not in WHOLE_OUTPUTS)
+
+
+#: What the outputs made for some input types only take from a message, in words.
+_NEEDS = {'euler_covariance': 'needs an orientation covariance',
+          'euler_stddev': 'needs an orientation covariance',
+          'euler_rate': 'needs an angular velocity'}
+
+
+def refused_output(input_type: str, names: Iterable[str]) -> Optional[str]:
+    """
+    Return why ``outputs`` ``names`` do not fit an input of ``input_type``, or None.
+
+    An output made for some input types only (a whole message, the Euler uncertainty) is
+    refused for another input type: asking for ``odometry`` of an Imu is a mistake to say,
+    not to ignore. (An output the input type has no form of, ``matrix`` of a PoseArray,
+    selects nothing; the orientation outputs of an input without orientation are said
+    apart: :func:`unpublished_outputs`.)
+    """
+    for name in names:
+        rows = [o for o in OUTPUTS if o.selected_by == name]
+        if (rows and all(o.input_types for o in rows)
+                and not any(o.given_by(input_type) for o in rows)):
+            allowed = [t for t in INPUTS if any(t in o.input_types for o in rows)]
+            if name in WHOLE_OUTPUTS:
+                type_name = INPUTS[name].type_name.rsplit('/', 1)[-1]
+                what = f'republishes {"an" if type_name[0] in "AEIOU" else "a"} {type_name} input'
+            else:
+                what = _NEEDS.get(name, 'is not given by this input type')
+            return (f'outputs: {name} {what}, expected input_type '
+                    f'{" or ".join(allowed)}, got input_type {input_type}')
+    return None
+
+
+def unpublished_outputs(input_type: str, names: Iterable[str]) -> Tuple[str, ...]:
+    """Return the orientation outputs among ``names`` that an input without one cannot give."""
+    if INPUTS[input_type].carries != 'vector':
+        return ()
+    return tuple(name for name in names if name in ORIENTATION_OUTPUTS)
 
 
 def outputs_of(input_type: str) -> Tuple[Output, ...]:

@@ -23,6 +23,7 @@ odometry              nav_msgs/Odometry: header, child_frame_id,    x, y, z, w a
 transform             geometry_msgs/TransformStamped: header,       x, y, z, w at a+24
                       child_frame_id, 3 d, 4 d
 euler, axis_angle     geometry_msgs/Vector3Stamped: header, 3 d     x, y, z at a
+magnetic_field        sensor_msgs/MagneticField: header, 3 d, 9 d   x, y, z at a
 matrix                std_msgs/Float64MultiArray: dims (label,      9 values after
                       size, stride), data_offset, data              data_offset
 pose_array            geometry_msgs/PoseArray: header, count,       (N, 7) poses
@@ -219,45 +220,8 @@ read_transform_stamped = _stamped_reader(
     'geometry_msgs/TransformStamped', True, 24, 4, _POSE_SIZE)
 read_vector3_stamped = _stamped_reader(
     'geometry_msgs/Vector3Stamped', False, 0, 3, _VECTOR3_SIZE)
-
-_IMU_FIELDS = struct.Struct('<37d').unpack_from
-
-
-class ImuMessage(NamedTuple):
-    """
-    Every field of a serialized sensor_msgs/Imu, for the ``~/imu`` output that republishes it.
-
-    ``header`` as in :class:`Reading`; ``orientation`` x, y, z, w (ROS order); the vectors
-    x, y, z; each covariance its 9 values, row-major.
-    """
-
-    header: bytes
-    orientation: Tuple[float, ...]
-    orientation_covariance: Tuple[float, ...]
-    angular_velocity: Tuple[float, ...]
-    angular_velocity_covariance: Tuple[float, ...]
-    linear_acceleration: Tuple[float, ...]
-    linear_acceleration_covariance: Tuple[float, ...]
-
-
-def read_imu_message(data: bytes) -> Optional[ImuMessage]:
-    """
-    Return every field of a serialized Imu, or None if it is not little-endian plain CDR.
-
-    The same length rules as :func:`read_imu` (which checks the bytes first).
-
-    :raises MalformedMessage: for bytes that are no serialized sensor_msgs/Imu.
-    """
-    if type(data) is not bytes:
-        data = bytes(data)
-    reading = read_imu(data)
-    if reading is None:
-        return None
-    end = 4 + len(reading.header)
-    v = _IMU_FIELDS(data, end + ((4 - end) & 7))
-    return _new(ImuMessage, (reading.header, v[0:4], v[4:13], v[13:16], v[16:25], v[25:28],
-                             v[28:37]))
-
+read_magnetic_field = _stamped_reader(
+    'sensor_msgs/MagneticField', False, 0, 3, _VECTOR3_SIZE + 72)
 
 _MULTIARRAY = 'std_msgs/Float64MultiArray'
 

@@ -83,24 +83,6 @@ def with_frame_id(header: bytes, frame_id: bytes) -> bytes:
     return header[:8] + _U32.pack(len(frame_id) + 1) + frame_id + b'\x00'
 
 
-_D37 = struct.Struct('<37d').pack
-
-
-def imu_bytes(header: bytes, orientation: Sequence[float],
-              orientation_covariance: Sequence[float], angular_velocity: Sequence[float],
-              angular_velocity_covariance: Sequence[float],
-              linear_acceleration: Sequence[float],
-              linear_acceleration_covariance: Sequence[float]) -> bytes:
-    """
-    Return a serialized sensor_msgs/Imu of ``header`` and every field, in message order.
-
-    The orientation is x, y, z, w; the vectors x, y, z; each covariance 9 values, row-major.
-    """
-    return stamped_prefix(header) + _D37(*[v + 0.0 for v in (
-        *orientation, *orientation_covariance, *angular_velocity,
-        *angular_velocity_covariance, *linear_acceleration, *linear_acceleration_covariance)])
-
-
 def pose_array_prefix(header: bytes, count: int) -> bytes:
     """Return the bytes of a serialized PoseArray before its first pose."""
     out = _Buffer(header)

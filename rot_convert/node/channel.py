@@ -15,9 +15,9 @@ from typing import Any, Dict, List, Optional, Tuple
 
 from rclpy.node import Node
 from rclpy.parameter import Parameter
-from rot_convert.cdr.inputs import BATCH_INPUT_TYPES
 from rot_convert.cdr.inputs import INPUTS
 from rot_convert.cdr.outputs import OUTPUT_NAMES
+from rot_convert.cdr.outputs import unpublished_outputs
 from rot_convert.cdr.write import EMPTY_HEADER
 from rot_convert.cdr.write import header_bytes
 from rot_convert.core.errors import RotationError
@@ -32,14 +32,13 @@ from rot_convert.node.reencode import reencode
 from rot_convert.node.settings import Settings
 from rot_convert.node.settings import settings_from_values
 from rot_convert.node.topics import create_topics
+from rot_convert.pipeline import create_pipeline
 from rot_convert.pipeline.names import CONVERSION
 from rot_convert.pipeline.names import NODE_SETTING_KEYS
 from rot_convert.pipeline.names import SETTING_KEYS
 from rot_convert.pipeline.names import SINGULARITY
 from rot_convert.pipeline.names import status_name
-from rot_convert.pipeline.pose_array import ArrayPipeline
 from rot_convert.pipeline.single import Published
-from rot_convert.pipeline.single import SinglePipeline
 
 #: Seconds between two log lines of the same reject reason (per input).
 REJECT_LOG_PERIOD = 1.0
@@ -79,6 +78,12 @@ class Channel:
         self.subscription = self.topics.subscription
         self._sends = self._senders()
         self.pipeline = self._create_pipeline(status_name(fqn, SINGULARITY, name))
+        unpublished = unpublished_outputs(self.input_type, self.settings.outputs)
+        if unpublished:
+            self._log.warning(
+                f'input_type {self.input_type} carries no orientation: outputs '
+                f'{", ".join(o for o in OUTPUT_NAMES if o in unpublished)} are not published '
+                f'for it; its output is {self.input_type}')
         self.graph = GraphWatch(node, self.subscription, list(self.topics.publishers.values()))
         self._rate = RateMeter(node.get_clock())
         #: The level and message of this input's last status (the node's summary reads them).
@@ -101,16 +106,13 @@ class Channel:
     def _create_pipeline(self, status_name: str) -> Any:
         """Return the pipeline of the input type, publishing to this input's publishers."""
         msg_type = self._spec.msg_type
-        common = {'status_name': status_name,
-                  'reencode': lambda data: reencode(data, msg_type),
-                  'counts': self.counters, 'on_reject': self._log_reject,
-                  'output_frame_id': self.settings.output_frame_id}
-        if self.input_type in BATCH_INPUT_TYPES:
-            return ArrayPipeline(self.topics.publishers,
-                                 max_batch_size=self._parameter('max_batch_size').value,
-                                 **common)
-        return SinglePipeline(self.input_type, self.topics.publishers,
-                              on_note=self._log_note, **common)
+        return create_pipeline(
+            self.input_type, self.topics.publishers, status_name,
+            lambda data: reencode(data, msg_type),
+            max_batch_size=self._parameter('max_batch_size').value, on_note=self._log_note,
+            counts=self.counters, on_reject=self._log_reject,
+            output_frame_id=self.settings.output_frame_id,
+            output_world_frame_id=self.settings.output_world_frame_id)
 
     def _log_note(self, text: str) -> None:
         """Log, once, why some outputs of a message were left out (the pipeline says when)."""

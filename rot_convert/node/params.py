@@ -101,7 +101,8 @@ PARAMETERS: Dict[str, Row] = {
     'outputs': text_list(
         list(DEFAULT_OUTPUTS), 'output topics to publish',
         'a list of ' + ', '.join(OUTPUT_NAMES) + ' (euler_covariance, euler_stddev, '
-        'euler_rate and imu for Imu input only; one or more)',
+        'euler_rate and the whole messages, imu to magnetic_field, for the input types '
+        'docs/node.md gives; one or more)',
         check=_output_names, constraints='a list of ' + ', '.join(OUTPUT_NAMES)),
     'gimbal_warn_margin_deg': _margin(
         'WARN when the middle Euler angle is closer than this to its singular value (deg)'),
@@ -134,8 +135,13 @@ PARAMETERS: Dict[str, Row] = {
         'the angles of a static transform from the output frame to the sensor frame', 3,
         'a list of 3 finite numbers: roll, pitch, yaw in degrees', read_only=True,
         constraints='3 finite numbers'),
-    'output_frame_id': text('', "frame_id of every output; empty keeps the input's",
-                            read_only=True),
+    'output_frame_id': text(
+        '', 'frame_id of the output body frame: the header of the outputs of Imu and '
+        'MagneticField input, the child_frame_id of Odometry and Transform; empty keeps the '
+        "input's", read_only=True),
+    'output_world_frame_id': text(
+        '', 'frame_id of the output world frame: the header of the outputs of every input '
+        "but Imu and MagneticField; empty keeps the input's", read_only=True),
     'input_qos': choice(
         'sensor_data', 'QoS of the input subscription; sensor_data (best effort) receives '
         'from reliable and best-effort publishers', QOS_NAMES, read_only=True),
@@ -165,7 +171,7 @@ RUNTIME_PARAMETERS = tuple(
 
 #: The read-only parameters the settings object also depends on.
 FIXED_SETTINGS_PARAMETERS = ('input_type', 'input_world_frame', 'input_body_frame',
-                             'mounting_rpy_deg', 'output_frame_id')
+                             'mounting_rpy_deg', 'output_frame_id', 'output_world_frame_id')
 
 #: The parameters that the settings object is built from.
 SETTINGS_PARAMETERS = RUNTIME_PARAMETERS + FIXED_SETTINGS_PARAMETERS

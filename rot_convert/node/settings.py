@@ -18,10 +18,12 @@ from dataclasses import dataclass
 import math
 from typing import Any, Dict, List, Sequence
 
+from rot_convert.cdr.inputs import INPUTS
+from rot_convert.cdr.outputs import DEFAULT_OUTPUTS
+from rot_convert.cdr.outputs import refused_output
 from rot_convert.core.convention import describe_convention
 from rot_convert.core.errors import RotationError
 from rot_convert.core.euler import parse_sequence
-from rot_convert.core.frames import describe_correction
 from rot_convert.core.frames import frame_correction
 from rot_convert.core.frames import FrameCorrection
 from rot_convert.core.frames import IDENTITY_CORRECTION
@@ -39,6 +41,7 @@ from rot_convert.node.params import known_parameter
 from rot_convert.node.params import PARAMETERS
 from rot_convert.node.params import row_of
 from rot_convert.node.params import SETTINGS_PARAMETERS
+from rot_convert.pipeline.status import describe_frames
 
 
 @dataclass(frozen=True, slots=True)
@@ -51,10 +54,13 @@ class Settings:
     diagnostics_period: float
     correction: FrameCorrection = IDENTITY_CORRECTION
     output_frame_id: str = ''
+    output_world_frame_id: str = ''
+    input_type: str = 'quaternion'
 
     def frames(self) -> str:
         """Describe the frame conversion in one line (the ``frames`` of diagnostics)."""
-        return describe_correction(self.correction, self.output_frame_id)
+        return describe_frames(self.correction, self.input_type, self.output_frame_id,
+                               self.output_world_frame_id)
 
     def convention(self) -> str:
         """Describe the active convention in one line."""
@@ -79,6 +85,9 @@ def settings_from_values(values: Dict[str, Any]) -> Settings:
             f'quaternion_sign: expected one of {SIGN_POLICIES}, '
             f'got {values["quaternion_sign"]!r}')
     outputs = tuple(check_value('outputs', list(values['outputs'])))
+    input_type = values.get('input_type', PARAMETERS['input_type'].default)
+    if INPUTS[input_type].carries == 'vector' and outputs == DEFAULT_OUTPUTS:
+        outputs = (input_type,)     # the one output of an input without orientation: itself
     for name in ('gimbal_warn_margin_deg', 'axis_angle_warn_margin_deg', 'norm_tolerance',
                  'max_norm_error', 'orthonormality_tolerance', 'max_orthonormality_error',
                  'diagnostics_period'):
@@ -104,23 +113,23 @@ def settings_from_values(values: Dict[str, Any]) -> Settings:
         sequence, values['quaternion_sign'], values['unwrap_euler'], thresholds,
         values['angle_unit'], None if correction.is_identity else correction)
     return Settings(stream, frozenset(outputs), values['frame_id'], values['diagnostics_period'],
-                    correction, values.get('output_frame_id', ''))
+                    correction, values.get('output_frame_id', ''),
+                    values.get('output_world_frame_id', ''), input_type)
 
 
 def _frames_of(values: Dict[str, Any], outputs: Sequence[str]) -> FrameCorrection:
     """
     Return the frame correction of the read-only frame parameters, or raise.
 
-    ``imu`` in ``outputs`` is refused unless ``input_type`` is ``imu``. A value missing from
-    ``values`` takes its default.
+    An output made for other input types (``odometry`` of an Imu, ``euler_covariance`` of a
+    QuaternionStamped) is refused (:func:`rot_convert.cdr.outputs.refused_output`). A value
+    missing from ``values`` takes its default.
     """
     def get(name: str) -> Any:
         return values.get(name, PARAMETERS[name].default)
-    input_type = get('input_type')
-    if 'imu' in outputs and input_type != 'imu':
-        raise ConfigurationError(
-            f'outputs: imu republishes an Imu input, expected input_type imu, got input_type '
-            f'{input_type}')
+    refused = refused_output(get('input_type'), outputs)
+    if refused is not None:
+        raise ConfigurationError(refused)
     try:
         return frame_correction(get('input_world_frame'), get('input_body_frame'),
                                 get('mounting_rpy_deg'))

@@ -63,6 +63,15 @@ def euler_rows(conversion: Any, angle_unit: str) -> Any:
     return np.degrees(conversion.euler) if angle_unit == 'deg' else conversion.euler
 
 
+def _in_world(view: PoseArrayView, frames: Any) -> PoseArrayView:
+    """Return ``view`` with its positions in ENU (``W p``), the orientations as read."""
+    import numpy as np
+    from rot_convert.core.batch import output_positions_from_input
+    poses = np.array(view.poses, dtype=float)
+    poses[:, 0:3] = output_positions_from_input(frames, poses[:, 0:3])
+    return view._replace(poses=poses)
+
+
 def _quaternions(view: PoseArrayView, conversion: Any, euler: Any) -> bytes:
     return pose_array_bytes(view, xyzw_rows(conversion))
 
@@ -118,9 +127,14 @@ class ArrayPipeline:
     :param max_batch_size: the most poses a message may have to be converted.
     :param keep: keep :attr:`last` (the view, the conversion, the Euler rows in the angle
         unit and the element notes) after each converted message.
-    :param output_frame_id: when not empty, the frame_id of ``quaternions`` and of the
-        statuses' header (the input's stamp is kept; each status's ``hardware_id`` stays
-        ``<input frame_id>[<index>]``).
+    :param output_world_frame_id: when not empty, the frame_id of the outputs' and the
+        statuses' header, which names the world frame of the poses (the input's stamp is
+        kept; each status's ``hardware_id`` stays ``<input frame_id>[<index>]``).
+    :param output_frame_id: accepted for the signature the node gives every pipeline; a
+        PoseArray names no body frame.
+
+    With frames set, the positions of ``quaternions`` are in ENU too: ``W p`` (the
+    positions are in the header's world frame).
     """
 
     input_type = 'pose_array'
@@ -129,7 +143,8 @@ class ArrayPipeline:
                  reencode: Callable[[bytes], bytes], max_batch_size: Optional[int] = None,
                  counts: Optional[Counts] = None,
                  on_reject: Optional[Callable[[RotationError], None]] = None,
-                 keep: bool = False, output_frame_id: str = '') -> None:
+                 keep: bool = False, output_frame_id: str = '',
+                 output_world_frame_id: str = '') -> None:
         self.counts = Counts() if counts is None else counts
         self.stream = OrientationStream('quaternion')
         self.max_batch_size = max_batch_size
@@ -138,7 +153,8 @@ class ArrayPipeline:
         self._status_name = status_name
         self._on_reject = on_reject
         self._keep = keep
-        self._frame_id = output_frame_id.encode('utf-8') if output_frame_id else None
+        self._frame_id = (output_world_frame_id.encode('utf-8') if output_world_frame_id
+                          else None)
         self.retarget(targets)
 
     def retarget(self, targets: Dict[str, Any]) -> None:
@@ -186,6 +202,9 @@ class ArrayPipeline:
             view = view._replace(header=header, prefix=pose_array_prefix(header, n))
         quaternions = view.quaternions()
         stream_options = settings.stream
+        frames = stream_options.frames
+        if frames is not None and not frames.world_is_identity:
+            view = _in_world(view, frames)
         try:
             conversion = self.stream.convert_array(quaternions, stream_options)
         except RotationError as error:   # a bad option; rows are masked, never raised

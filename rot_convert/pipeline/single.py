@@ -12,22 +12,26 @@ are rejected with reason ``malformed``; bytes in another encoding are re-encoded
 caller's ``reencode`` and take the same path. Nothing here imports ROS.
 
 Frames: the stream options' ``frames`` (:mod:`rot_convert.core.frames`) put every output in
-ENU and the output body frame (the core applies them; None, the default, does nothing), and
-a non-empty ``output_frame_id`` replaces the frame_id of every output's header. For Imu
-input, the ``imu`` output republishes the whole message in those frames
-(:meth:`SinglePipeline.process_imu`).
+ENU and the output body frame (the core applies them; None, the default, does nothing); a
+non-empty ``output_world_frame_id`` or ``output_frame_id`` replaces the frame ids of the
+outputs' headers, each where REP 105 puts that frame (:func:`rot_convert.cdr.inputs.frame_ids`).
+An input type's whole-message output (``imu``, ``odometry``, ``pose``,
+``pose_with_covariance``, ``transform``, ``magnetic_field``) republishes every field in
+those frames (:meth:`SinglePipeline.process_whole`, :mod:`rot_convert.pipeline.whole`).
 """
 
-import math
 from typing import Any, Callable, Dict, List, NamedTuple, Optional, Tuple
 
+from rot_convert.cdr.inputs import frame_ids
 from rot_convert.cdr.inputs import INPUTS
 from rot_convert.cdr.outputs import selected
+from rot_convert.cdr.outputs import WHOLE_OUTPUTS
 from rot_convert.cdr.read import frame_id_of
-from rot_convert.cdr.read import ImuMessage
-from rot_convert.cdr.read import read_imu_message
+from rot_convert.cdr.whole import LAYOUTS
+from rot_convert.cdr.whole import read_whole
+from rot_convert.cdr.whole import whole_bytes
+from rot_convert.cdr.whole import WholeMessage
 from rot_convert.cdr.write import diagnostic_array
-from rot_convert.cdr.write import imu_bytes
 from rot_convert.cdr.write import matrix_3x3
 from rot_convert.cdr.write import quaternion_stamped_wxyz
 from rot_convert.cdr.write import stamped_prefix
@@ -37,13 +41,7 @@ from rot_convert.cdr.write import with_frame_id
 from rot_convert.core.convention import in_ros_order
 from rot_convert.core.convert import Conversion
 from rot_convert.core.errors import RotationError
-from rot_convert.core.euler_uncertainty import covariance_state
-from rot_convert.core.euler_uncertainty import euler_covariance_from_rotation_covariance
-from rot_convert.core.euler_uncertainty import euler_rates_from_angular_velocity
-from rot_convert.core.euler_uncertainty import euler_stddev_from_euler_covariance
 from rot_convert.core.frames import IDENTITY_CORRECTION
-from rot_convert.core.frames import output_covariance_from_input
-from rot_convert.core.frames import output_vector_from_input
 from rot_convert.core.quaternion import matrix_from_quaternion
 from rot_convert.core.quaternion import quaternion_from_xyzw
 from rot_convert.core.report import Level
@@ -53,6 +51,12 @@ from rot_convert.pipeline.counts import Counts
 from rot_convert.pipeline.status import rejection_fields
 from rot_convert.pipeline.status import singularity_fields
 from rot_convert.pipeline.status import StatusFields
+from rot_convert.pipeline.whole import non_finite_error
+from rot_convert.pipeline.whole import non_finite_field
+from rot_convert.pipeline.whole import output_values
+from rot_convert.pipeline.whole import SOURCES
+from rot_convert.pipeline.whole import UNCERTAINTY
+from rot_convert.pipeline.whole import Uncertainty
 
 #: What a message publishes: (target, serialized bytes) in publishing order.
 Published = List[Tuple[Any, bytes]]
@@ -61,7 +65,6 @@ Published = List[Tuple[Any, bytes]]
 HeaderFn = Callable[[], bytes]
 
 _OK = Level.OK
-_DEG = 180.0 / math.pi
 
 
 def status(fields: StatusFields, name: str, hardware_id: str) -> Status:
@@ -83,8 +86,8 @@ _FIELD = Conversion._fields.index
 #: :data:`rot_convert.cdr.outputs.OUTPUTS`) -> (the index of the field of the core's
 #: ``Conversion`` it is written from, ``writer(prefix, field)``), ``prefix`` the output
 #: header's :func:`rot_convert.cdr.write.stamped_prefix`; Euler angles in radians (in
-#: degrees: :data:`EULER_DEGREES`). The ``imu`` output, the whole Imu message, is written by
-#: :meth:`SinglePipeline.process_imu`.
+#: degrees: :data:`EULER_DEGREES`). The whole-message outputs (``imu``, ``odometry``, ...)
+#: are written by :meth:`SinglePipeline.process_whole`.
 WRITERS: Dict[str, Tuple[int, Callable[[bytes, Any], bytes]]] = {
     'quaternion': (_FIELD('quaternion'), quaternion_stamped_wxyz),
     'euler': (_FIELD('euler'), vector3_stamped),
@@ -94,10 +97,6 @@ WRITERS: Dict[str, Tuple[int, Callable[[bytes, Any], bytes]]] = {
 
 #: The ``euler`` writer with ``angle_unit`` ``deg``.
 EULER_DEGREES = (_FIELD('euler'), _euler_degrees)
-
-#: The outputs of the Euler angles' uncertainty and rates, from an Imu's orientation
-#: covariance and angular velocity (:meth:`SinglePipeline._uncertainty`).
-UNCERTAINTY = ('euler_covariance', 'euler_stddev', 'euler_rate')
 
 
 class Last(NamedTuple):
@@ -111,7 +110,7 @@ class Last(NamedTuple):
 
 class SinglePipeline:
     """
-    Convert the messages of one ``input_type`` carrying one orientation each.
+    Convert the messages of one ``input_type`` carrying one orientation each (or a vector).
 
     :param input_type: a row of :data:`rot_convert.cdr.inputs.INPUTS`; it is also the
         ``input_type`` the statuses name.
@@ -125,8 +124,13 @@ class SinglePipeline:
     :param counts: where the messages are counted (a new :class:`Counts` if None).
     :param on_reject: called with every rejection (the node logs it).
     :param keep: keep :attr:`last` after each message.
-    :param output_frame_id: when not empty, the frame_id of every output (the input's
-        stamp is kept; the ``hardware_id`` of a status stays the input's frame_id).
+    :param output_frame_id: when not empty, the output body frame's id: the header frame_id
+        of the outputs of an input whose header names its body (Imu, MagneticField) and the
+        ``child_frame_id`` of the whole Odometry and Transform
+        (:func:`rot_convert.cdr.inputs.frame_ids`). The input's stamp is kept; the
+        ``hardware_id`` of a status stays the input's frame_id.
+    :param output_world_frame_id: when not empty, the output world frame's id: the header
+        frame_id of the outputs of every other input.
     :param on_note: called once with each reason the Euler uncertainty outputs of a message
         are left out for (the node logs it as a WARN).
     """
@@ -135,29 +139,35 @@ class SinglePipeline:
                  reencode: Callable[[bytes], bytes], counts: Optional[Counts] = None,
                  on_reject: Optional[Callable[[RotationError], None]] = None,
                  keep: bool = False, output_frame_id: str = '',
-                 on_note: Optional[Callable[[str], None]] = None) -> None:
+                 on_note: Optional[Callable[[str], None]] = None,
+                 output_world_frame_id: str = '') -> None:
         row = INPUTS[input_type]
         self.input_type = input_type
         self.kind = row.kind
         self.counts = Counts() if counts is None else counts
-        self.stream = OrientationStream(row.kind)
+        self.stream = OrientationStream(row.kind) if row.carries != 'vector' else None
         self.last: Optional[Last] = None
         self._read = row.reader
         self._imu = input_type == 'imu'
+        self._layout = LAYOUTS.get(input_type)
+        self._oriented = row.carries != 'vector'
         self._reencode = reencode
         self._status_name = status_name
         self._on_reject = on_reject
         self._keep = keep
-        self._frame_id = output_frame_id.encode('utf-8') if output_frame_id else None
-        self._on_note = on_note
-        self._noted: set = set()
+        header_id, child_id = frame_ids(input_type, output_frame_id, output_world_frame_id)
+        self._frame_id = header_id.encode('utf-8') if header_id else None
+        self._child_id = child_id.encode('utf-8') if child_id else None
+        self._uncertainty_of = (Uncertainty(input_type, self.counts, on_note)
+                                if input_type in SOURCES else None)
         self.retarget(targets)
 
     def retarget(self, targets: Dict[str, Any]) -> None:
         """Publish to ``targets`` (by topic) from the next message on."""
         self._targets = targets
         self._singularity = targets['singularity']
-        self._imu_output = targets.get('imu') if self._imu else None
+        self._whole_output = (targets.get(self.input_type)
+                              if self.input_type in WHOLE_OUTPUTS else None)
         self._planned: Any = None       # the settings' ``outputs`` the plan was made for
         self._planned_stream: Any = None    # and their ``stream``
 
@@ -169,11 +179,10 @@ class SinglePipeline:
             (self._targets[topic],) + (EULER_DEGREES if topic == 'euler' and degrees
                                        else WRITERS[topic])
             for topic in chosen if topic in WRITERS)
-        self._with_imu = 'imu' in chosen and self._imu_output is not None
+        self._with_whole = self.input_type in chosen and self._whole_output is not None
         self._uncertain = tuple((topic, self._targets[topic]) for topic in chosen
-                                if topic in UNCERTAINTY)
-        self._uncertain_topics = frozenset(topic for topic, _ in self._uncertain)
-        self._whole_imu = self._with_imu or bool(self._uncertain)
+                                if topic in UNCERTAINTY and self._uncertainty_of is not None)
+        self._whole_path = self._with_whole or bool(self._uncertain) or not self._oriented
         self._planned, self._planned_stream = settings.outputs, settings.stream
 
     def process(self, data: bytes, settings: Any, no_header: HeaderFn) -> Published:
@@ -187,8 +196,8 @@ class SinglePipeline:
         """
         if settings.outputs is not self._planned or settings.stream is not self._planned_stream:
             self._plan(settings)
-        if self._whole_imu:
-            return self.process_imu(data, settings, no_header)
+        if self._whole_path:
+            return self.process_whole(data, settings, no_header)
         self.counts.received += 1
         try:
             reading = self._read(data)
@@ -206,20 +215,21 @@ class SinglePipeline:
                              settings)
 
     def convert(self, header: bytes, values: Tuple[float, ...], settings: Any,
-                imu: Optional[ImuMessage] = None) -> Published:
+                whole: Optional[WholeMessage] = None) -> Published:
         """
         Convert the values of one message (ROS order) with its serialized ``header``.
 
         The part of :meth:`process` after the read, for a reader of its own (each transform
-        of a TFMessage). With ``imu``, the whole Imu message, its ``imu`` output follows the
-        others.
+        of a TFMessage). With ``whole``, every field of the message
+        (:func:`rot_convert.cdr.whole.read_whole`), its whole output and its Euler
+        uncertainty outputs follow the others.
         """
         if settings.outputs is not self._planned or settings.stream is not self._planned_stream:
             self._plan(settings)
-        return self._convert(header, values, settings, imu)
+        return self._convert(header, values, settings, whole)
 
     def _convert(self, header: bytes, values: Tuple[float, ...], settings: Any,
-                 imu: Optional[ImuMessage] = None) -> Published:
+                 whole: Optional[WholeMessage] = None) -> Published:
         """Do :meth:`convert` with the plan of ``settings`` already made."""
         source = header
         if self._frame_id is not None:
@@ -247,13 +257,15 @@ class SinglePipeline:
         published = []
         for target, field, write in self._writes:
             published.append((target, write(prefix, conversion[field])))
-        if imu is not None:
+        if whole is not None:
+            w, x, y, z = conversion.quaternion
+            out = output_values(self._layout, whole.values,
+                                stream.frames or IDENTITY_CORRECTION, (x, y, z, w))
             if self._uncertain:
-                published.extend(self._uncertainty(prefix, conversion, imu, stream))
-            if self._with_imu:
-                w, x, y, z = conversion.quaternion
-                published.append((self._imu_output, self._imu_bytes(
-                    header, imu, (x, y, z, w), settings)))
+                published.extend(self._uncertainty_of.published(
+                    self._uncertain, prefix, conversion.quaternion, whole.values, out, stream))
+            if self._with_whole:
+                published.append((self._whole_output, self._whole_bytes(header, whole, out)))
         if report.level != _OK:
             fields = singularity_fields(report, self.input_type)
             published.append((self._singularity, diagnostic_array(
@@ -263,148 +275,56 @@ class SinglePipeline:
                              euler_in_unit(conversion.euler, stream.angle_unit), '')
         return published
 
-    def process_imu(self, data: bytes, settings: Any, no_header: HeaderFn) -> Published:
+    def process_whole(self, data: bytes, settings: Any, no_header: HeaderFn) -> Published:
         """
-        Convert one serialized Imu and republish it whole on the ``imu`` output, too.
+        Convert one serialized message and republish it whole on its own output, too.
 
-        The orientation is converted as by :meth:`process`; the angular velocity and the
-        linear acceleration are rotated into the output body frame and the three
-        covariances rotated as ``A S A^T`` (a covariance of -1 in ``[0]``, REP 145 "not
-        present", is kept). An Imu without orientation is counted as skipped, publishes no
-        other output and is still republished, its orientation and flag as given. A
-        non-finite angular velocity or linear acceleration (or a non-finite orientation
-        flagged absent) rejects the whole message with reason ``non_finite``.
+        The orientation is converted as by :meth:`process`; every other field is taken to
+        the output conventions by its role (:func:`rot_convert.pipeline.whole.output_values`:
+        a 3x3 covariance of -1 in ``[0]``, REP 145 "not present", is kept). An Imu without
+        orientation is counted as skipped, publishes no other output and is still
+        republished, its orientation and flag as given. A MagneticField, which has no
+        orientation, is only republished. A NaN or an infinity in any other field (or in an
+        orientation flagged absent) rejects the whole message with reason ``non_finite``.
         """
         self.counts.received += 1
+        layout = self._layout
         try:
-            imu = read_imu_message(data)
-            if imu is None:
-                imu = read_imu_message(self._reencode(data))
+            whole = read_whole(self.input_type, data)
+            if whole is None:
+                whole = read_whole(self.input_type, self._reencode(data))
         except RotationError as error:      # malformed
             return [self._reject(no_header(), error)]
-        absent = imu.orientation_covariance[0] == -1.0
-        header = imu.header
+        message = whole.values
+        absent = self._imu and message[4] == -1.0   # orientation_covariance[0] (REP 145)
+        header = whole.header
         if self._frame_id is not None:
             header = with_frame_id(header, self._frame_id)
-        for field in ('angular_velocity', 'linear_acceleration') + (
-                ('orientation',) if absent else ()):
-            vector = getattr(imu, field)
-            if not all(map(math.isfinite, vector)):
-                return [self._reject(header, RotationError(
-                    f'expected a finite Imu {field}, got {tuple(vector)}', 'non_finite'),
-                    imu.header)]
-        if not absent:
-            return self.convert(imu.header, imu.orientation, settings, imu)
-        self.counts.skipped_no_orientation += 1
+        bad = non_finite_field(layout, message, absent)
+        if bad is not None:
+            return [self._reject(header, non_finite_error(layout, message, bad), whole.header)]
+        if not absent and self._oriented:
+            orientation = layout.role_of('orientation')
+            return self.convert(whole.header, message[orientation.start:orientation.end],
+                                settings, whole)
         if self._keep:
             self.last = None
-        if not self._with_imu:
+        if absent:
+            self.counts.skipped_no_orientation += 1
+        else:
+            self.counts.converted += 1
+        if not self._with_whole:
             return []
-        return [(self._imu_output, self._imu_bytes(header, imu, imu.orientation, settings))]
+        out = output_values(layout, message, settings.stream.frames or IDENTITY_CORRECTION)
+        return [(self._whole_output, self._whole_bytes(header, whole, out))]
 
-    def _uncertainty(self, prefix: bytes, conversion: Any, imu: ImuMessage,
-                     stream: Any) -> Published:
-        """
-        Return the Euler uncertainty outputs of one converted Imu, in publishing order.
-
-        At the output orientation and in the output body frame (the frame step rotates the
-        covariance and the angular velocity as it rotates the Imu's), for ``stream``'s
-        sequence and angle unit: ``J Sigma J^T`` with ``Sigma`` the orientation covariance
-        on the body side, its square-rooted diagonal, and ``J omega``
-        (:mod:`rot_convert.core.euler_uncertainty`). What a message cannot give is left
-        out and counted: a covariance that REP 145 flags or that is no covariance, an
-        angular velocity flagged absent, and every figure near gimbal lock, where the first
-        and third rows of ``J`` are unbounded (``~/singularity`` already says "near gimbal
-        lock" with the sequence and the margin). Never NaN.
-        """
-        frames = stream.frames or IDENTITY_CORRECTION
-        q = conversion.quaternion
-        scale = _DEG if stream.angle_unit == 'deg' else 1.0
-        asked = self._uncertain_topics
-        figures: Dict[str, Tuple[float, ...]] = {}
-        withheld = False
-        if 'euler_covariance' in asked or 'euler_stddev' in asked:
-            result = self._euler_covariance(q, imu, frames, stream)
-            if result is not None and result.values is None:
-                withheld = True
-            elif result is not None:
-                figures['euler_covariance'] = tuple(v * scale * scale for v in result.values)
-                figures['euler_stddev'] = euler_stddev_from_euler_covariance(result).values
-        if 'euler_rate' in asked:
-            result = self._euler_rates(q, imu, frames, stream)
-            if result is not None and result.values is None:
-                withheld = True
-            elif result is not None:
-                figures['euler_rate'] = result.values
-        if withheld:
-            self.counts.euler_withheld_near_lock += 1
-        published: Published = []
-        for topic, target in self._uncertain:
-            v = figures.get(topic)
-            if v is None:
-                continue
-            if topic == 'euler_covariance':
-                published.append((target, matrix_3x3((v[0:3], v[3:6], v[6:9]))))
-            else:
-                published.append((target, vector3_stamped(
-                    prefix, (v[0] * scale, v[1] * scale, v[2] * scale))))
-        return published
-
-    def _euler_covariance(self, q: Any, imu: ImuMessage, frames: Any, stream: Any) -> Any:
-        """Return the Euler covariance of an Imu (rad^2), or None (counted, said once)."""
-        covariance = output_covariance_from_input(frames, imu.orientation_covariance)
-        if covariance_state(covariance) != 'usable':
-            # "not present" (-1 in [0]) cannot come here: such an Imu has no orientation.
-            self.counts.no_euler_covariance += 1
-            self._note('no Euler covariance for an Imu whose orientation_covariance is all '
-                       'zeros ("unknown", REP 145)')
-            return None
-        try:
-            return euler_covariance_from_rotation_covariance(
-                q, covariance, stream.sequence, 'body', stream.thresholds)
-        except RotationError as error:
-            self.counts.no_euler_covariance += 1
-            self._note(f'no Euler covariance for an Imu whose orientation_covariance is '
-                       f'not a covariance ({error.reason}): {error}')
-            return None
-
-    def _euler_rates(self, q: Any, imu: ImuMessage, frames: Any, stream: Any) -> Any:
-        """Return the Euler rates of an Imu (rad/s), or None (counted, said once)."""
-        if imu.angular_velocity_covariance[0] == -1.0:
-            self.counts.no_euler_rate += 1
-            self._note('no Euler rates for an Imu whose angular_velocity_covariance says '
-                       '"not present" (-1 in [0], REP 145)')
-            return None
-        try:
-            return euler_rates_from_angular_velocity(
-                q, output_vector_from_input(frames, imu.angular_velocity),
-                stream.sequence, 'body', stream.thresholds)
-        except RotationError as error:      # a rate too large for a float
-            self.counts.no_euler_rate += 1
-            self._note(f'no Euler rates for an Imu whose angular_velocity is too large '
-                       f'({error.reason}): {error}')
-            return None
-
-    def _note(self, text: str) -> None:
-        """Say ``text`` once (by its first words) through ``on_note``."""
-        key = text.split(':', 1)[0]
-        if key not in self._noted:
-            self._noted.add(key)
-            if self._on_note is not None:
-                self._on_note(text)
-
-    @staticmethod
-    def _imu_bytes(header: bytes, imu: ImuMessage, orientation: Tuple[float, ...],
-                   settings: Any) -> bytes:
-        """Return the ``imu`` output: ``orientation`` (x, y, z, w), the rest rotated."""
-        frames = settings.stream.frames or IDENTITY_CORRECTION
-        return imu_bytes(
-            header, orientation,
-            output_covariance_from_input(frames, imu.orientation_covariance),
-            output_vector_from_input(frames, imu.angular_velocity),
-            output_covariance_from_input(frames, imu.angular_velocity_covariance),
-            output_vector_from_input(frames, imu.linear_acceleration),
-            output_covariance_from_input(frames, imu.linear_acceleration_covariance))
+    def _whole_bytes(self, header: bytes, whole: WholeMessage,
+                     values: Tuple[float, ...]) -> bytes:
+        """Return the whole output: ``header``, the child frame id and ``values``."""
+        child = whole.child_frame_id
+        if child is not None and self._child_id is not None:
+            child = self._child_id
+        return whole_bytes(header, child, values)
 
     def _reject(self, header: bytes, error: RotationError,
                 source: Optional[bytes] = None) -> Tuple[Any, bytes]:

@@ -8,8 +8,12 @@ statuses, so a live topic and its recording report the same words and figures.
 
 from typing import Any, List, NamedTuple, Optional, Tuple
 
+from rot_convert.cdr.inputs import frame_ids
+from rot_convert.cdr.whole import LAYOUTS
 from rot_convert.core.convention import in_ros_order
 from rot_convert.core.errors import RotationError
+from rot_convert.core.frames import describe_correction
+from rot_convert.core.frames import FrameCorrection
 from rot_convert.core.report import Level
 from rot_convert.core.report import SingularityReport
 
@@ -95,3 +99,28 @@ def element_statuses(
     if counters is not None:
         counters.converted += int(np.count_nonzero(valid & ~noted))
     return found
+
+
+def describe_frames(correction: FrameCorrection, input_type: Optional[str] = None,
+                    output_frame_id: str = '', output_world_frame_id: str = '') -> str:
+    """
+    Say in words what the frame step does to an input's outputs, and which ids they carry.
+
+    The correction (:func:`rot_convert.core.frames.describe_correction`), then the frame ids
+    that replace the input's, where REP 105 puts them for ``input_type``
+    (:func:`rot_convert.cdr.inputs.frame_ids`): ``input NED/FRD, mounting rpy (0, 0, 0) deg ->
+    output ENU/FLU; header frame_id odom, child_frame_id base_link``. With no ``input_type``
+    (a bag of several types) the ids are named by frame: ``world frame_id odom, body
+    frame_id base_link``. Nothing is added for ids that are the input's.
+    """
+    if input_type is None:
+        ids = ([f'world frame_id {output_world_frame_id}'] if output_world_frame_id else []) + (
+            [f'body frame_id {output_frame_id}'] if output_frame_id else [])
+    else:
+        header_id, child_id = frame_ids(input_type, output_frame_id, output_world_frame_id)
+        layout = LAYOUTS.get('transform' if input_type == 'tf' else input_type)
+        ids = [f'header frame_id {header_id}'] if header_id else []
+        if child_id and layout is not None and layout.child_frame:
+            ids.append(f'child_frame_id {child_id}')
+    words = describe_correction(correction)
+    return f'{words}; {", ".join(ids)}' if ids else words

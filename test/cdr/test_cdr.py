@@ -4,7 +4,7 @@ Test :mod:`rot_convert.cdr` against rclpy's own serializer, with no DDS.
 Readers: every single-message input type, serialized by ``rclpy.serialization`` with random
 orientations (NaN and infinities included), frame_ids of 0 to 300 characters (non-ASCII
 included) and stamps at their extremes, reads back exactly; what is read is written back
-(the input's header into the outputs, the whole Imu) as rclpy would, except in padding
+(the input's header into the outputs) as rclpy would, except in padding
 (rclpy leaves padding bytes uninitialised; ours are 0); the writers alone are tested in
 ``test_write.py``. Fuzz: random, truncated and bit-flipped payloads give a reading, None
 (another encoding) or :class:`MalformedMessage` (matrix input: also a ``shape``
@@ -457,46 +457,3 @@ def test_import_does_not_load_rclpy() -> None:
             'assert not [m for m in sys.modules if m.split(".")[0] in '
             '("rclpy", "geometry_msgs", "std_msgs", "numpy")], sorted(sys.modules)\n')
     subprocess.run([sys.executable, '-c', code], check=True, timeout=60, cwd=str(ROOT))
-
-
-# --- the whole Imu -------------------------------------------------------------------------
-
-IMU_FIELDS = ('orientation', 'orientation_covariance', 'angular_velocity',
-              'angular_velocity_covariance', 'linear_acceleration',
-              'linear_acceleration_covariance')
-
-
-def imu_fields(msg: Imu) -> tuple:
-    """Return every number field of a typed Imu in the order of :class:`cdr.ImuMessage`."""
-    o, w, a = msg.orientation, msg.angular_velocity, msg.linear_acceleration
-    return ((o.x, o.y, o.z, o.w), tuple(msg.orientation_covariance), (w.x, w.y, w.z),
-            tuple(msg.angular_velocity_covariance), (a.x, a.y, a.z),
-            tuple(msg.linear_acceleration_covariance))
-
-
-@SETTINGS
-@given(sec=secs, nanosec=nanosecs, frame_id=frame_ids,
-       numbers=st.lists(any_floats, min_size=37, max_size=37))
-def test_the_whole_imu_reads_and_writes_as_rclpy(sec: int, nanosec: int, frame_id: str,
-                                                 numbers: list) -> None:
-    fields = (tuple(numbers[0:4]), tuple(numbers[4:13]), tuple(numbers[13:16]),
-              tuple(numbers[16:25]), tuple(numbers[25:28]), tuple(numbers[28:37]))
-    header = cdr.header_bytes(sec, nanosec, frame_id)
-    ours = cdr.imu_bytes(header, *fields)
-    msg = deserialize_message(ours, Imu)
-    assert (msg.header.stamp.sec, msg.header.stamp.nanosec) == (sec, nanosec)
-    assert msg.header.frame_id == frame_id
-    fields = tuple(positive(f) for f in fields)
-    assert [bits(f) for f in imu_fields(msg)] == [bits(f) for f in fields]
-    same_but_padding(ours, serialize_message(msg), stamped_padding(header))
-    read = cdr.read_imu_message(serialize_message(msg))
-    assert read.header == header
-    assert [bits(getattr(read, name)) for name in IMU_FIELDS] == [bits(f) for f in fields]
-    assert bits(read.orientation) == bits(cdr.read_imu(serialize_message(msg)).values)
-
-
-def test_a_truncated_imu_is_malformed_for_the_whole_reader() -> None:
-    data = serialize_message(Imu())
-    with pytest.raises(cdr.MalformedMessage):
-        cdr.read_imu_message(data[:-8])
-    assert cdr.read_imu_message(b'\x00\x00' + data[2:]) is None     # big endian

@@ -16,7 +16,11 @@ from rot_convert.cdr.outputs import DEFAULT_OUTPUTS
 from rot_convert.cdr.outputs import OUTPUT_NAMES
 from rot_convert.cdr.outputs import OUTPUTS
 from rot_convert.cdr.outputs import outputs_of
+from rot_convert.cdr.outputs import refused_output
 from rot_convert.cdr.outputs import selected
+from rot_convert.cdr.outputs import unpublished_outputs
+from rot_convert.cdr.outputs import WHOLE_OUTPUTS
+from rot_convert.cdr.whole import LAYOUTS
 from rot_convert.cdr.write import header_bytes
 from rot_convert.cdr.write import stamped_prefix
 from rot_convert.cli.bag import topics as bag_topics
@@ -29,14 +33,15 @@ from rot_convert.pipeline.names import parse_status_name
 from rot_convert.pipeline.names import status_name
 from rot_convert.pipeline.names import StatusName
 from rot_convert.pipeline.single import SinglePipeline
-from rot_convert.pipeline.single import UNCERTAINTY
 from rot_convert.pipeline.single import WRITERS
+from rot_convert.pipeline.whole import UNCERTAINTY
 
 
 def test_the_outputs_parameter_takes_the_table_names_in_publishing_order() -> None:
     from rot_convert.node.params import PARAMETERS
     assert OUTPUT_NAMES == ('quaternion', 'euler', 'axis_angle', 'matrix', 'euler_covariance',
-                            'euler_stddev', 'euler_rate', 'imu')
+                            'euler_stddev', 'euler_rate', 'imu', 'odometry', 'pose',
+                            'pose_with_covariance', 'transform', 'magnetic_field')
     assert set(DEFAULT_OUTPUTS) <= set(OUTPUT_NAMES)
     assert tuple(PARAMETERS['outputs'][0]) == DEFAULT_OUTPUTS
     assert len({o.topic for o in OUTPUTS}) == len(OUTPUTS)
@@ -49,6 +54,14 @@ def test_the_outputs_parameter_takes_the_table_names_in_publishing_order() -> No
     ('matrix', ['quaternion', 'euler', 'axis_angle', 'matrix', 'singularity']),
     ('pose_array', ['quaternions', 'euler_array', 'axis_angle_array', 'singularity']),
     ('tf', ['quaternion', 'euler', 'axis_angle', 'matrix', 'singularity']),
+    ('odometry', ['quaternion', 'euler', 'axis_angle', 'matrix', 'euler_covariance',
+                  'euler_stddev', 'euler_rate', 'odometry', 'singularity']),
+    ('pose_with_covariance', ['quaternion', 'euler', 'axis_angle', 'matrix',
+                              'euler_covariance', 'euler_stddev', 'pose_with_covariance',
+                              'singularity']),
+    ('pose', ['quaternion', 'euler', 'axis_angle', 'matrix', 'pose', 'singularity']),
+    ('transform', ['quaternion', 'euler', 'axis_angle', 'matrix', 'transform', 'singularity']),
+    ('magnetic_field', ['magnetic_field', 'singularity']),
 ])
 def test_each_input_type_gives_its_outputs_singularity_last(
         input_type: str, topics: list) -> None:
@@ -68,8 +81,34 @@ def test_every_output_has_a_message_type_and_a_writer() -> None:
         assert output.msg_type.__name__ == output.type_name.rsplit('/', 1)[1]
     single = {o.topic for name in NODE_INPUT_TYPES if INPUTS[name].carries == 'single'
               for o in outputs_of(name)}
-    # The whole Imu and the Euler uncertainty of an Imu are written from the whole message.
-    assert single - set(WRITERS) == {'imu', 'singularity'} | set(UNCERTAINTY)
+    # The whole messages and the Euler uncertainty are written from the whole message.
+    assert single - set(WRITERS) == ({'singularity'} | set(UNCERTAINTY)
+                                     | set(WHOLE_OUTPUTS) - {'magnetic_field'})
+    assert set(WHOLE_OUTPUTS) == set(LAYOUTS)
+
+
+@pytest.mark.parametrize('input_type, outputs, words', [
+    ('imu', ['odometry'], 'outputs: odometry republishes an Odometry input, expected '
+     'input_type odometry, got input_type imu'),
+    ('pose', ['imu'], 'outputs: imu republishes an Imu input'),
+    ('quaternion', ['euler_covariance'], 'outputs: euler_covariance needs an orientation '
+     'covariance, expected input_type imu or pose_with_covariance or odometry'),
+    ('pose_with_covariance', ['euler_rate'], 'needs an angular velocity, expected input_type '
+     'imu or odometry, got input_type pose_with_covariance'),
+])
+def test_an_output_of_other_input_types_is_refused_in_words(
+        input_type: str, outputs: list, words: str) -> None:
+    assert words in refused_output(input_type, outputs)
+
+
+def test_what_an_input_type_gives_is_not_refused() -> None:
+    for input_type in NODE_INPUT_TYPES:
+        given = [o.selected_by for o in outputs_of(input_type) if o.selected_by]
+        assert refused_output(input_type, given) is None, input_type
+    # matrix of a PoseArray selects nothing, and is not refused (the array has no form of it).
+    assert refused_output('pose_array', ['matrix']) is None
+    assert unpublished_outputs('magnetic_field', ['euler', 'magnetic_field']) == ('euler',)
+    assert unpublished_outputs('imu', ['euler']) == ()
 
 
 def test_the_bag_publishes_the_default_outputs_of_the_table() -> None:
@@ -82,6 +121,12 @@ def test_the_bag_publishes_the_default_outputs_of_the_table() -> None:
         'quaternion', 'euler', 'axis_angle', 'imu', 'singularity']
     assert [t for t, _ in bag_topics.output_topics('quaternion', True)] == [
         'quaternion', 'euler', 'axis_angle', 'singularity']
+    assert [t for t, _ in bag_topics.output_topics('odometry', True)] == [
+        'quaternion', 'euler', 'axis_angle', 'odometry', 'singularity']
+    assert [t for t, _ in bag_topics.output_topics('odometry', False)] == [
+        'quaternion', 'euler', 'axis_angle', 'singularity']
+    assert [t for t, _ in bag_topics.output_topics('magnetic_field', False)] == [
+        'magnetic_field', 'singularity']
     assert [t for t, _ in bag_topics.output_topics('pose_array', False)] == [
         'quaternions', 'euler_array', 'axis_angle_array', 'singularity']
     assert bag_topics.STATUS_NAME == '/rot_convert: singularity'

@@ -24,11 +24,13 @@ import numpy as np
 import pytest
 from rot_convert.cdr import read_pose_array
 from rot_convert.cdr import write
+from rot_convert.cdr.whole import whole_bytes
 
 serialization = pytest.importorskip('rclpy.serialization')
 diagnostic_msgs = pytest.importorskip('diagnostic_msgs.msg')
 geometry_msgs = pytest.importorskip('geometry_msgs.msg')
 sensor_msgs = pytest.importorskip('sensor_msgs.msg')
+nav_msgs = pytest.importorskip('nav_msgs.msg')
 std_msgs = pytest.importorskip('std_msgs.msg')
 
 SETTINGS = settings(max_examples=120, deadline=None,
@@ -168,26 +170,6 @@ def test_stamped_outputs_are_rclpy_bytes_with_the_header_as_given(
     assert_rclpy_bytes(ours, expected)
 
 
-@SETTINGS
-@given(sec=secs, nanosec=nanosecs, frame_id=frame_ids,
-       numbers=st.lists(floats, min_size=37, max_size=37))
-def test_imu_is_rclpy_bytes(sec: int, nanosec: int, frame_id: str, numbers: list) -> None:
-    header_msg = typed_header(sec, nanosec, frame_id)
-    header = serialized_header(header_msg)
-    parts = (numbers[0:4], numbers[4:13], numbers[13:16], numbers[16:25], numbers[25:28],
-             numbers[28:37])
-    ours = write.imu_bytes(header, *parts)
-    assert ours.startswith(write.ENCAPSULATION + header)
-    expected = sensor_msgs.Imu(header=header_msg)
-    set_xyzw(expected.orientation, parts[0])
-    set_xyz(expected.angular_velocity, parts[2])
-    set_xyz(expected.linear_acceleration, parts[4])
-    expected.orientation_covariance = np.array(positive(parts[1]))
-    expected.angular_velocity_covariance = np.array(positive(parts[3]))
-    expected.linear_acceleration_covariance = np.array(positive(parts[5]))
-    assert_rclpy_bytes(ours, expected)
-
-
 # --- the arrays -----------------------------------------------------------------------------
 
 def multiarray(rows: int, data: Sequence[float]) -> Any:
@@ -280,8 +262,8 @@ def test_no_writer_writes_a_negative_zero() -> None:
         (write.quaternion_stamped_wxyz(prefix, (-1.0, z, z, z)),
          geometry_msgs.QuaternionStamped),
         (write.vector3_stamped(prefix, (z, z, z)), geometry_msgs.Vector3Stamped),
-        (write.imu_bytes(header, (z, z, z, 1.0), (z,) * 9, (z, z, z), (z,) * 9, (z, z, z),
-                         (z,) * 9), sensor_msgs.Imu),
+        (whole_bytes(header, None, (z, z, z, 1.0) + (z,) * 33), sensor_msgs.Imu),
+        (whole_bytes(header, b'base_link', (z,) * 85), nav_msgs.Odometry),
         (write.matrix_3x3(((z, z, z),) * 3), std_msgs.Float64MultiArray),
         (write.multiarray_n_by_3(np.full((2, 3), z)), std_msgs.Float64MultiArray),
         (write.pose_array_bytes(view, np.full((2, 4), z)), geometry_msgs.PoseArray),

@@ -3,8 +3,9 @@ Frame corrections through the one pipeline of the node and the bag, with no DDS.
 
 For every input type, with random world and body frames and mountings, the outputs are the
 orientation ``R_out = W R_in B`` that scipy composes from the frames' axes as written in
-docs/frames.md; singularity reports are those of the output orientation; ``output_frame_id``
-replaces the frame_id of every output; the ``imu`` output republishes a whole Imu with its
+docs/frames.md; singularity reports are those of the output orientation;
+``output_world_frame_id`` and ``output_frame_id`` replace the frame_id the header names (a
+world; the body for Imu); the ``imu`` output republishes a whole Imu with its
 vectors and covariances rotated, keeps the REP 145 flags, and is published for an Imu
 without orientation; a non-finite Imu vector is rejected (``non_finite``) and counted.
 """
@@ -76,11 +77,13 @@ def frame_settings(world: str = 'enu', body: str = 'flu', mounting: Any = (0.0, 
         outputs=frozenset(OUTPUTS))
 
 
-def pipeline(input_type: str, output_frame_id: str = '') -> SinglePipeline:
+def pipeline(input_type: str, output_frame_id: str = '',
+             output_world_frame_id: str = '') -> SinglePipeline:
     """Return a pipeline whose targets are the output names."""
     return SinglePipeline(input_type, {name: name for name in OUTPUTS + ('singularity',)},
                           '<node>: singularity', lambda data: data,
-                          output_frame_id=output_frame_id)
+                          output_frame_id=output_frame_id,
+                          output_world_frame_id=output_world_frame_id)
 
 
 def published(out: List[Any]) -> dict:
@@ -152,16 +155,18 @@ def test_the_singularity_report_is_of_the_output_orientation(input_type: str) ->
 
 
 @pytest.mark.parametrize('input_type', SINGLE_INPUT_TYPES)
-def test_output_frame_id_replaces_the_frame_id_of_every_output(input_type: str) -> None:
+def test_the_output_frame_ids_replace_the_frame_id_the_header_names(input_type: str) -> None:
+    # An Imu's header names its body (output_frame_id); every other type's the world.
     msg = make_message(input_type, input_values(input_type, Rotation.from_euler(
         'xyz', [0.0, 89.9, 0.0], degrees=True)), 17, 18, 'imu_link')
-    out = published(pipeline(input_type, 'base_link').process(
+    out = published(pipeline(input_type, 'base_link', 'odom').process(
         serialize_message(msg), frame_settings('ned', 'frd', (0.0, 0.0, 0.0)),
         lambda: cdr.header_bytes(17, 18, 'matrix_frame')))
     assert {'quaternion', 'euler', 'axis_angle', 'singularity'} <= set(out)
+    want_id = 'base_link' if input_type == 'imu' else 'odom'
     for name, message in out.items():
         if hasattr(message, 'header'):
-            assert message.header.frame_id == 'base_link', name
+            assert message.header.frame_id == want_id, name
             assert (message.header.stamp.sec, message.header.stamp.nanosec) == (17, 18)
     # The status names the sensor: its hardware_id is the input's frame_id (README).
     want = 'matrix_frame' if input_type == 'matrix' else 'imu_link'
@@ -170,10 +175,10 @@ def test_output_frame_id_replaces_the_frame_id_of_every_output(input_type: str) 
 
 def test_a_rejected_input_keeps_its_frame_id_as_hardware_id() -> None:
     msg = make_message('quaternion', (0.0, 0.0, 0.0, 0.0), 3, 4, 'imu_link')
-    out = published(pipeline('quaternion', 'base_link').process(
+    out = published(pipeline('quaternion', 'base_link', 'odom').process(
         serialize_message(msg), frame_settings('ned', 'frd'), lambda: b''))
     array = out['singularity']
-    assert array.header.frame_id == 'base_link'
+    assert array.header.frame_id == 'odom'
     assert array.status[0].level == b'\x02'
     assert array.status[0].hardware_id == 'imu_link'
 
@@ -188,7 +193,7 @@ def test_a_pose_array_status_names_the_input_frame_and_index() -> None:
     batch = ArrayPipeline({'quaternions': 'quaternions', 'euler_array': 'euler_array',
                            'axis_angle_array': 'axis_angle_array',
                            'singularity': 'singularity'}, '<node>: singularity',
-                          lambda data: data, output_frame_id='odom')
+                          lambda data: data, output_world_frame_id='odom')
     out = batch.process(serialize_message(array), frame_settings())
     out = published([p for p in out if p[0] == 'singularity'])
     assert out['singularity'].header.frame_id == 'odom'
@@ -211,7 +216,7 @@ def test_a_pose_array_is_corrected_element_by_element_as_the_scalar_path() -> No
     batch = ArrayPipeline({'quaternions': 'quaternions', 'euler_array': 'euler_array',
                            'axis_angle_array': 'axis_angle_array',
                            'singularity': 'singularity'}, '<node>: singularity',
-                          lambda data: data, output_frame_id='odom')
+                          lambda data: data, output_world_frame_id='odom')
     out = published([p for p in batch.process(serialize_message(array), chosen)
                      if p[0] in ('quaternions', 'singularity')])
     assert out['quaternions'].header.frame_id == 'odom'
@@ -223,7 +228,9 @@ def test_a_pose_array_is_corrected_element_by_element_as_the_scalar_path() -> No
         o = pose.orientation
         assert max(abs(o.x - want.x), abs(o.y - want.y), abs(o.z - want.z),
                    abs(o.w - want.w)) < 1e-12
-        assert pose.position == array.poses[i].position      # positions are not converted
+        p = array.poses[i].position     # in the header's world frame: W p
+        assert np.allclose([pose.position.x, pose.position.y, pose.position.z],
+                           world_matrix('nwu') @ [p.x, p.y, p.z], rtol=0, atol=1e-15)
 
 
 # --- the imu output ---------------------------------------------------------------------

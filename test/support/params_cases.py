@@ -57,4 +57,6 @@ BAD_VALUES = [
     ('mounting_rpy_deg', '90.0', 'a list of 3 finite numbers'),
     ('output_frame_id', '5', 'a string'),
     ('output_frame_id', '[base_link]', 'a string'),
+    ('output_world_frame_id', '7', 'a string'),
+    ('output_world_frame_id', '[odom]', 'a string'),
 ]

@@ -43,6 +43,7 @@ from rot_convert.cli.display import no_negative_zero
 from rot_convert.cli.options import UsageError
 from rot_convert.core.frames import describe_correction
 from rot_convert.core.frames import frame_correction
+from rot_convert.pipeline.status import describe_frames
 
 #: Version of the rosbag2 metadata written: 8, what Jazzy's rosbag2 writes.
 BAG_VERSION = 8
@@ -112,8 +113,11 @@ def select_topics(reader: Any, opts: BagOptions) -> Dict[str, Tuple[str, str]]:
     chosen: Dict[str, Tuple[str, str]] = {}
     if not opts.topics:
         for topic, msgtype in types.items():
-            if msgtype in topics.BY_TYPE:
-                chosen[topic] = (msgtype, topics.BY_TYPE[msgtype])
+            input_type = topics.BY_TYPE.get(msgtype)
+            # A MagneticField has nothing to convert but its frames.
+            if input_type is not None and (opts.frames_given
+                                           or topics.INPUTS[input_type].carries != 'vector'):
+                chosen[topic] = (msgtype, input_type)
         if not chosen:
             raise BagError(f'{opts.input}: no topic of a type that can be converted '
                            f'(topics: {", ".join(f"{t} [{m}]" for t, m in types.items())})'
@@ -215,11 +219,12 @@ class BagRun:
         connections = self._open_outputs(
             prefix, topics.output_topics(input_type, opts.frames_given))
         table = plot = None
-        if opts.csv is not None:
+        tabulated = topics.INPUTS[input_type].carries != 'vector'   # no orientation to show
+        if opts.csv is not None and tabulated:
             table = CsvSink(opts.csv / file_name(prefix, '.csv'), opts.sequence,
                             opts.degrees, array)
             self.tables.append(table)
-        if opts.plot is not None:
+        if opts.plot is not None and tabulated:
             from rot_convert.cli.bag.plot import PlotData
             plot = PlotData(prefix, input_type, self.reader.start_time,
                             max(self.reader.end_time - 1, self.reader.start_time),
@@ -227,7 +232,8 @@ class BagRun:
                             opts.convention())
             self.plots.append(plot)
         return topics.Stream(prefix, input_type, connections, self.writer.write,
-                             self.options, reencode, table, plot, opts.output_frame_id)
+                             self.options, reencode, table, plot, opts.output_frame_id,
+                             opts.output_world_frame_id)
 
     def _little_endian(self, data: bytes, msgtype: str) -> bytes:
         """Return ``data`` (CDR of another encoding) as little-endian CDR, via rosbags."""
@@ -387,7 +393,8 @@ def convert_bag(opts: BagOptions, stdout: TextIO, stderr: TextIO) -> int:
         'convention': opts.convention(), 'sequence': opts.sequence,
         'angle_unit': 'deg' if opts.degrees else 'rad', 'quaternion_sign': opts.sign,
         'unwrap': opts.unwrap,
-        'frames': describe_correction(opts.correction(), opts.output_frame_id),
+        'frames': describe_frames(opts.correction(), None, opts.output_frame_id,
+                                  opts.output_world_frame_id),
         'messages': copied,
         'written': sum(bag_run.writer.counts.values()) - copied,
         'exit_status': status, 'topics': per_topic,

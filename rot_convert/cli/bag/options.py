@@ -26,6 +26,7 @@ usage: rot-convert bag INPUT OUTPUT [--topic TOPIC[:INPUT_TYPE]]... [--sequence 
                        [--storage mcap|sqlite3] [--plot DIR] [--csv DIR] [--json] [--force]
                        [--input-world-frame F] [--input-body-frame F]
                        [--mounting-rpy-deg R P Y] [--output-frame-id ID]
+                       [--output-world-frame-id ID]
 
 Convert every orientation of a rosbag2 bag as the converter node would, into a new bag.
 
@@ -50,10 +51,18 @@ options:
   --input-body-frame FRAME   body axes of the input: flu (default) or frd
   --mounting-rpy-deg R P Y   roll, pitch, yaw in degrees (extrinsic x, y, z) of the sensor
                              relative to the output body (default 0 0 0)
-  --output-frame-id ID       frame_id of every output (default: the input's)
-                             With any of these four, every output is in ENU and the output
-                             body frame as the node's, and each Imu topic T also gets T/imu:
-                             the whole Imu in those frames
+  --output-frame-id ID       frame_id of the output body frame: the header of the outputs
+                             of Imu and MagneticField topics, the child_frame_id of
+                             Odometry and Transform (default: the input's)
+  --output-world-frame-id ID frame_id of the output world frame: the header of the outputs
+                             of every other topic (default: the input's)
+                             With any of these five, every output is in ENU and the output
+                             body frame as the node's, and each topic T of Imu, Odometry,
+                             PoseStamped, PoseWithCovarianceStamped, TransformStamped or
+                             MagneticField also gets the whole message in those frames:
+                             T/imu, T/odometry, T/pose, T/pose_with_covariance, T/transform,
+                             T/magnetic_field (MagneticField topics are converted only then,
+                             or when named with --topic)
   --storage mcap|sqlite3     storage of OUTPUT (default mcap)
   --plot DIR                 one PNG per converted topic in DIR
   --csv DIR                  one CSV per converted topic in DIR
@@ -88,11 +97,12 @@ class BagOptions:
         self.force = False
         self.frames: Dict[str, Any] = {}    # frame_correction's keywords given
         self.output_frame_id = ''
+        self.output_world_frame_id = ''
 
     @property
     def frames_given(self) -> bool:
-        """Return True when a frame option was given: Imu topics then also get T/imu."""
-        return bool(self.frames) or self.output_frame_id != ''
+        """Return True when a frame option was given: topics then get their whole message."""
+        return bool(self.frames or self.output_frame_id or self.output_world_frame_id)
 
     def correction(self) -> FrameCorrection:
         """Return the frame correction of the frame options (the identity by default)."""
@@ -112,7 +122,7 @@ class BagOptions:
 
 _FLAGS = ('--degrees', '--unwrap', '--json', '--force')
 _VALUED = ('--topic', '--sequence', '--quaternion-sign', '--storage', '--plot', '--csv',
-           '--output-frame-id')
+           '--output-frame-id', '--output-world-frame-id')
 
 
 def parse_topic(value: str) -> Tuple[str, Optional[str]]:
@@ -160,6 +170,8 @@ def parse_arguments(argv: Sequence[str]) -> Optional[BagOptions]:
             opts.storage = value
         elif name == '--output-frame-id':
             opts.output_frame_id = value
+        elif name == '--output-world-frame-id':
+            opts.output_world_frame_id = value
         else:
             setattr(opts, name[2:], Path(value))
     if len(positional) != 2:

@@ -21,9 +21,11 @@ Nothing here imports ROS or matplotlib.
 from typing import Any, Callable, Dict, List, Optional, Sequence, Tuple
 
 from rot_convert.cdr.inputs import BY_TYPE  # noqa: F401 (rot-convert bag's import)
+from rot_convert.cdr.inputs import INPUTS
 from rot_convert.cdr.inputs import MESSAGE_TYPES  # noqa: F401 (rot-convert bag's import)
 from rot_convert.cdr.outputs import DEFAULT_OUTPUTS
 from rot_convert.cdr.outputs import selected
+from rot_convert.cdr.outputs import WHOLE_OUTPUTS
 from rot_convert.cdr.read import MalformedMessage
 from rot_convert.cdr.read import read_tf_message
 from rot_convert.cdr.read import Transform
@@ -31,32 +33,36 @@ from rot_convert.cdr.write import header_bytes
 from rot_convert.core.errors import MALFORMED
 from rot_convert.core.report import Level
 from rot_convert.core.stream import StreamOptions
+from rot_convert.pipeline import create_pipeline
 from rot_convert.pipeline.counts import Counts
 from rot_convert.pipeline.names import DEFAULT_NODE
 from rot_convert.pipeline.names import SINGULARITY
 from rot_convert.pipeline.names import status_name
-from rot_convert.pipeline.pose_array import ArrayPipeline
 from rot_convert.pipeline.single import Published
-from rot_convert.pipeline.single import SinglePipeline
 
 #: The statuses' name: the node's, with its default name.
 STATUS_NAME = status_name(DEFAULT_NODE, SINGULARITY)
 
 
-def stream_outputs(frames_given: bool) -> Tuple[str, ...]:
+def stream_outputs(input_type: str, frames_given: bool) -> Tuple[str, ...]:
     """
-    Return the ``outputs`` of every stream: the node's default, and ``imu`` with frames.
+    Return the ``outputs`` of a stream: the node's default, and the whole message with frames.
 
-    ``imu`` (the whole Imu in ENU and the output body frame) is an output of Imu topics
-    only (the outputs table says which inputs give it).
+    The whole message (``imu``, ``odometry``, ...: every field in ENU and the output body
+    frame) is an output of topics of its own type only (the outputs table says which
+    inputs give it); a MagneticField, which has no orientation, has no other output.
     """
-    return DEFAULT_OUTPUTS + (('imu',) if frames_given else ())
+    if INPUTS[input_type].carries == 'vector':
+        return (input_type,)
+    if frames_given and input_type in WHOLE_OUTPUTS:
+        return DEFAULT_OUTPUTS + (input_type,)
+    return DEFAULT_OUTPUTS
 
 
 def output_topics(input_type: str, frames_given: bool) -> List[Tuple[str, str]]:
     """Return the output topics (suffix, message type) of a stream of ``input_type``."""
     return [(o.topic, o.type_name)
-            for o in selected(input_type, stream_outputs(frames_given))]
+            for o in selected(input_type, stream_outputs(input_type, frames_given))]
 
 
 _OK = Level.OK
@@ -98,29 +104,27 @@ class Stream:
     :param reencode: turns bytes of another CDR encoding into little-endian plain CDR.
     :param table: a CSV sink (:class:`rot_convert.cli.bag.sinks.CsvSink`) or None.
     :param plot: a :class:`rot_convert.cli.bag.plot.PlotData` or None.
-    :param output_frame_id: when not empty, the frame_id of every output.
+    :param output_frame_id: when not empty, the frame_id of the output body frame.
+    :param output_world_frame_id: when not empty, the frame_id of the output world frame.
     """
 
     def __init__(self, name: str, input_type: str, connections: Dict[str, Any],
                  write: WriteFn, options: StreamOptions,
                  reencode: Callable[[bytes], bytes], table: Any = None,
-                 plot: Any = None, output_frame_id: str = '') -> None:
+                 plot: Any = None, output_frame_id: str = '',
+                 output_world_frame_id: str = '') -> None:
         self.name = name
         self.input_type = input_type
         self.write = write
-        self.settings = _Settings(options, stream_outputs('imu' in connections))
+        self.settings = _Settings(options, stream_outputs(input_type, any(
+            topic in WHOLE_OUTPUTS for topic in connections)))
         self.counts = Counts()
         self.table = table
         self.plot = plot
-        keep = table is not None or plot is not None
-        if input_type == 'pose_array':
-            self.pipeline: Any = ArrayPipeline(connections, STATUS_NAME, reencode,
-                                               counts=self.counts, keep=keep,
-                                               output_frame_id=output_frame_id)
-        else:
-            self.pipeline = SinglePipeline(
-                'transform' if input_type == 'tf' else input_type, connections, STATUS_NAME,
-                reencode, counts=self.counts, keep=keep, output_frame_id=output_frame_id)
+        self.pipeline: Any = create_pipeline(
+            'transform' if input_type == 'tf' else input_type, connections, STATUS_NAME,
+            reencode, counts=self.counts, keep=table is not None or plot is not None,
+            output_frame_id=output_frame_id, output_world_frame_id=output_world_frame_id)
 
     def convert(self, t: int, data: bytes) -> None:
         """Convert one serialized message logged at ``t`` (ns) and write what it publishes."""

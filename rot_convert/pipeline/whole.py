@@ -1,0 +1,266 @@
+"""
+Whole messages in the output conventions, and the Euler uncertainty figures taken from them.
+
+A message republished whole (:mod:`rot_convert.cdr.whole`: Imu, Odometry, PoseStamped,
+PoseWithCovarianceStamped, TransformStamped, MagneticField) has each of its fields taken to
+ENU world axes and the output body frame by the formula of its role
+(:mod:`rot_convert.core.frames`): positions and translations ``W p``, body vectors ``A v``,
+3x3 body covariances ``A S A^T``, 6x6 pose covariances ``blockdiag(W, W)`` and twist
+covariances ``blockdiag(A, A)``; the orientation is the converted one. :func:`output_values`
+does it once per message; the whole output and the Euler uncertainty outputs both read its
+result.
+
+:class:`Uncertainty` turns an output orientation and those values into the Euler
+covariance, standard deviations and rates (:mod:`rot_convert.core.euler_uncertainty`):
+
+=========================  ============================================  ===============
+input type                 rotation covariance (side)                    angular velocity
+=========================  ============================================  ===============
+``imu``                    ``orientation_covariance`` (body)             ``angular_velocity``
+``pose_with_covariance``   rotation block of ``pose.covariance`` (world)  --
+``odometry``               rotation block of ``pose.covariance`` (world)  ``twist.twist.angular``
+=========================  ============================================  ===============
+
+The rotation block is rows and columns 3 to 5 of the 6x6, the rotation about the fixed
+axes, as geometry_msgs documents it; the twist of an Odometry is in its ``child_frame_id``,
+the body. What a message cannot give is left out, counted and said once.
+"""
+
+from math import isfinite
+from typing import Any, Callable, Dict, NamedTuple, Optional, Tuple
+
+from rot_convert.cdr.whole import BODY_COVARIANCE
+from rot_convert.cdr.whole import BODY_VECTOR
+from rot_convert.cdr.whole import Field
+from rot_convert.cdr.whole import Layout
+from rot_convert.cdr.whole import LAYOUTS
+from rot_convert.cdr.whole import ORIENTATION
+from rot_convert.cdr.whole import TWIST_COVARIANCE
+from rot_convert.cdr.whole import WORLD_COVARIANCE
+from rot_convert.cdr.whole import WORLD_VECTOR
+from rot_convert.cdr.write import matrix_3x3
+from rot_convert.cdr.write import vector3_stamped
+from rot_convert.core.errors import RotationError
+from rot_convert.core.euler_uncertainty import covariance_state
+from rot_convert.core.euler_uncertainty import euler_covariance_from_rotation_covariance
+from rot_convert.core.euler_uncertainty import euler_rates_from_angular_velocity
+from rot_convert.core.euler_uncertainty import euler_stddev_from_euler_covariance
+from rot_convert.core.frames import FrameCorrection
+from rot_convert.core.frames import output_covariance_from_input
+from rot_convert.core.frames import output_pose_covariance_from_input
+from rot_convert.core.frames import output_position_from_input
+from rot_convert.core.frames import output_twist_covariance_from_input
+from rot_convert.core.frames import output_vector_from_input
+
+#: The frame step of each role: ``function(correction, values) -> values``.
+ROTATIONS: Dict[str, Callable[[FrameCorrection, Any], Any]] = {
+    WORLD_VECTOR: output_position_from_input,
+    BODY_VECTOR: output_vector_from_input,
+    BODY_COVARIANCE: output_covariance_from_input,
+    WORLD_COVARIANCE: output_pose_covariance_from_input,
+    TWIST_COVARIANCE: output_twist_covariance_from_input,
+}
+
+#: The outputs of the Euler angles' uncertainty and rates.
+UNCERTAINTY = ('euler_covariance', 'euler_stddev', 'euler_rate')
+
+_DEG = 57.29577951308232
+
+
+def output_values(layout: Layout, values: Tuple[float, ...], frames: FrameCorrection,
+                  orientation: Optional[Tuple[float, ...]] = None) -> Tuple[float, ...]:
+    """
+    Return every double of a message of ``layout`` in the output conventions.
+
+    ``orientation`` (x, y, z, w), when given, replaces the message's (the converted one);
+    else the orientation is kept as given (an Imu without orientation). ``values`` itself
+    when there is nothing to do.
+    """
+    if frames.is_identity and orientation is None:
+        return values
+    out: list = []
+    for f in layout.fields:
+        if f.role == ORIENTATION:
+            out.extend(values[f.start:f.end] if orientation is None else orientation)
+        else:
+            out.extend(ROTATIONS[f.role](frames, values[f.start:f.end]))
+    return tuple(out)
+
+
+def non_finite_field(layout: Layout, values: Tuple[float, ...],
+                     orientation_too: bool = False) -> Optional[Field]:
+    """
+    Return the first field of a message that holds a NaN or an infinity, or None.
+
+    The orientation is left to the conversion (which rejects it with its own words) unless
+    ``orientation_too`` (an Imu whose orientation is flagged absent is republished as given,
+    so it must be finite). One sum finds that every value is finite.
+    """
+    if isfinite(sum(values)):
+        return None
+    for f in layout.fields:
+        if (f.role != ORIENTATION or orientation_too) and not all(
+                map(isfinite, values[f.start:f.end])):
+            return f
+    return None
+
+
+def non_finite_error(layout: Layout, values: Tuple[float, ...], f: Field) -> RotationError:
+    """Return the rejection of a message whose field ``f`` is not finite."""
+    type_name = layout.type_name.rsplit('/', 1)[-1]
+    return RotationError(f'expected a finite {type_name} {f.name}, got '
+                         f'{tuple(values[f.start:f.end])}', 'non_finite')
+
+
+class Source(NamedTuple):
+    """Where a message type's rotation covariance and angular velocity are."""
+
+    covariance: Tuple[int, ...]     # the 9 indices of the rotation covariance, row-major
+    side: str                       # where its small rotation acts: 'body' or 'world'
+    covariance_name: str            # the field, in words
+    rates: Tuple[int, ...] = ()     # the 3 indices of the body angular velocity
+    rates_flag: Optional[int] = None    # the index whose -1 says "not present" (REP 145)
+    rates_name: str = ''
+
+
+def _rotation_block(start: int) -> Tuple[int, ...]:
+    """Return the indices of rows and columns 3 to 5 of the 6x6 at ``start``."""
+    return tuple(start + 6 * r + c for r in range(3, 6) for c in range(3, 6))
+
+
+def _indices(layout: Layout, name: str) -> Tuple[int, ...]:
+    f = layout.field(name)
+    return tuple(range(f.start, f.end))
+
+
+#: The sources of each input type that has an orientation covariance.
+SOURCES = {
+    'imu': Source(_indices(LAYOUTS['imu'], 'orientation_covariance'), 'body',
+                  'orientation_covariance', _indices(LAYOUTS['imu'], 'angular_velocity'),
+                  LAYOUTS['imu'].field('angular_velocity_covariance').start,
+                  'angular_velocity'),
+    'pose_with_covariance': Source(
+        _rotation_block(LAYOUTS['pose_with_covariance'].field('covariance').start), 'world',
+        'pose covariance (its rotation block)'),
+    'odometry': Source(
+        _rotation_block(LAYOUTS['odometry'].field('pose_covariance').start), 'world',
+        'pose covariance (its rotation block)', _indices(LAYOUTS['odometry'], 'angular'),
+        None, 'twist angular velocity'),
+}
+
+
+class Uncertainty:
+    """
+    The Euler uncertainty outputs of one input: what each message publishes, and why not.
+
+    :param input_type: a key of :data:`SOURCES`.
+    :param counts: where left-out figures are counted
+        (:class:`rot_convert.pipeline.counts.Counts`).
+    :param on_note: called once with each reason figures are left out for.
+    """
+
+    def __init__(self, input_type: str, counts: Any,
+                 on_note: Optional[Callable[[str], None]] = None) -> None:
+        self.source = SOURCES[input_type]
+        name = LAYOUTS[input_type].type_name.rsplit('/', 1)[-1]
+        self.type_name = ('an ' if name[0] in 'AEIOU' else 'a ') + name
+        self.counts = counts
+        self._on_note = on_note
+        self._noted: set = set()
+
+    def published(self, targets: Tuple[Tuple[str, Any], ...], prefix: bytes, q: Any,
+                  message: Tuple[float, ...], values: Tuple[float, ...],
+                  stream: Any) -> list:
+        """
+        Return the Euler uncertainty outputs of one converted message, in publishing order.
+
+        ``targets``: (topic, target) of the outputs asked for; ``q``: the output orientation;
+        ``message``: the input's doubles (for the REP 145 flags); ``values``: the doubles in
+        the output conventions (:func:`output_values`); ``stream``: the stream options (the
+        sequence, the angle unit, the thresholds). At the output orientation and in the
+        output frames: ``J Sigma J^T``, its square-rooted diagonal, ``J omega``. What a
+        message cannot give is left out and counted: a covariance that REP 145 flags or that
+        is no covariance, an angular velocity flagged absent, and every figure near gimbal
+        lock, where the first and third rows of ``J`` are unbounded (``~/singularity``
+        already says "near gimbal lock" with the sequence and the margin). Never NaN.
+        """
+        scale = _DEG if stream.angle_unit == 'deg' else 1.0
+        asked = {topic for topic, _ in targets}
+        figures: Dict[str, Tuple[float, ...]] = {}
+        withheld = False
+        if 'euler_covariance' in asked or 'euler_stddev' in asked:
+            result = self._covariance(q, values, stream)
+            if result is not None and result.values is None:
+                withheld = True
+            elif result is not None:
+                figures['euler_covariance'] = tuple(v * scale * scale for v in result.values)
+                figures['euler_stddev'] = euler_stddev_from_euler_covariance(result).values
+        if 'euler_rate' in asked:
+            result = self._rates(q, message, values, stream)
+            if result is not None and result.values is None:
+                withheld = True
+            elif result is not None:
+                figures['euler_rate'] = result.values
+        if withheld:
+            self.counts.euler_withheld_near_lock += 1
+        out = []
+        for topic, target in targets:
+            v = figures.get(topic)
+            if v is None:
+                continue
+            if topic == 'euler_covariance':
+                out.append((target, matrix_3x3((v[0:3], v[3:6], v[6:9]))))
+            else:
+                out.append((target, vector3_stamped(
+                    prefix, (v[0] * scale, v[1] * scale, v[2] * scale))))
+        return out
+
+    def _covariance(self, q: Any, values: Tuple[float, ...], stream: Any) -> Any:
+        """Return the Euler covariance (rad^2), or None (counted, said once)."""
+        source = self.source
+        covariance = tuple(values[i] for i in source.covariance)
+        state = covariance_state(covariance)
+        if state != 'usable':
+            self.counts.no_euler_covariance += 1
+            words = ('says "not present" (-1 in [0], REP 145)' if state == 'not_present'
+                     else 'is all zeros ("unknown", REP 145)')
+            self._note(f'no Euler covariance for {self.type_name} whose '
+                       f'{source.covariance_name} {words}')
+            return None
+        try:
+            return euler_covariance_from_rotation_covariance(
+                q, covariance, stream.sequence, source.side, stream.thresholds)
+        except RotationError as error:
+            self.counts.no_euler_covariance += 1
+            self._note(f'no Euler covariance for {self.type_name} whose '
+                       f'{source.covariance_name} is not a covariance ({error.reason}): '
+                       f'{error}')
+            return None
+
+    def _rates(self, q: Any, message: Tuple[float, ...], values: Tuple[float, ...],
+               stream: Any) -> Any:
+        """Return the Euler rates (rad/s), or None (counted, said once)."""
+        source = self.source
+        if source.rates_flag is not None and message[source.rates_flag] == -1.0:
+            self.counts.no_euler_rate += 1
+            self._note(f'no Euler rates for {self.type_name} whose {source.rates_name}'
+                       '_covariance says "not present" (-1 in [0], REP 145)')
+            return None
+        a, b, c = source.rates
+        try:
+            return euler_rates_from_angular_velocity(
+                q, (values[a], values[b], values[c]), stream.sequence, 'body',
+                stream.thresholds)
+        except RotationError as error:      # a rate too large for a float
+            self.counts.no_euler_rate += 1
+            self._note(f'no Euler rates for {self.type_name} whose {source.rates_name} '
+                       f'is too large ({error.reason}): {error}')
+            return None
+
+    def _note(self, text: str) -> None:
+        """Say ``text`` once (by its first words) through ``on_note``."""
+        key = text.split(':', 1)[0]
+        if key not in self._noted:
+            self._noted.add(key)
+            if self._on_note is not None:
+                self._on_note(text)
