@@ -17,6 +17,11 @@ system under test (SUT), whose outputs a sink process counts and times. Systems:
   :data:`CONVERTER_RAW_PARAMETERS` and ``--raw-param``;
 - ``converter_imu`` and ``converter_imu_uncertainty``: Imu input, the default outputs, and
   those with ``euler_covariance``, ``euler_stddev`` and ``euler_rate``;
+- ``converter_odometry`` (Odometry in, the default outputs: the orientation alone),
+  ``converter_odometry_whole`` (those and the whole ``odometry``, NED/FRD, a mounting of
+  (5, 0, 30) degrees), ``converter_odometry_quaternion`` and
+  ``converter_odometry_only_whole`` (one output each: ``quaternion`` or ``odometry``, the
+  same frames);
 - ``converter_fastdds_default``: the same with Fast DDS's own transports
   (``FASTDDS_BUILTIN_TRANSPORTS=DEFAULT``) instead of its profile ``config/fastdds.xml``;
 - ``equal_relay_matrix`` and ``converter_all_matrix``: matrix input, all four outputs;
@@ -70,6 +75,11 @@ SLOW_DISCOVERY_S = 2.0
 ALL_OUTPUTS = ('quaternion', 'euler', 'axis_angle', 'matrix')
 #: The Euler uncertainty outputs of an Imu.
 UNCERTAINTY_OUTPUTS = ('euler_covariance', 'euler_stddev', 'euler_rate')
+
+#: Frame parameters of the whole-message systems: NED/FRD and a mounting that is no quarter
+#: turn, so that every field is rotated with arithmetic (not reordered).
+NED_FRD_MOUNTED = {'input_world_frame': 'ned', 'input_body_frame': 'frd',
+                   'mounting_rpy_deg': '[5.0,0.0,30.0]'}
 #: Extra parameters of ``converter`` (the installed converter, whose path is raw CDR).
 CONVERTER_RAW_PARAMETERS: Dict[str, str] = {}
 
@@ -303,6 +313,25 @@ def make_systems(executor: Optional[str], poses: int,
                '/rot_convert/euler_rate:stamped'],
             _converter_argv('imu', DEFAULT_OUTPUTS + UNCERTAINTY_OUTPUTS, executor),
             'converter, Imu in, + euler_covariance, euler_stddev, euler_rate'),
+        'converter_odometry': System(
+            'converter_odometry', 'odometry', stamped('/rot_convert', DEFAULT_OUTPUTS),
+            _converter_argv('odometry', DEFAULT_OUTPUTS, executor),
+            'converter, Odometry in, default outputs (the orientation alone)'),
+        'converter_odometry_whole': System(
+            'converter_odometry_whole', 'odometry', stamped('/rot_convert', DEFAULT_OUTPUTS)
+            + ['/rot_convert/odometry:stamped'],
+            _converter_argv('odometry', DEFAULT_OUTPUTS + ('odometry',), executor,
+                            NED_FRD_MOUNTED),
+            'converter, Odometry in, default outputs + odometry (whole), NED/FRD mounted'),
+        'converter_odometry_quaternion': System(
+            'converter_odometry_quaternion', 'odometry', stamped('/rot_convert',
+                                                                 ('quaternion',)),
+            _converter_argv('odometry', ('quaternion',), executor, NED_FRD_MOUNTED),
+            'converter, Odometry in, quaternion only, NED/FRD mounted'),
+        'converter_odometry_only_whole': System(
+            'converter_odometry_only_whole', 'odometry', ['/rot_convert/odometry:stamped'],
+            _converter_argv('odometry', ('odometry',), executor, NED_FRD_MOUNTED),
+            'converter, Odometry in, odometry (whole) only, NED/FRD mounted'),
         'converter_single': System(
             'converter_single', 'quaternion', stamped('/rot_convert', DEFAULT_OUTPUTS),
             _converter_argv('quaternion', DEFAULT_OUTPUTS, 'single'),

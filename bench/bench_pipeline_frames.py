@@ -47,7 +47,8 @@ from rot_convert.pipeline.single import SinglePipeline  # noqa: E402
 Q = (0.1825741858350554, 0.3651483716701107, 0.5477225575051661, 0.7302967433402214)
 DEFAULT_OUTPUTS = ('quaternion', 'euler', 'axis_angle')
 UNCERTAINTY = ('euler_covariance', 'euler_stddev', 'euler_rate')
-TARGETS = ('quaternion', 'euler', 'axis_angle', 'matrix') + UNCERTAINTY + ('imu', 'singularity')
+TARGETS = ('quaternion', 'euler', 'axis_angle', 'matrix') + UNCERTAINTY + (
+    'imu', 'odometry', 'singularity')
 
 
 def settings(frames: Any = None, outputs: tuple = DEFAULT_OUTPUTS) -> Any:
@@ -59,8 +60,8 @@ def settings(frames: Any = None, outputs: tuple = DEFAULT_OUTPUTS) -> Any:
     return SimpleNamespace(stream=stream, outputs=frozenset(outputs))
 
 
-def single(input_type: str, output_frame_id: str = '') -> SinglePipeline:
-    extra = {'output_frame_id': output_frame_id} if output_frame_id else {}
+def single(input_type: str, output_world_frame_id: str = '') -> SinglePipeline:
+    extra = {'output_world_frame_id': output_world_frame_id} if output_world_frame_id else {}
     return SinglePipeline(input_type, {name: name for name in TARGETS}, 'bench: singularity',
                           lambda data: data, **extra)
 
@@ -80,6 +81,7 @@ def messages() -> Dict[str, bytes]:
         array.poses.append(pose)
     small = PoseArray(header=array.header, poses=array.poses[:4])
     return {'quaternion': serialize_message(q), 'imu': serialize_message(imu),
+            'odometry': serialize_message(common.odometry_message(Q)),
             'pose_array': serialize_message(array), 'pose_array_4': serialize_message(small)}
 
 
@@ -109,8 +111,8 @@ def cases(default_only: bool = False) -> Dict[str, Callable[[], object]]:
         return rows
     row('QuaternionStamped, NED/FRD, mounting 0 0 90', single('quaternion'),
         data['quaternion'], settings(ned))
-    row('QuaternionStamped, NED/FRD, mounting 0 0 90, output_frame_id',
-        single('quaternion', 'base_link'), data['quaternion'], settings(ned))
+    row('QuaternionStamped, NED/FRD, mounting 0 0 90, output_world_frame_id',
+        single('quaternion', 'odom'), data['quaternion'], settings(ned))
     row('Imu, NED/FRD, mounting 0 0 90', single('imu'), data['imu'], settings(ned))
     row('Imu + ~/imu, NED/FRD, mounting 0 0 90', single('imu'), data['imu'],
         settings(ned, with_imu))
@@ -120,6 +122,15 @@ def cases(default_only: bool = False) -> Dict[str, Callable[[], object]]:
         settings(None, DEFAULT_OUTPUTS + UNCERTAINTY))
     row('Imu + the Euler covariance, stddev and rate, NED/FRD, mounting 5 0 30',
         single('imu'), data['imu'], settings(general, DEFAULT_OUTPUTS + UNCERTAINTY))
+    row('Odometry, default', single('odometry'), data['odometry'], settings())
+    row('Odometry, default, NED/FRD, mounting 5 0 30', single('odometry'), data['odometry'],
+        settings(general))
+    row('Odometry + ~/odometry, NED/FRD, mounting 5 0 30', single('odometry'),
+        data['odometry'], settings(general, DEFAULT_OUTPUTS + ('odometry',)))
+    row('Odometry, ~/quaternion only, NED/FRD, mounting 5 0 30', single('odometry'),
+        data['odometry'], settings(general, ('quaternion',)))
+    row('Odometry, ~/odometry only, NED/FRD, mounting 5 0 30', single('odometry'),
+        data['odometry'], settings(general, ('odometry',)))
     row('PoseArray of 100, NED/FRD, mounting 0 0 90',
         ArrayPipeline(arrays, 'bench', lambda d: d), data['pose_array'], settings(ned))
     return rows

@@ -233,3 +233,25 @@ def imu_message(orientation_xyzw: Tuple[float, float, float, float]) -> object:
     msg.linear_acceleration.z = -9.81
     msg.linear_acceleration_covariance = [1e-2, 0.0, 0.0, 0.0, 1e-2, 0.0, 0.0, 0.0, 1e-2]
     return msg
+
+
+def odometry_message(orientation_xyzw: Tuple[float, float, float, float]) -> object:
+    """
+    Return the benchmarks' Odometry: a position, ``orientation_xyzw``, a twist, covariances.
+
+    Every covariance is full (none zero), so that the whole Odometry's frame step rotates
+    each block of both 6x6 covariances.
+    """
+    from nav_msgs.msg import Odometry
+    msg = Odometry()
+    msg.header.frame_id = 'odom'
+    msg.child_frame_id = 'base_link'
+    p = msg.pose.pose.position
+    p.x, p.y, p.z = 10.0, -3.0, 1.5
+    o = msg.pose.pose.orientation
+    o.x, o.y, o.z, o.w = orientation_xyzw
+    msg.pose.covariance = [0.01 + 0.001 * (i % 7) for i in range(36)]
+    msg.twist.twist.linear.x = 2.0
+    msg.twist.twist.angular.z = 0.1
+    msg.twist.covariance = [0.02 + 0.001 * (i % 5) for i in range(36)]
+    return msg

@@ -113,6 +113,9 @@ def _type_of(name: str, kind: str) -> type:
     if leaf == 'quaternions':
         from geometry_msgs.msg import PoseArray
         return PoseArray
+    if leaf == 'odometry':
+        from nav_msgs.msg import Odometry
+        return Odometry
     raise SystemExit('no message type known for topic %r' % name)
 
 

@@ -71,6 +71,12 @@ class Source:
             from rclpy.serialization import serialize_message
             self.template = serialize_message(common.imu_message(_Q))
             self.make = self._stamped_now
+        elif input_type == 'odometry':
+            from nav_msgs.msg import Odometry
+            msg_type = Odometry
+            from rclpy.serialization import serialize_message
+            self.template = serialize_message(common.odometry_message(_Q))
+            self.make = self._stamped_now
         else:
             raise SystemExit('unknown input type %r' % input_type)
         self.publisher = self.node.create_publisher(
@@ -141,7 +147,7 @@ def main() -> None:
     """Run the command loop."""
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[1])
     parser.add_argument('--input-type', default='quaternion',
-                        choices=('quaternion', 'matrix', 'pose_array', 'imu'))
+                        choices=('quaternion', 'matrix', 'pose_array', 'imu', 'odometry'))
     parser.add_argument('--poses', type=int, default=1000)
     args = parser.parse_args()
     rclpy.init()

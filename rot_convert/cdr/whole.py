@@ -63,6 +63,7 @@ class Layout(NamedTuple):
     None for another encoding); ``child_frame``: a ``child_frame_id`` follows the header.
     """
 
+    name: str                   # the input type
     type_name: str
     check: Callable[[bytes], Optional[read.Reading]]
     child_frame: bool
@@ -82,14 +83,14 @@ class Layout(NamedTuple):
         return next((f for f in self.fields if f.role == role), None)
 
 
-def _layout(type_name: str, check: Callable, child_frame: bool,
+def _layout(name: str, type_name: str, check: Callable, child_frame: bool,
             *fields: Tuple[str, int, str]) -> Layout:
     """Return the layout of fields given as (name, count of doubles, role), in order."""
     laid, at = [], 0
-    for name, count, role in fields:
-        laid.append(Field(name, at, at + count, role))
+    for field, count, role in fields:
+        laid.append(Field(field, at, at + count, role))
         at += count
-    return Layout(type_name, check, child_frame, tuple(laid))
+    return Layout(name, type_name, check, child_frame, tuple(laid))
 
 
 _POSE = (('position', 3, WORLD_VECTOR), ('orientation', 4, ORIENTATION))
@@ -97,24 +98,25 @@ _POSE = (('position', 3, WORLD_VECTOR), ('orientation', 4, ORIENTATION))
 #: The layout of each message type republished whole, by its ``input_type``.
 LAYOUTS = {
     'imu': _layout(
-        'sensor_msgs/Imu', read.read_imu, False,
+        'imu', 'sensor_msgs/Imu', read.read_imu, False,
         ('orientation', 4, ORIENTATION), ('orientation_covariance', 9, BODY_COVARIANCE),
         ('angular_velocity', 3, BODY_VECTOR), ('angular_velocity_covariance', 9, BODY_COVARIANCE),
         ('linear_acceleration', 3, BODY_VECTOR),
         ('linear_acceleration_covariance', 9, BODY_COVARIANCE)),
-    'pose': _layout('geometry_msgs/PoseStamped', read.read_pose_stamped, False, *_POSE),
+    'pose': _layout('pose', 'geometry_msgs/PoseStamped', read.read_pose_stamped, False, *_POSE),
     'pose_with_covariance': _layout(
-        'geometry_msgs/PoseWithCovarianceStamped', read.read_pose_with_covariance_stamped,
+        'pose_with_covariance', 'geometry_msgs/PoseWithCovarianceStamped',
+        read.read_pose_with_covariance_stamped,
         False, *_POSE, ('covariance', 36, WORLD_COVARIANCE)),
     'odometry': _layout(
-        'nav_msgs/Odometry', read.read_odometry, True, *_POSE,
+        'odometry', 'nav_msgs/Odometry', read.read_odometry, True, *_POSE,
         ('pose_covariance', 36, WORLD_COVARIANCE), ('linear', 3, BODY_VECTOR),
         ('angular', 3, BODY_VECTOR), ('twist_covariance', 36, TWIST_COVARIANCE)),
     'transform': _layout(
-        'geometry_msgs/TransformStamped', read.read_transform_stamped, True,
+        'transform', 'geometry_msgs/TransformStamped', read.read_transform_stamped, True,
         ('translation', 3, WORLD_VECTOR), ('rotation', 4, ORIENTATION)),
     'magnetic_field': _layout(
-        'sensor_msgs/MagneticField', read.read_magnetic_field, False,
+        'magnetic_field', 'sensor_msgs/MagneticField', read.read_magnetic_field, False,
         ('magnetic_field', 3, BODY_VECTOR), ('magnetic_field_covariance', 9, BODY_COVARIANCE)),
 }
 

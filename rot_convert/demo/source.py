@@ -57,6 +57,7 @@ from rot_convert.node.runtime import qos_profile
 from rot_convert.node.runtime import run
 from rot_convert.node.runtime import wants_help
 from sensor_msgs.msg import Imu
+from sensor_msgs.msg import MagneticField
 from std_msgs.msg import Float64MultiArray
 from std_msgs.msg import Header
 from std_msgs.msg import MultiArrayDimension
@@ -157,6 +158,16 @@ def make_message(input_type: str, header: Header, q: Quaternion, sequence: str,
         if bad:
             return Float64MultiArray(data=[1.0, 0.0, 0.0, 0.0, 1.0, 0.0])
         return _matrix(matrix_from_quaternion(q))
+    if input_type == 'magnetic_field':
+        # The Earth's field in ENU (T; about 50 uT, pointing north and down) in the body.
+        r = matrix_from_quaternion(q)
+        world = (0.0, 2.2e-5, -4.2e-5)
+        field = [sum(r[i][k] * world[i] for i in range(3)) for k in range(3)]
+        if bad:
+            field[0] = math.nan
+        msg = MagneticField(header=header)
+        msg.magnetic_field.x, msg.magnetic_field.y, msg.magnetic_field.z = field
+        return msg
     raise ValueError(f'unknown input_type {input_type!r}; expected one of '
                      f'{NODE_INPUT_TYPES}')
 

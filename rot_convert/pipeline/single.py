@@ -150,6 +150,9 @@ class SinglePipeline:
         self._read = row.reader
         self._imu = input_type == 'imu'
         self._layout = LAYOUTS.get(input_type)
+        orientation = self._layout and self._layout.role_of('orientation')
+        self._orientation = (slice(orientation.start, orientation.end) if orientation
+                             else None)
         self._oriented = row.carries != 'vector'
         self._reencode = reencode
         self._status_name = status_name
@@ -258,13 +261,15 @@ class SinglePipeline:
         for target, field, write in self._writes:
             published.append((target, write(prefix, conversion[field])))
         if whole is not None:
-            w, x, y, z = conversion.quaternion
-            out = output_values(self._layout, whole.values,
-                                stream.frames or IDENTITY_CORRECTION, (x, y, z, w))
+            out = None
+            if self._with_whole:    # every field in the output frames, once
+                w, x, y, z = conversion.quaternion
+                out = output_values(self._layout, whole.values,
+                                    stream.frames or IDENTITY_CORRECTION, (x, y, z, w))
             if self._uncertain:
                 published.extend(self._uncertainty_of.published(
                     self._uncertain, prefix, conversion.quaternion, whole.values, out, stream))
-            if self._with_whole:
+            if out is not None:
                 published.append((self._whole_output, self._whole_bytes(header, whole, out)))
         if report.level != _OK:
             fields = singularity_fields(report, self.input_type)
@@ -304,9 +309,7 @@ class SinglePipeline:
         if bad is not None:
             return [self._reject(header, non_finite_error(layout, message, bad), whole.header)]
         if not absent and self._oriented:
-            orientation = layout.role_of('orientation')
-            return self.convert(whole.header, message[orientation.start:orientation.end],
-                                settings, whole)
+            return self.convert(whole.header, message[self._orientation], settings, whole)
         if self._keep:
             self.last = None
         if absent:

@@ -67,6 +67,16 @@ UNCERTAINTY = ('euler_covariance', 'euler_stddev', 'euler_rate')
 _DEG = 57.29577951308232
 
 
+def _steps(layout: Layout) -> Tuple[Tuple[int, int, Any], ...]:
+    """Return (start, end, frame step or None for the orientation) of each field."""
+    return tuple((f.start, f.end, None if f.role == ORIENTATION else ROTATIONS[f.role])
+                 for f in layout.fields)
+
+
+#: The frame steps of each layout's fields, laid out once.
+STEPS = {name: _steps(layout) for name, layout in LAYOUTS.items()}
+
+
 def output_values(layout: Layout, values: Tuple[float, ...], frames: FrameCorrection,
                   orientation: Optional[Tuple[float, ...]] = None) -> Tuple[float, ...]:
     """
@@ -79,11 +89,12 @@ def output_values(layout: Layout, values: Tuple[float, ...], frames: FrameCorrec
     if frames.is_identity and orientation is None:
         return values
     out: list = []
-    for f in layout.fields:
-        if f.role == ORIENTATION:
-            out.extend(values[f.start:f.end] if orientation is None else orientation)
+    extend = out.extend
+    for start, end, step in STEPS[layout.name]:
+        if step is None:
+            extend(values[start:end] if orientation is None else orientation)
         else:
-            out.extend(ROTATIONS[f.role](frames, values[f.start:f.end]))
+            extend(step(frames, values[start:end]))
     return tuple(out)
 
 
@@ -115,38 +126,40 @@ def non_finite_error(layout: Layout, values: Tuple[float, ...], f: Field) -> Rot
 class Source(NamedTuple):
     """Where a message type's rotation covariance and angular velocity are."""
 
-    covariance: Tuple[int, ...]     # the 9 indices of the rotation covariance, row-major
+    covariance: Field               # the field that holds the rotation covariance
+    block: Optional[Tuple[int, ...]]    # its 9 indices in that field (None: the field)
     side: str                       # where its small rotation acts: 'body' or 'world'
     covariance_name: str            # the field, in words
-    rates: Tuple[int, ...] = ()     # the 3 indices of the body angular velocity
+    rates: Optional[Field] = None   # the body angular velocity
     rates_flag: Optional[int] = None    # the index whose -1 says "not present" (REP 145)
     rates_name: str = ''
 
 
-def _rotation_block(start: int) -> Tuple[int, ...]:
-    """Return the indices of rows and columns 3 to 5 of the 6x6 at ``start``."""
-    return tuple(start + 6 * r + c for r in range(3, 6) for c in range(3, 6))
+#: The rotation block of a 6x6 covariance: rows and columns 3 to 5, row-major.
+ROTATION_BLOCK = tuple(6 * r + c for r in range(3, 6) for c in range(3, 6))
 
-
-def _indices(layout: Layout, name: str) -> Tuple[int, ...]:
-    f = layout.field(name)
-    return tuple(range(f.start, f.end))
-
+_IMU, _POSE, _ODOMETRY = LAYOUTS['imu'], LAYOUTS['pose_with_covariance'], LAYOUTS['odometry']
 
 #: The sources of each input type that has an orientation covariance.
 SOURCES = {
-    'imu': Source(_indices(LAYOUTS['imu'], 'orientation_covariance'), 'body',
-                  'orientation_covariance', _indices(LAYOUTS['imu'], 'angular_velocity'),
-                  LAYOUTS['imu'].field('angular_velocity_covariance').start,
-                  'angular_velocity'),
-    'pose_with_covariance': Source(
-        _rotation_block(LAYOUTS['pose_with_covariance'].field('covariance').start), 'world',
-        'pose covariance (its rotation block)'),
-    'odometry': Source(
-        _rotation_block(LAYOUTS['odometry'].field('pose_covariance').start), 'world',
-        'pose covariance (its rotation block)', _indices(LAYOUTS['odometry'], 'angular'),
-        None, 'twist angular velocity'),
+    'imu': Source(_IMU.field('orientation_covariance'), None, 'body', 'orientation_covariance',
+                  _IMU.field('angular_velocity'),
+                  _IMU.field('angular_velocity_covariance').start, 'angular_velocity'),
+    'pose_with_covariance': Source(_POSE.field('covariance'), ROTATION_BLOCK, 'world',
+                                   'pose covariance (its rotation block)'),
+    'odometry': Source(_ODOMETRY.field('pose_covariance'), ROTATION_BLOCK, 'world',
+                       'pose covariance (its rotation block)', _ODOMETRY.field('angular'),
+                       None, 'twist angular velocity'),
 }
+
+
+def _in_output_frames(f: Field, message: Tuple[float, ...],
+                      values: Optional[Tuple[float, ...]], frames: Any) -> Any:
+    """Return field ``f`` in the output frames: of ``values`` if given, else of ``message``."""
+    if values is not None:
+        return values[f.start:f.end]
+    part = message[f.start:f.end]
+    return part if frames is None else ROTATIONS[f.role](frames, part)
 
 
 class Uncertainty:
@@ -169,27 +182,29 @@ class Uncertainty:
         self._noted: set = set()
 
     def published(self, targets: Tuple[Tuple[str, Any], ...], prefix: bytes, q: Any,
-                  message: Tuple[float, ...], values: Tuple[float, ...],
+                  message: Tuple[float, ...], values: Optional[Tuple[float, ...]],
                   stream: Any) -> list:
         """
         Return the Euler uncertainty outputs of one converted message, in publishing order.
 
         ``targets``: (topic, target) of the outputs asked for; ``q``: the output orientation;
         ``message``: the input's doubles (for the REP 145 flags); ``values``: the doubles in
-        the output conventions (:func:`output_values`); ``stream``: the stream options (the
-        sequence, the angle unit, the thresholds). At the output orientation and in the
-        output frames: ``J Sigma J^T``, its square-rooted diagonal, ``J omega``. What a
-        message cannot give is left out and counted: a covariance that REP 145 flags or that
-        is no covariance, an angular velocity flagged absent, and every figure near gimbal
-        lock, where the first and third rows of ``J`` are unbounded (``~/singularity``
-        already says "near gimbal lock" with the sequence and the margin). Never NaN.
+        the output conventions (:func:`output_values`) when the whole output has them, else
+        None: the two fields needed are then taken to the output frames here; ``stream``:
+        the stream options (the sequence, the angle unit, the thresholds, the frames). At the
+        output orientation and in the output frames: ``J Sigma J^T``, its square-rooted
+        diagonal, ``J omega``. What a message cannot give is left out and counted: a
+        covariance that REP 145 flags or that is no covariance, an angular velocity flagged
+        absent, and every figure near gimbal lock, where the first and third rows of ``J``
+        are unbounded (``~/singularity`` already says "near gimbal lock" with the sequence
+        and the margin). Never NaN.
         """
         scale = _DEG if stream.angle_unit == 'deg' else 1.0
         asked = {topic for topic, _ in targets}
         figures: Dict[str, Tuple[float, ...]] = {}
         withheld = False
         if 'euler_covariance' in asked or 'euler_stddev' in asked:
-            result = self._covariance(q, values, stream)
+            result = self._covariance(q, message, values, stream)
             if result is not None and result.values is None:
                 withheld = True
             elif result is not None:
@@ -215,10 +230,13 @@ class Uncertainty:
                     prefix, (v[0] * scale, v[1] * scale, v[2] * scale))))
         return out
 
-    def _covariance(self, q: Any, values: Tuple[float, ...], stream: Any) -> Any:
+    def _covariance(self, q: Any, message: Tuple[float, ...],
+                    values: Optional[Tuple[float, ...]], stream: Any) -> Any:
         """Return the Euler covariance (rad^2), or None (counted, said once)."""
         source = self.source
-        covariance = tuple(values[i] for i in source.covariance)
+        covariance = _in_output_frames(source.covariance, message, values, stream.frames)
+        if source.block is not None:
+            covariance = tuple([covariance[i] for i in source.block])
         state = covariance_state(covariance)
         if state != 'usable':
             self.counts.no_euler_covariance += 1
@@ -246,11 +264,10 @@ class Uncertainty:
             self._note(f'no Euler rates for {self.type_name} whose {source.rates_name}'
                        '_covariance says "not present" (-1 in [0], REP 145)')
             return None
-        a, b, c = source.rates
+        omega = _in_output_frames(source.rates, message, values, stream.frames)
         try:
             return euler_rates_from_angular_velocity(
-                q, (values[a], values[b], values[c]), stream.sequence, 'body',
-                stream.thresholds)
+                q, omega, stream.sequence, 'body', stream.thresholds)
         except RotationError as error:      # a rate too large for a float
             self.counts.no_euler_rate += 1
             self._note(f'no Euler rates for {self.type_name} whose {source.rates_name} '

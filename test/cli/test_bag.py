@@ -705,3 +705,39 @@ def test_make_bag_prints_what_it_wrote(tmp_path: Path) -> None:
     assert result.stdout == (f'{tmp_path / "tumble"}: {sum(written.values())} messages on '
                              f'{len(written)} topics (mcap): {counts}\n')
     assert written['/imu'] == 200 and sum(written.values()) == 200 + 3 * 20 + 2 * 2
+
+
+def magnetic_field(k: int, xyz: Tuple[float, float, float]) -> Any:
+    """Return a sensor_msgs/msg/MagneticField."""
+    return T['sensor_msgs/msg/MagneticField'](
+        header=header(k, 'mag_link'), magnetic_field=T['geometry_msgs/msg/Vector3'](
+            x=xyz[0], y=xyz[1], z=xyz[2]),
+        magnetic_field_covariance=np.diag([1.0, 2.0, 3.0]).ravel())
+
+
+def test_a_magnetometer_is_converted_with_frame_options_only(tmp_path: Path) -> None:
+    from rclpy.serialization import deserialize_message
+    from sensor_msgs.msg import MagneticField
+    bag = write_bag(tmp_path / 'in', {
+        '/mag': ('sensor_msgs/msg/MagneticField', [magnetic_field(k, (1.0, 2.0, 3.0 + k))
+                                                   for k in range(3)]),
+        '/imu': ('sensor_msgs/msg/Imu', [imu(k, (0.0, 0.0, 0.0, 1.0)) for k in range(3)])})
+    status, _, err = run_bag(bag, tmp_path / 'plain')
+    assert status == 0, err
+    out = read_bag(tmp_path / 'plain')
+    assert '/imu/quaternion' in out and not [t for t in out if t.startswith('/mag/')]
+    status, stdout, err = run_bag(bag, tmp_path / 'framed', '--input-body-frame', 'frd',
+                                  '--output-frame-id', 'base_link',
+                                  '--output-world-frame-id', 'odom', '--csv', tmp_path / 'csv')
+    assert status == 0, err
+    out = read_bag(tmp_path / 'framed')
+    assert sorted(t for t in out if t.startswith('/mag/')) == [
+        '/mag/magnetic_field', '/mag/singularity']
+    fields = [deserialize_message(data, MagneticField)
+              for _, data in out['/mag/magnetic_field'][1]]
+    assert [(m.magnetic_field.x, m.magnetic_field.y, m.magnetic_field.z) for m in fields] == [
+        (1.0, -2.0, -3.0 - k) for k in range(3)]
+    assert {m.header.frame_id for m in fields} == {'base_link'}
+    assert 'world frame_id odom, body frame_id base_link' in stdout
+    assert '/imu/imu' in out
+    assert sorted(p.name for p in (tmp_path / 'csv').iterdir()) == ['_imu.csv']

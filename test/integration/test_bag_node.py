@@ -29,6 +29,8 @@ from support.bag import write_bag
 from support.ros import Harness
 from support.ros import params_file
 from support.ros import ProcessLauncher
+from rot_convert.cdr.inputs import INPUTS  # noqa: I100 (the package, after the test support)
+from rot_convert.cdr.whole import LAYOUTS
 
 rclpy_serialization = pytest.importorskip('rclpy.serialization')
 
@@ -77,9 +79,49 @@ def transform_messages() -> List[Any]:
 
 #: A NED/FRD input mounted rolled 5 degrees and turned 90, in the bag's and the node's words.
 FRAME_ARGS = ['--input-world-frame', 'ned', '--input-body-frame', 'frd',
-              '--mounting-rpy-deg', '5', '0', '90', '--output-frame-id', 'base_link']
+              '--mounting-rpy-deg', '5', '0', '90', '--output-frame-id', 'base_link',
+              '--output-world-frame-id', 'odom']
 FRAME_PARAMETERS = ['input_world_frame:=ned', 'input_body_frame:=frd',
-                    'mounting_rpy_deg:=[5.0, 0.0, 90.0]', 'output_frame_id:=base_link']
+                    'mounting_rpy_deg:=[5.0, 0.0, 90.0]', 'output_frame_id:=base_link',
+                    'output_world_frame_id:=odom']
+
+
+def whole_messages(input_type: str) -> Any:
+    """Return the maker of messages of ``input_type`` with random fields, one not finite."""
+    def make() -> List[Any]:
+        import numpy as np
+        from support.whole_fields import typed_message
+        layout = LAYOUTS[input_type]
+        rng = np.random.default_rng(len(input_type))
+        qs = random_xyzw(16, seed=len(input_type)) + HARD_XYZW[:4]
+        out = []
+        for k, q in enumerate(qs):
+            values = list(rng.normal(size=layout.count))
+            for f in layout.fields:
+                if f.role == 'orientation':
+                    values[f.start:f.end] = q
+                elif f.role.endswith('covariance'):
+                    n = int(round((f.end - f.start) ** 0.5))
+                    a = rng.normal(size=(n, n))
+                    values[f.start:f.end] = list((a @ a.T).ravel())
+            if k == 7:
+                values[-1] = float('nan')           # rejected: non_finite
+            msg = typed_message(input_type, tuple(float(v) for v in values), k, 5, 'odom_ned',
+                                'base_frd' if layout.child_frame else None)
+            out.append(TYPESTORE.deserialize_cdr(
+                rclpy_serialization.serialize_message(msg), INPUTS[input_type].type_name))
+        return out
+    return make
+
+
+def whole_case(input_type: str) -> tuple:
+    """Return the case of a whole message type with frames, in the bag's and node's words."""
+    row = INPUTS[input_type]
+    outputs = ([] if row.carries == 'vector'
+               else [f'outputs:=[quaternion, euler, axis_angle, {input_type}]'])
+    return (row.type_name, input_type, row.msg_type, whole_messages(input_type), FRAME_ARGS,
+            FRAME_PARAMETERS + outputs)
+
 
 CASES = {
     # name: (bag topic type, input_type, rclpy type, messages, bag args, node parameters)
@@ -99,6 +141,8 @@ CASES = {
     'tf': ('tf2_msgs/msg/TFMessage', 'transform', TransformStamped, transform_messages,
            ['--quaternion-sign', 'positive_w', '--sequence', 'zyz'],
            ['quaternion_sign:=positive_w', 'euler_sequence:=zyz']),
+    **{f'{name}_frames': whole_case(name) for name in (
+        'odometry', 'pose_with_covariance', 'transform', 'magnetic_field')},
 }
 
 
@@ -136,8 +180,10 @@ def test_bag_outputs_equal_the_live_node(ros_processes: ProcessLauncher, ros_con
     out = read_bag(tmp_path / 'out')
     prefix = '/input/base_link' if case == 'tf' else '/input'
     outputs = ARRAY_OUTPUTS if input_type == 'pose_array' else SCALAR_OUTPUTS
-    if case == 'imu_frames':
-        outputs = dict(SCALAR_OUTPUTS, imu=Imu)
+    if input_type == 'magnetic_field':
+        outputs = {'magnetic_field': rcl_type, 'singularity': DiagnosticArray}
+    elif case.endswith('_frames') and input_type in LAYOUTS:
+        outputs = dict(SCALAR_OUTPUTS, **{input_type: rcl_type})
     from_bag = {suffix: [rclpy_serialization.deserialize_message(data, outputs[suffix])
                          for _, data in out[f'{prefix}/{suffix}'][1]]
                 for suffix in outputs}
@@ -183,8 +229,12 @@ def test_bag_outputs_equal_the_live_node(ros_processes: ProcessLauncher, ros_con
     if input_type == 'imu':
         assert len(from_bag['quaternion']) < len(messages)      # skipped and rejected
     if case.endswith('_frames'):
-        first_output = from_bag['quaternions' if input_type == 'pose_array' else 'euler'][0]
-        assert first_output.header.frame_id == 'base_link'
+        first_output = from_bag[{'pose_array': 'quaternions', 'magnetic_field': 'magnetic_field'}
+                                .get(input_type, 'euler')][0]
+        body_header = INPUTS[input_type].header_frame == 'body'
+        assert first_output.header.frame_id == ('base_link' if body_header else 'odom')
+    if case in ('odometry_frames', 'transform_frames'):
+        assert {m.child_frame_id for m in from_bag[input_type]} == {'base_link'}
     if case == 'imu_frames':      # every converted Imu, and those without orientation
         without = sum(k % 9 == 4 for k in range(len(messages)))
         assert len(from_bag['imu']) == len(from_bag['quaternion']) + without

@@ -80,8 +80,10 @@ def test_an_empty_outputs_list_is_refused_at_run_time(
     assert not result.successful
     assert result.reason == ('outputs: got []; expected a list of quaternion, euler, '
                              'axis_angle, matrix, euler_covariance, euler_stddev, euler_rate, '
-                             'imu (euler_covariance, euler_stddev, euler_rate and imu for Imu '
-                             'input only; one or more)'), result.reason
+                             'imu, odometry, pose, pose_with_covariance, transform, '
+                             'magnetic_field (euler_covariance, euler_stddev, euler_rate and '
+                             'the whole messages, imu to magnetic_field, for the input types '
+                             'docs/node.md gives; one or more)'), result.reason
     future = client.get_parameters(['outputs'])
     assert harness.spin_until(future.done)
     assert list(future.result().values[0].string_array_value) == [

@@ -1089,9 +1089,10 @@ def test_channel_memory_is_flat(ros_context, input_type: str) -> None:
 
 
 def test_helpers_make_every_input_type() -> None:
-    """The numbered stream exists for every input type (held to the node's table)."""
+    """The numbered stream exists for every input type with an orientation (the table's)."""
+    from rot_convert.cdr.inputs import VECTOR_INPUT_TYPES
     from rot_convert.node.params import ALL_INPUT_TYPES
-    assert set(ALL_TYPES) == set(ALL_INPUT_TYPES)
+    assert set(ALL_TYPES) == set(ALL_INPUT_TYPES) - set(VECTOR_INPUT_TYPES)
     for t in ALL_TYPES:
         assert typed_message(t, 3) is not None
     assert sys.version_info >= (3, 8)

@@ -24,7 +24,6 @@ from rclpy.serialization import deserialize_message
 from rclpy.serialization import serialize_message
 from rot_convert import cdr
 from rot_convert.cdr import SINGLE_INPUT_TYPES
-from rot_convert.core.frames import describe_correction
 from rot_convert.core.frames import frame_correction
 from rot_convert.core.stream import StreamOptions
 from rot_convert.node.params import PARAMETERS
@@ -32,6 +31,7 @@ from rot_convert.node.params import SETTINGS_PARAMETERS
 from rot_convert.node.settings import settings_from_values
 from rot_convert.pipeline.pose_array import ArrayPipeline
 from rot_convert.pipeline.single import SinglePipeline
+from rot_convert.pipeline.status import describe_frames
 from scipy.spatial.transform import Rotation
 from sensor_msgs.msg import Imu
 from support.raw_path import make_message
@@ -404,5 +404,5 @@ def test_the_docs_px4_example_is_what_the_pipeline_publishes() -> None:
     assert '[1e-4, 0, \u22122e-5, 0, 1e-4, 0, \u22122e-5, 0, 4e-4]' in example
     assert list(imu.linear_acceleration_covariance) == [-1.0] + [0.0] * 8
     assert imu.header.frame_id == 'base_link'
-    words = describe_correction(frame_correction('ned', 'frd'), 'base_link')
+    words = describe_frames(frame_correction('ned', 'frd'), 'imu', 'base_link')
     assert ' '.join(words.split()) in ' '.join(example.replace('`', '').split())
