@@ -33,6 +33,7 @@ TESTED_IN = {
     'cli/display.py': 'test/cli/test_cli.py',
     'cli/options.py': 'test/cli/test_cli_options.py',
     'cli/stdin.py': 'test/cli/test_cli_stream.py',
+    'cli/uncertainty.py': 'test/cli/test_cli_uncertainty.py',
     'core/batch/axis_angle.py': 'test/core/test_batch.py',
     'core/batch/convert.py': 'test/core/test_batch.py',
     'core/batch/euler.py': 'test/core/test_batch.py',

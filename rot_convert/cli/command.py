@@ -28,12 +28,17 @@ from rot_convert.cli.conversion import core_input
 from rot_convert.cli.conversion import Options
 from rot_convert.cli.conversion import parse_numbers
 from rot_convert.cli.display import fit
+from rot_convert.cli.display import no_negative_zero
 from rot_convert.cli.display import table_number
 from rot_convert.cli.options import FRAME_OPTIONS
 from rot_convert.cli.options import scan
 from rot_convert.cli.options import sequence_option
 from rot_convert.cli.options import sign_option
 from rot_convert.cli.options import UsageError
+from rot_convert.cli.uncertainty import NUMBER_OPTIONS
+from rot_convert.cli.uncertainty import side_option
+from rot_convert.cli.uncertainty import uncertainty_json
+from rot_convert.cli.uncertainty import uncertainty_rows
 from rot_convert.core.convention import in_ros_order
 from rot_convert.core.convert import CONVERTERS
 from rot_convert.core.errors import RotationError
@@ -41,6 +46,7 @@ from rot_convert.core.frames import frame_correction
 
 USAGE = """\
 usage: rot-convert [--json] [--sequence SEQ] [--degrees] [--quaternion-sign keep|positive_w]
+                   [--covariance S11 ... S33] [--angular-velocity WX WY WZ]
                    KIND NUMBER... | --stdin [KIND]
        rot-convert bag INPUT OUTPUT [options]   (a rosbag2 bag; see rot-convert bag --help)
 
@@ -67,6 +73,12 @@ options:
   --mounting-rpy-deg R P Y   roll, pitch, yaw in degrees (extrinsic x, y, z) of the sensor
                              relative to the output body (default 0 0 0); the output is
                              always in ENU and the output body frame (FLU)
+  --covariance S11 ... S33   the covariance of a small rotation about the orientation (9
+                             numbers, rad^2, row-major): prints the Euler angles' covariance
+                             J S J^T and standard deviations, as the node's outputs
+  --covariance-side SIDE     world (default: about the fixed axes, as a pose covariance) or
+                             body (about the body axes, as an Imu orientation_covariance)
+  --angular-velocity WX WY WZ  body angular velocity (rad/s): prints the Euler rates
   --stdin                    read one orientation a line: numbers separated by spaces or
                              commas, optionally after a KIND word; 4 numbers are a
                              quaternion and 9 a matrix when no KIND is given; blank lines and
@@ -93,7 +105,8 @@ def parse_arguments(argv: Sequence[str]) -> Optional[Options]:
     positional: List[str] = []
     frames = {}
     for name, value in scan(argv, ('--json', '--degrees', '--stdin', '--version'),
-                            ('--sequence', '--quaternion-sign'), 'rot-convert --help'):
+                            ('--sequence', '--quaternion-sign', '--covariance-side'),
+                            'rot-convert --help', NUMBER_OPTIONS):
         if name is None:
             positional.append(value)
         elif name == '--help':
@@ -105,6 +118,11 @@ def parse_arguments(argv: Sequence[str]) -> Optional[Options]:
         elif name in FRAME_OPTIONS:
             key, checked = value
             frames[key] = checked
+        elif name in NUMBER_OPTIONS:
+            key, checked = value
+            setattr(opts, key, checked)
+        elif name == '--covariance-side':
+            opts.covariance_side = side_option(value)
         elif name == '--sequence':
             opts.sequence = sequence_option(value)
         elif name == '--quaternion-sign':
@@ -122,6 +140,9 @@ def parse_arguments(argv: Sequence[str]) -> Optional[Options]:
     if opts.stdin:
         if opts.numbers:
             raise UsageError('--stdin takes no numbers on the command line')
+        if opts.covariance is not None or opts.angular_velocity is not None:
+            raise UsageError('--covariance and --angular-velocity take the orientation of '
+                             'the command line, not --stdin')
     elif opts.kind is None:
         raise UsageError('expected a KIND and its numbers, or --stdin (see rot-convert --help)')
     return opts
@@ -167,7 +188,8 @@ def format_table(data: dict) -> str:
         ('  orthonormality error', [report['orthonormality_error']], '', 0.0),
         ('  det R', [report['determinant']], '', 0.0),
     ]
-    width = max(len(row[0]) for row in rows + figures) + 2
+    extra = uncertainty_rows(data['euler_uncertainty']) if 'euler_uncertainty' in data else []
+    width = max(len(row[0]) for row in rows + figures + extra) + 2
 
     def row_text(label: str, values: Sequence[float], note: str, scale: float) -> str:
         cells = '  '.join(table_number(float(v), NUMBER_WIDTH, scale) for v in values)
@@ -178,6 +200,8 @@ def format_table(data: dict) -> str:
     for message in report['messages']:
         lines.extend(fit(f'  - {message}', indent=4))
     lines.extend(row_text(*row) for row in figures)
+    if 'euler_uncertainty' in data:
+        lines.extend(row_text(*row) for row in uncertainty_rows(data['euler_uncertainty']))
     return '\n'.join(lines) + '\n'
 
 
@@ -191,6 +215,10 @@ def convert_one(opts: Options, out: TextIO) -> int:
     except RotationError as error:
         raise in_ros_order(error, value) if opts.kind == 'quaternion' else error
     data = conversion_json(conversion, opts.degrees)
+    if opts.covariance is not None or opts.angular_velocity is not None:
+        data['euler_uncertainty'] = no_negative_zero(uncertainty_json(
+            conversion, opts.covariance, opts.covariance_side, opts.angular_velocity,
+            opts.frames, opts.degrees))
     out.write(json.dumps(data) + '\n' if opts.json else format_table(data))
     return 0
 

@@ -36,6 +36,9 @@ class Options:
         self.kind: Optional[str] = None
         self.numbers: List[str] = []
         self.frames: FrameCorrection = IDENTITY_CORRECTION
+        self.covariance: Optional[tuple] = None         # --covariance, 9 numbers (rad^2)
+        self.covariance_side = 'world'
+        self.angular_velocity: Optional[tuple] = None   # --angular-velocity (rad/s)
 
 
 def parse_numbers(kind: str, tokens: Sequence[str]) -> List[float]:

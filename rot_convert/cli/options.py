@@ -30,8 +30,14 @@ FRAME_OPTIONS: Dict[str, Tuple[str, int, Callable[[Any, str], Any]]] = {
 }
 
 
+#: How the usage names the numbers of each option of several numbers.
+METAVARS = {'--mounting-rpy-deg': 'R P Y', '--covariance': 'S11 ... S33',
+            '--angular-velocity': 'WX WY WZ'}
+
+
 def scan(argv: Sequence[str], flags: Sequence[str], valued: Sequence[str],
-         hint: str) -> Iterator[Tuple[Optional[str], Any]]:
+         hint: str, numbers: Optional[Dict[str, Tuple[str, int, Callable]]] = None
+         ) -> Iterator[Tuple[Optional[str], Any]]:
     """
     Yield the arguments of ``argv`` in order as (option, value).
 
@@ -57,8 +63,8 @@ def scan(argv: Sequence[str], flags: Sequence[str], valued: Sequence[str],
             yield None, arg
             continue
         name, has_value, value = arg.partition('=')
-        if name in FRAME_OPTIONS:
-            key, checked, i = _frame_option(name, arg, args, i)
+        if name in FRAME_OPTIONS or (numbers and name in numbers):
+            key, checked, i = _frame_option(name, arg, args, i, numbers)
             yield name, (key, checked)
             continue
         if name in flags:
@@ -76,9 +82,11 @@ def scan(argv: Sequence[str], flags: Sequence[str], valued: Sequence[str],
         yield name, value
 
 
-def _frame_option(name: str, arg: str, args: List[str], i: int) -> Tuple[str, Any, int]:
+def _frame_option(name: str, arg: str, args: List[str], i: int,
+                  numbers: Optional[Dict[str, Tuple[str, int, Callable]]] = None
+                  ) -> Tuple[str, Any, int]:
     """Check the value(s) of a frame option from ``args[i]`` on; return (key, value, next i)."""
-    key, count, check = FRAME_OPTIONS[name]
+    key, count, check = FRAME_OPTIONS[name] if name in FRAME_OPTIONS else numbers[name]
     _, has_value, value = arg.partition('=')
     if count == 1:
         if not has_value:
@@ -88,10 +96,11 @@ def _frame_option(name: str, arg: str, args: List[str], i: int) -> Tuple[str, An
             i += 1
     else:
         if has_value:
-            raise UsageError(
-                f'option {name} takes {count} numbers after a space ({name} R P Y), got {arg!r}')
+            raise UsageError(f'option {name} takes {count} numbers after a space '
+                             f'({name} {METAVARS.get(name, "...")}), got {arg!r}')
         if i + count > len(args):
-            raise UsageError(f'option {name} takes {count} numbers ({name} R P Y), got '
+            raise UsageError(f'option {name} takes {count} numbers '
+                             f'({name} {METAVARS.get(name, "...")}), got '
                              f'{len(args) - i}: {" ".join(args[i:])!r}')
         value = []
         for token in args[i:i + count]:

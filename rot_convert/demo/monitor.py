@@ -77,6 +77,7 @@ from rot_convert.demo.monitor_format import settings_lines
 from rot_convert.demo.monitor_format import stamp_key
 from rot_convert.demo.monitor_format import status_lines
 from rot_convert.demo.monitor_format import topic_group
+from rot_convert.demo.monitor_format import UNCERTAINTY_TOPICS
 from rot_convert.node.command_line import check_arguments
 from rot_convert.node.messages import level_name
 from rot_convert.node.parameters import declare_checked
@@ -156,6 +157,8 @@ class Followed:
         self.array = False          # a pose_array input: reports and status only
         self.euler: Optional[Vector3Stamped] = None
         self.axis_angle: Optional[Vector3Stamped] = None
+        self.stddev: Optional[Vector3Stamped] = None    # ~/euler_stddev, when published
+        self.rate: Optional[Vector3Stamped] = None      # ~/euler_rate, when published
         self.printed_euler: Optional[Vector3Stamped] = None
         self.levels: Dict[tuple, str] = {}
 
@@ -223,6 +226,11 @@ class Monitor(Node):
                                  lambda msg: self.on_axis_angle(msg, name), qos)
         self.create_subscription(DiagnosticArray, followed.topics[2],
                                  lambda msg: self.on_singularity(msg, name), qos)
+        for topic in UNCERTAINTY_TOPICS:
+            self.create_subscription(
+                Vector3Stamped, f'{followed.base}/{topic}',
+                lambda msg, attribute=topic[6:]: setattr(self._followed[name], attribute, msg),
+                qos)
         if label:
             if len(self._followed) == 2:     # the first input found beside ''
                 self._print_lines(fit(
@@ -399,7 +407,7 @@ class Monitor(Node):
             level = followed.levels.get(stamp_key(euler.header), 'OK')
             self._print_lines(format_live_line(
                 euler, followed.axis_angle, followed.sequence, followed.unit, level,
-                self._shown(), followed.label))
+                self._shown(), followed.label, followed.stddev, followed.rate))
 
 
 def usage() -> str:

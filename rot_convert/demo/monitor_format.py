@@ -35,6 +35,9 @@ from rot_convert.pipeline import names
 #: The converter's topics monitor reads, under its name (of the outputs table).
 OUTPUT_TOPICS = tuple(o.topic for o in selected('quaternion', ('euler', 'axis_angle')))
 
+#: The Euler uncertainty topics the live line shows when they are published.
+UNCERTAINTY_TOPICS = ('euler_stddev', 'euler_rate')
+
 #: Keys of the conversion status that are settings, not counts: shown when they change.
 SETTING_KEYS = names.SETTING_KEYS + names.NODE_SETTING_KEYS
 
@@ -75,7 +78,8 @@ def input_label(name: str, taken: Collection[str] = ()) -> str:
 
 def format_live_line(euler: Vector3Stamped, axis_angle: Optional[Vector3Stamped],
                      sequence: str, unit: str, level: str, seconds: float,
-                     label: str = '') -> List[str]:
+                     label: str = '', stddev: Optional[Vector3Stamped] = None,
+                     rate: Optional[Vector3Stamped] = None) -> List[str]:
     """
     Return the live line: ``seconds`` (since the origin), Euler angles, axis-angle, level.
 
@@ -86,6 +90,10 @@ def format_live_line(euler: Vector3Stamped, axis_angle: Optional[Vector3Stamped]
     ``label`` names the input (``input:=*``): the line then starts with ``label:`` after
     the time, and is narrower to make room for it (no word ``euler`` before the sequence,
     Euler angles in 7 columns, the axis to 2 decimals), so that it stays one line.
+
+    ``stddev`` and ``rate`` (``~/euler_stddev`` and ``~/euler_rate``, in ``unit``) of the
+    same message add a second line under the angles: their standard deviations and rates
+    in degrees (and per second).
     """
     v = euler.vector
     to_deg = 1.0 if unit == 'deg' else 180.0 / math.pi
@@ -101,7 +109,17 @@ def format_live_line(euler: Vector3Stamped, axis_angle: Optional[Vector3Stamped]
         else:
             axis = 'undefined'
         line += f'  angle {fixed(math.degrees(theta), 6, 2)} axis {axis}'
-    return fit(f'{line}  {level}', indent=len(prefix))
+    lines = fit(f'{line}  {level}', indent=len(prefix))
+    key = stamp_key(euler.header)
+    parts = []
+    for name, value, suffix in (('sigma', stddev, ''), ('rate', rate, '/s')):
+        if value is not None and stamp_key(value.header) == key:
+            w = value.vector
+            parts.append(f'{name} ' + ' '.join(fixed(a * to_deg, columns, 2)
+                                               for a in (w.x, w.y, w.z)) + f' deg{suffix}')
+    if parts:
+        lines.extend(fit(' ' * len(prefix) + '  '.join(parts), indent=len(prefix)))
+    return lines
 
 
 def message_kind(level: str, message: str) -> Tuple[str, ...]:

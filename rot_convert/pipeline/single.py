@@ -106,6 +106,7 @@ class Last(NamedTuple):
     conversion: Any         # the core's Conversion, None when rejected
     euler: Any              # the Euler angles in the angle unit, None when rejected
     message: str            # the rejection text, '' when converted
+    uncertainty: Any = None     # the Euler uncertainty figures published, by output
 
 
 class SinglePipeline:
@@ -277,7 +278,8 @@ class SinglePipeline:
                 header, [status(fields, self._status_name, frame_id_of(source))])))
         if self._keep:
             self.last = Last(header, conversion,
-                             euler_in_unit(conversion.euler, stream.angle_unit), '')
+                             euler_in_unit(conversion.euler, stream.angle_unit), '',
+                             self._uncertainty_of.figures if self._uncertain else None)
         return published
 
     def process_whole(self, data: bytes, settings: Any, no_header: HeaderFn) -> Published:

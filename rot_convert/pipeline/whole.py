@@ -180,6 +180,9 @@ class Uncertainty:
         self.counts = counts
         self._on_note = on_note
         self._noted: set = set()
+        #: The figures the last message published, by output, in the angle unit (the
+        #: covariance in its square, the rates per second): for a caller that tabulates.
+        self.figures: Dict[str, Tuple[float, ...]] = {}
 
     def published(self, targets: Tuple[Tuple[str, Any], ...], prefix: bytes, q: Any,
                   message: Tuple[float, ...], values: Optional[Tuple[float, ...]],
@@ -219,15 +222,18 @@ class Uncertainty:
         if withheld:
             self.counts.euler_withheld_near_lock += 1
         out = []
+        shown: Dict[str, Tuple[float, ...]] = {}
         for topic, target in targets:
             v = figures.get(topic)
             if v is None:
                 continue
             if topic == 'euler_covariance':
+                shown[topic] = v
                 out.append((target, matrix_3x3((v[0:3], v[3:6], v[6:9]))))
             else:
-                out.append((target, vector3_stamped(
-                    prefix, (v[0] * scale, v[1] * scale, v[2] * scale))))
+                v = shown[topic] = (v[0] * scale, v[1] * scale, v[2] * scale)
+                out.append((target, vector3_stamped(prefix, v)))
+        self.figures = shown
         return out
 
     def _covariance(self, q: Any, message: Tuple[float, ...],

@@ -741,3 +741,30 @@ def test_a_magnetometer_is_converted_with_frame_options_only(tmp_path: Path) -> 
     assert 'world frame_id odom, body frame_id base_link' in stdout
     assert '/imu/imu' in out
     assert sorted(p.name for p in (tmp_path / 'csv').iterdir()) == ['_imu.csv']
+
+
+def test_the_euler_uncertainty_outputs_are_written_and_tabulated(tmp_path: Path) -> None:
+    from rclpy.serialization import deserialize_message
+    from geometry_msgs.msg import Vector3Stamped
+    qs = [tuple(q) for q in Rotation.random(5, random_state=3).as_quat()]
+    bag = write_bag(tmp_path / 'in', {'/imu': ('sensor_msgs/msg/Imu',
+                                               [imu(k, q) for k, q in enumerate(qs)])})
+    status, _, err = run_bag(bag, tmp_path / 'out', '--degrees', '--outputs',
+                             'euler,euler_stddev,euler_rate', '--csv', tmp_path / 'csv')
+    assert status == 0, err
+    out = read_bag(tmp_path / 'out')
+    assert sorted(t for t in out if t.startswith('/imu/')) == [
+        '/imu/euler', '/imu/euler_rate', '/imu/euler_stddev', '/imu/singularity']
+    with open(tmp_path / 'csv' / '_imu.csv', newline='') as f:
+        rows = list(csv.DictReader(f))
+    assert len(rows) == 5
+    for name, suffix in (('euler_stddev', 'stddev_deg'), ('euler_rate', 'rate_deg_s')):
+        published = [deserialize_message(data, Vector3Stamped) for _, data in
+                     out[f'/imu/{name}'][1]]
+        assert len(published) == 5
+        for row, msg in zip(rows, published):
+            got = [float(row[f'euler_{k}_{axis}_{suffix}'])
+                   for k, axis in ((1, 'x'), (2, 'y'), (3, 'z'))]
+            assert got == [msg.vector.x, msg.vector.y, msg.vector.z], name
+    status, _, err = run_bag(bag, tmp_path / 'bad', '--outputs', 'euler,sigma')
+    assert status == 2 and 'sigma' in err and len(err.strip().splitlines()) == 1

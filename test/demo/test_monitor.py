@@ -233,6 +233,26 @@ def test_live_line_relative_time_degrees_and_width() -> None:
                                            'OK', 0.0)[0]
 
 
+@pytest.mark.parametrize('label', ['', 'front~_imu'])
+def test_live_line_shows_sigma_and_rates_of_the_same_message_below(label: str) -> None:
+    h = header(5.0)
+    euler, aa = vector(h, 0.0, 0.5235987756, 0.0), vector(h, 0.0, 0.5235987756, 0.0)
+    stddev, rate = vector(h, 0.01, 0.01, 0.02), vector(h, 0.057735, 0.0, 0.11547)
+    lines = format_live_line(euler, aa, 'xyz', 'rad', 'OK', 1.0, label, stddev, rate)
+    alone = format_live_line(euler, aa, 'xyz', 'rad', 'OK', 1.0, label)
+    assert len(lines) == 2 and lines[0] == alone[0]
+    assert 'sigma' in lines[1] and '0.57' in lines[1] and '1.15' in lines[1]
+    assert 'rate' in lines[1] and '3.31' in lines[1] and '6.62 deg/s' in lines[1]
+    check_lines(lines)
+    # Of another message, or not published: left out.
+    other = vector(header(6.0), 1.0, 1.0, 1.0)
+    assert len(format_live_line(euler, aa, 'xyz', 'rad', 'OK', 1.0, label, other,
+                                None)) == 1
+    extreme = vector(h, 1e300, -math.inf, 5e-324)
+    check_lines(format_live_line(euler, aa, 'x' * 150, 'rad', 'OK', -1e300, label, extreme,
+                                 extreme))
+
+
 @pytest.mark.parametrize('seconds', [0.0, -1797493413.497, 1e300, -1e300])
 @pytest.mark.parametrize('value', [1e300, -1e300, -1.7976931348623157e308, 5e-324, math.inf])
 def test_live_line_fits_for_extreme_numbers(seconds: float, value: float) -> None:

@@ -39,6 +39,7 @@ from geometry_msgs.msg import PoseArray  # noqa: E402
 from geometry_msgs.msg import QuaternionStamped  # noqa: E402
 from geometry_msgs.msg import TransformStamped  # noqa: E402
 from geometry_msgs.msg import Vector3Stamped  # noqa: E402
+from nav_msgs.msg import Odometry  # noqa: E402
 from rclpy.qos import QoSProfile  # noqa: E402
 from rclpy.qos import ReliabilityPolicy  # noqa: E402
 from sensor_msgs.msg import Imu  # noqa: E402
@@ -84,6 +85,10 @@ FRAME_ARGS = ['--input-world-frame', 'ned', '--input-body-frame', 'frd',
 FRAME_PARAMETERS = ['input_world_frame:=ned', 'input_body_frame:=frd',
                     'mounting_rpy_deg:=[5.0, 0.0, 90.0]', 'output_frame_id:=base_link',
                     'output_world_frame_id:=odom']
+
+
+#: The outputs of the Euler uncertainty cases.
+UNCERTAIN = ('quaternion', 'euler', 'euler_covariance', 'euler_stddev', 'euler_rate')
 
 
 def whole_messages(input_type: str) -> Any:
@@ -143,6 +148,14 @@ CASES = {
            ['quaternion_sign:=positive_w', 'euler_sequence:=zyz']),
     **{f'{name}_frames': whole_case(name) for name in (
         'odometry', 'pose_with_covariance', 'transform', 'magnetic_field')},
+    'imu_uncertainty': ('sensor_msgs/msg/Imu', 'imu', Imu, whole_messages('imu'),
+                        ['--degrees', '--sequence', 'ZYX', '--outputs', ','.join(UNCERTAIN)],
+                        ['angle_unit:=deg', 'euler_sequence:=ZYX',
+                         f'outputs:=[{", ".join(UNCERTAIN)}]']),
+    'odometry_uncertainty': ('nav_msgs/msg/Odometry', 'odometry', Odometry,
+                             whole_messages('odometry'),
+                             FRAME_ARGS + ['--outputs', ','.join(UNCERTAIN)],
+                             FRAME_PARAMETERS + [f'outputs:=[{", ".join(UNCERTAIN)}]']),
 }
 
 
@@ -184,6 +197,10 @@ def test_bag_outputs_equal_the_live_node(ros_processes: ProcessLauncher, ros_con
         outputs = {'magnetic_field': rcl_type, 'singularity': DiagnosticArray}
     elif case.endswith('_frames') and input_type in LAYOUTS:
         outputs = dict(SCALAR_OUTPUTS, **{input_type: rcl_type})
+    elif case.endswith('_uncertainty'):
+        outputs = {'quaternion': QuaternionStamped, 'euler': Vector3Stamped,
+                   'euler_covariance': Float64MultiArray, 'euler_stddev': Vector3Stamped,
+                   'euler_rate': Vector3Stamped, 'singularity': DiagnosticArray}
     from_bag = {suffix: [rclpy_serialization.deserialize_message(data, outputs[suffix])
                          for _, data in out[f'{prefix}/{suffix}'][1]]
                 for suffix in outputs}
@@ -226,8 +243,10 @@ def test_bag_outputs_equal_the_live_node(ros_processes: ProcessLauncher, ros_con
     assert any(from_bag['singularity']), 'the case should exercise ~/singularity'
     lengths = {s: len(v) for s, v in from_bag.items()}
     assert min(lengths.values()) > 0, lengths
-    if input_type == 'imu':
+    if input_type == 'imu' and not case.endswith('_uncertainty'):
         assert len(from_bag['quaternion']) < len(messages)      # skipped and rejected
+    if case == 'imu_uncertainty':       # published for most, withheld near lock
+        assert 0 < len(from_bag['euler_rate']) < len(from_bag['quaternion'])
     if case.endswith('_frames'):
         first_output = from_bag[{'pose_array': 'quaternions', 'magnetic_field': 'magnetic_field'}
                                 .get(input_type, 'euler')][0]

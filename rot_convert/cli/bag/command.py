@@ -216,13 +216,13 @@ class BagRun:
                      reencode: Callable[[bytes], bytes]) -> topics.Stream:
         opts = self.opts
         array = input_type == 'pose_array'
-        connections = self._open_outputs(
-            prefix, topics.output_topics(input_type, opts.frames_given))
+        outputs = topics.output_topics(input_type, opts.frames_given, opts.outputs)
+        connections = self._open_outputs(prefix, outputs)
         table = plot = None
         tabulated = topics.INPUTS[input_type].carries != 'vector'   # no orientation to show
         if opts.csv is not None and tabulated:
             table = CsvSink(opts.csv / file_name(prefix, '.csv'), opts.sequence,
-                            opts.degrees, array)
+                            opts.degrees, array, [t for t, _ in outputs])
             self.tables.append(table)
         if opts.plot is not None and tabulated:
             from rot_convert.cli.bag.plot import PlotData

@@ -10,6 +10,7 @@ from pathlib import Path
 import sys
 from typing import Any, Dict, List, Optional, Sequence, Tuple
 
+from rot_convert.cdr.outputs import OUTPUT_NAMES
 from rot_convert.cli.bag import topics
 from rot_convert.cli.options import FRAME_OPTIONS
 from rot_convert.cli.options import scan
@@ -26,7 +27,7 @@ usage: rot-convert bag INPUT OUTPUT [--topic TOPIC[:INPUT_TYPE]]... [--sequence 
                        [--storage mcap|sqlite3] [--plot DIR] [--csv DIR] [--json] [--force]
                        [--input-world-frame F] [--input-body-frame F]
                        [--mounting-rpy-deg R P Y] [--output-frame-id ID]
-                       [--output-world-frame-id ID]
+                       [--output-world-frame-id ID] [--outputs NAMES]
 
 Convert every orientation of a rosbag2 bag as the converter node would, into a new bag.
 
@@ -63,6 +64,12 @@ options:
                              T/imu, T/odometry, T/pose, T/pose_with_covariance, T/transform,
                              T/magnetic_field (MagneticField topics are converted only then,
                              or when named with --topic)
+  --outputs NAMES            the outputs of every topic, comma-separated, as the node's
+                             outputs parameter: quaternion, euler, axis_angle, matrix,
+                             euler_covariance, euler_stddev, euler_rate and the whole
+                             messages imu ... magnetic_field; each topic writes those its
+                             type gives, and T/singularity (default: quaternion, euler,
+                             axis_angle, and the whole message with a frame option)
   --storage mcap|sqlite3     storage of OUTPUT (default mcap)
   --plot DIR                 one PNG per converted topic in DIR
   --csv DIR                  one CSV per converted topic in DIR
@@ -98,6 +105,7 @@ class BagOptions:
         self.frames: Dict[str, Any] = {}    # frame_correction's keywords given
         self.output_frame_id = ''
         self.output_world_frame_id = ''
+        self.outputs: Optional[Tuple[str, ...]] = None     # --outputs given
 
     @property
     def frames_given(self) -> bool:
@@ -122,7 +130,17 @@ class BagOptions:
 
 _FLAGS = ('--degrees', '--unwrap', '--json', '--force')
 _VALUED = ('--topic', '--sequence', '--quaternion-sign', '--storage', '--plot', '--csv',
-           '--output-frame-id', '--output-world-frame-id')
+           '--output-frame-id', '--output-world-frame-id', '--outputs')
+
+
+def outputs_option(value: str) -> Tuple[str, ...]:
+    """Return the names of an ``--outputs`` value, or raise BagError."""
+    names = tuple(name.strip() for name in value.split(',') if name.strip())
+    unknown = [name for name in names if name not in OUTPUT_NAMES]
+    if not names or unknown:
+        raise BagError(f'--outputs {value}: expected names among {", ".join(OUTPUT_NAMES)}'
+                       + (f', got {", ".join(unknown)}' if unknown else ''))
+    return names
 
 
 def parse_topic(value: str) -> Tuple[str, Optional[str]]:
@@ -172,6 +190,8 @@ def parse_arguments(argv: Sequence[str]) -> Optional[BagOptions]:
             opts.output_frame_id = value
         elif name == '--output-world-frame-id':
             opts.output_world_frame_id = value
+        elif name == '--outputs':
+            opts.outputs = outputs_option(value)
         else:
             setattr(opts, name[2:], Path(value))
     if len(positional) != 2:

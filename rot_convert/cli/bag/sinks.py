@@ -8,7 +8,7 @@ Where ``rot-convert bag`` writes besides the output bag: CSV files and the progr
 import csv
 from pathlib import Path
 import time
-from typing import Any, Dict, Optional, TextIO
+from typing import Any, Dict, Optional, Sequence, TextIO
 
 from rot_convert.cdr.read import frame_id_of
 from rot_convert.cdr.read import stamp_of
@@ -26,27 +26,41 @@ class CsvSink:
     One CSV file of a stream: a header row, then one row per orientation.
 
     Numbers are written with every digit (``repr``) and a zero never as ``-0.0``, as in the
-    ``rot-convert`` table and JSON (:func:`rot_convert.cli.display.no_negative_zero`).
+    ``rot-convert`` table and JSON (:func:`rot_convert.cli.display.no_negative_zero`). When
+    the stream writes Euler uncertainty outputs (``topics``), their figures follow the
+    orientation's, before ``level``: the covariance (``euler_cov_<i><j>_<unit>2``, row-major),
+    the standard deviations (``euler_<k>_<axis>_stddev_<unit>``) and the rates
+    (``euler_<k>_<axis>_rate_<unit>_s``), empty where a message gave none.
     """
 
-    def __init__(self, path: Path, sequence: str, degrees: bool, indexed: bool) -> None:
+    def __init__(self, path: Path, sequence: str, degrees: bool, indexed: bool,
+                 topics: Sequence[str] = ()) -> None:
         self.path = path
         self._file = open(path, 'w', newline='', encoding='utf-8')
         self._writer = csv.writer(self._file, lineterminator='\n')
         self.indexed = indexed
         unit = 'deg' if degrees else 'rad'
-        euler = [f'euler_{k}_{axis.lower()}_{unit}' for k, axis in enumerate(sequence, 1)]
+        angles = [f'euler_{k}_{axis.lower()}' for k, axis in enumerate(sequence, 1)]
+        euler = [f'{a}_{unit}' for a in angles]
+        columns = {'euler_covariance': [f'euler_cov_{i}{j}_{unit}2' for i in range(1, 4)
+                                        for j in range(1, 4)],
+                   'euler_stddev': [f'{a}_stddev_{unit}' for a in angles],
+                   'euler_rate': [f'{a}_rate_{unit}_s' for a in angles]}
+        #: The Euler uncertainty outputs tabulated, and how many numbers each has.
+        self.extra = tuple((name, len(columns[name])) for name in columns if name in topics)
         self._writer.writerow(
             ['log_time_ns', 'stamp', 'frame_id'] + (['index'] if indexed else [])
-            + ['qx', 'qy', 'qz', 'qw'] + euler + ['rx', 'ry', 'rz', 'level', 'message'])
+            + ['qx', 'qy', 'qz', 'qw'] + euler + ['rx', 'ry', 'rz']
+            + [c for name, _ in self.extra for c in columns[name]] + ['level', 'message'])
         self._frames: Dict[bytes, str] = {}
 
     def row(self, t: int, header: bytes, index: Optional[int], q: Any, euler: Any, rv: Any,
-            level: str, message: str) -> None:
+            level: str, message: str, figures: Optional[Dict[str, Any]] = None) -> None:
         """
         Write the row of one orientation; ``q`` is (w, x, y, z), None when rejected.
 
-        ``header``: the serialized Header of the orientation's outputs.
+        ``header``: the serialized Header of the orientation's outputs; ``figures``: the
+        Euler uncertainty figures the message published, by output.
         """
         frame = self._frames.get(header[8:])
         if frame is None:
@@ -59,6 +73,10 @@ class CsvSink:
         else:
             numbers = [repr(v) for v in no_negative_zero(
                 [float(v) for v in (q[1], q[2], q[3], q[0], *euler, *rv)])]
+        for name, count in self.extra:
+            values = (figures or {}).get(name)
+            numbers += ([''] * count if values is None
+                        else [repr(v) for v in no_negative_zero([float(v) for v in values])])
         self._writer.writerow(head + numbers + [level, message])
 
     def close(self) -> None:

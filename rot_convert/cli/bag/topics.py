@@ -23,6 +23,7 @@ from typing import Any, Callable, Dict, List, Optional, Sequence, Tuple
 from rot_convert.cdr.inputs import BY_TYPE  # noqa: F401 (rot-convert bag's import)
 from rot_convert.cdr.inputs import INPUTS
 from rot_convert.cdr.inputs import MESSAGE_TYPES  # noqa: F401 (rot-convert bag's import)
+from rot_convert.cdr.outputs import BY_TOPIC
 from rot_convert.cdr.outputs import DEFAULT_OUTPUTS
 from rot_convert.cdr.outputs import selected
 from rot_convert.cdr.outputs import WHOLE_OUTPUTS
@@ -44,14 +45,19 @@ from rot_convert.pipeline.single import Published
 STATUS_NAME = status_name(DEFAULT_NODE, SINGULARITY)
 
 
-def stream_outputs(input_type: str, frames_given: bool) -> Tuple[str, ...]:
+def stream_outputs(input_type: str, frames_given: bool,
+                   outputs: Optional[Sequence[str]] = None) -> Tuple[str, ...]:
     """
-    Return the ``outputs`` of a stream: the node's default, and the whole message with frames.
+    Return the ``outputs`` of a stream: ``--outputs``, else the defaults (with frames, more).
 
+    The defaults are the node's, and with a frame option the whole message.
     The whole message (``imu``, ``odometry``, ...: every field in ENU and the output body
     frame) is an output of topics of its own type only (the outputs table says which
-    inputs give it); a MagneticField, which has no orientation, has no other output.
+    inputs give it); a MagneticField, which has no orientation, has no other output. A
+    name of ``outputs`` that the input type does not give selects nothing for it.
     """
+    if outputs is not None:
+        return tuple(outputs)
     if INPUTS[input_type].carries == 'vector':
         return (input_type,)
     if frames_given and input_type in WHOLE_OUTPUTS:
@@ -59,10 +65,11 @@ def stream_outputs(input_type: str, frames_given: bool) -> Tuple[str, ...]:
     return DEFAULT_OUTPUTS
 
 
-def output_topics(input_type: str, frames_given: bool) -> List[Tuple[str, str]]:
+def output_topics(input_type: str, frames_given: bool,
+                  outputs: Optional[Sequence[str]] = None) -> List[Tuple[str, str]]:
     """Return the output topics (suffix, message type) of a stream of ``input_type``."""
-    return [(o.topic, o.type_name)
-            for o in selected(input_type, stream_outputs(input_type, frames_given))]
+    return [(o.topic, o.type_name) for o in selected(
+        input_type, stream_outputs(input_type, frames_given, outputs))]
 
 
 _OK = Level.OK
@@ -116,8 +123,9 @@ class Stream:
         self.name = name
         self.input_type = input_type
         self.write = write
-        self.settings = _Settings(options, stream_outputs(input_type, any(
-            topic in WHOLE_OUTPUTS for topic in connections)))
+        # The outputs whose connections were opened (the names that select them).
+        self.settings = _Settings(options, [BY_TOPIC[topic].selected_by
+                                            for topic in connections if topic != SINGULARITY])
         self.counts = Counts()
         self.table = table
         self.plot = plot
@@ -149,7 +157,7 @@ class Stream:
         if self.input_type == 'pose_array':
             self._tabulate_array(t, *last)
             return
-        header, conversion, euler, message = last
+        header, conversion, euler, message = last[:4]
         if conversion is None:
             if self.table is not None:
                 self.table.row(t, header, None, None, None, None, 'ERROR', message)
@@ -161,7 +169,8 @@ class Stream:
             message = '; '.join(report.messages) or report.level.name.lower()
         if self.table is not None:
             self.table.row(t, header, None, conversion.quaternion, euler,
-                           conversion.rotation_vector, report.level.name, message)
+                           conversion.rotation_vector, report.level.name, message,
+                           last.uncertainty)
         if self.plot is not None:
             self.plot.add(t, euler, conversion.angle, report)
 
