@@ -9,8 +9,10 @@ input's bytes with the converted orientations in place. A rejected element keeps
 index: its orientation is the null quaternion (0, 0, 0, 0) and its rows of
 ``~/euler_array`` and ``~/axis_angle_array`` are 0, 0, 0, so no output carries NaN; each
 element whose report is not OK gets a status on ``~/singularity`` (``hardware_id``
-``<frame_id>[<index>]``, first key/value ``index``). A message of more poses than
-``max_batch_size`` is refused unconverted (reason ``too_large``, every pose counted).
+``<frame_id>[<index>]``, first key/value ``index``). A pose whose position is not finite is
+rejected the same way (reason ``non_finite``, its position written 0, 0, 0); with frames,
+positions are in ENU (``W p``). A message of more poses than ``max_batch_size`` is refused
+unconverted (reason ``too_large``, every pose counted).
 Nothing here imports ROS; numpy on the first message.
 """
 
@@ -61,6 +63,36 @@ def euler_rows(conversion: Any, angle_unit: str) -> Any:
     """Return the (N, 3) Euler angles in ``angle_unit`` (rejected rows NaN)."""
     import numpy as np
     return np.degrees(conversion.euler) if angle_unit == 'deg' else conversion.euler
+
+
+def _non_finite_rows(poses: Any) -> Any:
+    """Return the indices of the poses whose position is not finite, or None if there are none."""
+    import numpy as np
+    if np.isfinite(poses[:, 0:3].sum()):
+        return None
+    bad = np.flatnonzero(~np.isfinite(poses[:, 0:3]).all(axis=1))
+    return bad if bad.size else None
+
+
+def _without_positions(view: PoseArrayView, rows: Any) -> PoseArrayView:
+    """Return ``view`` with the positions of ``rows`` made 0 (no NaN is ever published)."""
+    import numpy as np
+    poses = np.array(view.poses, dtype=float)
+    poses[rows, 0:3] = 0.0
+    return view._replace(poses=poses)
+
+
+def _reject_rows(conversion: Any, rows: Any, positions: Any) -> None:
+    """Mark the elements ``rows`` of a batch conversion rejected for their ``positions``."""
+    from rot_convert.core.report import Level
+    for row, position in zip(rows.tolist(), positions.tolist()):
+        if not conversion.valid[row]:
+            continue                # its orientation was rejected first: one reason each
+        conversion.valid[row] = False
+        conversion.level[row] = int(Level.ERROR)
+        conversion.reasons[row] = 'non_finite'
+        conversion.errors[row] = (f'expected a finite position (x, y, z), got '
+                                  f'({", ".join(map(repr, position))})')
 
 
 def _in_world(view: PoseArrayView, frames: Any) -> PoseArrayView:
@@ -203,12 +235,18 @@ class ArrayPipeline:
         quaternions = view.quaternions()
         stream_options = settings.stream
         frames = stream_options.frames
+        bad_positions = _non_finite_rows(view.poses)
+        if bad_positions is not None:
+            given = view.poses[bad_positions, 0:3].copy()
+            view = _without_positions(view, bad_positions)
         if frames is not None and not frames.world_is_identity:
             view = _in_world(view, frames)
         try:
             conversion = self.stream.convert_array(quaternions, stream_options)
         except RotationError as error:   # a bad option; rows are masked, never raised
             return [self._reject(EMPTY_HEADER, '', error)]
+        if bad_positions is not None:
+            _reject_rows(conversion, bad_positions, given)
         if settings.outputs is not self._planned:
             self._plan(settings.outputs)
         euler = euler_rows(conversion, stream_options.angle_unit)

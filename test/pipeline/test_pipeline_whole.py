@@ -362,3 +362,39 @@ def test_a_magnetic_field_input_publishes_its_field_by_default() -> None:
     values['outputs'] = ['euler', 'magnetic_field']      # said at start-up, not refused
     assert settings_from_values(values).outputs == {'euler', 'magnetic_field'}
     assert INPUTS['magnetic_field'].carries == 'vector'
+
+
+@pytest.mark.parametrize('frames', [None, FRAMES[0]])
+def test_a_pose_of_a_pose_array_with_a_non_finite_position_is_rejected_alone(
+        frames: Optional[tuple]) -> None:
+    from geometry_msgs.msg import Pose
+    from geometry_msgs.msg import PoseArray
+    array = PoseArray()
+    array.header.frame_id = 'map'
+    for k, position in enumerate([(1.0, 2.0, 3.0), (math.nan, 0.0, 0.0), (0.0, math.inf, 0.0),
+                                  (4.0, 5.0, 6.0)]):
+        pose = Pose()
+        pose.position.x, pose.position.y, pose.position.z = position
+        pose.orientation.z, pose.orientation.w = math.sin(0.1 * k), math.cos(0.1 * k)
+        array.poses.append(pose)
+    array.poses[2].orientation.w = math.nan         # rejected for its orientation first
+    pipeline = new_pipeline('pose_array')
+    out = run(pipeline, array, settings(('quaternion', 'euler'), frames))
+    poses = out['quaternions'].poses
+    for i in (1, 2):
+        p, o = poses[i].position, poses[i].orientation
+        assert (p.x, p.y, p.z, o.x, o.y, o.z, o.w) == (0.0,) * 7
+    assert [list(out['euler_array'].data[3 * i:3 * i + 3]) for i in (1, 2)] == [[0.0] * 3] * 2
+    statuses = out['singularity'].status
+    assert [s.hardware_id for s in statuses] == ['map[1]', 'map[2]']
+    assert 'expected a finite position (x, y, z), got (nan, 0.0, 0.0)' in statuses[0].message
+    assert 'quaternion' in statuses[1].message
+    rejected = pipeline.counts.rejected
+    assert rejected['non_finite'] == 2 and sum(rejected.values()) == 2
+    assert pipeline.counts.converted == 2
+    values = [v for pose in poses for v in (pose.position.x, pose.position.y,
+                                            pose.position.z)]
+    assert all(map(math.isfinite, values))
+    if frames is not None:       # NED: north is y, down is -z in ENU
+        assert (poses[3].position.x, poses[3].position.y, poses[3].position.z) == (
+            5.0, 4.0, -6.0)
