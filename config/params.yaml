@@ -41,5 +41,6 @@
     output_qos_depth: 10
     diagnostics_period: 1.0         # seconds between /diagnostics messages
     executor: wait_set              # wait_set (own loop) or single (SingleThreadedExecutor), read-only
+    autostart: true                 # configure and activate at start; false: lifecycle services
     # largest PoseArray converted (poses, read-only); larger ones are rejected as too_large
     max_batch_size: 100000

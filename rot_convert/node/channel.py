@@ -7,11 +7,13 @@ with ``inputs``, input N is the topic ``N`` with the parameters ``N.<name>`` (ea
 to the node-wide value) and the outputs ``~/N/quaternion`` and the rest. Each channel keeps
 its own stream state (``continuous``, ``unwrap``), counts, lost-message count, history
 depth, graph watch, ``/diagnostics`` status and start-up line, so the single-input converter
-is the one-channel case of the same code.
+is the one-channel case of the same code. A channel publishes only while ``active`` (the
+node's lifecycle state); input that arrives otherwise is dropped and counted as
+``inactive``. A channel lives from the node's configure to its cleanup (:meth:`close`).
 """
 
 import time
-from typing import Any, Dict, List, Optional, Tuple
+from typing import Any, Callable, Dict, List, Optional, Tuple
 
 from rclpy.node import Node
 from rclpy.parameter import Parameter
@@ -22,9 +24,11 @@ from rot_convert.cdr.write import EMPTY_HEADER
 from rot_convert.cdr.write import header_bytes
 from rot_convert.core.errors import RotationError
 from rot_convert.node.diagnostics import ConversionCounters
+from rot_convert.node.diagnostics import INACTIVE
 from rot_convert.node.diagnostics import RateMeter
 from rot_convert.node.diagnostics import TaskStatus
 from rot_convert.node.graph import GraphWatch
+from rot_convert.node.lifecycle import FAILURES
 from rot_convert.node.params import PER_INPUT_PARAMETERS
 from rot_convert.node.params import SETTINGS_PARAMETERS
 from rot_convert.node.qos_events import QosEvents
@@ -52,10 +56,16 @@ class Channel:
     One input: subscription, publishers, settings, pipeline, counts and diagnostics.
 
     ``name`` is None for the single input ``input`` of a node without ``inputs``.
+    ``on_error`` is called with what converting or publishing a message raised (the node
+    goes through error processing); None lets it through.
     """
 
-    def __init__(self, node: Node, name: Optional[str], raw_publish: bool) -> None:
+    def __init__(self, node: Node, name: Optional[str], raw_publish: bool,
+                 on_error: Optional[Callable[[BaseException], None]] = None) -> None:
         self.node = node
+        #: Whether the input's outputs are published: the node's lifecycle state is active.
+        self.active = False
+        self._on_error = on_error
         self.name = name
         self._raw_publish = raw_publish
         self.parameter_prefix = '' if name is None else name + '.'
@@ -164,10 +174,19 @@ class Channel:
         cannot be relied on (:func:`rot_convert.node.runtime.check_rclpy`),
         ``Publisher.publish`` sends the same bytes.
         """
+        if not self.active:
+            self.counters.drop(INACTIVE)
+            return
         sends = self._sends
-        for publisher, payload in self.pipeline.process(data, self.settings, self._no_header):
-            send = sends[publisher]     # the publisher's publish_raw, bound once
-            send(payload)
+        try:
+            for publisher, payload in self.pipeline.process(data, self.settings,
+                                                            self._no_header):
+                send = sends[publisher]     # the publisher's publish_raw, bound once
+                send(payload)
+        except FAILURES as error:
+            if self._on_error is None:
+                raise
+            self._on_error(error)
 
     def _senders(self) -> Dict[Any, Any]:
         """Return what sends a payload, by publisher: its handle's ``publish_raw``, or it."""
@@ -216,6 +235,10 @@ class Channel:
         settings: Settings = self.settings
         stream = settings.stream
         self.counters.fill(status, self._rate.sample(self.counters.received))
+        if not self.active:
+            status.summary(status.level, INACTIVE if status.message in (
+                'converting', 'waiting for input', 'no input in the last periods')
+                else f'{INACTIVE}, {status.message}')
         self.graph.fill(status)
         values = (self.input_type, self.subscription.topic_name,
                   self.subscription.get_publisher_count(), stream.sequence,
@@ -231,3 +254,9 @@ class Channel:
     def destroy(self) -> None:
         """Destroy the graph watch's timer (the node destroys the topics)."""
         self.graph.destroy()
+
+    def close(self) -> None:
+        """Destroy the graph watch's timer, the subscription and the publishers."""
+        self.active = False
+        self.graph.destroy()
+        self.topics.destroy()

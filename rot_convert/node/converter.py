@@ -25,6 +25,16 @@ validated in an on-set callback and applied in a post-set callback that swaps ea
 immutable settings object. The topics are created in :mod:`rot_convert.node.topics`, their
 QoS events handled in :mod:`rot_convert.node.qos_events`, spinning and QoS profiles are in
 :mod:`rot_convert.node.runtime`, ``--help`` in :mod:`rot_convert.node.usage`.
+
+The node is a managed (lifecycle) node. Configure checks every parameter and creates the
+inputs (:class:`Channel`: subscriptions, publishers, graph watches), activate lets them
+publish, deactivate drops their input (counted as ``inactive``), cleanup destroys them, and
+shutdown, from any state, ends the process with status 0; the state gating, the read-only
+lock and what a transition may fail with are in :mod:`rot_convert.node.lifecycle`. With
+``autostart: false`` the lifecycle services drive it; with ``autostart`` (the default) it
+has neither them nor rclpy's state machine, runs the same transitions on itself while it is
+made, and again a second after an error. The ``/diagnostics`` updater lives as long as
+the node and reports in every state.
 """
 
 import copy
@@ -38,6 +48,25 @@ from rot_convert.node.channel import Channel
 from rot_convert.node.diagnostics import TaskStatus
 from rot_convert.node.diagnostics import Updater
 from rot_convert.node.fastdds import apply_shipped_profile
+from rot_convert.node.lifecycle import ACTIVE
+from rot_convert.node.lifecycle import ERROR
+from rot_convert.node.lifecycle import executor_for
+from rot_convert.node.lifecycle import FAILURE
+from rot_convert.node.lifecycle import failure_text
+from rot_convert.node.lifecycle import FAILURES
+from rot_convert.node.lifecycle import FINALIZED
+from rot_convert.node.lifecycle import FINALIZED_LINGER
+from rot_convert.node.lifecycle import FIXED_FOR_LIFE
+from rot_convert.node.lifecycle import guard_change_state
+from rot_convert.node.lifecycle import INACTIVE
+from rot_convert.node.lifecycle import LifecycleNodeMixin
+from rot_convert.node.lifecycle import LifecycleState
+from rot_convert.node.lifecycle import ManagedNode
+from rot_convert.node.lifecycle import ReadOnlyLock
+from rot_convert.node.lifecycle import RESTART_AFTER
+from rot_convert.node.lifecycle import SUCCESS
+from rot_convert.node.lifecycle import UNCONFIGURED
+from rot_convert.node.lifecycle import UNMANAGED
 from rot_convert.node.messages import level_name
 from rot_convert.node.parameters import coerce_parameter
 from rot_convert.node.parameters import ConfigurationError
@@ -45,12 +74,14 @@ from rot_convert.node.parameters import declare
 from rot_convert.node.parameters import give_checked_overrides
 from rot_convert.node.parameters import node_overrides
 from rot_convert.node.params import base_name
+from rot_convert.node.params import check_value
 from rot_convert.node.params import PARAMETERS
 from rot_convert.node.params import per_input_descriptor
 from rot_convert.node.params import PER_INPUT_PARAMETERS
 from rot_convert.node.params import row_of
 from rot_convert.node.runtime import check_rclpy
 from rot_convert.node.runtime import print_help
+from rot_convert.node.runtime import RCLError
 from rot_convert.node.runtime import run
 from rot_convert.node.runtime import wants_help
 from rot_convert.node.security import security_mode
@@ -58,46 +89,69 @@ from rot_convert.node.settings import check_command_line
 from rot_convert.node.settings import check_start_up
 from rot_convert.node.settings import settings_from_values
 from rot_convert.node.usage import usage
+from rot_convert.pipeline.names import CONVERSION
+from rot_convert.pipeline.names import LIFECYCLE_STATE_KEY
 from rot_convert.pipeline.names import NODE_SETTING_KEYS
 from rot_convert.pipeline.names import status_name
 from rot_convert.pipeline.names import SUMMARY
 from rot_convert.pipeline.single import Published
 
 
-class ConverterNode(Node):
+class ConverterNode(ManagedNode):
     """Convert every orientation on ``input`` (or on each of ``inputs``), with diagnostics."""
 
     def __init__(self, node_name: str = 'rot_convert', *,
                  start_up_warnings: Sequence[str] = (), start_up_lines: Sequence[str] = (),
                  **kwargs: Any) -> None:
-        super().__init__(node_name, **kwargs)
+        Node.__init__(self, node_name, **kwargs)
         self.inputs: List[str] = self._declare_parameters()
         for warning in start_up_warnings:
             self.get_logger().warning(warning)
         for line in start_up_lines:
             self.get_logger().info(line)
+        #: Configure and activate itself, or be driven through the lifecycle services.
+        self.autostart = self.get_parameter('autostart').value or UNMANAGED is not None
+        if not self.autostart:
+            # rclpy's state machine, its services and ~/transition_event: only when managed,
+            # so that a node with autostart has the graph of a plain node.
+            LifecycleNodeMixin.__init__(self)
+            guard_change_state(self, self.get_logger().warning)
+        elif UNMANAGED is not None and not self.get_parameter('autostart').value:
+            self.get_logger().warning(f'{UNMANAGED}: the node is not managed; it configures '
+                                      'and activates itself at start-up')
         self.executor_kind, self._raw_publish = check_rclpy(
             self, self.get_parameter('executor').value, raw_publish=True)
+        self.executor_kind = executor_for(self, self.executor_kind)
         self._security = security_mode()
-        self.channels = [Channel(self, name, self._raw_publish)
-                         for name in self.inputs or [None]]
-        self._by_name = {channel.name: channel for channel in self.channels}
+        self.lifecycle = LifecycleState()
+        self._read_only = ReadOnlyLock(self, self._lockable, self.get_logger().warning)
+        #: Why the node is going through error processing (one line), None otherwise.
+        self._failure: Optional[str] = None
+        self._autostarting = False
+        self._entities_before: frozenset = frozenset()
+        self._finalize_timer: Any = None
+        self._restart_timer: Any = None
+        self.channels: List[Channel] = []
+        self._by_name: Dict[Optional[str], Channel] = {}
         self._updater = Updater(self, self.get_parameter('diagnostics_period').value)
-        for channel in self.channels:
-            self._updater.add(channel.status_name, self._filler(channel),
-                              hardware_id=channel.subscription.topic_name)
+        fqn = self.get_fully_qualified_name()
+        for name in self.inputs or [None]:
+            self._updater.add(status_name(fqn, CONVERSION, name), self._filler(name),
+                              hardware_id=self.resolve_topic_name(name or 'input'))
         if self.inputs:
-            self._updater.add(status_name(self.get_fully_qualified_name(), SUMMARY),
-                              self.fill_summary,
-                              hardware_id=self.get_fully_qualified_name())
+            self._updater.add(status_name(fqn, SUMMARY), self.fill_summary, hardware_id=fqn)
         self.add_pre_set_parameters_callback(self.before_set_parameters)
         self.add_on_set_parameters_callback(self.on_set_parameters)
         self.add_post_set_parameters_callback(self.on_parameters_set)
-        for channel in self.channels:
-            self.get_logger().info(channel.start_up_line())
+        if self.autostart:
+            self._start()
         log = (self.get_logger().warning if self._security.mode == 'permissive'
                and self._security.secure_root is None else self.get_logger().info)
         log(f'DDS security {self._security.describe()}')
+        if not self.autostart:
+            self._read_only.unlock()
+            self.get_logger().info(
+                f'lifecycle state unconfigured: configure it through {fqn}/change_state')
 
     def _declare_parameters(self) -> List[str]:
         """
@@ -142,6 +196,15 @@ class ConverterNode(Node):
                     return SetParametersResult(successful=False, reason=(
                         f'{parameter.name}: this node has inputs, each with its own; set '
                         f'<input>.{parameter.name} (inputs: {", ".join(self.inputs)})'))
+        if not self.lifecycle.configured:
+            # Unconfigured: each value alone (read-only ones too); all together at configure.
+            for parameter in parameters:
+                if base_name(parameter.name) in PARAMETERS:
+                    try:
+                        check_value(parameter.name, parameter.value)
+                    except ConfigurationError as error:
+                        return SetParametersResult(successful=False, reason=str(error))
+            return SetParametersResult(successful=True)
         for channel in self.channels:
             try:
                 settings_from_values(channel.parameter_values(parameters))
@@ -169,15 +232,206 @@ class ConverterNode(Node):
             self.get_logger().info(f'parameter {name} changed from {before!r} to {after!r}')
         self._updater.set_period(self.get_parameter('diagnostics_period').value)
 
+    # --- the lifecycle ------------------------------------------------------------------
+
+    def _lockable(self) -> List[str]:
+        """Return the read-only parameters that may change while the node is unconfigured."""
+        names = [name for name in PARAMETERS if name not in FIXED_FOR_LIFE]
+        names += [f'{i}.{name}' for i in self.inputs for name in PER_INPUT_PARAMETERS]
+        return [name for name in names if self.describe_parameter(name).read_only]
+
+    def _values(self) -> Dict[str, Any]:
+        """Return the value of every parameter of the node's table, by name."""
+        names = [name for name in PARAMETERS if name != 'inputs']
+        names += [f'{i}.{name}' for i in self.inputs for name in PER_INPUT_PARAMETERS]
+        values = {name: self.get_parameter(name).value for name in names}
+        values['inputs'] = list(self.inputs)
+        return values
+
+    def _entities(self) -> frozenset:
+        return frozenset(id(e) for group in (self.subscriptions, self.publishers, self.timers)
+                         for e in group)
+
+    def _trigger(self, transition: str) -> Any:
+        """
+        Trigger a transition by label; None if the current state has none such (rcl says so).
+
+        A node with ``autostart`` has no rclpy state machine: it runs the callbacks itself,
+        as the state machine would (error processing after an ERROR).
+        """
+        if self.autostart:
+            result = getattr(self, f'on_{transition}')(None)
+            return self.on_error(None) if result == ERROR else result
+        try:
+            return getattr(self, f'trigger_{transition}')()
+        except RCLError:
+            return None
+
+    def _start(self) -> None:
+        """Configure and activate the node (``autostart``), without a line for either."""
+        if self._restart_timer is not None:
+            self.destroy_timer(self._restart_timer)
+            self._restart_timer = None
+        self._autostarting = True
+        try:
+            if self._trigger('configure') == SUCCESS:
+                self._trigger('activate')
+        finally:
+            self._autostarting = False
+
+    def on_configure(self, state: Any) -> Any:
+        """
+        Check every parameter, then create each input's subscription, publishers and watch.
+
+        A value the node cannot run with fails the transition with the one line of a bad
+        value at start-up; the node stays unconfigured.
+        """
+        self._read_only.lock()
+        try:
+            check_start_up(self._values())
+        except ConfigurationError as error:
+            self.get_logger().error(f'invalid parameter {error}')
+            self._read_only.unlock()
+            return FAILURE
+        self._entities_before = self._entities()
+        try:
+            for name in self.inputs or [None]:
+                channel = Channel(self, name, self._raw_publish, on_error=self.fail_active)
+                self.channels.append(channel)
+                self._by_name[name] = channel
+            for channel in self.channels:
+                self.get_logger().info(channel.start_up_line())
+        except FAILURES as error:
+            self._failure = f'configure failed ({failure_text(error)})'
+            return ERROR
+        self._said('configured: lifecycle state inactive')
+        self.lifecycle.label = INACTIVE
+        return SUCCESS
+
+    def on_activate(self, state: Any) -> Any:
+        """Let every input publish its outputs (said first: nothing published is before)."""
+        self._said('activated: lifecycle state active')
+        for channel in self.channels:
+            channel.active = True
+        self.lifecycle.label = ACTIVE
+        return SUCCESS
+
+    def on_deactivate(self, state: Any) -> Any:
+        """Stop publishing: input that arrives is dropped and counted as ``inactive``."""
+        for channel in self.channels:
+            channel.active = False
+        if self._failure is not None:
+            return ERROR
+        self.lifecycle.label = INACTIVE
+        self._said('deactivated: lifecycle state inactive')
+        return SUCCESS
+
+    def on_cleanup(self, state: Any) -> Any:
+        """Destroy the inputs' entities; the read-only parameters may then change."""
+        try:
+            self._close_channels()
+        except FAILURES as error:
+            self._failure = f'cleanup failed ({failure_text(error)})'
+            return ERROR
+        self._read_only.unlock()
+        self.lifecycle.label = UNCONFIGURED
+        self._said('cleaned up: lifecycle state unconfigured')
+        return SUCCESS
+
+    def on_shutdown(self, state: Any) -> Any:
+        """Destroy the inputs' entities, then end the process (status 0) once answered."""
+        self._finalize()
+        try:
+            self._close_channels()
+        except FAILURES as error:
+            self._failure = f'shutdown failed ({failure_text(error)})'
+            return ERROR
+        self.lifecycle.label = FINALIZED
+        self.get_logger().info('shutting down: lifecycle state finalized')
+        return SUCCESS
+
+    def on_error(self, state: Any) -> Any:
+        """
+        Recover from a failed transition or an error while active: destroy, unconfigure.
+
+        One ERROR line says what failed and that the node is unconfigured.
+        """
+        what = self._failure or 'a transition failed'
+        self._failure = None
+        try:
+            self._close_channels()
+            stray = self._entities() - self._entities_before
+            for group, destroy in ((self.subscriptions, self.destroy_subscription),
+                                   (self.publishers, self.destroy_publisher),
+                                   (self.timers, self.destroy_timer)):
+                for entity in [e for e in group if id(e) in stray]:
+                    destroy(entity)
+        except FAILURES as error:
+            self.get_logger().error(f'{what}; error processing failed '
+                                    f'({failure_text(error)}): lifecycle state finalized')
+            self.lifecycle.label = FINALIZED
+            self._finalize()
+            return FAILURE
+        self.lifecycle.label = UNCONFIGURED
+        if self.autostart:
+            self.get_logger().error(f'{what}: error processing, lifecycle state unconfigured; '
+                                    f'autostart in {RESTART_AFTER:g} s')
+            if self._restart_timer is None:
+                self._restart_timer = self.create_timer(RESTART_AFTER, self._start)
+            return SUCCESS
+        self._read_only.unlock()
+        self.get_logger().error(f'{what}: error processing, lifecycle state unconfigured')
+        return SUCCESS
+
+    def fail_active(self, error: BaseException) -> None:
+        """
+        Take the node from active through error processing to unconfigured, for ``error``.
+
+        An input calls this when converting or publishing a message raised; nothing is
+        published from then on.
+        """
+        for channel in self.channels:
+            channel.active = False
+        if self._failure is not None or not self.lifecycle.active:
+            return
+        self._failure = f'error while active ({failure_text(error)})'
+        self._trigger('deactivate')
+
+    def _said(self, line: str) -> None:
+        """Log a transition's outcome, unless the node is configuring itself at start-up."""
+        if not self._autostarting:
+            self.get_logger().info(line)
+
+    def _close_channels(self) -> None:
+        channels, self.channels, self._by_name = self.channels, [], {}
+        for channel in channels:
+            channel.close()
+
+    def _finalize(self) -> None:
+        """End the process soon: the context shuts down once the node has answered."""
+        if self._finalize_timer is None:
+            self._finalize_timer = self.create_timer(FINALIZED_LINGER, self._exit)
+
+    def _exit(self) -> None:
+        self.destroy_timer(self._finalize_timer)
+        self.context.try_shutdown()
+
     # --- diagnostics --------------------------------------------------------------------
 
     def fill_diagnostics(self, status: TaskStatus, input_name: Optional[str] = None) -> None:
         """Fill the ``<node>: [N ]conversion`` status of an input (None: the single one)."""
-        self._by_name[input_name].fill_diagnostics(
-            status, None if self.inputs else self._security.describe())
+        channel = self._by_name.get(input_name)
+        if channel is not None:
+            channel.fill_diagnostics(status, None if self.inputs else self._security.describe())
+        else:
+            status.summary(0, self.lifecycle.label)
+            if not self.inputs:
+                status.add(NODE_SETTING_KEYS[0], self._security.describe())
+        if not self.inputs and not self.autostart:
+            status.add(LIFECYCLE_STATE_KEY, self.lifecycle.label)
 
-    def _filler(self, channel: Channel) -> Any:
-        return lambda status: self.fill_diagnostics(status, channel.name)
+    def _filler(self, name: Optional[str]) -> Any:
+        return lambda status: self.fill_diagnostics(status, name)
 
     def fill_summary(self, status: TaskStatus) -> None:
         """
@@ -186,6 +440,13 @@ class ConverterNode(Node):
         The inputs' own statuses are filled first in the same update, so this one reads
         what they said.
         """
+        if not self.lifecycle.configured:
+            status.summary(0, f'{len(self.inputs)} inputs, {self.lifecycle.label}')
+            status.add('inputs', ','.join(self.inputs))
+            status.add(NODE_SETTING_KEYS[0], self._security.describe())
+            if not self.autostart:
+                status.add(LIFECYCLE_STATE_KEY, self.lifecycle.label)
+            return
         level = 0
         totals: Dict[str, int] = {'received': 0, 'converted': 0, 'rejected': 0, 'lost': 0}
         for channel in self.channels:
@@ -198,13 +459,16 @@ class ConverterNode(Node):
         not_ok = [f'{c.name} {level_name(c.last_level)}' for c in self.channels
                   if c.last_level]
         status.summary(level, f'{len(self.channels)} inputs' + (
-            ': ' + ', '.join(not_ok) if not_ok else ', all OK'))
+            ': ' + ', '.join(not_ok) if not_ok else ', all OK') + (
+            '' if self.lifecycle.active else f', {self.lifecycle.label}'))
         status.add('inputs', ','.join(self.inputs))
         for channel in self.channels:
             status.add(f'{channel.name}', channel.last_message)
         for key, value in totals.items():
             status.add(key if key != 'lost' else 'input messages lost', value)
         status.add(NODE_SETTING_KEYS[0], self._security.describe())
+        if not self.autostart:
+            status.add(LIFECYCLE_STATE_KEY, self.lifecycle.label)
 
     def destroy_node(self) -> None:
         """Destroy the diagnostics updater and the graph watches, then the node."""

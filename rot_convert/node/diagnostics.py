@@ -8,11 +8,12 @@ A small equivalent of ``diagnostic_updater`` (REP 107), which is not on PyPI.
   it reports no rate (never a division by zero) while time stands still, as it does under
   ``use_sim_time`` with a paused clock.
 * :class:`ConversionCounters` holds the counts the ``converter`` node reports: the
-  pipeline's :class:`rot_convert.pipeline.counts.Counts` and the node's QoS events.
+  pipeline's :class:`rot_convert.pipeline.counts.Counts`, the node's QoS events and the
+  input it dropped unconverted, by reason (:data:`DROP_REASONS`).
 """
 
 from collections import deque
-from typing import Callable, List, Optional
+from typing import Callable, Dict, List, Optional
 
 from diagnostic_msgs.msg import DiagnosticArray
 from diagnostic_msgs.msg import DiagnosticStatus
@@ -23,6 +24,12 @@ from rclpy.qos import QoSProfile
 from rot_convert.core.report import Level
 from rot_convert.node.messages import LEVEL_BYTES
 from rot_convert.pipeline.counts import Counts
+
+#: The reason of input that arrives while the node is not active (its lifecycle state).
+INACTIVE = 'inactive'
+
+#: Every reason the node drops a message for before the pipeline sees it, in order.
+DROP_REASONS = (INACTIVE,)
 
 
 class TaskStatus:
@@ -153,15 +160,21 @@ class ConversionCounters(Counts):
     The pipeline's counts (:class:`rot_convert.pipeline.counts.Counts`: ``rejected`` has one
     key per reason) and the node's own: ``qos_incompatible`` and ``lost``, the input
     messages that the middleware reported lost (the ``message_lost`` event); a period with
-    losses is WARN.
+    losses is WARN; ``dropped``, by reason, the messages it took and did not convert
+    (neither received nor rejected: not an error).
     """
 
-    __slots__ = ('qos_incompatible', 'lost')
+    __slots__ = ('qos_incompatible', 'lost', 'dropped')
 
     def __init__(self) -> None:
         super().__init__()
         self.qos_incompatible = 0
         self.lost = 0
+        self.dropped: Dict[str, int] = dict.fromkeys(DROP_REASONS, 0)
+
+    def drop(self, reason: str) -> None:
+        """Count one message dropped unconverted for ``reason``."""
+        self.dropped[reason] += 1
 
     def qos_event(self) -> None:
         """Count one incompatible-QoS event."""
@@ -210,3 +223,5 @@ class ConversionCounters(Counts):
         status.add('incompatible QoS events', self.qos_incompatible)
         status.add('input rate (Hz)', 'unknown' if rate is None else f'{rate:.3f}')
         status.add('input messages lost', self.lost)
+        for reason, n in self.dropped.items():
+            status.add(f'dropped {reason}', n)

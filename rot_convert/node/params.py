@@ -159,6 +159,9 @@ PARAMETERS: Dict[str, Row] = {
         'loop over one reused wait set, bounded under overload) or single '
         '(SingleThreadedExecutor: the same behaviour); their CPU per message is in '
         'BENCHMARKS.md', EXECUTORS, read_only=True),
+    'autostart': flag(
+        True, 'configure and activate the node at start-up; false: it starts unconfigured '
+        'and the lifecycle services (~/change_state) drive it', read_only=True),
     'max_batch_size': whole(
         100000, 'largest PoseArray (poses) converted; a larger one is rejected as too_large '
         'unconverted (pose_array input; memory grows with the poses: docs/node.md)', 1,
@@ -178,7 +181,7 @@ SETTINGS_PARAMETERS = RUNTIME_PARAMETERS + FIXED_SETTINGS_PARAMETERS
 
 #: The parameters that stay node-wide with ``inputs`` set; every other one is per input.
 NODE_WIDE_PARAMETERS = ('inputs', 'output_qos', 'output_qos_depth', 'diagnostics_period',
-                        'executor')
+                        'executor', 'autostart')
 
 #: The parameters each input N of ``inputs`` has its own ``N.<name>`` of.
 PER_INPUT_PARAMETERS = tuple(name for name in PARAMETERS if name not in NODE_WIDE_PARAMETERS)

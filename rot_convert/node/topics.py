@@ -57,6 +57,14 @@ class Topics:
         self.publishers = new
         return list(new.values()) != list(old.values())
 
+    def destroy(self) -> None:
+        """Destroy the subscription and every publisher (the node's cleanup)."""
+        if self.subscription is not None:
+            self._node.destroy_subscription(self.subscription)
+        for publisher in self.publishers.values():
+            self._node.destroy_publisher(publisher)
+        self.publishers = {}
+
 
 def create_topics(node: Node, input_type: str, on_raw: Callable[[bytes], None],
                   events: QosEvents, outputs: Iterable[str], topic: str = 'input',

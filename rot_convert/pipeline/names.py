@@ -41,6 +41,11 @@ SETTING_KEYS = ('input type', 'input topic', 'input publishers', 'euler sequence
 #: in the summary (only) of a node with several.
 NODE_SETTING_KEYS = ('security',)
 
+#: Key of a managed node's lifecycle state (unconfigured, inactive, active): after the
+#: node's settings, in the conversion status of a node with one input, in the summary of
+#: several.
+LIFECYCLE_STATE_KEY = 'lifecycle state'
+
 
 class StatusName(NamedTuple):
     """A status name read back: the node, the input's name ('' for none) and the kind."""

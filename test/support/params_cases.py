@@ -47,6 +47,8 @@ BAD_VALUES = [
     ('executor', 'multi', 'one of wait_set, single'),
     ('executor', '1', 'one of wait_set, single'),
     ('executor', 'events', 'one of wait_set, single'),
+    ('autostart', 'later', 'true or false'),
+    ('autostart', '0', 'true or false'),
     ('input_world_frame', 'ecef', 'one of enu, ned, nwu'),
     ('input_world_frame', '3', 'one of enu, ned, nwu'),
     ('input_body_frame', 'rfu', 'one of flu, frd'),
