@@ -27,6 +27,6 @@ setup(
     # entry point imports importlib.metadata and scans the installed distributions on every
     # start (BENCHMARKS.md, the node's start-up). Installed to lib/rot_convert
     # (setup.cfg), where ``ros2 run`` finds them.
-    scripts=['scripts/converter', 'scripts/demo_source', 'scripts/monitor',
-             'scripts/rot-convert'],
+    scripts=['scripts/converter', 'scripts/demo_source', 'scripts/lifecycle',
+             'scripts/monitor', 'scripts/rot-convert'],
 )
