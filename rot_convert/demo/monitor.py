@@ -105,6 +105,9 @@ NODE_NAME = re.compile(r'/?[A-Za-z_][A-Za-z0-9_]*(/[A-Za-z_][A-Za-z0-9_]*)*/?')
 #: How the settings line of the converter's DDS security starts: one line for all inputs.
 SECURITY_LINE = 'converter: DDS security '
 
+#: How the line of the converter's lifecycle state starts: the node's, shown when it changes.
+LIFECYCLE_LINE = 'converter: lifecycle state '
+
 #: What ``input`` takes besides an input name: every input ('' or ``*``).
 EVERY_INPUT = ('', '*')
 
@@ -341,7 +344,9 @@ class Monitor(Node):
         changed = []
         for line in settings_lines(values):
             # Each input's own, but DDS security, which is the node's: shown once.
-            kind = ('', line) if line.startswith(SECURITY_LINE) else (key, line.split()[1])
+            kind = (('', line) if line.startswith(SECURITY_LINE) else
+                    ('', LIFECYCLE_LINE) if line.startswith(LIFECYCLE_LINE) else
+                    (key, line.split()[1]))
             if self._settings.get(kind) != line:
                 self._settings[kind] = line
                 changed.extend(indented(line, seconds))
@@ -351,10 +356,12 @@ class Monitor(Node):
         self._print_lines(lines + changed)
 
     def _print_node_settings(self, values: Dict[str, str]) -> None:
-        """Print the node-wide settings of a summary (its DDS security) once and on change."""
+        """Print the node-wide settings of a summary (DDS security, lifecycle state) on change."""
         for line in settings_lines(values):
-            if line.startswith(SECURITY_LINE) and self._settings.get(('', line)) != line:
-                self._settings[('', line)] = line
+            kind = ('', LIFECYCLE_LINE) if line.startswith(LIFECYCLE_LINE) else ('', line)
+            if (line.startswith((SECURITY_LINE, LIFECYCLE_LINE))
+                    and self._settings.get(kind) != line):
+                self._settings[kind] = line
                 self._print_lines(indented(line, self._shown()))
 
     def _check_input(self) -> None:

@@ -39,7 +39,7 @@ OUTPUT_TOPICS = tuple(o.topic for o in selected('quaternion', ('euler', 'axis_an
 UNCERTAINTY_TOPICS = ('euler_stddev', 'euler_rate')
 
 #: Keys of the conversion status that are settings, not counts: shown when they change.
-SETTING_KEYS = names.SETTING_KEYS + names.NODE_SETTING_KEYS
+SETTING_KEYS = names.SETTING_KEYS + names.NODE_SETTING_KEYS + (names.LIFECYCLE_STATE_KEY,)
 
 #: Counts shown on the first line of a status summary, zero or not.
 MAIN_KEYS = ('received', 'converted', 'rejected')
@@ -232,7 +232,8 @@ def settings_lines(values: Dict[str, str]) -> List[str]:
     Return the converter's settings from the key/values of its conversion status.
 
     One line each, unwrapped and not indented: its input, its outputs, their convention,
-    the frame conversion, its DDS security; a line whose keys are missing is left out.
+    the frame conversion, its DDS security, its lifecycle state; a line whose keys are
+    missing is left out.
     """
     lines = []
     if 'input type' in values or 'input topic' in values:
@@ -249,6 +250,8 @@ def settings_lines(values: Dict[str, str]) -> List[str]:
         lines.append(f'converter: frames {values["frames"]}')
     if 'security' in values:
         lines.append(f'converter: DDS security {values["security"]}')
+    if names.LIFECYCLE_STATE_KEY in values:
+        lines.append(f'converter: lifecycle state {values[names.LIFECYCLE_STATE_KEY]}')
     return lines
 
 

@@ -47,6 +47,7 @@ from rot_convert.demo.monitor_format import KindThrottle
 from rot_convert.demo.monitor_format import LABEL_WIDTH
 from rot_convert.demo.monitor_format import message_kind
 from rot_convert.demo.monitor_format import missing_line
+from rot_convert.demo.monitor_format import settings_lines
 from rot_convert.demo.monitor_format import status_names
 from rot_convert.demo.monitor_format import topic_group
 from rot_convert.node.converter import ConverterNode
@@ -542,6 +543,25 @@ def test_monitor_changed_settings_only(ros_context: Any, ros_executor: Any) -> N
         'converter: DDS security off (ROS_SECURITY_ENABLE is not true): unsecured',
         'converter: input quaternion on /input (2 publishers)']
     assert sum('received 40' in line for line in text) == 1
+
+
+def test_monitor_shows_the_lifecycle_state_when_it_changes(ros_context: Any,
+                                                           ros_executor: Any) -> None:
+    out, harness, diagnostics = monitor_of_diagnostics(ros_context, ros_executor)
+    states = ['unconfigured', 'inactive', 'inactive', 'active', 'inactive']
+    for k, state in enumerate(states):
+        array = conversion_status(**{'lifecycle state': state, 'received': str(k)})
+        diagnostics.publish(DiagnosticArray(status=[array]))
+        count = out.getvalue().count('/rot_convert: conversion')
+        assert harness.spin_until(
+            lambda: out.getvalue().count('/rot_convert: conversion') > count, 5.0)
+    text = out.getvalue().splitlines()
+    check_lines(text)
+    shown = [line.strip() for line in text if 'lifecycle state' in line]
+    assert shown == [f'converter: lifecycle state {state}'
+                     for state in ('unconfigured', 'inactive', 'active', 'inactive')], text
+    assert settings_lines({'lifecycle state': 'active'}) == [
+        'converter: lifecycle state active']
 
 
 def test_monitor_says_when_its_converter_is_missing(
