@@ -11,7 +11,9 @@ here as it fails for the user.
 The ``ros2`` command is not on PyPI. The shell gets a ``ros2`` function that does what
 ``ros2 run PACKAGE EXECUTABLE ARGS...`` does: it finds the package's prefix in
 ``AMENT_PREFIX_PATH`` (the ament index) and runs ``<prefix>/lib/PACKAGE/EXECUTABLE`` with the
-arguments as bash parsed them. Any other ``ros2`` verb fails.
+arguments as bash parsed them. ``ros2 lifecycle VERB ARGS...`` runs the package's own
+``lifecycle`` command, which takes the same verbs and prints the same words (it calls the
+same lifecycle services); any other ``ros2`` verb fails.
 
 * ``make run``: run for a while, then Ctrl-C; it must show conversions and end cleanly.
   Other ``make`` targets: ``make -n`` must accept them (``make test`` inside the tests would
@@ -20,6 +22,10 @@ arguments as bash parsed them. Any other ``ros2`` verb fails.
   by its installed file): the node lines of one block are started together, as a user
   starts each in a terminal of its own, on one ROS domain; once each is up, Ctrl-C. Each must
   end with status 0 and no traceback; a converter must have started converting.
+* A block that drives a managed converter (``lifecycle set`` lines): its converter lines are
+  started as above and come up unconfigured; then its other lines run in order, each to
+  status 0 with ``Transitioning successful``; the converter must then convert, and end on
+  Ctrl-C with status 0.
 * The colcon block (``colcon build`` in a fresh workspace holding this repository, then its
   ``source`` and ``ros2 run`` lines) runs as one script; the converter must convert the input
   type the line asks for on the topic it remaps.
@@ -55,8 +61,12 @@ DRY_RUN_TARGETS = ('test', 'test-long', 'bench', 'bench-node', 'bench-bag')
 #: ``lib/<package>/<executable>`` of its prefix with the arguments.
 ROS2_RUN = r"""
 ros2() {
+  if [ "$1" = lifecycle ]; then
+    shift; ros2 run rot_convert lifecycle "$@"; return
+  fi
   if [ "$1" != run ] || [ $# -lt 3 ]; then
-    echo "ros2 $1: only 'ros2 run' is known to this test" >&2; return 127
+    echo "ros2 $1: only 'ros2 run' and 'ros2 lifecycle' are known to this test" >&2
+    return 127
   fi
   local package=$2 name=$3 prefix
   shift 3
@@ -110,12 +120,14 @@ SETUP = next((words(line) for line in README_LINES
 
 
 def kind(block: List[str]) -> str:
-    """Tell how a block is run: colcon, security, nodes or lines (make lines among them)."""
+    """Tell how a block is run: colcon, security, lifecycle, nodes or lines (make lines too)."""
     text = ' '.join(words(line) for line in block)
     if 'colcon build' in text:
         return 'colcon'
     if 'ros2 security' in text or 'ROS_SECURITY' in text:
         return 'security'
+    if 'lifecycle set ' in text:
+        return 'lifecycle'
     if any(NODE_LINE.match(words(line)) and ' --help' not in words(line) for line in block):
         return 'nodes'
     return 'lines'
@@ -177,7 +189,7 @@ def test_the_readme_has_the_lines_this_test_knows() -> None:
                for line in README_LINES)
     assert any(words(line).startswith('rot-convert ') for line in README_LINES)
     kinds = {kind(block) for _, block in BLOCKS}
-    assert {'colcon', 'security', 'nodes', 'lines'} <= kinds, kinds
+    assert {'colcon', 'security', 'lifecycle', 'nodes', 'lines'} <= kinds, kinds
 
 
 def test_the_helper_runs_ros2_run_and_nothing_else(tmp_path: Path) -> None:
@@ -185,6 +197,9 @@ def test_the_helper_runs_ros2_run_and_nothing_else(tmp_path: Path) -> None:
     env = user_env(0, tmp_path)
     result = run_line('ros2 run rot_convert rot-convert --json quaternion 0 0 0 1', env, 60)
     assert result.returncode == 0 and '"quaternion": [0.0, 0.0, 0.0, 1.0]' in result.stdout, (
+        result.stdout, result.stderr)
+    result = run_line('ros2 lifecycle --help', env, 60)
+    assert result.returncode == 0 and result.stdout.startswith('usage: lifecycle '), (
         result.stdout, result.stderr)
     result = run_line('ros2 topic list', env, 60)
     assert result.returncode == 127 and 'only' in result.stderr
@@ -307,6 +322,38 @@ def test_node_lines_start_and_stop_on_ctrl_c(page: str, block: List[str], ros_do
         assert 'Traceback' not in output and 'error:' not in output, (page, line, output[-3000:])
         if NODE_LINE.match(words(line)).group(1) == 'converter':
             assert '[WARN]' not in output and '[ERROR]' not in output, (page, line, output)
+
+
+@pytest.mark.parametrize('page,block', of_kind('lifecycle'),
+                         ids=block_ids(of_kind('lifecycle')))
+def test_lifecycle_lines_drive_the_converter(page: str, block: List[str], ros_domain: int,
+                                             tmp_path: Path) -> None:
+    env = user_env(ros_domain, tmp_path)
+    nodes = [line for line in block if NODE_LINE.match(words(line))]
+    assert nodes and all(' autostart:=false' in words(line) for line in nodes), block
+    processes = [RosProcess(['bash', '-c', script(line)], env, tmp_path / f'line{k}.log')
+                 for k, line in enumerate(nodes)]
+    try:
+        for line, process in zip(nodes, processes):
+            assert process.wait_for_output('lifecycle state unconfigured', 40.0), (
+                page, line, process.output())
+        for line in block:
+            if line in nodes:
+                continue
+            result = run_line(line, env, 60)
+            assert result.returncode == 0, (page, line, result.stdout, result.stderr[-2000:])
+            assert result.stdout == 'Transitioning successful\n', (page, line, result.stdout)
+        for line, process in zip(nodes, processes):
+            assert process.wait_for_output('activated: lifecycle state active', 20.0), (
+                page, line, process.output())
+        ended = stop_all(processes)
+    finally:
+        for process in processes:
+            process.kill()
+    for line, (status, output) in zip(nodes, ended):
+        assert status == 0, (page, line, status, output[-3000:])
+        assert 'converting' in output and 'Traceback' not in output, (page, line, output)
+        assert '[WARN]' not in output and '[ERROR]' not in output, (page, line, output)
 
 
 def test_the_colcon_workspace_lines(ros_domain: int, tmp_path: Path) -> None:
