@@ -38,7 +38,12 @@ def usage() -> str:
         'several inputs (inputs: [N, ...]): input N subscribes to the topic N (type',
         'N.input_type, required), publishes ~/N/quaternion and the rest, reports',
         '<node>: N conversion and <node>: summary; N.<parameter> overrides each parameter',
-        'but inputs, output_qos, output_qos_depth, diagnostics_period and executor.',
+        'but inputs, output_qos, output_qos_depth, diagnostics_period, executor and',
+        'autostart.',
+        '',
+        'managed (autostart:=false): starts unconfigured; ~/change_state, ~/get_state and the',
+        'other lifecycle services drive it (ros2 lifecycle set <node> configure, or the',
+        "package's lifecycle command: lifecycle set <node> configure).",
         '',
         'parameters (default):',
     ]
