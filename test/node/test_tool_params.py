@@ -202,8 +202,9 @@ def test_demo_source_feeds_every_input_type_of_the_converter(ros_context: Any,
     node = ConverterNode(context=ros_context, parameter_overrides=[
         Parameter('input_type', value=input_type)])
     try:
-        euler = '/rot_convert/euler_array' if input_type == 'pose_array' else (
-            '/rot_convert/euler')
+        published = {'pose_array': '/rot_convert/euler_array',
+                     'magnetic_field': '/rot_convert/magnetic_field'}
+        euler = published.get(input_type, '/rot_convert/euler')    # what the type publishes
         for k, bad in ((5, False), (6, True)):
             msg = source.make_message(input_type, Header(frame_id='odom'),
                                       source.tumbling_quaternion(k, 240, 'xyz'), 'xyz', 'rad',
