@@ -27,7 +27,8 @@ system under test (SUT), whose outputs a sink process counts and times. Systems:
 - ``equal_relay_matrix`` and ``converter_all_matrix``: matrix input, all four outputs;
 - ``converter_baseline``: with ``--baseline DIR``, the converter installed in the tree
   ``DIR`` (an export of an older commit, built), as ``converter``: the before/after of a
-  change side by side in one run.
+  change side by side in one run (and ``converter_imu_uncertainty_baseline``, as
+  ``converter_imu_uncertainty``).
 
 Each system runs ``--rounds`` ladders, the systems alternating, and keeps its best. One sink
 process per output topic (``--one-sink`` for one process with every topic), so that the
@@ -357,6 +358,12 @@ def make_systems(executor: Optional[str], poses: int,
             _converter_argv('quaternion', DEFAULT_OUTPUTS, executor, raw_parameters,
                             root=os.path.abspath(baseline)),
             'converter of %s, default outputs' % baseline)
+        systems['converter_imu_uncertainty_baseline'] = System(
+            'converter_imu_uncertainty_baseline', 'imu',
+            systems['converter_imu_uncertainty'].topics,
+            _converter_argv('imu', DEFAULT_OUTPUTS + UNCERTAINTY_OUTPUTS, executor,
+                            root=os.path.abspath(baseline)),
+            'converter of %s, Imu in, + the Euler uncertainty outputs' % baseline)
     return systems
 
 

@@ -269,13 +269,35 @@ def _fast_floats(values, count: int):
     return values
 
 
+#: The last :func:`_rows` computed: (its arguments, its rows). A message's covariance and
+#: rates on one side are of one orientation object, so the second asks for the same rows.
+_last_rows: tuple = ((None, None, None, None), None)
+
+
 def _rows(q, sequence, side: str, thresholds: Thresholds) -> tuple:
     """
     Return ``(canonical name, margin, first row, middle row, third row)`` of J at ``q``.
 
     The rows are in world or body coordinates (x, y, z), in the order of the sequence's
-    angles; near lock the first and third are None.
+    angles; near lock the first and third are None. The rows of the last call are given
+    again to a call with the very same quaternion and thresholds objects, sequence and side
+    (identity, not equality: ``-0.0`` and ``0.0`` stay apart), as the pipeline makes for
+    the covariance and the rates of one message; only a tuple, which cannot change between
+    two calls, is taken as the same.
     """
+    global _last_rows
+    (kq, ks, kside, kt), rows = _last_rows
+    if q is kq and thresholds is kt and sequence == ks and side == kside:
+        return rows
+    if not isinstance(q, tuple):
+        return _rows_of(q, sequence, side, thresholds)
+    rows = _rows_of(q, sequence, side, thresholds)
+    _last_rows = ((q, sequence, side, thresholds), rows)
+    return rows
+
+
+def _rows_of(q, sequence, side: str, thresholds: Thresholds) -> tuple:
+    """Compute :func:`_rows`."""
     plan = sequence_plan(sequence)
     check_side(side)
     seq, i, j, k, p, proper, extrinsic = plan

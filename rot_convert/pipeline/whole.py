@@ -183,6 +183,8 @@ class Uncertainty:
         #: The figures the last message published, by output, in the angle unit (the
         #: covariance in its square, the rates per second): for a caller that tabulates.
         self.figures: Dict[str, Tuple[float, ...]] = {}
+        self._targets: Any = None
+        self._asked: frozenset = frozenset()
 
     def published(self, targets: Tuple[Tuple[str, Any], ...], prefix: bytes, q: Any,
                   message: Tuple[float, ...], values: Optional[Tuple[float, ...]],
@@ -203,7 +205,10 @@ class Uncertainty:
         and the margin). Never NaN.
         """
         scale = _DEG if stream.angle_unit == 'deg' else 1.0
-        asked = {topic for topic, _ in targets}
+        if targets is not self._targets:        # what is asked, once per plan
+            self._targets = targets
+            self._asked = frozenset(topic for topic, _ in targets)
+        asked = self._asked
         figures: Dict[str, Tuple[float, ...]] = {}
         withheld = False
         if 'euler_covariance' in asked or 'euler_stddev' in asked:
@@ -211,7 +216,11 @@ class Uncertainty:
             if result is not None and result.values is None:
                 withheld = True
             elif result is not None:
-                figures['euler_covariance'] = tuple(v * scale * scale for v in result.values)
+                if scale == 1.0:
+                    figures['euler_covariance'] = result.values
+                else:
+                    squared = scale * scale
+                    figures['euler_covariance'] = tuple([v * squared for v in result.values])
                 figures['euler_stddev'] = euler_stddev_from_euler_covariance(result).values
         if 'euler_rate' in asked:
             result = self._rates(q, message, values, stream)
@@ -231,7 +240,9 @@ class Uncertainty:
                 shown[topic] = v
                 out.append((target, matrix_3x3((v[0:3], v[3:6], v[6:9]))))
             else:
-                v = shown[topic] = (v[0] * scale, v[1] * scale, v[2] * scale)
+                if scale != 1.0:
+                    v = (v[0] * scale, v[1] * scale, v[2] * scale)
+                shown[topic] = v
                 out.append((target, vector3_stamped(prefix, v)))
         self.figures = shown
         return out

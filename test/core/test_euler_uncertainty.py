@@ -547,3 +547,25 @@ def test_batch_of_no_rows_gives_empty_figures():
     assert beu.euler_stddevs_from_euler_covariances(covariances).values.shape == (0, 3)
     assert beu.euler_jacobians(none).values.shape == (0, 3, 3)
     assert beu.euler_rates_from_angular_velocities(none, np.zeros((0, 3))).values.shape == (0, 3)
+
+
+def test_the_rows_kept_between_two_calls_are_never_of_another_orientation() -> None:
+    """The last rows are given again only for the very same tuple, never a changed one."""
+    from rot_convert.core.euler_uncertainty import euler_rates_from_angular_velocity as rates
+    from rot_convert.core.quaternion import Quaternion
+    omega = (0.1, 0.2, 0.3)
+    q = [0.9, 0.1, 0.2, 0.3]                 # a list a caller changes in place
+    first = rates(q, omega, 'xyz', 'body').values
+    q[3] = -0.3
+    assert rates(q, omega, 'xyz', 'body').values != first
+    assert rates(tuple(q), omega, 'xyz', 'body').values == rates(
+        list(q), omega, 'xyz', 'body').values
+    same = Quaternion(1.0, 0.0, 0.0, 0.0)
+    flipped = Quaternion(1.0, -0.0, 0.0, 0.0)
+    sigma = (1e-4, 0, 0, 0, 1e-4, 0, 0, 0, 1e-4)
+    a = eu.euler_covariance_from_rotation_covariance(same, sigma, 'xyz', 'body')
+    b = eu.euler_covariance_from_rotation_covariance(flipped, sigma, 'xyz', 'body')
+    assert a.values == b.values
+    turned = Quaternion(0.9, 0.1, 0.2, 0.3)
+    assert rates(turned, omega, 'xyz', 'world').values != rates(turned, omega, 'xyz',
+                                                                'body').values
