@@ -101,6 +101,49 @@ def transition_lines(available: Sequence[Any]) -> List[str]:
     return lines
 
 
+class StderrHeld:
+    """
+    Hold what is written to file descriptor 2 in a block; write it out after, unless dropped.
+
+    rcl logs a line of its own when it refuses ``--ros-args``, before any logging is set up;
+    the command's one line says the same, so that line is dropped, and anything else written
+    during a successful start is given back as it was.
+    """
+
+    def __enter__(self) -> 'StderrHeld':
+        import tempfile
+        sys.stderr.flush()
+        self._file = tempfile.TemporaryFile()
+        self._saved = os.dup(2)
+        os.dup2(self._file.fileno(), 2)
+        self._keep = True
+        return self
+
+    def drop(self) -> None:
+        """Throw away what was held."""
+        self._keep = False
+
+    def __exit__(self, *exc: Any) -> None:
+        os.dup2(self._saved, 2)
+        os.close(self._saved)
+        if self._keep:
+            self._file.seek(0)
+            held = self._file.read()
+            if held:
+                sys.stderr.flush()
+                os.write(2, held)
+        self._file.close()
+
+
+def ros_args_error(error: RuntimeError) -> str:
+    """Return rcl's refusal of the ``--ros-args`` in one line, without its source location."""
+    if type(error).__name__ == 'UnknownROSArgsError':
+        names = str(error).strip('[]').replace("'", '')
+        return f'--ros-args: unknown ROS arguments: {names}'
+    text = ' '.join(str(error).split()).split(', at /')[0]
+    return f'--ros-args: {text}'
+
+
 class Caller:
     """A short-lived node that calls one node's lifecycle services, every wait bounded."""
 
@@ -109,7 +152,12 @@ class Caller:
         from rclpy.executors import SingleThreadedExecutor
         from rclpy.node import Node
 
-        rclpy.init(args=['lifecycle', *ros_args])
+        with StderrHeld() as held:
+            try:
+                rclpy.init(args=['lifecycle', *ros_args])
+            except RuntimeError as error:   # rcl's RCLError, UnknownROSArgsError: init only
+                held.drop()                 # rcl logged its own line: ours says it
+                raise CommandError(ros_args_error(error)) from None
         self.target = target
         self.timeout = timeout
         self.node = Node(f'rot_convert_lifecycle_{os.getpid()}')
@@ -188,6 +236,9 @@ def main(argv: Optional[List[str]] = None) -> int:
     except TimeoutError as error:
         print(f'rot_convert lifecycle: {error}', file=sys.stderr)
         return 1
+    except CommandError as error:
+        print(f'rot_convert lifecycle: error: {error}', file=sys.stderr)
+        return 2
     except KeyboardInterrupt:
         return 130
     finally:

@@ -148,6 +148,25 @@ def published_while_inactive(stamps: List[int], output: str) -> List[int]:
     return [t for t in stamps if any(lo < t < hi for lo, hi in windows)]
 
 
+def settled(executor: Any, count: Any, timeout: float = 10.0) -> int:
+    """
+    Return ``count()`` once it has stayed the same for QUIET seconds (bounded by ``timeout``).
+
+    A warm-up publishes until the first message is counted, so more may still be on their
+    way: the count is read when none is.
+    """
+    import time
+    deadline = time.monotonic() + timeout
+    value = count()
+    while time.monotonic() < deadline:
+        spin_for(executor, QUIET)
+        again = count()
+        if again == value:
+            return value
+        value = again
+    return value
+
+
 def exits_cleanly(process: RosProcess) -> None:
     status = process.wait(EXIT_TIMEOUT)
     assert status == 0, f'exit status {status}:\n{process.output()}'
@@ -190,7 +209,7 @@ def test_every_transition_over_dds(ros_processes: ProcessLauncher, ros_context: 
     harness.wait_matched()
     # The node's reader may match our writer after it was matched: warm the link up.
     assert harness.repeat_until(lambda: publish(1), lambda: dropped() > 0)
-    base = dropped()
+    base = settled(ros_executor, dropped)   # every warm-up message counted, none on its way
     publish(20)
     assert harness.spin_until(lambda: dropped() == base + 20), last_status(diagnostics)
     status = last_status(diagnostics)

@@ -106,3 +106,18 @@ def test_what_each_verb_prints(capsys: Any, argv: List[str], success: bool, stat
     if argv[0] == 'set' and status == 0:
         service, request = caller.requests[-1]
         assert service == 'change_state' and request.transition.id == 1
+
+
+@pytest.mark.ros
+@pytest.mark.parametrize('ros_args, words', [
+    (['--ros-args', '-p'], "--ros-args: failed to initialize rcl: Couldn't parse trailing -p"),
+    (['--ros-args', '--bogus'], '--ros-args: unknown ROS arguments: --bogus'),
+])
+def test_ros_arguments_rcl_refuses_end_in_one_line_and_status_2(
+        ros_domain: int, ros_args: List[str], words: str) -> None:
+    from support.ros import run_executable
+    result = run_executable('lifecycle', ['get', '/rot_convert', *ros_args], ros_domain)
+    lines = result.stderr.strip().splitlines()
+    assert result.returncode == 2, result.stderr
+    assert len(lines) == 1 and 'Traceback' not in result.stderr, result.stderr
+    assert lines[0] == f'rot_convert lifecycle: error: {words}' or words in lines[0], lines
