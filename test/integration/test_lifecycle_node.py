@@ -175,11 +175,12 @@ def exits_cleanly(process: RosProcess) -> None:
 
 def test_every_transition_over_dds(ros_processes: ProcessLauncher, ros_context: Any,
                                    ros_executor: Any) -> None:
+    # Histories deep enough for every burst below: each message is counted, none replaced.
     process = start_managed(ros_processes, '-p', 'input_qos:=reliable',
-                            '-p', 'diagnostics_period:=0.1')
+                            '-p', 'input_qos_depth:=100', '-p', 'diagnostics_period:=0.1')
     harness = Harness(ros_executor, ros_context, timeout=START_TIMEOUT)
     lifecycle = Lifecycle(harness)
-    publisher = harness.publisher(QuaternionStamped, '/input')
+    publisher = harness.publisher(QuaternionStamped, '/input', reliable_qos(100))
     stamps: List[int] = []
     harness.node.create_subscription(
         QuaternionStamped, '/rot_convert/quaternion',
