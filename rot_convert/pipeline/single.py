@@ -154,6 +154,8 @@ class SinglePipeline:
         orientation = self._layout and self._layout.role_of('orientation')
         self._orientation = (slice(orientation.start, orientation.end) if orientation
                              else None)
+        #: Where an Imu's ``orientation_covariance[0]`` is, whose -1 says "no orientation".
+        self._flag_at = LAYOUTS['imu'].field('orientation_covariance').start
         self._oriented = row.carries != 'vector'
         self._reencode = reencode
         self._status_name = status_name
@@ -303,7 +305,7 @@ class SinglePipeline:
         except RotationError as error:      # malformed
             return [self._reject(no_header(), error)]
         message = whole.values
-        absent = self._imu and message[4] == -1.0   # orientation_covariance[0] (REP 145)
+        absent = self._imu and message[self._flag_at] == -1.0     # REP 145
         header = whole.header
         if self._frame_id is not None:
             header = with_frame_id(header, self._frame_id)

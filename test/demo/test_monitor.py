@@ -523,15 +523,20 @@ def monitor_of_diagnostics(ros_context: Any, ros_executor: Any, *overrides: Para
     return out, harness, diagnostics
 
 
-def test_monitor_changed_settings_only(ros_context: Any, ros_executor: Any) -> None:
-    out, harness, diagnostics = monitor_of_diagnostics(ros_context, ros_executor)
-    sent = [conversion_status(), conversion_status(**{'input publishers': '2'}),
-            conversion_status(**{'input publishers': '2', 'received': '40'})]
-    for array in sent:
-        diagnostics.publish(DiagnosticArray(status=[array]))
+def send_statuses(out: Any, harness: Any, diagnostics: Any, statuses: List[Any]) -> None:
+    """Publish each conversion status in turn; wait until monitor has printed it."""
+    for status in statuses:
         count = out.getvalue().count('/rot_convert: conversion')
+        diagnostics.publish(DiagnosticArray(status=[status]))
         assert harness.spin_until(
             lambda: out.getvalue().count('/rot_convert: conversion') > count, 5.0)
+
+
+def test_monitor_changed_settings_only(ros_context: Any, ros_executor: Any) -> None:
+    out, harness, diagnostics = monitor_of_diagnostics(ros_context, ros_executor)
+    send_statuses(out, harness, diagnostics, [
+        conversion_status(), conversion_status(**{'input publishers': '2'}),
+        conversion_status(**{'input publishers': '2', 'received': '40'})])
     text = out.getvalue().splitlines()
     check_lines(text)
     settings = [line.strip() for line in text if line.strip().startswith('converter: ')]
@@ -549,12 +554,9 @@ def test_monitor_shows_the_lifecycle_state_when_it_changes(ros_context: Any,
                                                            ros_executor: Any) -> None:
     out, harness, diagnostics = monitor_of_diagnostics(ros_context, ros_executor)
     states = ['unconfigured', 'inactive', 'inactive', 'active', 'inactive']
-    for k, state in enumerate(states):
-        array = conversion_status(**{'lifecycle state': state, 'received': str(k)})
-        diagnostics.publish(DiagnosticArray(status=[array]))
-        count = out.getvalue().count('/rot_convert: conversion')
-        assert harness.spin_until(
-            lambda: out.getvalue().count('/rot_convert: conversion') > count, 5.0)
+    send_statuses(out, harness, diagnostics, [
+        conversion_status(**{'lifecycle state': state, 'received': str(k)})
+        for k, state in enumerate(states)])
     text = out.getvalue().splitlines()
     check_lines(text)
     shown = [line.strip() for line in text if 'lifecycle state' in line]

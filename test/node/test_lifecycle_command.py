@@ -120,4 +120,4 @@ def test_ros_arguments_rcl_refuses_end_in_one_line_and_status_2(
     lines = result.stderr.strip().splitlines()
     assert result.returncode == 2, result.stderr
     assert len(lines) == 1 and 'Traceback' not in result.stderr, result.stderr
-    assert lines[0] == f'rot_convert lifecycle: error: {words}' or words in lines[0], lines
+    assert lines[0].startswith(f'rot_convert lifecycle: error: {words}'), lines

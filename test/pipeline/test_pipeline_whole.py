@@ -275,8 +275,7 @@ def test_a_non_finite_field_rejects_the_message_when_the_whole_output_is_on(
             assert set(out) == {'singularity'}, (f.name, out)
             status = out['singularity'].status[0]
             assert status.level == b'\x02' and f.name in status.message, status.message
-            assert 'non_finite' in [kv.value for kv in status.values] or (
-                'finite' in status.message)
+            assert ('reason', 'non_finite') in [(kv.key, kv.value) for kv in status.values]
             assert pipeline.counts.rejected.get('non_finite') == 1
             if layout.role_of('orientation') is not None:
                 # Without the whole output the orientation alone is read, and converted.
