@@ -254,22 +254,22 @@ class Uncertainty:
         covariance = _in_output_frames(source.covariance, message, values, stream.frames)
         if source.block is not None:
             covariance = tuple([covariance[i] for i in source.block])
-        state = covariance_state(covariance)
-        if state != 'usable':
-            self.counts.no_euler_covariance += 1
-            words = ('says "not present" (-1 in [0], REP 145)' if state == 'not_present'
-                     else 'is all zeros ("unknown", REP 145)')
-            self._note(f'no Euler covariance for {self.type_name} whose '
-                       f'{source.covariance_name} {words}')
-            return None
         try:
             return euler_covariance_from_rotation_covariance(
                 q, covariance, stream.sequence, source.side, stream.thresholds)
         except RotationError as error:
             self.counts.no_euler_covariance += 1
-            self._note(f'no Euler covariance for {self.type_name} whose '
-                       f'{source.covariance_name} is not a covariance ({error.reason}): '
-                       f'{error}')
+            # What REP 145 says of it is looked at only for a covariance the core refused.
+            state = covariance_state(covariance)
+            if state != 'usable':
+                words = ('says "not present" (-1 in [0], REP 145)' if state == 'not_present'
+                         else 'is all zeros ("unknown", REP 145)')
+                self._note(f'no Euler covariance for {self.type_name} whose '
+                           f'{source.covariance_name} {words}')
+            else:
+                self._note(f'no Euler covariance for {self.type_name} whose '
+                           f'{source.covariance_name} is not a covariance ({error.reason}): '
+                           f'{error}')
             return None
 
     def _rates(self, q: Any, message: Tuple[float, ...], values: Tuple[float, ...],
