@@ -12,6 +12,9 @@ system under test (SUT), whose outputs a sink process counts and times. Systems:
 - ``relay_events``: the same relay on the EventsExecutor;
 - ``raw_relay3``: raw subscription, three ``publish(bytes)`` of outputs built from the input
   bytes, EventsExecutor: the limit of any Python node with three outputs;
+- ``raw_relay3_imu`` and ``raw_relay6_imu``: the same with Imu input, and with three more
+  outputs of the sizes of the Euler uncertainty outputs: what three more outputs cost a
+  node that does no math (beside ``converter_imu`` and ``converter_imu_uncertainty``);
 - ``equal_relay``: a relay publishing the converter's default outputs without converting;
 - ``converter``: the installed ``converter`` with its default outputs,
   :data:`CONVERTER_RAW_PARAMETERS` and ``--raw-param``;
@@ -284,6 +287,17 @@ def make_systems(executor: Optional[str], poses: int,
             'raw_relay3_wait_set', 'quaternion', stamped('/bench_relay', DEFAULT_OUTPUTS),
             relay + ['--mode', 'raw3', '--executor', 'wait_set'],
             "raw 3-output relay, the converter's WaitSetExecutor"),
+        'raw_relay3_imu': System(
+            'raw_relay3_imu', 'imu', stamped('/bench_relay', DEFAULT_OUTPUTS),
+            relay + ['--mode', 'raw3', '--input-type', 'imu', '--executor', 'events'],
+            'raw 3-output relay, Imu in, EventsExecutor'),
+        'raw_relay6_imu': System(
+            'raw_relay6_imu', 'imu', stamped('/bench_relay', DEFAULT_OUTPUTS)
+            + ['/bench_relay/euler_covariance:count', '/bench_relay/euler_stddev:stamped',
+               '/bench_relay/euler_rate:stamped'],
+            relay + ['--mode', 'raw6', '--input-type', 'imu', '--executor', 'events'],
+            'raw 6-output relay, Imu in (the sizes of the Euler uncertainty outputs), '
+            'EventsExecutor'),
         'relay': System('relay', 'quaternion', ['/bench_relay/out:stamped'],
                         relay + ['--mode', 'plain'], 'plain relay (1 output)'),
         'relay_events': System('relay_events', 'quaternion', ['/bench_relay/out:stamped'],

@@ -2,13 +2,15 @@
 Measure CPU per message by thread: where a system under test spends its time at one rate.
 
 Each system of ``bench/bench_node.py`` (and two probes, ``probe_relay`` and ``probe_steps``:
-``bench/probe_converter.py`` in the converter's place) runs in the node benchmark's harness
+``bench/probe_converter.py`` in the converter's place; ``probe_relay_fastdds_default`` and
+``converter_fastdds_default`` without the converter's Fast DDS profile, ``raw_relay3_profile``
+the raw relay with it) runs in the node benchmark's harness
 for one rung (default 10 s at 1,000 msg/s), the systems alternating ``--repeats`` times.
 Printed per run: CPU seconds per 1,000 messages of the whole process, of its main thread
 (Python, the executor, the publishes) and of the Fast DDS threads; the probes' step timings
 land in their log (``bench/results/<stamp>/``).
 
-    .venv/bin/python bench/bench_threads.py raw_relay3,converter_raw --repeats 3
+    .venv/bin/python bench/bench_threads.py raw_relay3,converter --repeats 3
 """
 
 import argparse
@@ -41,8 +43,13 @@ def thread_cpu(pid: int) -> Dict[str, Tuple[str, float]]:
 
 
 def probe_systems(systems: Dict[str, bench_node.System]) -> None:
-    """Add ``probe_relay`` and ``probe_steps``: the converter's command line, another program."""
-    base = systems['converter_raw']
+    """
+    Add the probes and the Fast DDS profile variants (see the module docstring).
+
+    ``probe_relay`` and ``probe_steps`` take the converter's command line and run another
+    program; the variants put their system's command line under ``env``.
+    """
+    base = systems['converter']
     for mode in ('relay', 'steps'):
         probe = copy.copy(base)
         probe.name = 'probe_' + mode
@@ -50,6 +57,16 @@ def probe_systems(systems: Dict[str, bench_node.System]) -> None:
         probe.argv = ['env', 'PROBE=' + mode, sys.executable,
                       os.path.join(HERE, 'probe_converter.py')] + base.argv[1:]
         systems[probe.name] = probe
+    variant = copy.copy(systems['probe_relay'])
+    variant.name = 'probe_relay_fastdds_default'
+    variant.argv = ['env', 'FASTDDS_BUILTIN_TRANSPORTS=DEFAULT'] + variant.argv
+    systems[variant.name] = variant
+    relay = systems['raw_relay3']
+    variant = copy.copy(relay)
+    variant.name = 'raw_relay3_profile'
+    variant.argv = ['env', 'FASTRTPS_DEFAULT_PROFILES_FILE=' + os.path.join(
+        os.path.dirname(HERE), 'config', 'fastdds.xml')] + relay.argv
+    systems[variant.name] = variant
 
 
 def main() -> int:

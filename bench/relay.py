@@ -13,6 +13,11 @@ subscription (bytes, no message object), and three ``publish(bytes)`` of outputs
 the input bytes with trivial arithmetic: the input's header copied, its quaternion negated
 (``~/quaternion``), its x, y, z and w, x, y (``~/euler``, ``~/axis_angle``, Vector3Stamped).
 Meant for the EventsExecutor (``--executor events``, spun with ``spin_once`` in a loop).
+``--mode raw6``: ``raw3`` and three more outputs of the sizes of the Euler uncertainty
+outputs, numbers copied from the input: ``~/euler_covariance`` (Float64MultiArray, 3x3 with
+its dims), ``~/euler_stddev`` and ``~/euler_rate`` (Vector3Stamped). With ``--input-type imu``
+(either raw mode) the input is an Imu, whose orientation follows its header as a
+QuaternionStamped's does: the limit of a Python node with three or six outputs per Imu.
 """
 
 import argparse
@@ -23,7 +28,10 @@ import common
 from geometry_msgs.msg import QuaternionStamped
 from geometry_msgs.msg import Vector3Stamped
 import rclpy
+from rclpy.serialization import serialize_message
+from sensor_msgs.msg import Imu
 from std_msgs.msg import Float64MultiArray
+from std_msgs.msg import MultiArrayDimension
 
 
 def _plain(node: object, input_type: type) -> Callable:
@@ -101,11 +109,40 @@ def raw3_callback(quaternion: object, euler: object, axis_angle: object) -> Call
     return callback
 
 
+def _raw6(node: object) -> Callable:
+    """Return the callback of the raw six-output relay (input: serialized bytes)."""
+    qos = common.reliable_qos()
+    three = _raw3(node)
+    pub_c = node.create_publisher(Float64MultiArray, '~/euler_covariance', qos).publish
+    pub_s = node.create_publisher(Vector3Stamped, '~/euler_stddev', qos).publish
+    pub_r = node.create_publisher(Vector3Stamped, '~/euler_rate', qos).publish
+    matrix = Float64MultiArray(data=[0.0] * 9)
+    for label, size, stride in (('rows', 3, 9), ('cols', 3, 3)):
+        matrix.layout.dim.append(MultiArrayDimension(label=label, size=size, stride=stride))
+    matrix_prefix = serialize_message(matrix)[:-72]
+    length_of = struct.Struct('<I').unpack_from
+    unpack4 = struct.Struct('<4d').unpack_from
+    pack9 = struct.Struct('<9d').pack
+    pack3 = struct.Struct('<3d').pack
+
+    def callback(data: bytes) -> None:
+        three(data)
+        end = 16 + length_of(data, 12)[0]
+        at = end + ((4 - end) & 7)
+        x, y, z, w = unpack4(data, at)
+        prefix = data[:at]
+        pub_c(matrix_prefix + pack9(x, y, z, w, x, y, z, w, x))
+        pub_s(prefix + pack3(y, z, w))
+        pub_r(prefix + pack3(z, w, x))
+    return callback
+
+
 def main() -> None:
     """Build the relay and spin it."""
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[1])
-    parser.add_argument('--mode', choices=('plain', 'equal', 'raw3'), default='plain')
-    parser.add_argument('--input-type', choices=('quaternion', 'matrix'), default='quaternion')
+    parser.add_argument('--mode', choices=('plain', 'equal', 'raw3', 'raw6'), default='plain')
+    parser.add_argument('--input-type', choices=('quaternion', 'matrix', 'imu'),
+                        default='quaternion')
     parser.add_argument('--outputs', default='quaternion,euler,axis_angle')
     parser.add_argument('--executor', choices=('single', 'events', 'wait_set'),
                         default='single')
@@ -115,12 +152,15 @@ def main() -> None:
     rclpy.init()
     node = rclpy.create_node(args.name)
     matrix_input = args.input_type == 'matrix'
-    input_type = Float64MultiArray if matrix_input else QuaternionStamped
-    raw = args.mode == 'raw3'
+    input_types = {'matrix': Float64MultiArray, 'imu': Imu, 'quaternion': QuaternionStamped}
+    input_type = input_types[args.input_type]
+    raw = args.mode in ('raw3', 'raw6')
     if raw:
         if matrix_input:
-            raise SystemExit('--mode raw3 relays QuaternionStamped input only')
-        callback = _raw3(node)
+            raise SystemExit('the raw modes relay QuaternionStamped or Imu input only')
+        callback = _raw3(node) if args.mode == 'raw3' else _raw6(node)
+    elif args.input_type == 'imu':
+        raise SystemExit('--input-type imu is for the raw modes')
     elif args.mode == 'plain':
         callback = _plain(node, input_type)
     else:
