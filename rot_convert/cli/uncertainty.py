@@ -22,8 +22,7 @@ from rot_convert.core.euler_uncertainty import euler_stddev_from_euler_covarianc
 from rot_convert.core.frames import FrameCorrection
 from rot_convert.core.frames import output_covariance_from_input
 from rot_convert.core.frames import output_vector_from_input
-from rot_convert.core.matrix import matrix_multiply
-from rot_convert.core.matrix import matrix_transpose
+from rot_convert.core.frames import output_world_covariance_from_input
 
 #: The values of ``--covariance-side``.
 SIDES = ('world', 'body')
@@ -48,16 +47,6 @@ def side_option(value: str) -> str:
     return value
 
 
-def _world_covariance(frames: FrameCorrection, covariance: tuple) -> tuple:
-    """Return ``W S W^T`` of a world-side 3x3 covariance (9 numbers, row-major)."""
-    if frames.world_is_identity:
-        return covariance
-    w = frames.world_matrix
-    s = (covariance[0:3], covariance[3:6], covariance[6:9])
-    rows = matrix_multiply(matrix_multiply(w, s), matrix_transpose(w))
-    return tuple(v + 0.0 for row in rows for v in row)
-
-
 def uncertainty_json(conversion: Any, covariance: Optional[tuple], side: str,
                      angular_velocity: Optional[tuple], frames: FrameCorrection,
                      degrees: bool) -> Dict[str, Any]:
@@ -76,7 +65,7 @@ def uncertainty_json(conversion: Any, covariance: Optional[tuple], side: str,
     out: Dict[str, Any] = {'sequence': conversion.sequence, 'unit': 'deg' if degrees else 'rad'}
     withheld = None
     if covariance is not None:
-        rotated = (_world_covariance(frames, covariance) if side == 'world'
+        rotated = (output_world_covariance_from_input(frames, covariance) if side == 'world'
                    else output_covariance_from_input(frames, covariance))
         result = euler_covariance_from_rotation_covariance(q, rotated, conversion.sequence,
                                                            side)

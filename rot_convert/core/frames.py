@@ -94,6 +94,7 @@ __all__ = [
     'frame_correction', 'output_covariance_from_input', 'output_pose_covariance_from_input',
     'output_position_from_input', 'output_quaternion_from_input',
     'output_twist_covariance_from_input', 'output_vector_from_input',
+    'output_world_covariance_from_input',
 ]
 
 _IDENTITY = ((1.0, 0.0, 0.0), (0.0, 1.0, 0.0), (0.0, 0.0, 1.0))
@@ -150,7 +151,8 @@ class FrameCorrection:
     ``pose_covariance_reordering`` and ``twist_covariance_reordering`` rotate the 36
     elements of a 6x6 covariance under ``blockdiag(W, W)`` and ``blockdiag(A, A)`` by
     reordering them with sign changes when ``W``, resp. ``A``, is a signed permutation (as
-    ``covariance_plan``); else they are None.
+    ``covariance_plan``); else they are None. ``world_covariance_plan`` is the plan of
+    ``W S W^T`` for a 3x3 ``S``: every world frame's ``W`` is a signed permutation.
     """
 
     world_frame: str
@@ -168,6 +170,7 @@ class FrameCorrection:
     world_matrix: tuple
     pose_covariance_reordering: Optional[Callable]
     twist_covariance_reordering: Optional[Callable]
+    world_covariance_plan: tuple
 
 
 def _frame_name(value, frames: tuple, what: str, parameter: str) -> str:
@@ -313,11 +316,12 @@ def frame_correction(input_world_frame: str = 'enu', input_body_frame: str = 'fl
     product = tuple(tuple(sum(left[i][k] * right[k][j] for k in range(4)) for j in range(4))
                     for i in range(4))
     plan = _covariance_plan(a)
+    world_plan = _covariance_plan(w)
     return FrameCorrection(
         world_frame, body_frame, mounting, q_w, q_b, product, a, matrix_transpose(a),
         plan, world_is_identity, body_is_identity,
         world_is_identity and body_is_identity, w,
-        _block_reordering(_covariance_plan(w)), _block_reordering(plan))
+        _block_reordering(world_plan), _block_reordering(plan), world_plan)
 
 
 #: The default correction (ENU, FLU, no mounting): the identity.
@@ -395,6 +399,23 @@ def output_covariance_from_input(correction: FrameCorrection, covariance):
     rows = matrix_multiply(matrix_multiply(correction.vector_matrix, s),
                            correction.vector_matrix_t)
     return rows[0] + rows[1] + rows[2]
+
+
+def output_world_covariance_from_input(correction: FrameCorrection, covariance):
+    """
+    Return ``W S W^T`` of a 3x3 covariance in the input world frame (9 numbers, row-major).
+
+    For a covariance of the small rotation about the fixed axes (the rotation block of a
+    pose covariance, and ``rot-convert --covariance-side world``): the rotation block of
+    :func:`output_pose_covariance_from_input`, bit for bit. ``W`` is a signed permutation,
+    so the result is a reordering with sign changes: exact, an infinite variance stays
+    infinite and no element is -0.0. ``covariance`` itself when ``W`` is the identity; a -1
+    in element 0 is moved as any number.
+    """
+    if correction.world_is_identity:
+        return covariance
+    return tuple([covariance[index] + 0.0 if sign > 0 else 0.0 - covariance[index]
+                  for index, sign in correction.world_covariance_plan])
 
 
 def output_pose_covariance_from_input(correction: FrameCorrection, covariance):

@@ -51,6 +51,7 @@ from rot_convert.core.frames import output_pose_covariance_from_input
 from rot_convert.core.frames import output_position_from_input
 from rot_convert.core.frames import output_twist_covariance_from_input
 from rot_convert.core.frames import output_vector_from_input
+from rot_convert.core.frames import output_world_covariance_from_input
 
 #: The frame step of each role: ``function(correction, values) -> values``.
 ROTATIONS: Dict[str, Callable[[FrameCorrection, Any], Any]] = {
@@ -59,6 +60,13 @@ ROTATIONS: Dict[str, Callable[[FrameCorrection, Any], Any]] = {
     BODY_COVARIANCE: output_covariance_from_input,
     WORLD_COVARIANCE: output_pose_covariance_from_input,
     TWIST_COVARIANCE: output_twist_covariance_from_input,
+}
+
+#: How a 3x3 rotation covariance on each side is taken to the output frames: as the rotation
+#: block of its field in :data:`ROTATIONS`, bit for bit.
+_COVARIANCE_ROTATIONS: Dict[str, Callable[[FrameCorrection, Any], Any]] = {
+    'body': output_covariance_from_input,
+    'world': output_world_covariance_from_input,
 }
 
 #: The outputs of the Euler angles' uncertainty and rates.
@@ -251,9 +259,12 @@ class Uncertainty:
                     values: Optional[Tuple[float, ...]], stream: Any) -> Any:
         """Return the Euler covariance (rad^2), or None (counted, said once)."""
         source = self.source
-        covariance = _in_output_frames(source.covariance, message, values, stream.frames)
+        f = source.covariance
+        covariance = (message if values is None else values)[f.start:f.end]
         if source.block is not None:
             covariance = tuple([covariance[i] for i in source.block])
+        if values is None and stream.frames is not None:    # the block alone to the output
+            covariance = _COVARIANCE_ROTATIONS[source.side](stream.frames, covariance)
         try:
             return euler_covariance_from_rotation_covariance(
                 q, covariance, stream.sequence, source.side, stream.thresholds)

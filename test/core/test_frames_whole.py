@@ -241,6 +241,40 @@ def test_minus_one_in_a_6x6_is_a_number_not_a_flag():
     assert frames.output_covariance_from_input(correction, flagged) is flagged
 
 
+@pytest.mark.parametrize('world', frames.WORLD_FRAMES)
+@settings(max_examples=40, deadline=None)
+@given(seed=st.integers(0, 2 ** 32 - 1))
+def test_a_world_3x3_covariance_is_w_s_wt_and_the_pose_rotation_block(world, seed):
+    # W S W^T against scipy's W, and bit for bit the rotation block of the 6x6 rotation,
+    # which the pipeline and rot-convert --covariance-side world both take.
+    correction = frames.frame_correction(world, 'frd', (10.0, 20.0, 30.0))
+    w, _ = matrices(world, 'frd', (10.0, 20.0, 30.0))
+    s = spd(np.random.default_rng(seed), 3)
+    got = frames.output_world_covariance_from_input(correction, flat(s))
+    np.testing.assert_allclose(square(got, 3), w @ s @ w.T, rtol=0, atol=TOL * np.abs(s).max())
+    pose = np.zeros((6, 6))
+    pose[3:, 3:] = s
+    pose[:3, :3] = spd(np.random.default_rng(seed + 1), 3)
+    rotated = frames.output_pose_covariance_from_input(correction, flat(pose))
+    assert got == tuple(square(rotated, 6)[3:, 3:].reshape(-1).tolist())
+
+
+@pytest.mark.parametrize('world', ('ned', 'nwu'))
+def test_a_world_3x3_covariance_is_reordered_exactly(world):
+    correction = frames.frame_correction(world, 'flu')
+    diagonal = (1.0, 0.0, -0.0, 0.0, math.inf, 0.0, -0.0, 0.0, 3.0)
+    got = frames.output_world_covariance_from_input(correction, diagonal)
+    # NED and NWU both swap the x and y variances: an infinite one stays infinite (no
+    # 0 * inf), the zeros stay 0.0, never -0.0.
+    assert got == (math.inf, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 3.0)
+    assert not negative_zeros(got)
+    # -1 first is a number here (geometry_msgs), moved as any other.
+    moved = frames.output_world_covariance_from_input(correction, (-1.0,) + (0.0,) * 8)
+    assert moved[4] == -1.0 and moved[0] == 0.0
+    enu = frames.frame_correction('enu', 'frd')
+    assert frames.output_world_covariance_from_input(enu, diagonal) is diagonal
+
+
 # --------------------------------------------------------------------------- physical cases
 
 def test_a_vehicle_10_m_north_and_2_m_up_in_ned_is_0_10_2_in_enu():

@@ -339,6 +339,30 @@ def test_the_euler_covariance_of_a_pose_is_j_sigma_jt_about_the_fixed_axes(
             assert 'euler_rate' not in out
 
 
+@pytest.mark.parametrize('input_type', ['imu', 'odometry', 'pose_with_covariance'])
+@pytest.mark.parametrize('frames', FRAMES, ids=lambda f: f'{f[0]}-{f[1]}-{f[2][0]:g}')
+def test_the_euler_uncertainty_is_the_same_with_and_without_the_whole_output(
+        input_type: str, frames: tuple) -> None:
+    # Without the whole output the covariance's 3x3 block alone is taken to the output
+    # frames; with it, the block of the whole rotated field: the same numbers, bit for bit.
+    rng = np.random.default_rng(5)
+    alone, beside = new_pipeline(input_type), new_pipeline(input_type)
+    asked = ('euler_covariance', 'euler_stddev') + (
+        ('euler_rate',) if input_type != 'pose_with_covariance' else ())
+    compared = 0
+    for _ in range(10):
+        values = random_values(input_type, rng)
+        child = 'base' if LAYOUTS[input_type].child_frame else None
+        msg = typed_message(input_type, values, 0, 0, 'odom', child)
+        a = run(alone, msg, settings(asked, frames, sequence='ZYX'))
+        b = run(beside, msg, settings(asked + (input_type,), frames, sequence='ZYX'))
+        assert set(b) - set(a) == {input_type}
+        for topic in a:
+            assert serialize_message(a[topic]) == serialize_message(b[topic]), topic
+        compared += 'euler_covariance' in a
+    assert compared >= 5
+
+
 def test_a_pose_covariance_without_a_rotation_block_gives_no_euler_covariance() -> None:
     notes: List[str] = []
     pipeline = new_pipeline('pose_with_covariance', notes)
