@@ -93,6 +93,17 @@ OUTPUT_NAMES: Tuple[str, ...] = tuple(dict.fromkeys(o.selected_by for o in OUTPU
 #: The outputs published when none are chosen: the node's default ``outputs`` and the bag's.
 DEFAULT_OUTPUTS: Tuple[str, ...] = ('quaternion', 'euler', 'axis_angle')
 
+
+def default_outputs(input_type: str) -> Tuple[str, ...]:
+    """
+    Return the outputs of an input of ``input_type`` whose ``outputs`` were left as they are.
+
+    :data:`DEFAULT_OUTPUTS`, but for an input that carries no orientation (a vector:
+    ``magnetic_field``) its one output, its own whole message, of the same name.
+    """
+    return (input_type,) if INPUTS[input_type].carries == 'vector' else DEFAULT_OUTPUTS
+
+
 #: The output every message that has something to report is published on.
 SINGULARITY = 'singularity'
 

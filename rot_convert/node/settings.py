@@ -18,8 +18,8 @@ from dataclasses import dataclass
 import math
 from typing import Any, Dict, List, Sequence
 
-from rot_convert.cdr.inputs import INPUTS
 from rot_convert.cdr.outputs import DEFAULT_OUTPUTS
+from rot_convert.cdr.outputs import default_outputs
 from rot_convert.cdr.outputs import refused_output
 from rot_convert.core.convention import describe_convention
 from rot_convert.core.errors import RotationError
@@ -86,8 +86,8 @@ def settings_from_values(values: Dict[str, Any]) -> Settings:
             f'got {values["quaternion_sign"]!r}')
     outputs = tuple(check_value('outputs', list(values['outputs'])))
     input_type = values.get('input_type', PARAMETERS['input_type'].default)
-    if INPUTS[input_type].carries == 'vector' and outputs == DEFAULT_OUTPUTS:
-        outputs = (input_type,)     # the one output of an input without orientation: itself
+    if outputs == DEFAULT_OUTPUTS:      # left as it is: the input type's own defaults
+        outputs = default_outputs(input_type)
     for name in ('gimbal_warn_margin_deg', 'axis_angle_warn_margin_deg', 'norm_tolerance',
                  'max_norm_error', 'orthonormality_tolerance', 'max_orthonormality_error',
                  'diagnostics_period'):

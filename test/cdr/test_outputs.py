@@ -13,6 +13,7 @@ import pytest
 from rot_convert.cdr.inputs import INPUTS
 from rot_convert.cdr.inputs import NODE_INPUT_TYPES
 from rot_convert.cdr.outputs import DEFAULT_OUTPUTS
+from rot_convert.cdr.outputs import default_outputs
 from rot_convert.cdr.outputs import OUTPUT_NAMES
 from rot_convert.cdr.outputs import OUTPUTS
 from rot_convert.cdr.outputs import outputs_of
@@ -220,3 +221,22 @@ def test_the_architecture_page_shows_the_outputs_table() -> None:
     assert [(topic, type_name, selected_by) for topic, type_name, selected_by in rows
             if type_name.count('/') == 2] == [
         (o.topic, o.type_name, o.selected_by or 'always') for o in OUTPUTS]
+
+
+@pytest.mark.parametrize('input_type', NODE_INPUT_TYPES)
+def test_the_default_outputs_of_each_input_type_serve_the_node_and_the_bag(input_type) -> None:
+    # An input without orientation publishes its own whole message; every other one the
+    # three orientation outputs. The node's settings and the bag take the same defaults
+    # (the bag adds the whole message when a frame option is given).
+    from rot_convert.node.params import PARAMETERS
+    from rot_convert.node.settings import settings_from_values
+    want = ((input_type,) if INPUTS[input_type].carries == 'vector' else
+            ('quaternion', 'euler', 'axis_angle'))
+    assert default_outputs(input_type) == want
+    assert all(selected(input_type, want))
+    values = {name: row.default for name, row in PARAMETERS.items()}
+    values['input_type'] = input_type
+    assert settings_from_values(values).outputs == frozenset(want)
+    assert bag_topics.stream_outputs(input_type, False) == want
+    whole = input_type in WHOLE_OUTPUTS and input_type not in want
+    assert bag_topics.stream_outputs(input_type, True) == want + ((input_type,) if whole else ())

@@ -31,6 +31,7 @@ import struct
 import tempfile
 from typing import Any, Callable, Dict, List, Optional, Sequence, TextIO, Tuple
 
+from rot_convert.cdr.inputs import INPUTS
 from rot_convert.cdr.read import MalformedMessage
 from rot_convert.cli.bag import topics
 from rot_convert.cli.bag.options import BagError
@@ -116,7 +117,7 @@ def select_topics(reader: Any, opts: BagOptions) -> Dict[str, Tuple[str, str]]:
             input_type = topics.BY_TYPE.get(msgtype)
             # A MagneticField has nothing to convert but its frames.
             if input_type is not None and (opts.frames_given
-                                           or topics.INPUTS[input_type].carries != 'vector'):
+                                           or INPUTS[input_type].carries != 'vector'):
                 chosen[topic] = (msgtype, input_type)
         if not chosen:
             raise BagError(f'{opts.input}: no topic of a type that can be converted '
@@ -219,7 +220,7 @@ class BagRun:
         outputs = topics.output_topics(input_type, opts.frames_given, opts.outputs)
         connections = self._open_outputs(prefix, outputs)
         table = plot = None
-        tabulated = topics.INPUTS[input_type].carries != 'vector'   # no orientation to show
+        tabulated = INPUTS[input_type].carries != 'vector'   # no orientation to show
         if opts.csv is not None and tabulated:
             table = CsvSink(opts.csv / file_name(prefix, '.csv'), opts.sequence,
                             opts.degrees, array, [t for t, _ in outputs])

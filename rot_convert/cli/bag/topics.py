@@ -21,10 +21,9 @@ Nothing here imports ROS or matplotlib.
 from typing import Any, Callable, Dict, List, Optional, Sequence, Tuple
 
 from rot_convert.cdr.inputs import BY_TYPE  # noqa: F401 (rot-convert bag's import)
-from rot_convert.cdr.inputs import INPUTS
 from rot_convert.cdr.inputs import MESSAGE_TYPES  # noqa: F401 (rot-convert bag's import)
 from rot_convert.cdr.outputs import BY_TOPIC
-from rot_convert.cdr.outputs import DEFAULT_OUTPUTS
+from rot_convert.cdr.outputs import default_outputs
 from rot_convert.cdr.outputs import selected
 from rot_convert.cdr.outputs import WHOLE_OUTPUTS
 from rot_convert.cdr.read import MalformedMessage
@@ -58,11 +57,10 @@ def stream_outputs(input_type: str, frames_given: bool,
     """
     if outputs is not None:
         return tuple(outputs)
-    if INPUTS[input_type].carries == 'vector':
-        return (input_type,)
-    if frames_given and input_type in WHOLE_OUTPUTS:
-        return DEFAULT_OUTPUTS + (input_type,)
-    return DEFAULT_OUTPUTS
+    defaults = default_outputs(input_type)
+    if frames_given and input_type in WHOLE_OUTPUTS and input_type not in defaults:
+        return defaults + (input_type,)
+    return defaults
 
 
 def output_topics(input_type: str, frames_given: bool,
