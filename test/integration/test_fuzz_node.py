@@ -15,7 +15,7 @@ from typing import Any, Dict, List
 
 from diagnostic_msgs.msg import DiagnosticArray
 import pytest
-from support import typed as messages
+from rot_convert.cdr.inputs import INPUTS
 from support.raw_path import big_endian_quaternion
 from support.raw_path import mutations
 from support.raw_path import valid_payload
@@ -51,7 +51,7 @@ def last_values(diagnostics: List[Any]) -> Dict[str, str]:
     return {}
 
 
-@pytest.mark.parametrize('input_type', ['quaternion', 'odometry', 'matrix'])
+@pytest.mark.parametrize('input_type', ['quaternion', 'odometry', 'matrix', 'magnetic_field'])
 def test_fuzzed_payloads_are_all_counted(ros_processes: ProcessLauncher, ros_context: Any,
                                          ros_executor: Any, input_type: str) -> None:
     node = ros_processes.start(
@@ -59,7 +59,7 @@ def test_fuzzed_payloads_are_all_counted(ros_processes: ProcessLauncher, ros_con
         '-p', 'input_qos:=reliable', '-p', 'input_qos_depth:=2000',
         '-p', 'diagnostics_period:=0.1')
     harness = Harness(ros_executor, ros_context, timeout=30.0)
-    publisher = harness.publisher(messages.INPUTS[input_type].msg_type, '/input',
+    publisher = harness.publisher(INPUTS[input_type].msg_type, '/input',
                                   reliable_qos(2000))
     diagnostics = harness.collect(DiagnosticArray, '/diagnostics')
     harness.wait_matched()

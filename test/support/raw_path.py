@@ -131,6 +131,9 @@ def make_message(input_type: str, values: Any, sec: int = 0, nanosec: int = 0,
     if input_type in ('euler', 'axis_angle'):
         msg.vector.x, msg.vector.y, msg.vector.z = values
         return msg
+    if input_type == 'magnetic_field':      # a vector, no orientation
+        msg.magnetic_field.x, msg.magnetic_field.y, msg.magnetic_field.z = values
+        return msg
     target = {
         'quaternion': lambda m: m.quaternion, 'imu': lambda m: m.orientation,
         'pose': lambda m: m.pose.orientation, 'transform': lambda m: m.transform.rotation,
@@ -183,11 +186,11 @@ def published_values(published: List[Tuple[Any, Any]], name: str = '') -> List[T
 
 
 def valid_payload(input_type: str, frame_id: str = 'base_link') -> bytes:
-    """Return a serialized message of ``input_type`` with a valid orientation."""
+    """Return a serialized message of ``input_type`` with a valid orientation (or field)."""
     from rclpy.serialization import serialize_message
     if input_type == 'matrix':
         values: Any = (_rotation_matrix((0.1, 0.2, 0.3, math.sqrt(1 - 0.14))), 0)
-    elif input_type in ('euler', 'axis_angle'):
+    elif input_type in ('euler', 'axis_angle', 'magnetic_field'):
         values = (0.1, 0.2, 0.3)
     else:
         values = (0.1, 0.2, 0.3, math.sqrt(1 - 0.14))
