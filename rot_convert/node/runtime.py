@@ -20,6 +20,7 @@ from pathlib import Path
 import re
 import signal
 import sys
+import time
 from typing import Any, Callable, List, Optional, Sequence, Tuple
 import warnings
 
@@ -96,6 +97,29 @@ def check_rclpy(node: Node, kind: str, raw_publish: bool = False) -> Tuple[str, 
     return kind, raw_publish
 
 
+#: Seconds the cleanup after a SIGINT waits for rclpy's signal thread to shut the context
+#: down, at most.
+SIGNAL_SHUTDOWN_WAIT = 2.0
+
+
+def await_signal_shutdown(context: Any = None, timeout: float = SIGNAL_SHUTDOWN_WAIT) -> bool:
+    """
+    Wait until ``context`` (None: rclpy's default) is shut down; return False on timeout.
+
+    rclpy 7.1.6 handles SIGINT twice: Python raises KeyboardInterrupt in the main thread,
+    and rclpy's own signal thread shuts every context down at the same time. A cleanup that
+    destroys the node or shuts the context down meanwhile races with that thread: rcl then
+    says "rcl_shutdown already called", or the process crashes. So after a
+    KeyboardInterrupt the cleanup waits for the shutdown first; it takes microseconds.
+    """
+    deadline = time.monotonic() + timeout
+    while rclpy.ok(context=context):
+        if time.monotonic() >= deadline:
+            return False
+        time.sleep(0.001)
+    return True
+
+
 def _ignore_signals() -> None:
     """Ignore SIGINT and SIGTERM while the node shuts down (cleanup is bounded)."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)
@@ -169,7 +193,9 @@ def spin_node(make_node: Callable[[], Node], args: Optional[List[str]] = None) -
     KeyboardInterrupt). If the signal lands while spin_once builds its wait set, rclpy
     raises RCLError ("the given context is not valid") instead; with the context shut
     down that is the same clean shutdown. Once spin has returned, further signals are
-    ignored so that a second Ctrl-C cannot interrupt the cleanup halfway. The node is spun
+    ignored so that a second Ctrl-C cannot interrupt the cleanup halfway, and after a
+    KeyboardInterrupt the cleanup waits for rclpy's own shutdown of the context
+    (:func:`await_signal_shutdown`) before it destroys the node. The node is spun
     in the executor its ``executor_kind`` attribute names (``single`` without one).
 
     When DDS security was requested and rclpy cannot initialise or create the node for
@@ -189,19 +215,28 @@ def spin_node(make_node: Callable[[], Node], args: Optional[List[str]] = None) -
         print(rcl_arguments_error_line(error), file=sys.stderr, flush=True)
         sys.exit(2)
     node = None
+    interrupted = False
     try:
         node = _make_node_or_exit(make_node, args)
         spin(node, getattr(node, 'executor_kind', 'single'))
-    except (KeyboardInterrupt, ExternalShutdownException):
+    except KeyboardInterrupt:
+        interrupted = True
+    except ExternalShutdownException:
         pass
     except RCLError:
         if rclpy.ok():
             raise
     finally:
         _ignore_signals()
+        if interrupted:     # rclpy's signal thread is shutting the context down: let it end
+            await_signal_shutdown()
         if node is not None:
             node.destroy_node()
-        rclpy.try_shutdown()
+        try:
+            rclpy.try_shutdown()
+        except RCLError:
+            if rclpy.ok():
+                raise       # not a shutdown that a signal made at the same moment
 
 
 def run(program: str, make_node: Callable[[List[str]], Any],
