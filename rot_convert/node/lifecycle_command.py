@@ -230,6 +230,7 @@ def main(argv: Optional[List[str]] = None) -> int:
         print(f'rot_convert lifecycle: error: {error}', file=sys.stderr)
         return 2
     caller = None
+    interrupted = False
     try:
         caller = Caller(node_name(args.node), args.timeout, ros_args)
         return run(args, caller)
@@ -240,9 +241,13 @@ def main(argv: Optional[List[str]] = None) -> int:
         print(f'rot_convert lifecycle: error: {error}', file=sys.stderr)
         return 2
     except KeyboardInterrupt:
+        interrupted = True
         return 130
     finally:
         if caller is not None:
+            if interrupted:     # rclpy's signal thread shuts the context down meanwhile
+                from rot_convert.node.runtime import await_signal_shutdown
+                await_signal_shutdown()
             caller.close()
 
 

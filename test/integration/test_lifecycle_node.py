@@ -20,9 +20,11 @@ timestamp (set by its writer) against the stamps of the node's own ``deactivated
 start), so the verdict does not depend on how fast the machine is.
 """
 
+from pathlib import Path
 import re
 import signal
 import subprocess
+import time
 from typing import Any, List, Optional, Tuple
 
 from diagnostic_msgs.msg import DiagnosticArray
@@ -396,3 +398,31 @@ def test_the_lifecycle_command_drives_the_converter(ros_processes: ProcessLaunch
     assert (result.returncode, result.stdout) == (0, 'Transitioning successful\n'), (
         result.stderr)
     exits_cleanly(process)
+
+
+def test_ctrl_c_ends_the_lifecycle_command_quietly_with_status_130(
+        ros_processes: ProcessLauncher) -> None:
+    # While it waits for a node that is not there, as a user who gave up waits: once its
+    # DDS participant's threads run, rclpy is up and the command is waiting.
+    process = ros_processes.start('lifecycle', 'get', '/nobody', '--timeout', '30')
+    deadline = time.monotonic() + START_TIMEOUT
+    while not dds_threads(process.pid) and time.monotonic() < deadline:
+        time.sleep(0.05)
+    assert dds_threads(process.pid), process.output()
+    process.send_signal(signal.SIGINT)
+    assert process.wait(10.0) == 130, process.output()
+    assert 'Traceback' not in process.output() and 'RCLError' not in process.output(), (
+        process.output())
+
+
+def dds_threads(pid: int) -> List[str]:
+    """Return the names of the Fast DDS threads of a process (none before rclpy is up)."""
+    names = []
+    for task in Path(f'/proc/{pid}/task').glob('*'):
+        try:
+            name = (task / 'comm').read_text().strip()
+        except OSError:
+            continue
+        if name.startswith('dds.'):
+            names.append(name)
+    return names
