@@ -140,8 +140,8 @@ def ros_args_error(error: RuntimeError) -> str:
     if type(error).__name__ == 'UnknownROSArgsError':
         names = str(error).strip('[]').replace("'", '')
         return f'--ros-args: unknown ROS arguments: {names}'
-    text = ' '.join(str(error).split()).split(', at /')[0]
-    return f'--ros-args: {text}'
+    from rot_convert.node.runtime import rcl_error_text
+    return f'--ros-args: {rcl_error_text(error)}'
 
 
 class Caller:

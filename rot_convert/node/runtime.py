@@ -102,9 +102,9 @@ def check_rclpy(node: Node, kind: str, raw_publish: bool = False) -> Tuple[str, 
 SIGNAL_SHUTDOWN_WAIT = 2.0
 
 
-def await_signal_shutdown(context: Any = None, timeout: float = SIGNAL_SHUTDOWN_WAIT) -> bool:
+def await_signal_shutdown(context: Any = None, timeout: float = SIGNAL_SHUTDOWN_WAIT) -> None:
     """
-    Wait until ``context`` (None: rclpy's default) is shut down; return False on timeout.
+    Wait until ``context`` (None: rclpy's default) is shut down, ``timeout`` at most.
 
     rclpy 7.1.6 handles SIGINT twice: Python raises KeyboardInterrupt in the main thread,
     and rclpy's own signal thread shuts every context down at the same time. A cleanup that
@@ -113,11 +113,8 @@ def await_signal_shutdown(context: Any = None, timeout: float = SIGNAL_SHUTDOWN_
     KeyboardInterrupt the cleanup waits for the shutdown first; it takes microseconds.
     """
     deadline = time.monotonic() + timeout
-    while rclpy.ok(context=context):
-        if time.monotonic() >= deadline:
-            return False
+    while rclpy.ok(context=context) and time.monotonic() < deadline:
         time.sleep(0.001)
-    return True
 
 
 def _ignore_signals() -> None:
@@ -272,17 +269,21 @@ def print_help(text: str) -> None:
         os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
 
 
-def rcl_arguments_error_line(error: Exception, program: Optional[str] = None) -> str:
+def rcl_error_text(error: Exception) -> str:
     """
-    Return one line for ``rclpy.init`` refusing the ROS arguments, as rcl words it.
+    Return rcl's text of an error on one line, without its source locations.
 
-    rcl's text (``failed to initialize rcl: Couldn't parse remap rule: '-r x'. Error: ...,
-    at /project/src/rcl/arguments.c:380``) loses its source locations and line breaks.
+    ``failed to initialize rcl: Couldn't parse remap rule: '-r x'. Error: ...,
+    at /project/src/rcl/arguments.c:380`` keeps its words and loses the rest.
     """
-    name = program or Path(sys.argv[0]).name or 'node'
     text = ' '.join(str(error).split()) or type(error).__name__
-    text = re.sub(r'\s*,? at /\S+:\d+', '', text)
-    text = re.sub(r'^failed to initialize rcl: ', '', text)
+    return re.sub(r'\s*,? at /\S+:\d+', '', text)
+
+
+def rcl_arguments_error_line(error: Exception, program: Optional[str] = None) -> str:
+    """Return one line for ``rclpy.init`` refusing the ROS arguments, as rcl words it."""
+    name = program or Path(sys.argv[0]).name or 'node'
+    text = re.sub(r'^failed to initialize rcl: ', '', rcl_error_text(error))
     return f'rot_convert {name}: error: invalid ROS arguments: {text}'
 
 
