@@ -291,7 +291,11 @@ def stop_all(processes: List[RosProcess]) -> List[Tuple[int, str]]:
     """Ctrl-C every process group, as a terminal does; return each status and output."""
     for process in processes:
         process.send_signal(signal.SIGINT)
-    ended = [(process.wait(20.0), process.output()) for process in processes]
+    ended = []
+    for process in processes:
+        status = process.wait(20.0)
+        hung = '' if status is not None else f'\nstill running; stacks:\n{process.stacks()}'
+        ended.append((status, process.output() + hung))
     for process in processes:
         process.kill()
     return ended

@@ -261,6 +261,30 @@ class RosProcess:
         except subprocess.TimeoutExpired:
             return None
 
+    def stacks(self, timeout: float = 30.0) -> str:
+        """
+        Return the native stack of every thread of the group's processes, by gdb.
+
+        For the message of a process that did not end when told to: where it hangs.
+        """
+        found = []
+        for entry in Path('/proc').iterdir():
+            try:
+                if entry.name.isdigit() and os.getpgid(int(entry.name)) == self.pid:
+                    found.append(entry.name)
+            except OSError:
+                continue
+        texts = []
+        for pid in sorted(found, key=int):
+            try:
+                traced = subprocess.run(
+                    ['gdb', '-p', pid, '-batch', '-ex', 'thread apply all bt'],
+                    capture_output=True, text=True, timeout=timeout)
+                texts.append(f'--- pid {pid}\n{traced.stdout[-6000:]}')
+            except (OSError, subprocess.TimeoutExpired) as error:
+                texts.append(f'--- pid {pid}: no stacks ({error})')
+        return '\n'.join(texts)
+
     def group_alive(self) -> bool:
         """Return whether any process of the group is left."""
         try:
